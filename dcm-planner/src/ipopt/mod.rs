@@ -1,0 +1,31 @@
+//! A safe, generic layer over Ipopt's C interface. It knows nothing of walking.
+//!
+//! - [`NlpProblem`]: what a problem supplies (sizes, bounds, start, values and sparse
+//!   first and second derivatives).
+//! - [`Options`]: typed, validated solver settings with quiet defaults.
+//! - [`Solver`]: one solve, optionally warm-started and observed per iteration.
+//!
+//! # Concurrency
+//! Ipopt 3.11 with the sequential MUMPS that Debian ships keeps global state and is not
+//! thread-safe. Every solve therefore holds one process-wide lock from the creation of the
+//! Ipopt problem to its release, so solves started from many threads run one after the other
+//! and each is correct. Problem setup in the caller (before [`Solver::solve`]) runs in parallel.
+//!
+//! # Panics and errors in callbacks
+//! A panic in a problem callback is caught at the C boundary; the solve is stopped and the
+//! panic comes back as [`SolveError::CallbackPanicked`]. Nothing unwinds into C.
+
+mod options;
+mod problem;
+mod solver;
+mod status;
+
+pub use options::{MuStrategy, OptionError, OptionValue, Options, OptionsBuilder};
+pub use problem::{EvalError, NlpProblem};
+pub use solver::{IterationStats, Solution, SolveError, Solver, WarmStart};
+pub use status::Status;
+
+/// The version of the Ipopt library this crate was built against.
+pub fn ipopt_version() -> &'static str {
+    ipopt_sys::IPOPT_VERSION
+}

@@ -1,0 +1,305 @@
+//! Typed, validated solver settings.
+
+use std::path::PathBuf;
+
+/// An option that Ipopt would reject, caught before any solve.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptionError {
+    /// A value out of the option's range.
+    #[error("option `{name}`: {value} is out of range ({expected})")]
+    OutOfRange {
+        /// The option's Ipopt name.
+        name: &'static str,
+        /// The rejected value, as text.
+        value: String,
+        /// The valid range.
+        expected: &'static str,
+    },
+    /// Ipopt does not know the option, or rejected its value.
+    #[error("Ipopt rejected option `{name}` = {value} (unknown name or invalid value)")]
+    Rejected {
+        /// The option's name as given.
+        name: String,
+        /// The value as given.
+        value: String,
+    },
+    /// An options file was asked for but cannot be read.
+    #[error("options file {path}: {reason}")]
+    OptionsFile {
+        /// The file.
+        path: PathBuf,
+        /// Why it cannot be used.
+        reason: String,
+    },
+}
+
+/// A value for an option passed through by name ([`OptionsBuilder::raw`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptionValue {
+    /// A string option (`"yes"`, `"adaptive"`, ...).
+    Str(String),
+    /// A floating-point option.
+    Num(f64),
+    /// An integer option.
+    Int(i32),
+}
+
+impl std::fmt::Display for OptionValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Str(s) => write!(f, "{s:?}"),
+            Self::Num(v) => write!(f, "{v}"),
+            Self::Int(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// Ipopt's barrier-parameter update strategy (`mu_strategy`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MuStrategy {
+    /// Fiacco–McCormick monotone decrease (Ipopt's default).
+    #[default]
+    Monotone,
+    /// Adaptive update (often fewer iterations).
+    Adaptive,
+}
+
+/// Validated solver settings. Build them with [`Options::builder`]; [`Options::default`]
+/// is quiet (no banner, no iteration log) with Ipopt's own tolerances.
+///
+/// ```
+/// use dcm_planner::ipopt::{MuStrategy, Options};
+/// let options = Options::builder().tol(1e-10).mu_strategy(MuStrategy::Adaptive).build().unwrap();
+/// assert_eq!(options.tol(), 1e-10);
+/// assert!(Options::builder().tol(-1.0).build().is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub(crate) print_level: i32,
+    pub(crate) tol: f64,
+    pub(crate) constr_viol_tol: f64,
+    pub(crate) acceptable_tol: f64,
+    pub(crate) max_iter: i32,
+    pub(crate) max_cpu_time: f64,
+    pub(crate) mu_strategy: MuStrategy,
+    pub(crate) mu_init: f64,
+    pub(crate) print_timing_statistics: bool,
+    pub(crate) log_file: Option<(PathBuf, i32)>,
+    pub(crate) options_file: Option<PathBuf>,
+    pub(crate) raw: Vec<(String, OptionValue)>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            print_level: 0,
+            tol: 1e-8,
+            constr_viol_tol: 1e-4,
+            acceptable_tol: 1e-6,
+            max_iter: 3000,
+            max_cpu_time: 1e6,
+            mu_strategy: MuStrategy::Monotone,
+            mu_init: 0.1,
+            print_timing_statistics: false,
+            log_file: None,
+            options_file: None,
+            raw: Vec::new(),
+        }
+    }
+}
+
+impl Options {
+    /// A builder starting from the defaults.
+    pub fn builder() -> OptionsBuilder {
+        OptionsBuilder { options: Self::default() }
+    }
+    /// Console print level (0 = silent).
+    pub fn print_level(&self) -> i32 {
+        self.print_level
+    }
+    /// Convergence tolerance (`tol`).
+    pub fn tol(&self) -> f64 {
+        self.tol
+    }
+    /// Absolute constraint-violation tolerance (`constr_viol_tol`).
+    pub fn constr_viol_tol(&self) -> f64 {
+        self.constr_viol_tol
+    }
+    /// Iteration limit (`max_iter`).
+    pub fn max_iter(&self) -> i32 {
+        self.max_iter
+    }
+    /// Barrier update strategy.
+    pub fn mu_strategy(&self) -> MuStrategy {
+        self.mu_strategy
+    }
+    /// Options passed through by name.
+    pub fn raw(&self) -> &[(String, OptionValue)] {
+        &self.raw
+    }
+
+    fn validate(&self) -> Result<(), OptionError> {
+        fn positive(name: &'static str, v: f64) -> Result<(), OptionError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(OptionError::OutOfRange { name, value: v.to_string(), expected: "a finite number > 0" })
+            }
+        }
+        fn level(name: &'static str, v: i32) -> Result<(), OptionError> {
+            if (0..=12).contains(&v) {
+                Ok(())
+            } else {
+                Err(OptionError::OutOfRange { name, value: v.to_string(), expected: "0 to 12" })
+            }
+        }
+        level("print_level", self.print_level)?;
+        positive("tol", self.tol)?;
+        positive("constr_viol_tol", self.constr_viol_tol)?;
+        positive("acceptable_tol", self.acceptable_tol)?;
+        positive("max_cpu_time", self.max_cpu_time)?;
+        positive("mu_init", self.mu_init)?;
+        if self.max_iter < 0 {
+            return Err(OptionError::OutOfRange {
+                name: "max_iter",
+                value: self.max_iter.to_string(),
+                expected: "an integer ≥ 0",
+            });
+        }
+        if let Some((_, file_level)) = &self.log_file {
+            level("output_file print level", *file_level)?;
+        }
+        if let Some(path) = &self.options_file {
+            if !path.is_file() {
+                return Err(OptionError::OptionsFile { path: path.clone(), reason: "not a readable file".into() });
+            }
+            if path.to_str().is_none() {
+                return Err(OptionError::OptionsFile { path: path.clone(), reason: "path is not UTF-8".into() });
+            }
+        }
+        for (name, value) in &self.raw {
+            let bad_text = name.is_empty() || name.contains('\0') || matches!(value, OptionValue::Str(s) if s.contains('\0'));
+            if bad_text || matches!(value, OptionValue::Num(v) if v.is_nan()) {
+                return Err(OptionError::Rejected { name: name.clone(), value: value.to_string() });
+            }
+        }
+        Ok(())
+    }
+
+    /// The options as Ipopt will receive them, in order (later entries win).
+    pub(crate) fn to_ipopt(&self) -> Vec<(String, OptionValue)> {
+        use OptionValue::*;
+        let mut out = vec![
+            ("print_level".to_string(), Int(self.print_level)),
+            // No "This program contains Ipopt" banner on stdout.
+            ("sb".to_string(), Str("yes".into())),
+            ("tol".to_string(), Num(self.tol)),
+            ("constr_viol_tol".to_string(), Num(self.constr_viol_tol)),
+            ("acceptable_tol".to_string(), Num(self.acceptable_tol)),
+            ("max_iter".to_string(), Int(self.max_iter)),
+            ("max_cpu_time".to_string(), Num(self.max_cpu_time)),
+            (
+                "mu_strategy".to_string(),
+                Str(match self.mu_strategy {
+                    MuStrategy::Monotone => "monotone",
+                    MuStrategy::Adaptive => "adaptive",
+                }
+                .into()),
+            ),
+            ("mu_init".to_string(), Num(self.mu_init)),
+            (
+                "print_timing_statistics".to_string(),
+                Str(if self.print_timing_statistics { "yes" } else { "no" }.into()),
+            ),
+        ];
+        // Ipopt 3.11 silently reads `ipopt.opt` from the working directory unless told
+        // otherwise; point it at the caller's file or at none (an empty name).
+        let file = match &self.options_file {
+            Some(path) => path.to_str().unwrap_or_default().to_string(),
+            None => String::new(),
+        };
+        out.push(("option_file_name".to_string(), Str(file)));
+        out.extend(self.raw.iter().cloned());
+        out
+    }
+}
+
+/// Builds [`Options`]; [`OptionsBuilder::build`] validates every value.
+#[derive(Debug, Clone)]
+pub struct OptionsBuilder {
+    options: Options,
+}
+
+impl OptionsBuilder {
+    /// Console print level, 0 (silent, the default) to 12. The console is standard output.
+    pub fn print_level(mut self, level: i32) -> Self {
+        self.options.print_level = level;
+        self
+    }
+    /// Convergence tolerance `tol` (> 0).
+    pub fn tol(mut self, tol: f64) -> Self {
+        self.options.tol = tol;
+        self
+    }
+    /// Constraint-violation tolerance `constr_viol_tol` (> 0).
+    pub fn constr_viol_tol(mut self, tol: f64) -> Self {
+        self.options.constr_viol_tol = tol;
+        self
+    }
+    /// Acceptable tolerance `acceptable_tol` (> 0).
+    pub fn acceptable_tol(mut self, tol: f64) -> Self {
+        self.options.acceptable_tol = tol;
+        self
+    }
+    /// Iteration limit `max_iter` (≥ 0).
+    pub fn max_iter(mut self, max_iter: i32) -> Self {
+        self.options.max_iter = max_iter;
+        self
+    }
+    /// CPU-time limit in seconds (> 0).
+    pub fn max_cpu_time(mut self, seconds: f64) -> Self {
+        self.options.max_cpu_time = seconds;
+        self
+    }
+    /// Barrier update strategy.
+    pub fn mu_strategy(mut self, strategy: MuStrategy) -> Self {
+        self.options.mu_strategy = strategy;
+        self
+    }
+    /// Initial barrier parameter `mu_init` (> 0); small values suit warm starts.
+    pub fn mu_init(mut self, mu: f64) -> Self {
+        self.options.mu_init = mu;
+        self
+    }
+    /// Print Ipopt's timing statistics at the end (to the console and the log file).
+    pub fn print_timing_statistics(mut self, on: bool) -> Self {
+        self.options.print_timing_statistics = on;
+        self
+    }
+    /// Writes Ipopt's log to `path` at `level` (0 to 12), independent of the console.
+    pub fn log_file(mut self, path: impl Into<PathBuf>, level: i32) -> Self {
+        self.options.log_file = Some((path.into(), level));
+        self
+    }
+    /// Reads an Ipopt options file. Without this, no options file is read, not even an
+    /// `ipopt.opt` in the working directory. Ipopt announces the file it reads on
+    /// standard output.
+    pub fn options_file(mut self, path: impl Into<PathBuf>) -> Self {
+        self.options.options_file = Some(path.into());
+        self
+    }
+    /// Passes any other Ipopt option by name. Ipopt checks it when the solve starts; an
+    /// unknown name or an invalid value makes the solve fail with
+    /// [`OptionError::Rejected`]. Ipopt 3.11 also prints its explanation of a rejected
+    /// option on standard output, which its C interface cannot silence: prefer the typed
+    /// setters where they exist.
+    pub fn raw(mut self, name: impl Into<String>, value: OptionValue) -> Self {
+        self.options.raw.push((name.into(), value));
+        self
+    }
+    /// Validates and returns the options.
+    pub fn build(self) -> Result<Options, OptionError> {
+        self.options.validate()?;
+        Ok(self.options)
+    }
+}

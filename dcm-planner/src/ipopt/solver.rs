@@ -1,0 +1,642 @@
+//! One Ipopt solve: the only place, with `ipopt-sys`, where `unsafe` code lives.
+
+use super::options::{OptionError, OptionValue, Options};
+use super::problem::{EvalError, NlpProblem};
+use super::status::Status;
+use ipopt_sys as sys;
+use std::any::Any;
+use std::ffi::CString;
+use std::os::raw::c_void;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Serialises every use of Ipopt in the process: Ipopt 3.11 with sequential MUMPS is not
+/// thread-safe. Held from `CreateIpoptProblem` to `FreeIpoptProblem`.
+static IPOPT_LOCK: Mutex<()> = Mutex::new(());
+
+/// Statistics of one iteration, as Ipopt reports them to its intermediate callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationStats {
+    /// Iteration number (0 is the starting point).
+    pub iteration: usize,
+    /// Whether the iteration is in the restoration phase.
+    pub restoration: bool,
+    /// Objective value (unscaled).
+    pub objective: f64,
+    /// Primal infeasibility.
+    pub inf_pr: f64,
+    /// Dual infeasibility.
+    pub inf_du: f64,
+    /// Barrier parameter.
+    pub mu: f64,
+    /// Infinity norm of the primal step.
+    pub d_norm: f64,
+    /// Hessian regularisation used.
+    pub regularization: f64,
+    /// Step size for the dual variables.
+    pub alpha_du: f64,
+    /// Step size for the primal variables.
+    pub alpha_pr: f64,
+    /// Line-search trials.
+    pub ls_trials: usize,
+}
+
+/// Primal and dual values to start a solve from, usually a previous [`Solution`]'s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarmStart {
+    /// Primal point (length `n`).
+    pub x: Vec<f64>,
+    /// Constraint multipliers (length `m`).
+    pub lambda: Vec<f64>,
+    /// Lower-bound multipliers (length `n`).
+    pub z_lower: Vec<f64>,
+    /// Upper-bound multipliers (length `n`).
+    pub z_upper: Vec<f64>,
+}
+
+/// What a solve returned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// How the solve ended.
+    pub status: Status,
+    /// The primal point.
+    pub x: Vec<f64>,
+    /// Constraint values at `x`.
+    pub g: Vec<f64>,
+    /// Constraint multipliers.
+    pub lambda: Vec<f64>,
+    /// Lower-bound multipliers.
+    pub z_lower: Vec<f64>,
+    /// Upper-bound multipliers.
+    pub z_upper: Vec<f64>,
+    /// Objective at `x`.
+    pub objective: f64,
+    /// Number of iterations Ipopt made.
+    pub iterations: usize,
+    /// One entry per iteration (including iteration 0).
+    pub history: Vec<IterationStats>,
+    /// Wall time inside `IpoptSolve` (Ipopt and the callbacks).
+    pub solve_time: Duration,
+    /// Wall time spent in the problem's callbacks.
+    pub callback_time: Duration,
+    /// Number of callback evaluations (all kinds).
+    pub evaluations: usize,
+    /// The last evaluation error a callback returned, if any.
+    pub last_eval_error: Option<EvalError>,
+}
+
+impl Solution {
+    /// This solution's values as a warm start for another solve.
+    pub fn warm_start(&self) -> WarmStart {
+        WarmStart {
+            x: self.x.clone(),
+            lambda: self.lambda.clone(),
+            z_lower: self.z_lower.clone(),
+            z_upper: self.z_upper.clone(),
+        }
+    }
+}
+
+/// Why a solve gave no solution.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// Ipopt ended without an optimum (infeasible, iteration limit, stopped, ...). The
+    /// last iterate is kept for diagnosis; it is not a solution.
+    #[error("Ipopt ended with status {status}")]
+    NotSolved {
+        /// Ipopt's status.
+        status: Status,
+        /// The last iterate and statistics.
+        last: Box<Solution>,
+    },
+    /// A callback panicked; the solve was stopped at the boundary.
+    #[error("a problem callback panicked: {0}")]
+    CallbackPanicked(String),
+    /// An option was rejected.
+    #[error(transparent)]
+    Option(#[from] OptionError),
+    /// The problem's sizes, structure or warm start are inconsistent.
+    #[error("invalid problem: {0}")]
+    InvalidProblem(String),
+}
+
+/// Runs Ipopt on an [`NlpProblem`].
+///
+/// ```
+/// use dcm_planner::ipopt::{EvalError, NlpProblem, Options, Solver};
+/// /// min (x - 2)²  subject to  x ≥ 3
+/// struct Shifted;
+/// impl NlpProblem for Shifted {
+///     fn num_variables(&self) -> usize { 1 }
+///     fn num_constraints(&self) -> usize { 0 }
+///     fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) { l[0] = 3.0; u[0] = f64::INFINITY; }
+///     fn constraint_bounds(&self, _: &mut [f64], _: &mut [f64]) {}
+///     fn initial_point(&self, x: &mut [f64]) { x[0] = 10.0; }
+///     fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> { Ok((x[0] - 2.0).powi(2)) }
+///     fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+///         g[0] = 2.0 * (x[0] - 2.0); Ok(())
+///     }
+///     fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> { Ok(()) }
+///     fn jacobian_structure(&self) -> Vec<(usize, usize)> { vec![] }
+///     fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> { Ok(()) }
+///     fn hessian_structure(&self) -> Vec<(usize, usize)> { vec![(0, 0)] }
+///     fn hessian_values(&mut self, _: &[f64], s: f64, _: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
+///         h[0] = 2.0 * s; Ok(())
+///     }
+/// }
+/// let solution = Solver::new(&Options::default()).solve(&mut Shifted).unwrap();
+/// assert!((solution.x[0] - 3.0).abs() < 1e-7);
+/// ```
+pub struct Solver<'a> {
+    options: &'a Options,
+    warm_start: Option<&'a WarmStart>,
+    on_iteration: Option<&'a mut dyn FnMut(&IterationStats) -> bool>,
+}
+
+impl<'a> Solver<'a> {
+    /// A solver with these options, cold-started.
+    pub fn new(options: &'a Options) -> Self {
+        Self { options, warm_start: None, on_iteration: None }
+    }
+
+    /// Starts from these primal and dual values (Ipopt's `warm_start_init_point`).
+    pub fn warm_start(mut self, start: &'a WarmStart) -> Self {
+        self.warm_start = Some(start);
+        self
+    }
+
+    /// Calls `observer` after every iteration; returning `false` stops the solve, which
+    /// then ends with [`Status::UserRequestedStop`].
+    pub fn on_iteration(mut self, observer: &'a mut dyn FnMut(&IterationStats) -> bool) -> Self {
+        self.on_iteration = Some(observer);
+        self
+    }
+
+    /// Solves the problem. `Ok` only for an optimum ([`Status::is_optimal`]).
+    pub fn solve<P: NlpProblem>(self, problem: &mut P) -> Result<Solution, SolveError> {
+        let n = problem.num_variables();
+        let m = problem.num_constraints();
+        let to_index = |v: usize, what: &str| {
+            i32::try_from(v).map_err(|_| SolveError::InvalidProblem(format!("{what} {v} exceeds Ipopt's index range")))
+        };
+        let n_i = to_index(n, "number of variables")?;
+        let m_i = to_index(m, "number of constraints")?;
+        if n == 0 {
+            return Err(SolveError::InvalidProblem("the problem has no variables".into()));
+        }
+
+        let mut x_l = vec![0.0; n];
+        let mut x_u = vec![0.0; n];
+        let mut g_l = vec![0.0; m];
+        let mut g_u = vec![0.0; m];
+        problem.variable_bounds(&mut x_l, &mut x_u);
+        problem.constraint_bounds(&mut g_l, &mut g_u);
+        for (i, (l, u)) in x_l.iter().zip(&x_u).enumerate() {
+            if l.is_nan() || u.is_nan() || l > u {
+                return Err(SolveError::InvalidProblem(format!("variable {i} has bounds [{l}, {u}]")));
+            }
+        }
+        for (i, (l, u)) in g_l.iter().zip(&g_u).enumerate() {
+            if l.is_nan() || u.is_nan() || l > u {
+                return Err(SolveError::InvalidProblem(format!("constraint {i} has bounds [{l}, {u}]")));
+            }
+        }
+
+        let jac = to_c_structure(&problem.jacobian_structure(), m, n, false, "Jacobian")?;
+        let hess = to_c_structure(&problem.hessian_structure(), n, n, true, "Hessian")?;
+        let nele_jac = to_index(jac.len(), "Jacobian entries")?;
+        let nele_hess = to_index(hess.len(), "Hessian entries")?;
+
+        let mut x = vec![0.0; n];
+        let mut lambda = vec![0.0; m];
+        let mut z_lower = vec![0.0; n];
+        let mut z_upper = vec![0.0; n];
+        match self.warm_start {
+            Some(start) => {
+                if start.x.len() != n || start.lambda.len() != m || start.z_lower.len() != n || start.z_upper.len() != n {
+                    return Err(SolveError::InvalidProblem("warm start has the wrong sizes".into()));
+                }
+                x.copy_from_slice(&start.x);
+                lambda.copy_from_slice(&start.lambda);
+                z_lower.copy_from_slice(&start.z_lower);
+                z_upper.copy_from_slice(&start.z_upper);
+            }
+            None => problem.initial_point(&mut x),
+        }
+
+        let mut options = self.options.to_ipopt();
+        if self.warm_start.is_some() {
+            options.push(("warm_start_init_point".into(), OptionValue::Str("yes".into())));
+        }
+        let c_options = options
+            .into_iter()
+            .map(|(name, value)| {
+                let c_name = CString::new(name.clone())
+                    .map_err(|_| OptionError::Rejected { name: name.clone(), value: value.to_string() })?;
+                Ok((name, c_name, value))
+            })
+            .collect::<Result<Vec<_>, OptionError>>()?;
+        let log_file = match &self.options.log_file {
+            Some((path, level)) => {
+                let text = path.to_str().ok_or_else(|| OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "log file path is not UTF-8".into(),
+                })?;
+                let c = CString::new(text).map_err(|_| OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "log file path contains NUL".into(),
+                })?;
+                Some((c, *level))
+            }
+            None => None,
+        };
+
+        let mut state = CallbackState {
+            problem,
+            n,
+            m,
+            jac,
+            hess,
+            history: Vec::new(),
+            on_iteration: self.on_iteration,
+            panic: None,
+            last_eval_error: None,
+            callback_time: Duration::ZERO,
+            evaluations: 0,
+        };
+
+        let mut objective = 0.0;
+        let mut g = vec![0.0; m];
+        let guard = IPOPT_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        // SAFETY: the bound arrays have lengths n and m as declared; Ipopt copies them. The
+        // callbacks are `extern "C"` functions with the exact signatures of the typedefs.
+        let handle = unsafe {
+            sys::CreateIpoptProblem(
+                n_i,
+                x_l.as_mut_ptr(),
+                x_u.as_mut_ptr(),
+                m_i,
+                g_l.as_mut_ptr(),
+                g_u.as_mut_ptr(),
+                nele_jac,
+                nele_hess,
+                0,
+                Some(eval_f::<P>),
+                Some(eval_g::<P>),
+                Some(eval_grad_f::<P>),
+                Some(eval_jac_g::<P>),
+                Some(eval_h::<P>),
+            )
+        };
+        if handle.is_null() {
+            drop(guard);
+            return Err(SolveError::InvalidProblem("Ipopt refused to create the problem".into()));
+        }
+        let problem_handle = ProblemHandle(handle);
+
+        for (name, c_name, value) in &c_options {
+            // SAFETY: the handle is live; the strings are NUL-terminated and outlive the
+            // call (Ipopt copies them). Ipopt's C API takes `char*` but does not write.
+            let accepted = unsafe {
+                match value {
+                    OptionValue::Str(s) => {
+                        let c_value = CString::new(s.as_str())
+                            .map_err(|_| OptionError::Rejected { name: name.clone(), value: value.to_string() })?;
+                        sys::AddIpoptStrOption(problem_handle.0, c_name.as_ptr().cast_mut(), c_value.as_ptr().cast_mut())
+                    }
+                    OptionValue::Num(v) => sys::AddIpoptNumOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v),
+                    OptionValue::Int(v) => sys::AddIpoptIntOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v),
+                }
+            };
+            if accepted == 0 {
+                return Err(OptionError::Rejected { name: name.clone(), value: value.to_string() }.into());
+            }
+        }
+        if let Some((path, level)) = &log_file {
+            // SAFETY: live handle; NUL-terminated path that Ipopt copies.
+            let opened = unsafe { sys::OpenIpoptOutputFile(problem_handle.0, path.as_ptr().cast_mut(), *level) };
+            if opened == 0 {
+                return Err(OptionError::OptionsFile {
+                    path: path.to_string_lossy().into_owned().into(),
+                    reason: "Ipopt could not open the log file".into(),
+                }
+                .into());
+            }
+        }
+        // SAFETY: live handle; the callback has the typedef's signature.
+        unsafe { sys::SetIntermediateCallback(problem_handle.0, Some(intermediate::<P>)) };
+
+        let started = Instant::now();
+        // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
+        // g, lambda: m). `state` outlives the call and is only touched through the
+        // user-data pointer while Ipopt runs, one callback at a time.
+        let code = unsafe {
+            sys::IpoptSolve(
+                problem_handle.0,
+                x.as_mut_ptr(),
+                g.as_mut_ptr(),
+                &mut objective,
+                lambda.as_mut_ptr(),
+                z_lower.as_mut_ptr(),
+                z_upper.as_mut_ptr(),
+                (&raw mut state).cast::<c_void>(),
+            )
+        };
+        let solve_time = started.elapsed();
+        drop(problem_handle);
+        drop(guard);
+
+        if let Some(payload) = state.panic.take() {
+            return Err(SolveError::CallbackPanicked(panic_message(payload.as_ref())));
+        }
+        let status = Status::from_code(code);
+        let solution = Solution {
+            status,
+            x,
+            g,
+            lambda,
+            z_lower,
+            z_upper,
+            objective,
+            iterations: state.history.last().map_or(0, |s| s.iteration),
+            history: state.history,
+            solve_time,
+            callback_time: state.callback_time,
+            evaluations: state.evaluations,
+            last_eval_error: state.last_eval_error,
+        };
+        if status == Status::InvalidOption {
+            return Err(OptionError::Rejected { name: "(options file)".into(), value: "see Ipopt's log".into() }.into());
+        }
+        if status.is_optimal() {
+            Ok(solution)
+        } else {
+            Err(SolveError::NotSolved { status, last: Box::new(solution) })
+        }
+    }
+}
+
+/// Frees the Ipopt problem on every path out of `solve`, while the lock is still held.
+struct ProblemHandle(sys::IpoptProblem);
+
+impl Drop for ProblemHandle {
+    fn drop(&mut self) {
+        // SAFETY: the pointer came from CreateIpoptProblem, is non-null and is freed once.
+        unsafe { sys::FreeIpoptProblem(self.0) }
+    }
+}
+
+fn to_c_structure(
+    entries: &[(usize, usize)],
+    rows: usize,
+    cols: usize,
+    lower_triangle: bool,
+    what: &str,
+) -> Result<Vec<(i32, i32)>, SolveError> {
+    entries
+        .iter()
+        .map(|&(r, c)| {
+            if r >= rows || c >= cols || (lower_triangle && c > r) {
+                let shape = if lower_triangle { ", lower triangle" } else { "" };
+                return Err(SolveError::InvalidProblem(format!(
+                    "{what} entry ({r}, {c}) is outside the {rows}×{cols} matrix{shape}"
+                )));
+            }
+            Ok((r as i32, c as i32))
+        })
+        .collect()
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "non-string panic payload".into()
+    }
+}
+
+struct CallbackState<'p, 'o, P> {
+    problem: &'p mut P,
+    n: usize,
+    m: usize,
+    jac: Vec<(i32, i32)>,
+    hess: Vec<(i32, i32)>,
+    history: Vec<IterationStats>,
+    on_iteration: Option<&'o mut dyn FnMut(&IterationStats) -> bool>,
+    panic: Option<Box<dyn Any + Send>>,
+    last_eval_error: Option<EvalError>,
+    callback_time: Duration,
+    evaluations: usize,
+}
+
+/// Runs `body` on the state behind `user_data`, catching panics and timing it.
+/// Returns Ipopt's `Bool`: 1 on success, 0 on evaluation error, panic or earlier panic.
+fn guarded<P: NlpProblem>(
+    user_data: sys::UserDataPtr,
+    is_evaluation: bool,
+    body: impl FnOnce(&mut CallbackState<'_, '_, P>) -> Result<(), EvalError>,
+) -> sys::Bool {
+    // SAFETY: `user_data` is the `&mut CallbackState<P>` that `solve` passed to IpoptSolve;
+    // it is live for the whole solve and Ipopt calls back one at a time, so this is the only
+    // reference in use.
+    let state = unsafe { &mut *user_data.cast::<CallbackState<'_, '_, P>>() };
+    if state.panic.is_some() {
+        return 0;
+    }
+    let started = Instant::now();
+    let outcome = catch_unwind(AssertUnwindSafe(|| body(state)));
+    if is_evaluation {
+        state.callback_time += started.elapsed();
+        state.evaluations += 1;
+    }
+    match outcome {
+        Ok(Ok(())) => 1,
+        Ok(Err(e)) => {
+            state.last_eval_error = Some(e);
+            0
+        }
+        Err(payload) => {
+            state.panic = Some(payload);
+            0
+        }
+    }
+}
+
+/// Builds a slice from an Ipopt array, or an empty one for a zero length.
+///
+/// # Safety
+/// `ptr` must point to `len` valid, initialised values for the callback's duration.
+unsafe fn slice<'s>(ptr: *const f64, len: usize) -> &'s [f64] {
+    if len == 0 || ptr.is_null() {
+        &[]
+    } else {
+        // SAFETY: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+}
+
+/// Mutable variant of [`slice`].
+///
+/// # Safety
+/// `ptr` must point to `len` writable values for the callback's duration, aliased by nothing.
+unsafe fn slice_mut<'s>(ptr: *mut f64, len: usize) -> &'s mut [f64] {
+    if len == 0 || ptr.is_null() {
+        &mut []
+    } else {
+        // SAFETY: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts_mut(ptr, len) }
+    }
+}
+
+extern "C" fn eval_f<P: NlpProblem>(
+    _n: sys::Index,
+    x: *mut f64,
+    _new_x: sys::Bool,
+    obj_value: *mut f64,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    guarded::<P>(user_data, true, |s| {
+        // SAFETY: Ipopt passes x of length n and a valid pointer for the objective.
+        let x = unsafe { slice(x, s.n) };
+        let value = s.problem.objective(x)?;
+        // SAFETY: see above.
+        unsafe { *obj_value = value };
+        Ok(())
+    })
+}
+
+extern "C" fn eval_grad_f<P: NlpProblem>(
+    _n: sys::Index,
+    x: *mut f64,
+    _new_x: sys::Bool,
+    grad_f: *mut f64,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    guarded::<P>(user_data, true, |s| {
+        // SAFETY: Ipopt passes x and grad_f of length n, distinct arrays.
+        let (x, grad) = unsafe { (slice(x, s.n), slice_mut(grad_f, s.n)) };
+        s.problem.objective_gradient(x, grad)
+    })
+}
+
+extern "C" fn eval_g<P: NlpProblem>(
+    _n: sys::Index,
+    x: *mut f64,
+    _new_x: sys::Bool,
+    _m: sys::Index,
+    g: *mut f64,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    guarded::<P>(user_data, true, |s| {
+        // SAFETY: Ipopt passes x of length n and g of length m, distinct arrays.
+        let (x, g) = unsafe { (slice(x, s.n), slice_mut(g, s.m)) };
+        s.problem.constraints(x, g)
+    })
+}
+
+extern "C" fn eval_jac_g<P: NlpProblem>(
+    _n: sys::Index,
+    x: *mut f64,
+    _new_x: sys::Bool,
+    _m: sys::Index,
+    nele_jac: sys::Index,
+    i_row: *mut sys::Index,
+    j_col: *mut sys::Index,
+    values: *mut f64,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    guarded::<P>(user_data, true, |s| {
+        debug_assert_eq!(nele_jac as usize, s.jac.len());
+        if values.is_null() {
+            // SAFETY: in structure mode Ipopt passes index arrays of length nele_jac.
+            unsafe { write_structure(&s.jac, i_row, j_col) };
+            Ok(())
+        } else {
+            // SAFETY: x has length n and values nele_jac, as declared at creation.
+            let (x, v) = unsafe { (slice(x, s.n), slice_mut(values, s.jac.len())) };
+            s.problem.jacobian_values(x, v)
+        }
+    })
+}
+
+extern "C" fn eval_h<P: NlpProblem>(
+    _n: sys::Index,
+    x: *mut f64,
+    _new_x: sys::Bool,
+    obj_factor: f64,
+    _m: sys::Index,
+    lambda: *mut f64,
+    _new_lambda: sys::Bool,
+    nele_hess: sys::Index,
+    i_row: *mut sys::Index,
+    j_col: *mut sys::Index,
+    values: *mut f64,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    guarded::<P>(user_data, true, |s| {
+        debug_assert_eq!(nele_hess as usize, s.hess.len());
+        if values.is_null() {
+            // SAFETY: in structure mode Ipopt passes index arrays of length nele_hess.
+            unsafe { write_structure(&s.hess, i_row, j_col) };
+            Ok(())
+        } else {
+            // SAFETY: x has length n, lambda m and values nele_hess, as declared at creation.
+            let (x, l, v) = unsafe { (slice(x, s.n), slice(lambda, s.m), slice_mut(values, s.hess.len())) };
+            s.problem.hessian_values(x, obj_factor, l, v)
+        }
+    })
+}
+
+/// # Safety
+/// `rows` and `cols` must each point to `entries.len()` writable indices.
+unsafe fn write_structure(entries: &[(i32, i32)], rows: *mut sys::Index, cols: *mut sys::Index) {
+    // SAFETY: guaranteed by the caller.
+    let (rows, cols) = unsafe {
+        (std::slice::from_raw_parts_mut(rows, entries.len()), std::slice::from_raw_parts_mut(cols, entries.len()))
+    };
+    for ((r, c), &(er, ec)) in rows.iter_mut().zip(cols.iter_mut()).zip(entries) {
+        *r = er;
+        *c = ec;
+    }
+}
+
+extern "C" fn intermediate<P: NlpProblem>(
+    alg_mod: sys::Index,
+    iter_count: sys::Index,
+    obj_value: f64,
+    inf_pr: f64,
+    inf_du: f64,
+    mu: f64,
+    d_norm: f64,
+    regularization_size: f64,
+    alpha_du: f64,
+    alpha_pr: f64,
+    ls_trials: sys::Index,
+    user_data: sys::UserDataPtr,
+) -> sys::Bool {
+    let mut keep_going = true;
+    let ok = guarded::<P>(user_data, false, |s| {
+        let stats = IterationStats {
+            iteration: iter_count.max(0) as usize,
+            restoration: alg_mod == 1,
+            objective: obj_value,
+            inf_pr,
+            inf_du,
+            mu,
+            d_norm,
+            regularization: regularization_size,
+            alpha_du,
+            alpha_pr,
+            ls_trials: ls_trials.max(0) as usize,
+        };
+        s.history.push(stats);
+        if let Some(observer) = s.on_iteration.as_mut() {
+            keep_going = observer(&stats);
+        }
+        Ok(())
+    });
+    sys::Bool::from(ok == 1 && keep_going)
+}

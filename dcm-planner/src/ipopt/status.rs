@@ -1,0 +1,135 @@
+//! Ipopt's return codes as a Rust enum.
+
+use ipopt_sys::ApplicationReturnStatus as C;
+
+/// How an Ipopt solve ended: every `ApplicationReturnStatus` of Ipopt 3.11, and
+/// [`Status::Unknown`] for a code this crate does not know.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// Converged to the requested tolerances.
+    SolveSucceeded,
+    /// Converged only to the "acceptable" tolerances.
+    SolvedToAcceptableLevel,
+    /// The constraints appear to be infeasible (locally).
+    InfeasibleProblemDetected,
+    /// The search direction became too small to make progress.
+    SearchDirectionBecomesTooSmall,
+    /// The iterates diverged.
+    DivergingIterates,
+    /// The caller stopped the solve from the iteration callback.
+    UserRequestedStop,
+    /// A feasible point was found (square problems).
+    FeasiblePointFound,
+    /// `max_iter` was reached.
+    MaximumIterationsExceeded,
+    /// The restoration phase failed.
+    RestorationFailed,
+    /// The linear solver failed on the step computation.
+    ErrorInStepComputation,
+    /// `max_cpu_time` was reached.
+    MaximumCpuTimeExceeded,
+    /// More equality constraints than variables.
+    NotEnoughDegreesOfFreedom,
+    /// The problem definition is invalid.
+    InvalidProblemDefinition,
+    /// An option is invalid.
+    InvalidOption,
+    /// A callback returned a value that is not a number, or failed at the start.
+    InvalidNumberDetected,
+    /// Ipopt threw an exception it could not recover from.
+    UnrecoverableException,
+    /// An exception from outside Ipopt was thrown.
+    NonIpoptExceptionThrown,
+    /// Ipopt ran out of memory.
+    InsufficientMemory,
+    /// An internal error in Ipopt.
+    InternalError,
+    /// A return code this crate does not know.
+    Unknown(i32),
+}
+
+impl Status {
+    /// Converts Ipopt's return code.
+    pub fn from_code(code: i32) -> Self {
+        match code {
+            C::Solve_Succeeded => Self::SolveSucceeded,
+            C::Solved_To_Acceptable_Level => Self::SolvedToAcceptableLevel,
+            C::Infeasible_Problem_Detected => Self::InfeasibleProblemDetected,
+            C::Search_Direction_Becomes_Too_Small => Self::SearchDirectionBecomesTooSmall,
+            C::Diverging_Iterates => Self::DivergingIterates,
+            C::User_Requested_Stop => Self::UserRequestedStop,
+            C::Feasible_Point_Found => Self::FeasiblePointFound,
+            C::Maximum_Iterations_Exceeded => Self::MaximumIterationsExceeded,
+            C::Restoration_Failed => Self::RestorationFailed,
+            C::Error_In_Step_Computation => Self::ErrorInStepComputation,
+            C::Maximum_CpuTime_Exceeded => Self::MaximumCpuTimeExceeded,
+            C::Not_Enough_Degrees_Of_Freedom => Self::NotEnoughDegreesOfFreedom,
+            C::Invalid_Problem_Definition => Self::InvalidProblemDefinition,
+            C::Invalid_Option => Self::InvalidOption,
+            C::Invalid_Number_Detected => Self::InvalidNumberDetected,
+            C::Unrecoverable_Exception => Self::UnrecoverableException,
+            C::NonIpopt_Exception_Thrown => Self::NonIpoptExceptionThrown,
+            C::Insufficient_Memory => Self::InsufficientMemory,
+            C::Internal_Error => Self::InternalError,
+            other => Self::Unknown(other),
+        }
+    }
+
+    /// Whether the solve reached an optimum (to the requested or the acceptable tolerances).
+    pub fn is_optimal(self) -> bool {
+        matches!(self, Self::SolveSucceeded | Self::SolvedToAcceptableLevel)
+    }
+
+    /// Ipopt's own name of the status, as in its log (`Solve_Succeeded`, ...).
+    pub fn ipopt_name(self) -> &'static str {
+        match self {
+            Self::SolveSucceeded => "Solve_Succeeded",
+            Self::SolvedToAcceptableLevel => "Solved_To_Acceptable_Level",
+            Self::InfeasibleProblemDetected => "Infeasible_Problem_Detected",
+            Self::SearchDirectionBecomesTooSmall => "Search_Direction_Becomes_Too_Small",
+            Self::DivergingIterates => "Diverging_Iterates",
+            Self::UserRequestedStop => "User_Requested_Stop",
+            Self::FeasiblePointFound => "Feasible_Point_Found",
+            Self::MaximumIterationsExceeded => "Maximum_Iterations_Exceeded",
+            Self::RestorationFailed => "Restoration_Failed",
+            Self::ErrorInStepComputation => "Error_In_Step_Computation",
+            Self::MaximumCpuTimeExceeded => "Maximum_CpuTime_Exceeded",
+            Self::NotEnoughDegreesOfFreedom => "Not_Enough_Degrees_Of_Freedom",
+            Self::InvalidProblemDefinition => "Invalid_Problem_Definition",
+            Self::InvalidOption => "Invalid_Option",
+            Self::InvalidNumberDetected => "Invalid_Number_Detected",
+            Self::UnrecoverableException => "Unrecoverable_Exception",
+            Self::NonIpoptExceptionThrown => "NonIpopt_Exception_Thrown",
+            Self::InsufficientMemory => "Insufficient_Memory",
+            Self::InternalError => "Internal_Error",
+            Self::Unknown(_) => "Unknown",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Unknown(code) => write!(f, "Unknown ({code})"),
+            other => f.write_str(other.ipopt_name()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_code_round_trips_through_its_name() {
+        let codes = [0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199];
+        for code in codes {
+            let s = Status::from_code(code);
+            assert!(!matches!(s, Status::Unknown(_)), "code {code} unmapped");
+            assert_ne!(s.ipopt_name(), "Unknown");
+        }
+        assert_eq!(Status::from_code(42), Status::Unknown(42));
+        assert!(Status::from_code(0).is_optimal() && Status::from_code(1).is_optimal());
+        assert!(!Status::from_code(2).is_optimal());
+    }
+}

@@ -1,0 +1,301 @@
+//! The safe Ipopt layer on known problems.
+
+mod common;
+
+use common::{Hs071, Infeasible, Rosenbrock};
+use dcm_planner::ipopt::{
+    EvalError, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver, Status,
+};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+#[test]
+fn hs071_matches_the_documented_solution() {
+    let options = Options::builder().tol(1e-10).build().unwrap();
+    let s = Solver::new(&options).solve(&mut Hs071).unwrap();
+    assert_eq!(s.status, Status::SolveSucceeded);
+    assert!(close(s.objective, 17.0140171402, 1e-6), "f* = {}", s.objective);
+    let x_star = [1.0, 4.7429996, 3.8211500, 1.3794083];
+    for (x, e) in s.x.iter().zip(x_star) {
+        assert!(close(*x, e, 1e-6), "x = {:?}", s.x);
+    }
+    assert!(close(s.lambda[0], -0.5522937, 1e-6), "lambda = {:?}", s.lambda);
+    assert!(close(s.lambda[1], 0.1614686, 1e-6), "lambda = {:?}", s.lambda);
+    assert!(close(s.z_lower[0], 1.0878712, 1e-6), "z_L = {:?}", s.z_lower);
+    assert!(s.z_upper.iter().all(|z| z.abs() < 1e-6));
+    assert!(s.iterations > 0 && s.history.len() == s.iterations + 1);
+    assert!(s.evaluations > 0);
+    assert!(close(s.g[0], 25.0, 1e-6) && close(s.g[1], 40.0, 1e-6));
+}
+
+#[test]
+fn rosenbrock_without_constraints() {
+    let s = Solver::new(&Options::builder().tol(1e-12).build().unwrap())
+        .solve(&mut Rosenbrock { a: 1.0 })
+        .unwrap();
+    assert!(close(s.x[0], 1.0, 1e-6) && close(s.x[1], 1.0, 1e-6), "{:?}", s.x);
+    assert!(s.objective < 1e-12);
+    assert!(s.lambda.is_empty());
+}
+
+#[test]
+fn an_infeasible_problem_reports_infeasibility() {
+    match Solver::new(&Options::default()).solve(&mut Infeasible) {
+        Err(SolveError::NotSolved { status, last }) => {
+            assert_eq!(status, Status::InfeasibleProblemDetected);
+            assert_eq!(last.status, status);
+        }
+        other => panic!("expected infeasibility, got {other:?}"),
+    }
+}
+
+/// HS071 whose objective panics on its `after`-th evaluation.
+struct Panicking {
+    calls: usize,
+    after: usize,
+}
+
+impl NlpProblem for Panicking {
+    fn num_variables(&self) -> usize {
+        4
+    }
+    fn num_constraints(&self) -> usize {
+        2
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        Hs071.variable_bounds(l, u)
+    }
+    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        Hs071.constraint_bounds(l, u)
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        Hs071.initial_point(x)
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.calls += 1;
+        if self.calls == self.after {
+            panic!("objective exploded on call {}", self.calls);
+        }
+        Hs071.objective(x)
+    }
+    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        Hs071.objective_gradient(x, g)
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        Hs071.constraints(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        Hs071.jacobian_structure()
+    }
+    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        Hs071.jacobian_values(x, v)
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        Hs071.hessian_structure()
+    }
+    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        Hs071.hessian_values(x, s, l, v)
+    }
+}
+
+#[test]
+fn a_panicking_callback_ends_the_solve_with_an_error() {
+    for after in [1, 5] {
+        let mut p = Panicking { calls: 0, after };
+        match Solver::new(&Options::default()).solve(&mut p) {
+            Err(SolveError::CallbackPanicked(msg)) => {
+                assert!(msg.contains("objective exploded"), "{msg}")
+            }
+            other => panic!("expected a caught panic, got {other:?}"),
+        }
+        // The solve stopped: the panicking callback was not called again.
+        assert_eq!(p.calls, after);
+    }
+    // The layer is usable afterwards.
+    assert!(Solver::new(&Options::default()).solve(&mut Hs071).is_ok());
+}
+
+/// Rosenbrock whose constraints... no: whose objective fails everywhere.
+struct Failing;
+
+impl NlpProblem for Failing {
+    fn num_variables(&self) -> usize {
+        2
+    }
+    fn num_constraints(&self) -> usize {
+        0
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        Rosenbrock { a: 1.0 }.variable_bounds(l, u)
+    }
+    fn constraint_bounds(&self, _: &mut [f64], _: &mut [f64]) {}
+    fn initial_point(&self, x: &mut [f64]) {
+        x.fill(0.0)
+    }
+    fn objective(&mut self, _: &[f64]) -> Result<f64, EvalError> {
+        Err(EvalError("objective undefined here".into()))
+    }
+    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        Rosenbrock { a: 1.0 }.objective_gradient(x, g)
+    }
+    fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+        Ok(())
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        vec![]
+    }
+    fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+        Ok(())
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        Rosenbrock { a: 1.0 }.hessian_structure()
+    }
+    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        Rosenbrock { a: 1.0 }.hessian_values(x, s, l, v)
+    }
+}
+
+#[test]
+fn an_evaluation_error_is_reported_not_solved() {
+    match Solver::new(&Options::default()).solve(&mut Failing) {
+        Err(SolveError::NotSolved { status, last }) => {
+            assert!(!status.is_optimal());
+            assert_eq!(last.last_eval_error, Some(EvalError("objective undefined here".into())));
+        }
+        other => panic!("expected a failed solve, got {other:?}"),
+    }
+}
+
+#[test]
+fn warm_start_from_the_optimum_needs_fewer_iterations() {
+    let options = Options::builder().tol(1e-10).build().unwrap();
+    let cold = Solver::new(&options).solve(&mut Hs071).unwrap();
+    let warm_options = Options::builder().tol(1e-10).mu_init(1e-9).build().unwrap();
+    let start = cold.warm_start();
+    let warm = Solver::new(&warm_options).warm_start(&start).solve(&mut Hs071).unwrap();
+    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
+    assert!(close(warm.objective, cold.objective, 1e-8));
+}
+
+#[test]
+fn the_iteration_observer_sees_every_iteration_and_can_stop() {
+    let mut seen = Vec::new();
+    let mut observer = |s: &dcm_planner::ipopt::IterationStats| {
+        seen.push(s.iteration);
+        s.iteration < 2
+    };
+    let result = Solver::new(&Options::default()).on_iteration(&mut observer).solve(&mut Hs071);
+    match result {
+        Err(SolveError::NotSolved { status, last }) => {
+            assert_eq!(status, Status::UserRequestedStop);
+            assert_eq!(last.iterations, 2);
+        }
+        other => panic!("expected a stop, got {other:?}"),
+    }
+    assert_eq!(seen, vec![0, 1, 2]);
+}
+
+#[test]
+fn options_are_validated() {
+    assert!(matches!(Options::builder().tol(0.0).build(), Err(OptionError::OutOfRange { name: "tol", .. })));
+    assert!(matches!(Options::builder().print_level(13).build(), Err(OptionError::OutOfRange { .. })));
+    assert!(Options::builder().max_iter(-1).build().is_err());
+    assert!(Options::builder().tol(f64::NAN).build().is_err());
+    assert!(Options::builder().options_file("/nonexistent/ipopt.opt").build().is_err());
+
+    let unknown = Options::builder().raw("no_such_option", OptionValue::Int(3)).build().unwrap();
+    match Solver::new(&unknown).solve(&mut Hs071) {
+        Err(SolveError::Option(OptionError::Rejected { name, .. })) => assert_eq!(name, "no_such_option"),
+        other => panic!("expected a rejected option, got {other:?}"),
+    }
+    let bad_value = Options::builder().raw("mu_strategy", OptionValue::Str("sideways".into())).build().unwrap();
+    assert!(matches!(Solver::new(&bad_value).solve(&mut Hs071), Err(SolveError::Option(_))));
+    let good = Options::builder().raw("mu_strategy", OptionValue::Str("adaptive".into())).build().unwrap();
+    assert!(Solver::new(&good).solve(&mut Hs071).is_ok());
+}
+
+#[test]
+fn a_log_file_gets_the_iteration_log() {
+    let dir = std::env::temp_dir().join(format!("ipopt-layer-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("ipopt.log");
+    let options = Options::builder().log_file(&log, 5).build().unwrap();
+    Solver::new(&options).solve(&mut Hs071).unwrap();
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.contains("EXIT: Optimal Solution Found"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn inconsistent_structures_are_rejected() {
+    struct BadHessian;
+    impl NlpProblem for BadHessian {
+        fn num_variables(&self) -> usize {
+            2
+        }
+        fn num_constraints(&self) -> usize {
+            0
+        }
+        fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+            Rosenbrock { a: 1.0 }.variable_bounds(l, u)
+        }
+        fn constraint_bounds(&self, _: &mut [f64], _: &mut [f64]) {}
+        fn initial_point(&self, x: &mut [f64]) {
+            x.fill(0.0)
+        }
+        fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+            Rosenbrock { a: 1.0 }.objective(x)
+        }
+        fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+            Rosenbrock { a: 1.0 }.objective_gradient(x, g)
+        }
+        fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![]
+        }
+        fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 1)] // upper triangle: invalid
+        }
+        fn hessian_values(&mut self, _: &[f64], _: f64, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+            Ok(())
+        }
+    }
+    assert!(matches!(Solver::new(&Options::default()).solve(&mut BadHessian), Err(SolveError::InvalidProblem(_))));
+}
+
+#[test]
+fn solves_from_eight_threads_at_once_are_all_exact() {
+    let options = Options::builder().tol(1e-12).build().unwrap();
+    // Sequential references first.
+    let reference: Vec<Vec<f64>> = (0..8)
+        .map(|i| Solver::new(&options).solve(&mut Rosenbrock { a: 0.5 + i as f64 * 0.25 }).unwrap().x)
+        .collect();
+    let hs_reference = Solver::new(&options).solve(&mut Hs071).unwrap().x;
+    std::thread::scope(|scope| {
+        for i in 0..8 {
+            let options = &options;
+            let reference = &reference;
+            let hs_reference = &hs_reference;
+            scope.spawn(move || {
+                for round in 0..20 {
+                    if (i + round) % 4 == 0 {
+                        let s = Solver::new(options).solve(&mut Hs071).unwrap();
+                        assert_eq!(&s.x, hs_reference, "thread {i} round {round}");
+                    } else {
+                        let a = 0.5 + i as f64 * 0.25;
+                        let s = Solver::new(options).solve(&mut Rosenbrock { a }).unwrap();
+                        assert_eq!(s.x, reference[i], "thread {i} round {round}");
+                        assert!(close(s.x[0], a, 1e-6) && close(s.x[1], a * a, 1e-6));
+                    }
+                }
+            });
+        }
+    });
+}

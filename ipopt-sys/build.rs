@@ -1,0 +1,68 @@
+//! Finds the system Ipopt with pkg-config and generates bindings to its C interface.
+//!
+//! No logic beyond that: a missing Ipopt, pkg-config or libclang stops the build with one
+//! message that names the Debian packages to install.
+
+use std::env;
+use std::path::PathBuf;
+use std::process::exit;
+
+const APT_HINT: &str = "apt-get install coinor-libipopt-dev pkg-config libclang-dev";
+
+fn fail(what: &str) -> ! {
+    eprintln!(
+        "\nerror: ipopt-sys: {what}\n\
+         On Debian or Ubuntu, install the missing system packages with:\n\n    {APT_HINT}\n"
+    );
+    println!("cargo::error=ipopt-sys: {what}; install them with `{APT_HINT}`");
+    exit(1);
+}
+
+fn main() {
+    println!("cargo::rerun-if-changed=wrapper.h");
+    println!("cargo::rerun-if-env-changed=PKG_CONFIG_PATH");
+
+    let pkg_config_bin = env::var("PKG_CONFIG").unwrap_or_else(|_| "pkg-config".into());
+    if std::process::Command::new(pkg_config_bin).arg("--version").output().is_err() {
+        fail("pkg-config was not found");
+    }
+    // Link only libipopt itself: the shared library already carries its own dependencies
+    // (MUMPS, LAPACK, BLAS), and linking those by name would need their -dev symlinks too.
+    let lib = match pkg_config::Config::new()
+        .atleast_version("3.11")
+        .cargo_metadata(false)
+        .probe("ipopt")
+    {
+        Ok(lib) => lib,
+        Err(e) => fail(&format!("Ipopt (>= 3.11) was not found by pkg-config ({e})")),
+    };
+    for dir in &lib.link_paths {
+        println!("cargo::rustc-link-search=native={}", dir.display());
+    }
+    println!("cargo::rustc-link-lib=dylib=ipopt");
+    // Exported to dependents as DEP_IPOPT_VERSION.
+    println!("cargo::metadata=version={}", lib.version);
+    println!("cargo::rustc-env=IPOPT_SYS_VERSION={}", lib.version);
+
+    if std::panic::catch_unwind(bindgen::clang_version).is_err() {
+        fail("libclang (needed by bindgen) was not found");
+    }
+    let builder = bindgen::Builder::default()
+        .header("wrapper.h")
+        .clang_args(lib.include_paths.iter().map(|p| format!("-I{}", p.display())))
+        .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|AddIpopt.*Option|OpenIpoptOutputFile|SetIpoptProblemScaling|SetIntermediateCallback|IpoptSolve")
+        .allowlist_type("ApplicationReturnStatus|AlgorithmMode|Eval_.*_CB|Intermediate_CB|Number|Index|Int|Bool|IpoptProblem|UserDataPtr")
+        // Constants, not Rust enums: a value Ipopt adds later must not be undefined behaviour.
+        .constified_enum_module("ApplicationReturnStatus|AlgorithmMode")
+        .layout_tests(false);
+    let bindings = match builder.generate() {
+        Ok(b) => b,
+        Err(e) => fail(&format!(
+            "could not generate bindings to IpStdCInterface.h ({e}); are the Ipopt headers and libclang installed?"
+        )),
+    };
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    bindings
+        .write_to_file(out.join("bindings.rs"))
+        .expect("OUT_DIR is writable");
+}
