@@ -23,7 +23,11 @@ fn main() {
     println!("cargo::rerun-if-env-changed=PKG_CONFIG_PATH");
 
     let pkg_config_bin = env::var("PKG_CONFIG").unwrap_or_else(|_| "pkg-config".into());
-    if std::process::Command::new(pkg_config_bin).arg("--version").output().is_err() {
+    if std::process::Command::new(pkg_config_bin)
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         fail("pkg-config was not found");
     }
     // Link only libipopt itself: the shared library already carries its own dependencies
@@ -34,7 +38,9 @@ fn main() {
         .probe("ipopt")
     {
         Ok(lib) => lib,
-        Err(e) => fail(&format!("Ipopt (>= 3.11) was not found by pkg-config ({e})")),
+        Err(e) => fail(&format!(
+            "Ipopt (>= 3.11) was not found by pkg-config ({e})"
+        )),
     };
     for dir in &lib.link_paths {
         println!("cargo::rustc-link-search=native={}", dir.display());

@@ -1,4 +1,28 @@
 //! Non-linear DCM trajectory optimisation with a variable centre-of-mass height.
+//!
+//! This crate implements the planner of *Non-Linear DCM Trajectory Optimization with Variable
+//! Center of Mass Height* (iCub, IIT): given footsteps and their timing, it plans the
+//! divergent component of motion `ξ`, the pendulum frequency `ω`, the virtual repellent point
+//! and from them the eCMP and the CoM, by solving the multiple-shooting NLP of the paper's
+//! Sec. III with Ipopt and exact, hand-coded sparse derivatives.
+//!
+//! - [`plan`]: the footstep plan in memory and its validation.
+//! - [`geometry`]: convex hulls and support regions.
+//! - [`reference`]: the DCM reference `ξ*`.
+//! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
+//! - [`ipopt`]: the safe, generic Ipopt layer.
+//! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
 #![warn(missing_docs)]
 
+pub mod geometry;
 pub mod ipopt;
+pub mod plan;
+mod planner;
+pub mod reference;
+pub mod scenarios;
+mod trajectory;
+pub mod transcription;
+pub mod verify;
+
+pub use planner::{FREQUENCY_MINIMUM, PlanError, Planner, PlannerSettings, Transcription};
+pub use trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};

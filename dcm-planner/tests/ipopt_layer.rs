@@ -16,14 +16,30 @@ fn hs071_matches_the_documented_solution() {
     let options = Options::builder().tol(1e-10).build().unwrap();
     let s = Solver::new(&options).solve(&mut Hs071).unwrap();
     assert_eq!(s.status, Status::SolveSucceeded);
-    assert!(close(s.objective, 17.0140171402, 1e-6), "f* = {}", s.objective);
+    assert!(
+        close(s.objective, 17.0140171402, 1e-6),
+        "f* = {}",
+        s.objective
+    );
     let x_star = [1.0, 4.7429996, 3.8211500, 1.3794083];
     for (x, e) in s.x.iter().zip(x_star) {
         assert!(close(*x, e, 1e-6), "x = {:?}", s.x);
     }
-    assert!(close(s.lambda[0], -0.5522937, 1e-6), "lambda = {:?}", s.lambda);
-    assert!(close(s.lambda[1], 0.1614686, 1e-6), "lambda = {:?}", s.lambda);
-    assert!(close(s.z_lower[0], 1.0878712, 1e-6), "z_L = {:?}", s.z_lower);
+    assert!(
+        close(s.lambda[0], -0.5522937, 1e-6),
+        "lambda = {:?}",
+        s.lambda
+    );
+    assert!(
+        close(s.lambda[1], 0.1614686, 1e-6),
+        "lambda = {:?}",
+        s.lambda
+    );
+    assert!(
+        close(s.z_lower[0], 1.0878712, 1e-6),
+        "z_L = {:?}",
+        s.z_lower
+    );
     assert!(s.z_upper.iter().all(|z| z.abs() < 1e-6));
     assert!(s.iterations > 0 && s.history.len() == s.iterations + 1);
     assert!(s.evaluations > 0);
@@ -35,7 +51,11 @@ fn rosenbrock_without_constraints() {
     let s = Solver::new(&Options::builder().tol(1e-12).build().unwrap())
         .solve(&mut Rosenbrock { a: 1.0 })
         .unwrap();
-    assert!(close(s.x[0], 1.0, 1e-6) && close(s.x[1], 1.0, 1e-6), "{:?}", s.x);
+    assert!(
+        close(s.x[0], 1.0, 1e-6) && close(s.x[1], 1.0, 1e-6),
+        "{:?}",
+        s.x
+    );
     assert!(s.objective < 1e-12);
     assert!(s.lambda.is_empty());
 }
@@ -95,7 +115,13 @@ impl NlpProblem for Panicking {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         Hs071.hessian_structure()
     }
-    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
         Hs071.hessian_values(x, s, l, v)
     }
 }
@@ -152,7 +178,13 @@ impl NlpProblem for Failing {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         Rosenbrock { a: 1.0 }.hessian_structure()
     }
-    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
         Rosenbrock { a: 1.0 }.hessian_values(x, s, l, v)
     }
 }
@@ -162,7 +194,10 @@ fn an_evaluation_error_is_reported_not_solved() {
     match Solver::new(&Options::default()).solve(&mut Failing) {
         Err(SolveError::NotSolved { status, last }) => {
             assert!(!status.is_optimal());
-            assert_eq!(last.last_eval_error, Some(EvalError("objective undefined here".into())));
+            assert_eq!(
+                last.last_eval_error,
+                Some(EvalError("objective undefined here".into()))
+            );
         }
         other => panic!("expected a failed solve, got {other:?}"),
     }
@@ -174,8 +209,16 @@ fn warm_start_from_the_optimum_needs_fewer_iterations() {
     let cold = Solver::new(&options).solve(&mut Hs071).unwrap();
     let warm_options = Options::builder().tol(1e-10).mu_init(1e-9).build().unwrap();
     let start = cold.warm_start();
-    let warm = Solver::new(&warm_options).warm_start(&start).solve(&mut Hs071).unwrap();
-    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
+    let warm = Solver::new(&warm_options)
+        .warm_start(&start)
+        .solve(&mut Hs071)
+        .unwrap();
+    assert!(
+        warm.iterations < cold.iterations,
+        "warm {} vs cold {}",
+        warm.iterations,
+        cold.iterations
+    );
     assert!(close(warm.objective, cold.objective, 1e-8));
 }
 
@@ -186,7 +229,9 @@ fn the_iteration_observer_sees_every_iteration_and_can_stop() {
         seen.push(s.iteration);
         s.iteration < 2
     };
-    let result = Solver::new(&Options::default()).on_iteration(&mut observer).solve(&mut Hs071);
+    let result = Solver::new(&Options::default())
+        .on_iteration(&mut observer)
+        .solve(&mut Hs071);
     match result {
         Err(SolveError::NotSolved { status, last }) => {
             assert_eq!(status, Status::UserRequestedStop);
@@ -199,20 +244,45 @@ fn the_iteration_observer_sees_every_iteration_and_can_stop() {
 
 #[test]
 fn options_are_validated() {
-    assert!(matches!(Options::builder().tol(0.0).build(), Err(OptionError::OutOfRange { name: "tol", .. })));
-    assert!(matches!(Options::builder().print_level(13).build(), Err(OptionError::OutOfRange { .. })));
+    assert!(matches!(
+        Options::builder().tol(0.0).build(),
+        Err(OptionError::OutOfRange { name: "tol", .. })
+    ));
+    assert!(matches!(
+        Options::builder().print_level(13).build(),
+        Err(OptionError::OutOfRange { .. })
+    ));
     assert!(Options::builder().max_iter(-1).build().is_err());
     assert!(Options::builder().tol(f64::NAN).build().is_err());
-    assert!(Options::builder().options_file("/nonexistent/ipopt.opt").build().is_err());
+    assert!(
+        Options::builder()
+            .options_file("/nonexistent/ipopt.opt")
+            .build()
+            .is_err()
+    );
 
-    let unknown = Options::builder().raw("no_such_option", OptionValue::Int(3)).build().unwrap();
+    let unknown = Options::builder()
+        .raw("no_such_option", OptionValue::Int(3))
+        .build()
+        .unwrap();
     match Solver::new(&unknown).solve(&mut Hs071) {
-        Err(SolveError::Option(OptionError::Rejected { name, .. })) => assert_eq!(name, "no_such_option"),
+        Err(SolveError::Option(OptionError::Rejected { name, .. })) => {
+            assert_eq!(name, "no_such_option")
+        }
         other => panic!("expected a rejected option, got {other:?}"),
     }
-    let bad_value = Options::builder().raw("mu_strategy", OptionValue::Str("sideways".into())).build().unwrap();
-    assert!(matches!(Solver::new(&bad_value).solve(&mut Hs071), Err(SolveError::Option(_))));
-    let good = Options::builder().raw("mu_strategy", OptionValue::Str("adaptive".into())).build().unwrap();
+    let bad_value = Options::builder()
+        .raw("mu_strategy", OptionValue::Str("sideways".into()))
+        .build()
+        .unwrap();
+    assert!(matches!(
+        Solver::new(&bad_value).solve(&mut Hs071),
+        Err(SolveError::Option(_))
+    ));
+    let good = Options::builder()
+        .raw("mu_strategy", OptionValue::Str("adaptive".into()))
+        .build()
+        .unwrap();
     assert!(Solver::new(&good).solve(&mut Hs071).is_ok());
 }
 
@@ -263,11 +333,20 @@ fn inconsistent_structures_are_rejected() {
         fn hessian_structure(&self) -> Vec<(usize, usize)> {
             vec![(0, 1)] // upper triangle: invalid
         }
-        fn hessian_values(&mut self, _: &[f64], _: f64, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
+        fn hessian_values(
+            &mut self,
+            _: &[f64],
+            _: f64,
+            _: &[f64],
+            _: &mut [f64],
+        ) -> Result<(), EvalError> {
             Ok(())
         }
     }
-    assert!(matches!(Solver::new(&Options::default()).solve(&mut BadHessian), Err(SolveError::InvalidProblem(_))));
+    assert!(matches!(
+        Solver::new(&Options::default()).solve(&mut BadHessian),
+        Err(SolveError::InvalidProblem(_))
+    ));
 }
 
 #[test]
@@ -275,7 +354,14 @@ fn solves_from_eight_threads_at_once_are_all_exact() {
     let options = Options::builder().tol(1e-12).build().unwrap();
     // Sequential references first.
     let reference: Vec<Vec<f64>> = (0..8)
-        .map(|i| Solver::new(&options).solve(&mut Rosenbrock { a: 0.5 + i as f64 * 0.25 }).unwrap().x)
+        .map(|i| {
+            Solver::new(&options)
+                .solve(&mut Rosenbrock {
+                    a: 0.5 + i as f64 * 0.25,
+                })
+                .unwrap()
+                .x
+        })
         .collect();
     let hs_reference = Solver::new(&options).solve(&mut Hs071).unwrap().x;
     std::thread::scope(|scope| {

@@ -15,7 +15,11 @@ fn an_ipopt_opt_in_the_working_directory_changes_nothing_unless_asked_for() {
     std::env::set_current_dir(&dir).unwrap();
 
     let plain = Solver::new(&Options::default()).solve(&mut Hs071);
-    let asked = Options::builder().options_file(dir.join("ipopt.opt")).print_level(0).build().unwrap();
+    let asked = Options::builder()
+        .options_file(dir.join("ipopt.opt"))
+        .print_level(0)
+        .build()
+        .unwrap();
     let with_file = Solver::new(&asked).solve(&mut Hs071);
 
     std::env::set_current_dir(before).unwrap();

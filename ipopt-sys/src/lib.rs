@@ -4,7 +4,12 @@
 //! Raw bindings only: the safe layer lives in `dcm-planner`'s `ipopt` module. The Ipopt
 //! version this crate was built against is [`IPOPT_VERSION`], and dependents' build scripts
 //! see it as `DEP_IPOPT_VERSION`.
-#![allow(non_upper_case_globals, non_camel_case_types, non_snake_case, missing_docs)]
+#![allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    missing_docs
+)]
 
 include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
 

@@ -111,7 +111,9 @@ impl Default for Options {
 impl Options {
     /// A builder starting from the defaults.
     pub fn builder() -> OptionsBuilder {
-        OptionsBuilder { options: Self::default() }
+        OptionsBuilder {
+            options: Self::default(),
+        }
     }
     /// Console print level (0 = silent).
     pub fn print_level(&self) -> i32 {
@@ -143,14 +145,22 @@ impl Options {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(OptionError::OutOfRange { name, value: v.to_string(), expected: "a finite number > 0" })
+                Err(OptionError::OutOfRange {
+                    name,
+                    value: v.to_string(),
+                    expected: "a finite number > 0",
+                })
             }
         }
         fn level(name: &'static str, v: i32) -> Result<(), OptionError> {
             if (0..=12).contains(&v) {
                 Ok(())
             } else {
-                Err(OptionError::OutOfRange { name, value: v.to_string(), expected: "0 to 12" })
+                Err(OptionError::OutOfRange {
+                    name,
+                    value: v.to_string(),
+                    expected: "0 to 12",
+                })
             }
         }
         level("print_level", self.print_level)?;
@@ -171,16 +181,27 @@ impl Options {
         }
         if let Some(path) = &self.options_file {
             if !path.is_file() {
-                return Err(OptionError::OptionsFile { path: path.clone(), reason: "not a readable file".into() });
+                return Err(OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "not a readable file".into(),
+                });
             }
             if path.to_str().is_none() {
-                return Err(OptionError::OptionsFile { path: path.clone(), reason: "path is not UTF-8".into() });
+                return Err(OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "path is not UTF-8".into(),
+                });
             }
         }
         for (name, value) in &self.raw {
-            let bad_text = name.is_empty() || name.contains('\0') || matches!(value, OptionValue::Str(s) if s.contains('\0'));
+            let bad_text = name.is_empty()
+                || name.contains('\0')
+                || matches!(value, OptionValue::Str(s) if s.contains('\0'));
             if bad_text || matches!(value, OptionValue::Num(v) if v.is_nan()) {
-                return Err(OptionError::Rejected { name: name.clone(), value: value.to_string() });
+                return Err(OptionError::Rejected {
+                    name: name.clone(),
+                    value: value.to_string(),
+                });
             }
         }
         Ok(())
@@ -209,7 +230,12 @@ impl Options {
             ("mu_init".to_string(), Num(self.mu_init)),
             (
                 "print_timing_statistics".to_string(),
-                Str(if self.print_timing_statistics { "yes" } else { "no" }.into()),
+                Str(if self.print_timing_statistics {
+                    "yes"
+                } else {
+                    "no"
+                }
+                .into()),
             ),
         ];
         // Ipopt 3.11 silently reads `ipopt.opt` from the working directory unless told

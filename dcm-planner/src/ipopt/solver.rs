@@ -157,7 +157,11 @@ pub struct Solver<'a> {
 impl<'a> Solver<'a> {
     /// A solver with these options, cold-started.
     pub fn new(options: &'a Options) -> Self {
-        Self { options, warm_start: None, on_iteration: None }
+        Self {
+            options,
+            warm_start: None,
+            on_iteration: None,
+        }
     }
 
     /// Starts from these primal and dual values (Ipopt's `warm_start_init_point`).
@@ -178,12 +182,16 @@ impl<'a> Solver<'a> {
         let n = problem.num_variables();
         let m = problem.num_constraints();
         let to_index = |v: usize, what: &str| {
-            i32::try_from(v).map_err(|_| SolveError::InvalidProblem(format!("{what} {v} exceeds Ipopt's index range")))
+            i32::try_from(v).map_err(|_| {
+                SolveError::InvalidProblem(format!("{what} {v} exceeds Ipopt's index range"))
+            })
         };
         let n_i = to_index(n, "number of variables")?;
         let m_i = to_index(m, "number of constraints")?;
         if n == 0 {
-            return Err(SolveError::InvalidProblem("the problem has no variables".into()));
+            return Err(SolveError::InvalidProblem(
+                "the problem has no variables".into(),
+            ));
         }
 
         let mut x_l = vec![0.0; n];
@@ -194,12 +202,16 @@ impl<'a> Solver<'a> {
         problem.constraint_bounds(&mut g_l, &mut g_u);
         for (i, (l, u)) in x_l.iter().zip(&x_u).enumerate() {
             if l.is_nan() || u.is_nan() || l > u {
-                return Err(SolveError::InvalidProblem(format!("variable {i} has bounds [{l}, {u}]")));
+                return Err(SolveError::InvalidProblem(format!(
+                    "variable {i} has bounds [{l}, {u}]"
+                )));
             }
         }
         for (i, (l, u)) in g_l.iter().zip(&g_u).enumerate() {
             if l.is_nan() || u.is_nan() || l > u {
-                return Err(SolveError::InvalidProblem(format!("constraint {i} has bounds [{l}, {u}]")));
+                return Err(SolveError::InvalidProblem(format!(
+                    "constraint {i} has bounds [{l}, {u}]"
+                )));
             }
         }
 
@@ -214,8 +226,14 @@ impl<'a> Solver<'a> {
         let mut z_upper = vec![0.0; n];
         match self.warm_start {
             Some(start) => {
-                if start.x.len() != n || start.lambda.len() != m || start.z_lower.len() != n || start.z_upper.len() != n {
-                    return Err(SolveError::InvalidProblem("warm start has the wrong sizes".into()));
+                if start.x.len() != n
+                    || start.lambda.len() != m
+                    || start.z_lower.len() != n
+                    || start.z_upper.len() != n
+                {
+                    return Err(SolveError::InvalidProblem(
+                        "warm start has the wrong sizes".into(),
+                    ));
                 }
                 x.copy_from_slice(&start.x);
                 lambda.copy_from_slice(&start.lambda);
@@ -227,13 +245,18 @@ impl<'a> Solver<'a> {
 
         let mut options = self.options.to_ipopt();
         if self.warm_start.is_some() {
-            options.push(("warm_start_init_point".into(), OptionValue::Str("yes".into())));
+            options.push((
+                "warm_start_init_point".into(),
+                OptionValue::Str("yes".into()),
+            ));
         }
         let c_options = options
             .into_iter()
             .map(|(name, value)| {
-                let c_name = CString::new(name.clone())
-                    .map_err(|_| OptionError::Rejected { name: name.clone(), value: value.to_string() })?;
+                let c_name = CString::new(name.clone()).map_err(|_| OptionError::Rejected {
+                    name: name.clone(),
+                    value: value.to_string(),
+                })?;
                 Ok((name, c_name, value))
             })
             .collect::<Result<Vec<_>, OptionError>>()?;
@@ -268,7 +291,9 @@ impl<'a> Solver<'a> {
 
         let mut objective = 0.0;
         let mut g = vec![0.0; m];
-        let guard = IPOPT_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let guard = IPOPT_LOCK
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
         // SAFETY: the bound arrays have lengths n and m as declared; Ipopt copies them. The
         // callbacks are `extern "C"` functions with the exact signatures of the typedefs.
         let handle = unsafe {
@@ -291,7 +316,9 @@ impl<'a> Solver<'a> {
         };
         if handle.is_null() {
             drop(guard);
-            return Err(SolveError::InvalidProblem("Ipopt refused to create the problem".into()));
+            return Err(SolveError::InvalidProblem(
+                "Ipopt refused to create the problem".into(),
+            ));
         }
         let problem_handle = ProblemHandle(handle);
 
@@ -301,21 +328,38 @@ impl<'a> Solver<'a> {
             let accepted = unsafe {
                 match value {
                     OptionValue::Str(s) => {
-                        let c_value = CString::new(s.as_str())
-                            .map_err(|_| OptionError::Rejected { name: name.clone(), value: value.to_string() })?;
-                        sys::AddIpoptStrOption(problem_handle.0, c_name.as_ptr().cast_mut(), c_value.as_ptr().cast_mut())
+                        let c_value =
+                            CString::new(s.as_str()).map_err(|_| OptionError::Rejected {
+                                name: name.clone(),
+                                value: value.to_string(),
+                            })?;
+                        sys::AddIpoptStrOption(
+                            problem_handle.0,
+                            c_name.as_ptr().cast_mut(),
+                            c_value.as_ptr().cast_mut(),
+                        )
                     }
-                    OptionValue::Num(v) => sys::AddIpoptNumOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v),
-                    OptionValue::Int(v) => sys::AddIpoptIntOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v),
+                    OptionValue::Num(v) => {
+                        sys::AddIpoptNumOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v)
+                    }
+                    OptionValue::Int(v) => {
+                        sys::AddIpoptIntOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v)
+                    }
                 }
             };
             if accepted == 0 {
-                return Err(OptionError::Rejected { name: name.clone(), value: value.to_string() }.into());
+                return Err(OptionError::Rejected {
+                    name: name.clone(),
+                    value: value.to_string(),
+                }
+                .into());
             }
         }
         if let Some((path, level)) = &log_file {
             // SAFETY: live handle; NUL-terminated path that Ipopt copies.
-            let opened = unsafe { sys::OpenIpoptOutputFile(problem_handle.0, path.as_ptr().cast_mut(), *level) };
+            let opened = unsafe {
+                sys::OpenIpoptOutputFile(problem_handle.0, path.as_ptr().cast_mut(), *level)
+            };
             if opened == 0 {
                 return Err(OptionError::OptionsFile {
                     path: path.to_string_lossy().into_owned().into(),
@@ -348,7 +392,9 @@ impl<'a> Solver<'a> {
         drop(guard);
 
         if let Some(payload) = state.panic.take() {
-            return Err(SolveError::CallbackPanicked(panic_message(payload.as_ref())));
+            return Err(SolveError::CallbackPanicked(panic_message(
+                payload.as_ref(),
+            )));
         }
         let status = Status::from_code(code);
         let solution = Solution {
@@ -367,12 +413,19 @@ impl<'a> Solver<'a> {
             last_eval_error: state.last_eval_error,
         };
         if status == Status::InvalidOption {
-            return Err(OptionError::Rejected { name: "(options file)".into(), value: "see Ipopt's log".into() }.into());
+            return Err(OptionError::Rejected {
+                name: "(options file)".into(),
+                value: "see Ipopt's log".into(),
+            }
+            .into());
         }
         if status.is_optimal() {
             Ok(solution)
         } else {
-            Err(SolveError::NotSolved { status, last: Box::new(solution) })
+            Err(SolveError::NotSolved {
+                status,
+                last: Box::new(solution),
+            })
         }
     }
 }
@@ -398,7 +451,11 @@ fn to_c_structure(
         .iter()
         .map(|&(r, c)| {
             if r >= rows || c >= cols || (lower_triangle && c > r) {
-                let shape = if lower_triangle { ", lower triangle" } else { "" };
+                let shape = if lower_triangle {
+                    ", lower triangle"
+                } else {
+                    ""
+                };
                 return Err(SolveError::InvalidProblem(format!(
                     "{what} entry ({r}, {c}) is outside the {rows}×{cols} matrix{shape}"
                 )));
@@ -584,7 +641,13 @@ extern "C" fn eval_h<P: NlpProblem>(
             Ok(())
         } else {
             // SAFETY: x has length n, lambda m and values nele_hess, as declared at creation.
-            let (x, l, v) = unsafe { (slice(x, s.n), slice(lambda, s.m), slice_mut(values, s.hess.len())) };
+            let (x, l, v) = unsafe {
+                (
+                    slice(x, s.n),
+                    slice(lambda, s.m),
+                    slice_mut(values, s.hess.len()),
+                )
+            };
             s.problem.hessian_values(x, obj_factor, l, v)
         }
     })
@@ -595,7 +658,10 @@ extern "C" fn eval_h<P: NlpProblem>(
 unsafe fn write_structure(entries: &[(i32, i32)], rows: *mut sys::Index, cols: *mut sys::Index) {
     // SAFETY: guaranteed by the caller.
     let (rows, cols) = unsafe {
-        (std::slice::from_raw_parts_mut(rows, entries.len()), std::slice::from_raw_parts_mut(cols, entries.len()))
+        (
+            std::slice::from_raw_parts_mut(rows, entries.len()),
+            std::slice::from_raw_parts_mut(cols, entries.len()),
+        )
     };
     for ((r, c), &(er, ec)) in rows.iter_mut().zip(cols.iter_mut()).zip(entries) {
         *r = er;

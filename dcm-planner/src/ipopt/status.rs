@@ -122,7 +122,9 @@ mod tests {
 
     #[test]
     fn every_code_round_trips_through_its_name() {
-        let codes = [0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199];
+        let codes = [
+            0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199,
+        ];
         for code in codes {
             let s = Status::from_code(code);
             assert!(!matches!(s, Status::Unknown(_)), "code {code} unmapped");

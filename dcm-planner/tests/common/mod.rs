@@ -55,7 +55,13 @@ impl NlpProblem for Hs071 {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         (0..4).flat_map(|r| (0..=r).map(move |c| (r, c))).collect()
     }
-    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
         v[0] = s * 2.0 * x[3] + l[1] * 2.0;
         v[1] = s * x[3] + l[0] * x[2] * x[3];
         v[2] = l[1] * 2.0;
@@ -110,7 +116,13 @@ impl NlpProblem for Rosenbrock {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         vec![(0, 0), (1, 0), (1, 1)]
     }
-    fn hessian_values(&mut self, x: &[f64], s: f64, _: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        _: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
         v[0] = s * (2.0 - 400.0 * x[1] + 1200.0 * x[0] * x[0]);
         v[1] = s * (-400.0 * x[0]);
         v[2] = s * 200.0;
@@ -162,7 +174,13 @@ impl NlpProblem for Infeasible {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         vec![(0, 0), (1, 1)]
     }
-    fn hessian_values(&mut self, _: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        _: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
         v[0] = 2.0 * s + 2.0 * l[0];
         v[1] = 2.0 * s + 2.0 * l[0];
         Ok(())

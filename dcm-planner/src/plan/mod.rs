@@ -1,0 +1,231 @@
+//! The footstep plan in memory: what the planner is asked to do. Buildable in code; the
+//! `dcm-plan` command builds it from YAML.
+
+mod phases;
+mod validate;
+
+pub use phases::{ContactPhase, TimeGrid};
+pub use validate::{DEFAULT_MAX_NODES, ValidationError};
+
+/// Tolerance of the phase test: a node within this of a contact switch counts as after it,
+/// so round-off in `t₀ + k·δt` never moves a node across a phase boundary.
+pub const TIME_EPSILON: f64 = 1e-9;
+/// Soles whose heights differ by less than this stand at one height (2-D support).
+pub const HEIGHT_EPSILON: f64 = 1e-6;
+
+/// The integrator of the multiple-shooting transcription.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Explicit Euler, as in the paper.
+    #[default]
+    Euler,
+    /// Exact integration of the DCM dynamics with the inputs held over the interval.
+    Exact,
+}
+
+/// One foothold: where a foot stands and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// Position of the foot frame (the sole's origin), m.
+    pub position: [f64; 3],
+    /// Rotation of the foot about the vertical axis, rad.
+    pub yaw: f64,
+    /// Time the contact starts, s.
+    pub activation: f64,
+    /// Time the contact ends, s.
+    pub deactivation: f64,
+}
+
+impl Contact {
+    /// Whether the contact is active at `t` (with [`TIME_EPSILON`] on both switches).
+    pub fn is_active_at(&self, t: f64) -> bool {
+        self.activation <= t + TIME_EPSILON && t < self.deactivation - TIME_EPSILON
+    }
+
+    /// The sole's corners in the world frame.
+    pub fn sole_corners(&self, sole: &Sole) -> Vec<[f64; 3]> {
+        let (s, c) = self.yaw.sin_cos();
+        sole.corners
+            .iter()
+            .map(|p| {
+                [
+                    self.position[0] + c * p[0] - s * p[1],
+                    self.position[1] + s * p[0] + c * p[1],
+                    self.position[2],
+                ]
+            })
+            .collect()
+    }
+}
+
+/// A foot and its time-ordered contacts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Foot {
+    /// The foot's name (`left`, `right`), used in the trajectory's `contacts` column.
+    pub name: String,
+    /// Its contacts, in time order, not overlapping.
+    pub contacts: Vec<Contact>,
+}
+
+/// The sole: a convex polygon in the foot frame (x forward, y left).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sole {
+    /// The polygon's corners, in order around it.
+    pub corners: Vec<[f64; 2]>,
+}
+
+impl Sole {
+    /// A rectangle of `length` (along x) by `width` (along y) centred on the foot frame.
+    pub fn rectangle(length: f64, width: f64) -> Self {
+        let (a, b) = (length / 2.0, width / 2.0);
+        Self {
+            corners: vec![[a, b], [-a, b], [-a, -b], [a, -b]],
+        }
+    }
+}
+
+/// A diagonal weight of a 3-vector norm (a scalar weight is `[w, w, w]`).
+pub type Weight3 = [f64; 3];
+
+/// The cost weights of eq. (7).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Weights {
+    /// `Q`: DCM tracking at nodes `0..N−1`.
+    pub dcm_tracking: Weight3,
+    /// `Q_N`: DCM tracking at node `N`.
+    pub dcm_terminal: Weight3,
+    /// `R`: ω̇ effort.
+    pub omega_dot: f64,
+    /// `P_ξ`: DCM rate.
+    pub dcm_rate: Weight3,
+    /// `P_r`: VRP rate.
+    pub vrp_rate: Weight3,
+    /// `P_ω`: ω̇ rate.
+    pub omega_dot_rate: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            dcm_tracking: [1.0; 3],
+            dcm_terminal: [1.0; 3],
+            omega_dot: 1.0,
+            dcm_rate: [1.0; 3],
+            vrp_rate: [100.0; 3],
+            omega_dot_rate: 10.0,
+        }
+    }
+}
+
+/// The initial state; what is left out takes its default (at rest over the first support).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InitialState {
+    /// `ξ_init`; default: mean position of the contacts active at `t₀`, raised by `z₀`.
+    pub dcm: Option<[f64; 3]>,
+    /// `ξ̇_init`; default: zero.
+    pub dcm_velocity: Option<[f64; 3]>,
+    /// `ω_init`; default: `ω₀ = √(g/z₀)`.
+    pub omega: Option<f64>,
+}
+
+/// A complete footstep plan.
+///
+/// ```
+/// use dcm_planner::plan::{Contact, Foot, Plan, Sole};
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
+/// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
+///     Foot { name: "left".into(), contacts: vec![stand(0.07)] },
+///     Foot { name: "right".into(), contacts: vec![stand(-0.07)] },
+/// ]);
+/// plan.validate().unwrap();
+/// assert_eq!(plan.grid().unwrap().intervals, 10);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Nominal CoM height `z₀`, m.
+    pub com_height: f64,
+    /// Sampling time `δt`, s.
+    pub sampling_time: f64,
+    /// Gravity `g`, m/s².
+    pub gravity: f64,
+    /// The transcription's integrator.
+    pub integrator: Integrator,
+    /// The sole polygon, shared by both feet.
+    pub sole: Sole,
+    /// The feet and their contacts.
+    pub feet: Vec<Foot>,
+    /// The initial state.
+    pub initial_state: InitialState,
+    /// The cost weights.
+    pub weights: Weights,
+}
+
+impl Plan {
+    /// A plan with the default gravity (9.81), integrator, initial state and weights.
+    pub fn new(com_height: f64, sampling_time: f64, sole: Sole, feet: Vec<Foot>) -> Self {
+        Self {
+            com_height,
+            sampling_time,
+            gravity: 9.81,
+            integrator: Integrator::Euler,
+            sole,
+            feet,
+            initial_state: InitialState::default(),
+            weights: Weights::default(),
+        }
+    }
+
+    /// `ω₀ = √(g/z₀)`.
+    pub fn nominal_omega(&self) -> f64 {
+        (self.gravity / self.com_height).sqrt()
+    }
+
+    /// All contacts with the name of their foot.
+    pub fn contacts(&self) -> impl Iterator<Item = (&str, &Contact)> {
+        self.feet
+            .iter()
+            .flat_map(|f| f.contacts.iter().map(move |c| (f.name.as_str(), c)))
+    }
+
+    /// The contacts active at `t`, sorted by foot name.
+    pub fn active_contacts(&self, t: f64) -> Vec<(&str, &Contact)> {
+        let mut active: Vec<_> = self.contacts().filter(|(_, c)| c.is_active_at(t)).collect();
+        active.sort_by(|a, b| a.0.cmp(b.0));
+        active
+    }
+
+    /// `ξ_init`, with its default.
+    pub fn initial_dcm(&self) -> Option<[f64; 3]> {
+        if let Some(dcm) = self.initial_state.dcm {
+            return Some(dcm);
+        }
+        let t0 = self
+            .contacts()
+            .map(|(_, c)| c.activation)
+            .reduce(f64::min)?;
+        let active = self.active_contacts(t0);
+        if active.is_empty() {
+            return None;
+        }
+        let mut mean = [0.0; 3];
+        for (_, c) in &active {
+            for (m, p) in mean.iter_mut().zip(c.position) {
+                *m += p / active.len() as f64;
+            }
+        }
+        mean[2] += self.com_height;
+        Some(mean)
+    }
+
+    /// `ξ̇_init`, with its default.
+    pub fn initial_dcm_velocity(&self) -> [f64; 3] {
+        self.initial_state.dcm_velocity.unwrap_or([0.0; 3])
+    }
+
+    /// `ω_init`, with its default.
+    pub fn initial_omega(&self) -> f64 {
+        self.initial_state
+            .omega
+            .unwrap_or_else(|| self.nominal_omega())
+    }
+}

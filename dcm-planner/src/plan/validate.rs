@@ -1,0 +1,291 @@
+//! Checks a plan before any solve, each failure naming the field a user must change.
+
+use super::{HEIGHT_EPSILON, Plan};
+use crate::geometry::{SupportRegion, is_convex_polygon};
+
+/// The default cap on the number of nodes `N + 1`: beyond it a horizon is taken as a mistake
+/// (a sampling time in ms instead of s, say) rather than meant.
+pub const DEFAULT_MAX_NODES: usize = 20_001;
+
+/// A plan that cannot be planned as written. `field` is the plan's path to the value
+/// (`contacts.left[1].activation`), as in the YAML file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct ValidationError {
+    /// Path of the offending value.
+    pub field: String,
+    /// What is wrong and what would be right.
+    pub message: String,
+}
+
+fn err(field: impl Into<String>, message: impl Into<String>) -> ValidationError {
+    ValidationError {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn finite(field: &str, values: &[f64]) -> Result<(), ValidationError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(err(
+            field,
+            format!("must be finite numbers, got {values:?}"),
+        ))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), ValidationError> {
+    finite(field, &[v])?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(err(field, format!("must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, values: &[f64]) -> Result<(), ValidationError> {
+    finite(field, values)?;
+    if values.iter().all(|v| *v >= 0.0) {
+        Ok(())
+    } else {
+        Err(err(field, format!("weights must be ≥ 0, got {values:?}")))
+    }
+}
+
+impl Plan {
+    /// Validates with the default node cap [`DEFAULT_MAX_NODES`].
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        self.validate_with_max_nodes(DEFAULT_MAX_NODES)
+    }
+
+    /// Checks every value the planner relies on; `max_nodes` caps `N + 1`.
+    pub fn validate_with_max_nodes(&self, max_nodes: usize) -> Result<(), ValidationError> {
+        positive("com_height", self.com_height)?;
+        positive("sampling_time", self.sampling_time)?;
+        positive("gravity", self.gravity)?;
+
+        for (i, c) in self.sole.corners.iter().enumerate() {
+            finite(&format!("foot.corners[{i}]"), c)?;
+        }
+        if !is_convex_polygon(&self.sole.corners) {
+            return Err(err(
+                "foot",
+                format!(
+                    "the sole must be a convex polygon with area, corners in order around it; got {:?}",
+                    self.sole.corners
+                ),
+            ));
+        }
+
+        let w = &self.weights;
+        non_negative("weights.dcm_tracking", &w.dcm_tracking)?;
+        non_negative("weights.dcm_terminal", &w.dcm_terminal)?;
+        non_negative("weights.omega_dot", &[w.omega_dot])?;
+        non_negative("weights.dcm_rate", &w.dcm_rate)?;
+        non_negative("weights.vrp_rate", &w.vrp_rate)?;
+        non_negative("weights.omega_dot_rate", &[w.omega_dot_rate])?;
+
+        if self.contacts().next().is_none() {
+            return Err(err("contacts", "the plan has no contacts"));
+        }
+        for foot in &self.feet {
+            for (i, c) in foot.contacts.iter().enumerate() {
+                let path = format!("contacts.{}[{i}]", foot.name);
+                finite(&format!("{path}.position"), &c.position)?;
+                finite(&format!("{path}.yaw"), &[c.yaw])?;
+                finite(&format!("{path}.activation"), &[c.activation])?;
+                finite(&format!("{path}.deactivation"), &[c.deactivation])?;
+                if c.activation >= c.deactivation {
+                    return Err(err(
+                        format!("{path}.deactivation"),
+                        format!(
+                            "deactivation {} must come after activation {}",
+                            c.deactivation, c.activation
+                        ),
+                    ));
+                }
+                if i > 0 {
+                    let prev = &foot.contacts[i - 1];
+                    if c.activation < prev.deactivation {
+                        return Err(err(
+                            format!("{path}.activation"),
+                            format!(
+                                "contact {i} of foot `{}` starts at {} before contact {} ends at {}: one foot's contacts must be in time order and not overlap",
+                                foot.name,
+                                c.activation,
+                                i - 1,
+                                prev.deactivation
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+
+        let grid = self.grid().expect("contacts exist");
+        if grid.intervals == 0 {
+            return Err(err(
+                "sampling_time",
+                "the horizon holds no full sampling interval",
+            ));
+        }
+        if grid.intervals + 1 > max_nodes {
+            return Err(err(
+                "sampling_time",
+                format!(
+                    "the horizon of {:.3} s at {} s gives {} nodes, more than the cap of {max_nodes}; check the units or raise the cap",
+                    grid.end - grid.start,
+                    self.sampling_time,
+                    grid.intervals + 1
+                ),
+            ));
+        }
+        for phase in self.phases() {
+            if phase.contacts.is_empty() {
+                return Err(err(
+                    "contacts",
+                    format!(
+                        "no foot is on the ground from {} s to {} s; flight phases are not supported",
+                        phase.start, phase.end
+                    ),
+                ));
+            }
+        }
+
+        let st = &self.initial_state;
+        if let Some(dcm) = st.dcm {
+            finite("initial_state.dcm", &dcm)?;
+        }
+        if let Some(v) = st.dcm_velocity {
+            finite("initial_state.dcm_velocity", &v)?;
+        }
+        if let Some(omega) = st.omega {
+            positive("initial_state.omega", omega)?;
+        }
+        self.check_initial_ecmp(grid.start)
+    }
+
+    /// The initial conditions fix `r₀ = ξ_init − ξ̇_init/ω_init` (with `u₀ = 0`), hence the
+    /// first eCMP; it must lie in the first support, or no trajectory exists.
+    fn check_initial_ecmp(&self, t0: f64) -> Result<(), ValidationError> {
+        let dcm = self.initial_dcm().expect("contacts exist");
+        let v = self.initial_dcm_velocity();
+        let omega = self.initial_omega();
+        let ecmp = [
+            dcm[0] - v[0] / omega,
+            dcm[1] - v[1] / omega,
+            dcm[2] - v[2] / omega - self.gravity / (omega * omega),
+        ];
+        let soles: Vec<_> = self
+            .active_contacts(t0)
+            .iter()
+            .map(|(_, c)| c.sole_corners(&self.sole))
+            .collect();
+        let region = SupportRegion::from_soles(&soles).expect("a convex sole with area");
+        let violation = region.violation(ecmp);
+        if violation > HEIGHT_EPSILON {
+            let field = if self.initial_state.dcm.is_some() {
+                "initial_state.dcm"
+            } else {
+                "initial_state"
+            };
+            let mut message = format!(
+                "the initial eCMP ξ − ξ̇/ω − (0, 0, g/ω²) = [{:.6}, {:.6}, {:.6}] lies {violation:.2e} m outside the support at t = {t0} s",
+                ecmp[0], ecmp[1], ecmp[2]
+            );
+            if let SupportRegion::Planar { height, .. } = region {
+                let dz = dcm[2] - v[2] / omega - height;
+                if (ecmp[2] - height).abs() > HEIGHT_EPSILON && dz > 0.0 {
+                    message.push_str(&format!(
+                        "; for this DCM height the rest frequency is ω = √(g/{dz:.6}) = {:.6}",
+                        (self.gravity / dz).sqrt()
+                    ));
+                }
+            }
+            return Err(err(field, message));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::plan::{Contact, Foot, Plan, Sole};
+
+    fn standing() -> Plan {
+        let c = |y: f64| Contact {
+            position: [0.0, y, 0.0],
+            yaw: 0.0,
+            activation: 0.0,
+            deactivation: 1.0,
+        };
+        Plan::new(
+            0.53,
+            0.1,
+            Sole::rectangle(0.2, 0.08),
+            vec![
+                Foot {
+                    name: "left".into(),
+                    contacts: vec![c(0.07)],
+                },
+                Foot {
+                    name: "right".into(),
+                    contacts: vec![c(-0.07)],
+                },
+            ],
+        )
+    }
+
+    fn field_of(plan: &Plan) -> String {
+        plan.validate().unwrap_err().field
+    }
+
+    #[test]
+    fn each_mistake_names_its_field() {
+        assert!(standing().validate().is_ok());
+        let mut p = standing();
+        p.sampling_time = 0.0;
+        assert_eq!(field_of(&p), "sampling_time");
+        let mut p = standing();
+        p.com_height = -1.0;
+        assert_eq!(field_of(&p), "com_height");
+        let mut p = standing();
+        p.gravity = f64::NAN;
+        assert_eq!(field_of(&p), "gravity");
+        let mut p = standing();
+        p.feet[1].contacts[0].deactivation = 0.0;
+        assert_eq!(field_of(&p), "contacts.right[0].deactivation");
+        let mut p = standing();
+        let mut second = p.feet[0].contacts[0].clone();
+        second.activation = 0.5;
+        second.deactivation = 1.5;
+        p.feet[0].contacts.push(second);
+        assert_eq!(field_of(&p), "contacts.left[1].activation");
+        let mut p = standing();
+        p.feet[0].contacts[0].activation = 2.0;
+        p.feet[0].contacts[0].deactivation = 3.0;
+        assert_eq!(field_of(&p), "contacts");
+        let mut p = standing();
+        p.sole.corners = vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert_eq!(field_of(&p), "foot");
+        let mut p = standing();
+        p.initial_state.dcm = Some([0.5, 0.0, 0.53]);
+        assert_eq!(field_of(&p), "initial_state.dcm");
+        let mut p = standing();
+        p.initial_state.dcm = Some([0.0, 0.0, 0.53]);
+        p.initial_state.omega = Some(4.302);
+        let e = p.validate().unwrap_err();
+        assert!(e.message.contains("4.302"), "{e}");
+        let mut p = standing();
+        p.sampling_time = 1e-5;
+        assert_eq!(field_of(&p), "sampling_time");
+        let mut p = standing();
+        p.weights.vrp_rate = [1.0, -1.0, 1.0];
+        assert_eq!(field_of(&p), "weights.vrp_rate");
+        let mut p = standing();
+        p.feet[0].contacts[0].position[0] = f64::INFINITY;
+        assert_eq!(field_of(&p), "contacts.left[0].position");
+    }
+}

@@ -1,0 +1,227 @@
+//! The planner: a plan in, a verified trajectory out.
+
+use crate::geometry::SupportRegion;
+use crate::ipopt::{MuStrategy, Options, SolveError, Solver, Status};
+use crate::plan::{Plan, TimeGrid, ValidationError};
+use crate::reference::DcmReference;
+use crate::trajectory::{SolveReport, Trajectory};
+use crate::transcription::constraints::{
+    ContactSupport, DynamicsDefect, InitialConditions, PendulumFrequency, TerminalRest,
+};
+use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
+use crate::verify::{Verification, verify};
+use std::time::{Duration, Instant};
+
+/// Lower bound on `ω` and on `ω² − ω̇` (spec §1).
+pub const FREQUENCY_MINIMUM: f64 = 1e-3;
+
+/// Why no trajectory came out.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The plan is invalid; nothing was solved.
+    #[error("invalid plan: {0}")]
+    Invalid(#[from] ValidationError),
+    /// Ipopt found no optimal trajectory.
+    #[error(
+        "the solver found no optimal trajectory: Ipopt status {status} after {iterations} iterations"
+    )]
+    NotSolved {
+        /// Ipopt's status.
+        status: Status,
+        /// Iterations made.
+        iterations: usize,
+    },
+    /// The solver claimed an optimum that the independent check rejects.
+    #[error("the solution fails the independent check: {0}")]
+    Verification(Verification),
+    /// The solver layer failed (option, panic, internal inconsistency).
+    #[error(transparent)]
+    Solver(SolveError),
+}
+
+/// Planner settings; [`PlannerSettings::default`] is what `dcm-plan` uses.
+#[derive(Debug, Clone)]
+pub struct PlannerSettings {
+    /// Ipopt's options.
+    pub ipopt: Options,
+    /// Cap on the number of nodes `N + 1`.
+    pub max_nodes: usize,
+    /// Largest violation the independent check accepts (m, or the unit of the row).
+    pub verify_tolerance: f64,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            ipopt: Options::builder()
+                .tol(1e-8)
+                .constr_viol_tol(1e-9)
+                .mu_strategy(MuStrategy::Adaptive)
+                .build()
+                .expect("valid defaults"),
+            max_nodes: crate::plan::DEFAULT_MAX_NODES,
+            verify_tolerance: 1e-6,
+        }
+    }
+}
+
+/// The NLP of a plan with what it was built from.
+pub struct Transcription {
+    /// The NLP.
+    pub nlp: DcmNlp,
+    /// Its variable layout.
+    pub layout: VariableLayout,
+    /// The time grid.
+    pub grid: TimeGrid,
+    /// The support region at each node `k = 0..N−1`.
+    pub regions: Vec<SupportRegion>,
+    /// The DCM reference.
+    pub reference: DcmReference,
+    /// `ξ*(t_k)`, `k = 0..=N`.
+    pub reference_at_nodes: Vec<[f64; 3]>,
+}
+
+/// Plans DCM trajectories.
+///
+/// ```no_run
+/// use dcm_planner::{Planner, plan::{Contact, Foot, Plan, Sole}};
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
+/// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
+///     Foot { name: "left".into(), contacts: vec![stand(0.07)] },
+///     Foot { name: "right".into(), contacts: vec![stand(-0.07)] },
+/// ]);
+/// let trajectory = Planner::default().plan(&plan)?;
+/// println!("{} nodes, objective {}", trajectory.nodes.len(), trajectory.report.objective);
+/// # Ok::<(), dcm_planner::PlanError>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Planner {
+    settings: PlannerSettings,
+}
+
+impl Planner {
+    /// A planner with these settings.
+    pub fn new(settings: PlannerSettings) -> Self {
+        Self { settings }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &PlannerSettings {
+        &self.settings
+    }
+
+    /// Validates the plan and builds its NLP.
+    pub fn transcribe(&self, plan: &Plan) -> Result<Transcription, PlanError> {
+        plan.validate_with_max_nodes(self.settings.max_nodes)?;
+        let grid = plan.grid().expect("validated");
+        let layout = VariableLayout {
+            intervals: grid.intervals,
+        };
+        let reference = DcmReference::for_plan(plan).expect("validated");
+        let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
+            .map(|k| reference.position(grid.time(k)))
+            .collect();
+        let regions: Vec<SupportRegion> = (0..grid.intervals)
+            .map(|k| {
+                let soles: Vec<_> = plan
+                    .active_contacts(grid.time(k))
+                    .iter()
+                    .map(|(_, c)| c.sole_corners(&plan.sole))
+                    .collect();
+                SupportRegion::from_soles(&soles)
+                    .expect("validated: every node has a sole with area")
+            })
+            .collect();
+
+        let omega_init = plan.initial_omega();
+        let n = layout.len();
+        let mut lower = vec![f64::NEG_INFINITY; n];
+        let upper = vec![f64::INFINITY; n];
+        let mut start = vec![0.0; n];
+        let rest_height = plan.gravity / (omega_init * omega_init);
+        for k in 0..=grid.intervals {
+            lower[layout.omega(k)] = FREQUENCY_MINIMUM;
+            start[layout.omega(k)] = omega_init;
+            start[layout.dcm(k)..layout.dcm(k) + 3].copy_from_slice(&reference_at_nodes[k]);
+            if k < grid.intervals {
+                let c = regions[k].centre();
+                start[layout.vrp(k)..layout.vrp(k) + 3].copy_from_slice(&[
+                    c[0],
+                    c[1],
+                    c[2] + rest_height,
+                ]);
+            }
+        }
+
+        let w = &plan.weights;
+        let constraints: Vec<Box<dyn ConstraintSet>> = vec![
+            Box::new(InitialConditions::new(
+                layout,
+                plan.initial_dcm().expect("validated"),
+                omega_init,
+                plan.initial_dcm_velocity(),
+            )),
+            Box::new(DynamicsDefect::new(layout, grid.step, plan.integrator)),
+            Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
+            Box::new(ContactSupport::new(layout, plan.gravity, &regions)),
+            Box::new(TerminalRest::new(layout, omega_init)),
+        ];
+        let cost_terms: Vec<Box<dyn CostTerm>> = vec![
+            Box::new(costs::dcm_tracking(
+                layout,
+                &reference_at_nodes,
+                w.dcm_tracking,
+                w.dcm_terminal,
+            )),
+            Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
+            Box::new(costs::dcm_rate(layout, w.dcm_rate)),
+            Box::new(costs::vrp_rate(layout, w.vrp_rate)),
+            Box::new(costs::omega_dot_rate(layout, w.omega_dot_rate)),
+        ];
+        let nlp = DcmNlp::new(lower, upper, start, constraints, cost_terms);
+        Ok(Transcription {
+            nlp,
+            layout,
+            grid,
+            regions,
+            reference,
+            reference_at_nodes,
+        })
+    }
+
+    /// Plans: validates, transcribes, solves, and checks the solution independently.
+    pub fn plan(&self, plan: &Plan) -> Result<Trajectory, PlanError> {
+        let started = Instant::now();
+        let mut t = self.transcribe(plan)?;
+        let setup_time = started.elapsed();
+        let solution = match Solver::new(&self.settings.ipopt).solve(&mut t.nlp) {
+            Ok(s) => s,
+            Err(SolveError::NotSolved { status, last }) => {
+                return Err(PlanError::NotSolved {
+                    status,
+                    iterations: last.iterations,
+                });
+            }
+            Err(other) => return Err(PlanError::Solver(other)),
+        };
+        let report = SolveReport {
+            status: solution.status,
+            objective: solution.objective,
+            iterations: solution.iterations,
+            nodes: t.grid.intervals + 1,
+            setup_time,
+            solve_time: solution.solve_time,
+            callback_time: solution.callback_time,
+            total_time: Duration::ZERO,
+            max_violation: 0.0,
+        };
+        let mut trajectory = Trajectory::from_solution(plan, &t, &solution.x, report);
+        let check = verify(plan, &trajectory);
+        if check.max() > self.settings.verify_tolerance {
+            return Err(PlanError::Verification(check));
+        }
+        trajectory.report.max_violation = check.max();
+        trajectory.report.total_time = started.elapsed();
+        Ok(trajectory)
+    }
+}

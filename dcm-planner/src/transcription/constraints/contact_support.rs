@@ -1,0 +1,175 @@
+//! Contact feasibility: the eCMP `e_k = r_k − (0, 0, g/(ω_k² − u_k))` inside the support
+//! region of the feet active at `t_k`, as rows `a·e_k ≤ b` (and `e_z = h` on one height).
+
+use crate::geometry::SupportRegion;
+use crate::transcription::{ConstraintSet, Scalar, VariableLayout};
+
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    node: usize,
+    normal: [f64; 3],
+    lower: f64,
+    upper: f64,
+    /// Index of the node's `(ω,ω)` Hessian entry (then `(u,ω)`, `(u,u)`), when `normal[2] ≠ 0`.
+    hessian: Option<usize>,
+}
+
+/// The support constraints of all nodes `k = 0..N−1`.
+#[derive(Debug, Clone)]
+pub struct ContactSupport {
+    layout: VariableLayout,
+    gravity: f64,
+    rows: Vec<Row>,
+    hessian: Vec<(usize, usize)>,
+    jacobian_len: usize,
+}
+
+impl ContactSupport {
+    /// One region per node `k = 0..N−1`.
+    pub fn new(layout: VariableLayout, gravity: f64, regions: &[SupportRegion]) -> Self {
+        assert_eq!(regions.len(), layout.intervals);
+        let mut rows = Vec::new();
+        let mut hessian = Vec::new();
+        for (node, region) in regions.iter().enumerate() {
+            let mut node_rows: Vec<([f64; 3], f64, f64)> = Vec::new();
+            match region {
+                SupportRegion::Planar { height, edges, .. } => {
+                    node_rows.extend(
+                        edges
+                            .iter()
+                            .map(|e| (e.normal, f64::NEG_INFINITY, e.offset)),
+                    );
+                    node_rows.push(([0.0, 0.0, 1.0], *height, *height));
+                }
+                SupportRegion::Volume { facets, .. } => {
+                    node_rows.extend(
+                        facets
+                            .iter()
+                            .map(|f| (f.normal, f64::NEG_INFINITY, f.offset)),
+                    );
+                }
+            }
+            let slot = if node_rows.iter().any(|r| r.0[2] != 0.0) {
+                let (w, u) = (layout.omega(node), layout.omega_dot(node));
+                hessian.extend([(w, w), (u, w), (u, u)]);
+                Some(hessian.len() - 3)
+            } else {
+                None
+            };
+            for (normal, lower, upper) in node_rows {
+                rows.push(Row {
+                    node,
+                    normal,
+                    lower,
+                    upper,
+                    hessian: if normal[2] != 0.0 { slot } else { None },
+                });
+            }
+        }
+        let jacobian_len = rows
+            .iter()
+            .map(|r| {
+                r.normal.iter().filter(|a| **a != 0.0).count()
+                    + if r.normal[2] != 0.0 { 2 } else { 0 }
+            })
+            .sum();
+        Self {
+            layout,
+            gravity,
+            rows,
+            hessian,
+            jacobian_len,
+        }
+    }
+
+    /// `s = 1/(ω² − u)` and its derivatives `(s, s_ω, s_u, s_ωω, s_ωu, s_uu)`.
+    fn inverse_stiffness(omega: f64, u: f64) -> [f64; 6] {
+        let q = omega * omega - u;
+        let (q2, q3) = (q * q, q * q * q);
+        [
+            1.0 / q,
+            -2.0 * omega / q2,
+            1.0 / q2,
+            -2.0 / q2 + 8.0 * omega * omega / q3,
+            -4.0 * omega / q3,
+            2.0 / q3,
+        ]
+    }
+}
+
+impl ConstraintSet for ContactSupport {
+    fn name(&self) -> &'static str {
+        "contact support"
+    }
+    fn rows(&self) -> usize {
+        self.rows.len()
+    }
+    fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        for (i, r) in self.rows.iter().enumerate() {
+            lower[i] = r.lower;
+            upper[i] = r.upper;
+        }
+    }
+    fn model<D: Scalar>(&self, x: &[D], g: &mut [D]) {
+        let l = &self.layout;
+        for (gi, row) in g.iter_mut().zip(&self.rows) {
+            let (r, w, u) = (l.vrp(row.node), l.omega(row.node), l.omega_dot(row.node));
+            let ecmp_z = x[r + 2] - (x[w] * x[w] - x[u]).recip() * self.gravity;
+            *gi = x[r] * row.normal[0] + x[r + 1] * row.normal[1] + ecmp_z * row.normal[2];
+        }
+    }
+    fn values(&self, x: &[f64], g: &mut [f64]) {
+        self.model(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        let l = &self.layout;
+        let mut s = Vec::with_capacity(self.jacobian_len);
+        for (i, row) in self.rows.iter().enumerate() {
+            let r = l.vrp(row.node);
+            for (j, a) in row.normal.iter().enumerate() {
+                if *a != 0.0 {
+                    s.push((i, r + j));
+                }
+            }
+            if row.normal[2] != 0.0 {
+                s.extend([(i, l.omega(row.node)), (i, l.omega_dot(row.node))]);
+            }
+        }
+        s
+    }
+    fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
+        let l = &self.layout;
+        let mut at = 0;
+        for row in &self.rows {
+            for a in row.normal {
+                if a != 0.0 {
+                    v[at] = a;
+                    at += 1;
+                }
+            }
+            if row.normal[2] != 0.0 {
+                let s = Self::inverse_stiffness(x[l.omega(row.node)], x[l.omega_dot(row.node)]);
+                let c = -self.gravity * row.normal[2];
+                v[at] = c * s[1];
+                v[at + 1] = c * s[2];
+                at += 2;
+            }
+        }
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hessian.clone()
+    }
+    fn hessian_values(&self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
+        let l = &self.layout;
+        v.fill(0.0);
+        for (row, lam) in self.rows.iter().zip(lambda) {
+            if let Some(slot) = row.hessian {
+                let s = Self::inverse_stiffness(x[l.omega(row.node)], x[l.omega_dot(row.node)]);
+                let c = -self.gravity * row.normal[2] * lam;
+                v[slot] += c * s[3];
+                v[slot + 1] += c * s[4];
+                v[slot + 2] += c * s[5];
+            }
+        }
+    }
+}

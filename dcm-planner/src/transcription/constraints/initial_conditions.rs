@@ -1,0 +1,108 @@
+//! The start: `ξ₀ = ξ_init`, `ω₀ = ω_init`, `u₀ = 0`, `(ω₀ − u₀/ω₀)(ξ₀ − r₀) = ξ̇_init`.
+
+use crate::transcription::{ConstraintSet, DcmGain, Scalar, VariableLayout};
+
+/// Eight rows fixing the initial state and the initial DCM velocity.
+#[derive(Debug, Clone)]
+pub struct InitialConditions {
+    layout: VariableLayout,
+    dcm: [f64; 3],
+    omega: f64,
+    dcm_velocity: [f64; 3],
+}
+
+impl InitialConditions {
+    /// The start at `dcm`, `omega`, with DCM velocity `dcm_velocity`.
+    pub fn new(layout: VariableLayout, dcm: [f64; 3], omega: f64, dcm_velocity: [f64; 3]) -> Self {
+        Self {
+            layout,
+            dcm,
+            omega,
+            dcm_velocity,
+        }
+    }
+}
+
+impl ConstraintSet for InitialConditions {
+    fn name(&self) -> &'static str {
+        "initial conditions"
+    }
+    fn rows(&self) -> usize {
+        8
+    }
+    fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        let target = [
+            self.dcm[0],
+            self.dcm[1],
+            self.dcm[2],
+            self.omega,
+            0.0,
+            self.dcm_velocity[0],
+            self.dcm_velocity[1],
+            self.dcm_velocity[2],
+        ];
+        lower.copy_from_slice(&target);
+        upper.copy_from_slice(&target);
+    }
+    fn model<D: Scalar>(&self, x: &[D], g: &mut [D]) {
+        let l = &self.layout;
+        let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
+        let a = DcmGain::model(x[w], x[u]);
+        for i in 0..3 {
+            g[i] = x[xi + i];
+            g[5 + i] = a * (x[xi + i] - x[r + i]);
+        }
+        g[3] = x[w];
+        g[4] = x[u];
+    }
+    fn values(&self, x: &[f64], g: &mut [f64]) {
+        self.model(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        let l = &self.layout;
+        let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
+        let mut s = vec![(0, xi), (1, xi + 1), (2, xi + 2), (3, w), (4, u)];
+        for i in 0..3 {
+            s.extend([(5 + i, xi + i), (5 + i, w), (5 + i, r + i), (5 + i, u)]);
+        }
+        s
+    }
+    fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
+        let l = &self.layout;
+        let a = DcmGain::at(x[l.omega(0)], x[l.omega_dot(0)]);
+        v[..5].fill(1.0);
+        for i in 0..3 {
+            let d = x[l.dcm(0) + i] - x[l.vrp(0) + i];
+            v[5 + 4 * i..9 + 4 * i].copy_from_slice(&[a.value, a.d_omega * d, -a.value, a.d_u * d]);
+        }
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        let l = &self.layout;
+        let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
+        let mut s = Vec::new();
+        for i in 0..3 {
+            s.extend([(w, xi + i), (u, xi + i), (r + i, w), (u, r + i)]);
+        }
+        s.extend([(w, w), (u, w)]);
+        s
+    }
+    fn hessian_values(&self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
+        let l = &self.layout;
+        let a = DcmGain::at(x[l.omega(0)], x[l.omega_dot(0)]);
+        let (mut ww, mut wu) = (0.0, 0.0);
+        for i in 0..3 {
+            let lam = lambda[5 + i];
+            let d = x[l.dcm(0) + i] - x[l.vrp(0) + i];
+            v[4 * i..4 * i + 4].copy_from_slice(&[
+                lam * a.d_omega,
+                lam * a.d_u,
+                -lam * a.d_omega,
+                -lam * a.d_u,
+            ]);
+            ww += lam * d * a.d_omega_omega;
+            wu += lam * d * a.d_omega_u;
+        }
+        v[12] = ww;
+        v[13] = wu;
+    }
+}

@@ -1,0 +1,13 @@
+//! The constraint sets, one per file.
+
+mod contact_support;
+mod dynamics_defect;
+mod initial_conditions;
+mod pendulum_frequency;
+mod terminal_rest;
+
+pub use contact_support::ContactSupport;
+pub use dynamics_defect::DynamicsDefect;
+pub use initial_conditions::InitialConditions;
+pub use pendulum_frequency::PendulumFrequency;
+pub use terminal_rest::TerminalRest;

@@ -1,0 +1,16 @@
+//! The cost terms of eq. (7), one per file. Each is a sum of weighted squares of
+//! differences of variables, so all share [`WeightedSquares`].
+
+mod dcm_rate;
+mod dcm_tracking;
+mod omega_dot_effort;
+mod omega_dot_rate;
+mod vrp_rate;
+mod weighted_squares;
+
+pub use dcm_rate::dcm_rate;
+pub use dcm_tracking::dcm_tracking;
+pub use omega_dot_effort::omega_dot_effort;
+pub use omega_dot_rate::omega_dot_rate;
+pub use vrp_rate::vrp_rate;
+pub use weighted_squares::{Residual, WeightedSquares};

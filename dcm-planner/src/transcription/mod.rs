@@ -1,0 +1,66 @@
+//! The multiple-shooting transcription of the DCM optimal-control problem (spec §1), as a
+//! composition of small sets in the style of ifopt: each constraint set and cost term owns
+//! its rows, its sparsity and its derivative entries, and [`DcmNlp`] assembles them for the
+//! Ipopt layer. A new constraint is one new file in `constraints/`.
+//!
+//! Every set's values are written once, generically over dual numbers ([`Scalar`]); the
+//! hand-coded first and second derivatives are checked against them in the tests.
+
+pub mod constraints;
+pub mod costs;
+mod layout;
+mod model;
+mod nlp;
+
+pub use layout::VariableLayout;
+pub use model::{DcmGain, Propagation};
+pub use nlp::DcmNlp;
+
+use num_dual::DualNum;
+
+/// A number the sets' models are evaluated with: `f64` for the solve, dual numbers in the
+/// derivative proofs.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// A block of constraint rows `lower ≤ g(x) ≤ upper`.
+pub trait ConstraintSet: Send {
+    /// A short name for diagnostics.
+    fn name(&self) -> &'static str;
+    /// Number of rows.
+    fn rows(&self) -> usize;
+    /// The rows' bounds.
+    fn bounds(&self, lower: &mut [f64], upper: &mut [f64]);
+    /// The rows' values, generic over the number type (the model itself).
+    fn model<D: Scalar>(&self, x: &[D], g: &mut [D])
+    where
+        Self: Sized;
+    /// The rows' values (`model` at `f64`).
+    fn values(&self, x: &[f64], g: &mut [f64]);
+    /// Jacobian entries `(local row, variable)`.
+    fn jacobian_structure(&self) -> Vec<(usize, usize)>;
+    /// Jacobian values in the order of the structure.
+    fn jacobian_values(&self, x: &[f64], values: &mut [f64]);
+    /// Entries `(i, j)`, `i ≥ j`, of `Σ λ_r ∇² g_r`.
+    fn hessian_structure(&self) -> Vec<(usize, usize)>;
+    /// Values of `Σ λ_r ∇² g_r` in the order of the structure.
+    fn hessian_values(&self, x: &[f64], lambda: &[f64], values: &mut [f64]);
+}
+
+/// A term of the objective.
+pub trait CostTerm: Send {
+    /// A short name for diagnostics.
+    fn name(&self) -> &'static str;
+    /// The term's value, generic over the number type (the model itself).
+    fn model<D: Scalar>(&self, x: &[D]) -> D
+    where
+        Self: Sized;
+    /// The term's value (`model` at `f64`).
+    fn value(&self, x: &[f64]) -> f64;
+    /// Adds the term's gradient to `gradient`.
+    fn add_gradient(&self, x: &[f64], gradient: &mut [f64]);
+    /// Entries `(i, j)`, `i ≥ j`, of the term's Hessian.
+    fn hessian_structure(&self) -> Vec<(usize, usize)>;
+    /// `factor ·` the Hessian's values in the order of the structure.
+    fn hessian_values(&self, x: &[f64], factor: f64, values: &mut [f64]);
+}

@@ -1,0 +1,109 @@
+//! The DCM model's non-linear pieces and their derivatives, shared by the sets.
+
+use super::Scalar;
+use crate::plan::Integrator;
+
+/// The DCM gain `a(ω, u) = ω − u/ω` of eq. (6), `ξ̇ = a (ξ − r)`, with its partial
+/// derivatives (`a_uu = 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DcmGain {
+    /// `a`.
+    pub value: f64,
+    /// `∂a/∂ω`.
+    pub d_omega: f64,
+    /// `∂a/∂u`.
+    pub d_u: f64,
+    /// `∂²a/∂ω²`.
+    pub d_omega_omega: f64,
+    /// `∂²a/∂ω∂u`.
+    pub d_omega_u: f64,
+}
+
+impl DcmGain {
+    /// The gain at `(ω, u)`.
+    pub fn at(omega: f64, u: f64) -> Self {
+        let inv = 1.0 / omega;
+        Self {
+            value: omega - u * inv,
+            d_omega: 1.0 + u * inv * inv,
+            d_u: -inv,
+            d_omega_omega: -2.0 * u * inv * inv * inv,
+            d_omega_u: inv * inv,
+        }
+    }
+
+    /// `a` for any number type.
+    pub fn model<D: Scalar>(omega: D, u: D) -> D {
+        omega - u / omega
+    }
+}
+
+/// One interval's propagation factor `φ(ω, u)`: `ξ_{k+1} = r + (ξ − r) φ`, with its
+/// derivatives. Euler: `φ = 1 + δt (ω − u/ω)`; exact: `φ = ω/(ω + δt u) · exp(ω δt + u δt²/2)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Propagation {
+    /// `φ`.
+    pub value: f64,
+    /// `∂φ/∂ω`.
+    pub d_omega: f64,
+    /// `∂φ/∂u`.
+    pub d_u: f64,
+    /// `∂²φ/∂ω²`.
+    pub d_omega_omega: f64,
+    /// `∂²φ/∂ω∂u`.
+    pub d_omega_u: f64,
+    /// `∂²φ/∂u²` (structurally zero for Euler).
+    pub d_u_u: f64,
+}
+
+impl Propagation {
+    /// `φ` and its derivatives at `(ω, u)` for a step `dt`.
+    pub fn at(integrator: Integrator, dt: f64, omega: f64, u: f64) -> Self {
+        match integrator {
+            Integrator::Euler => {
+                let a = DcmGain::at(omega, u);
+                Self {
+                    value: 1.0 + dt * a.value,
+                    d_omega: dt * a.d_omega,
+                    d_u: dt * a.d_u,
+                    d_omega_omega: dt * a.d_omega_omega,
+                    d_omega_u: dt * a.d_omega_u,
+                    d_u_u: 0.0,
+                }
+            }
+            Integrator::Exact => {
+                // ln φ = ln ω − ln w + ω δt + u δt²/2 with w = ω + δt u.
+                let w = omega + dt * u;
+                let phi = omega / w * (omega * dt + u * dt * dt / 2.0).exp();
+                let l_w = 1.0 / omega - 1.0 / w + dt;
+                let l_u = -dt / w + dt * dt / 2.0;
+                let l_ww = -1.0 / (omega * omega) + 1.0 / (w * w);
+                let l_wu = dt / (w * w);
+                let l_uu = dt * dt / (w * w);
+                Self {
+                    value: phi,
+                    d_omega: phi * l_w,
+                    d_u: phi * l_u,
+                    d_omega_omega: phi * (l_w * l_w + l_ww),
+                    d_omega_u: phi * (l_w * l_u + l_wu),
+                    d_u_u: phi * (l_u * l_u + l_uu),
+                }
+            }
+        }
+    }
+
+    /// `φ` for any number type.
+    pub fn model<D: Scalar>(integrator: Integrator, dt: f64, omega: D, u: D) -> D {
+        match integrator {
+            Integrator::Euler => DcmGain::model(omega, u) * dt + 1.0,
+            Integrator::Exact => {
+                omega / (omega + u * dt) * (omega * dt + u * (dt * dt / 2.0)).exp()
+            }
+        }
+    }
+
+    /// Whether `∂²φ/∂u²` is structurally non-zero.
+    pub fn has_u_u(integrator: Integrator) -> bool {
+        integrator == Integrator::Exact
+    }
+}

@@ -1,0 +1,196 @@
+//! The NLP as the composition of its sets, for the Ipopt layer.
+
+use super::{ConstraintSet, CostTerm};
+use crate::ipopt::{EvalError, NlpProblem};
+use std::collections::HashMap;
+
+/// Variables with bounds and a start, constraint sets stacked in order, cost terms summed.
+/// The Hessian pattern is the union of the sets' patterns; each set's entries map into it.
+pub struct DcmNlp {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    start: Vec<f64>,
+    constraints: Vec<Box<dyn ConstraintSet>>,
+    /// First row of each constraint set.
+    row_offsets: Vec<usize>,
+    /// First Jacobian entry of each constraint set.
+    jacobian_offsets: Vec<usize>,
+    costs: Vec<Box<dyn CostTerm>>,
+    hessian: Vec<(usize, usize)>,
+    /// For each cost term, then each constraint set: where its Hessian entries go.
+    hessian_maps: Vec<Vec<usize>>,
+    scratch: Vec<f64>,
+}
+
+impl DcmNlp {
+    /// Composes the NLP. `lower`, `upper` and `start` have one entry per variable.
+    pub fn new(
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+        start: Vec<f64>,
+        constraints: Vec<Box<dyn ConstraintSet>>,
+        costs: Vec<Box<dyn CostTerm>>,
+    ) -> Self {
+        let mut row_offsets = Vec::with_capacity(constraints.len());
+        let mut jacobian_offsets = Vec::with_capacity(constraints.len());
+        let (mut rows, mut entries) = (0, 0);
+        for c in &constraints {
+            row_offsets.push(rows);
+            jacobian_offsets.push(entries);
+            rows += c.rows();
+            entries += c.jacobian_structure().len();
+        }
+        row_offsets.push(rows);
+        jacobian_offsets.push(entries);
+
+        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut hessian = Vec::new();
+        let mut hessian_maps = Vec::new();
+        let structures = costs
+            .iter()
+            .map(|c| c.hessian_structure())
+            .chain(constraints.iter().map(|c| c.hessian_structure()));
+        let mut longest = 0;
+        for structure in structures {
+            longest = longest.max(structure.len());
+            hessian_maps.push(
+                structure
+                    .into_iter()
+                    .map(|key| {
+                        *index.entry(key).or_insert_with(|| {
+                            hessian.push(key);
+                            hessian.len() - 1
+                        })
+                    })
+                    .collect(),
+            );
+        }
+        Self {
+            lower,
+            upper,
+            start,
+            constraints,
+            row_offsets,
+            jacobian_offsets,
+            costs,
+            hessian,
+            hessian_maps,
+            scratch: vec![0.0; longest],
+        }
+    }
+
+    /// The constraint sets, in row order, with their first rows.
+    pub fn constraint_sets(&self) -> impl Iterator<Item = (usize, &dyn ConstraintSet)> {
+        self.row_offsets
+            .iter()
+            .copied()
+            .zip(self.constraints.iter().map(|c| c.as_ref()))
+    }
+
+    /// The cost terms.
+    pub fn cost_terms(&self) -> impl Iterator<Item = &dyn CostTerm> {
+        self.costs.iter().map(|c| c.as_ref())
+    }
+}
+
+fn check_finite(values: &[f64], what: &str) -> Result<(), EvalError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(EvalError(format!("{what} is not finite")))
+    }
+}
+
+impl NlpProblem for DcmNlp {
+    fn num_variables(&self) -> usize {
+        self.start.len()
+    }
+    fn num_constraints(&self) -> usize {
+        *self.row_offsets.last().expect("offsets end with the total")
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.copy_from_slice(&self.lower);
+        upper.copy_from_slice(&self.upper);
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        for (i, c) in self.constraints.iter().enumerate() {
+            let rows = self.row_offsets[i]..self.row_offsets[i + 1];
+            c.bounds(&mut lower[rows.clone()], &mut upper[rows]);
+        }
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.start);
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        let value: f64 = self.costs.iter().map(|c| c.value(x)).sum();
+        check_finite(&[value], "the objective")?;
+        Ok(value)
+    }
+    fn objective_gradient(&mut self, x: &[f64], gradient: &mut [f64]) -> Result<(), EvalError> {
+        gradient.fill(0.0);
+        for c in &self.costs {
+            c.add_gradient(x, gradient);
+        }
+        check_finite(gradient, "the objective gradient")
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        for (i, c) in self.constraints.iter().enumerate() {
+            c.values(x, &mut g[self.row_offsets[i]..self.row_offsets[i + 1]]);
+        }
+        check_finite(g, "a constraint")
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.constraints
+            .iter()
+            .zip(&self.row_offsets)
+            .flat_map(|(c, &offset)| {
+                c.jacobian_structure()
+                    .into_iter()
+                    .map(move |(r, col)| (offset + r, col))
+            })
+            .collect()
+    }
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        for (i, c) in self.constraints.iter().enumerate() {
+            c.jacobian_values(
+                x,
+                &mut values[self.jacobian_offsets[i]..self.jacobian_offsets[i + 1]],
+            );
+        }
+        check_finite(values, "a Jacobian entry")
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hessian.clone()
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        objective_factor: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        values.fill(0.0);
+        let mut maps = self.hessian_maps.iter();
+        for c in &self.costs {
+            let map = maps.next().expect("one map per set");
+            let local = &mut self.scratch[..map.len()];
+            c.hessian_values(x, objective_factor, local);
+            for (v, &at) in local.iter().zip(map) {
+                values[at] += v;
+            }
+        }
+        for (i, c) in self.constraints.iter().enumerate() {
+            let map = maps.next().expect("one map per set");
+            let local = &mut self.scratch[..map.len()];
+            c.hessian_values(
+                x,
+                &lambda[self.row_offsets[i]..self.row_offsets[i + 1]],
+                local,
+            );
+            for (v, &at) in local.iter().zip(map) {
+                values[at] += v;
+            }
+        }
+        check_finite(values, "a Hessian entry")
+    }
+}

@@ -1,0 +1,183 @@
+//! Re-checks a trajectory against the spec with code of its own: none of the NLP's
+//! constraint sets or support half-spaces is used here.
+
+use crate::geometry::convex_hull_2d;
+use crate::plan::{Integrator, Plan};
+use crate::trajectory::Trajectory;
+
+/// Largest violation of each group of conditions (≤ 0 or tiny when satisfied).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Verification {
+    /// The integrator's step, `ξ` and `ω`.
+    pub dynamics: f64,
+    /// The eCMP outside the support polygon or hull (m), or off the ground height.
+    pub support: f64,
+    /// The start conditions.
+    pub start: f64,
+    /// The end conditions.
+    pub end: f64,
+    /// `1e-3 − min(ω)` and `1e-3 − min(ω² − ω̇)`.
+    pub frequency: f64,
+    /// The reported eCMP against the one recomputed from the VRP, ω and ω̇.
+    pub ecmp: f64,
+}
+
+impl Verification {
+    /// The largest of all.
+    pub fn max(&self) -> f64 {
+        [
+            self.dynamics,
+            self.support,
+            self.start,
+            self.end,
+            self.frequency,
+            self.ecmp,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
+}
+
+impl std::fmt::Display for Verification {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "dynamics {:.2e}, support {:.2e}, start {:.2e}, end {:.2e}, frequency {:.2e}, eCMP {:.2e}",
+            self.dynamics, self.support, self.start, self.end, self.frequency, self.ecmp
+        )
+    }
+}
+
+/// Distance of `p` outside the convex polygon `hull` (counter-clockwise), 0 inside.
+fn outside_polygon(hull: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..hull.len() {
+        let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        // Positive cross product: p is to the left of the edge, i.e. inside.
+        let cross = ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+        worst = worst.max(-cross / ex.hypot(ey));
+    }
+    worst
+}
+
+/// How far `p` lies outside the support of soles given by their corners: a polygon at one
+/// height, or for two heights the hull's horizontal cross-section at `p_z`, which is the
+/// convex combination `(1 − s) P_low + s P_high` of the two soles' polygons.
+fn outside_support(soles: &[Vec<[f64; 3]>]) -> impl Fn([f64; 3]) -> f64 + '_ {
+    move |p| {
+        let (lo, hi) = soles
+            .iter()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
+                (l.min(c[2]), h.max(c[2]))
+            });
+        let flat = |z: f64| -> Vec<[f64; 2]> {
+            soles
+                .iter()
+                .flatten()
+                .filter(|c| (c[2] - z).abs() <= 1e-6)
+                .map(|c| [c[0], c[1]])
+                .collect()
+        };
+        if hi - lo <= 1e-6 {
+            let hull = convex_hull_2d(&flat(lo));
+            return outside_polygon(&hull, [p[0], p[1]]).max((p[2] - 0.5 * (lo + hi)).abs());
+        }
+        if p[2] < lo || p[2] > hi {
+            return (lo - p[2]).max(p[2] - hi);
+        }
+        let s = (p[2] - lo) / (hi - lo);
+        let (low, high) = (flat(lo), flat(hi));
+        let mut section = Vec::with_capacity(low.len() * high.len());
+        for a in &low {
+            for b in &high {
+                section.push([(1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1]]);
+            }
+        }
+        outside_polygon(&convex_hull_2d(&section), [p[0], p[1]])
+    }
+}
+
+/// Checks the trajectory against the plan: dynamics of the plan's integrator, start and end
+/// conditions, frequency bounds, and the eCMP in the support of the feet active at each node.
+pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
+    let nodes = &trajectory.nodes;
+    let n = nodes.len() - 1;
+    let g = plan.gravity;
+    let mut v = Verification::default();
+    let dt = plan.sampling_time;
+
+    for k in 0..n {
+        let (a, b) = (&nodes[k], &nodes[k + 1]);
+        let (w, u) = (a.omega, a.omega_dot);
+        let w_next = w + dt * u;
+        for i in 0..3 {
+            let predicted = match plan.integrator {
+                Integrator::Euler => a.dcm[i] + dt * (w - u / w) * (a.dcm[i] - a.vrp[i]),
+                Integrator::Exact => {
+                    a.vrp[i]
+                        + (a.dcm[i] - a.vrp[i]) * (w / w_next) * (w * dt + u * dt * dt / 2.0).exp()
+                }
+            };
+            v.dynamics = v.dynamics.max((b.dcm[i] - predicted).abs());
+        }
+        v.dynamics = v.dynamics.max((b.omega - w_next).abs());
+
+        // The contacts active at t_k, by the spec's rule, straight from the plan.
+        let t = a.t;
+        let soles: Vec<Vec<[f64; 3]>> = plan
+            .feet
+            .iter()
+            .flat_map(|f| f.contacts.iter())
+            .filter(|c| c.activation <= t + 1e-9 && t < c.deactivation - 1e-9)
+            .map(|c| {
+                let (s, co) = c.yaw.sin_cos();
+                plan.sole
+                    .corners
+                    .iter()
+                    .map(|q| {
+                        [
+                            c.position[0] + co * q[0] - s * q[1],
+                            c.position[1] + s * q[0] + co * q[1],
+                            c.position[2],
+                        ]
+                    })
+                    .collect()
+            })
+            .collect();
+        let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w * w - u)];
+        v.support = v.support.max(outside_support(&soles)(ecmp));
+        for i in 0..3 {
+            v.ecmp = v.ecmp.max((ecmp[i] - a.ecmp[i]).abs());
+        }
+        v.frequency = v.frequency.max(1e-3 - (w * w - u));
+    }
+    for node in nodes {
+        v.frequency = v.frequency.max(1e-3 - node.omega);
+    }
+
+    let first = &nodes[0];
+    let dcm0 = plan.initial_dcm().expect("validated");
+    let vel0 = plan.initial_dcm_velocity();
+    let omega0 = plan.initial_omega();
+    v.start = v
+        .start
+        .max((first.omega - omega0).abs())
+        .max(first.omega_dot.abs());
+    for i in 0..3 {
+        v.start = v.start.max((first.dcm[i] - dcm0[i]).abs());
+        let velocity =
+            (first.omega - first.omega_dot / first.omega) * (first.dcm[i] - first.vrp[i]);
+        v.start = v.start.max((velocity - vel0[i]).abs());
+    }
+    let (last, before) = (&nodes[n], &nodes[n - 1]);
+    v.end = v
+        .end
+        .max((last.omega - omega0).abs())
+        .max(before.omega_dot.abs());
+    for i in 0..3 {
+        v.end = v.end.max((last.dcm[i] - before.vrp[i]).abs());
+    }
+    v
+}
