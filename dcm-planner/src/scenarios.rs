@@ -196,6 +196,17 @@ pub fn long_walk() -> Plan {
     .plan()
 }
 
+/// A plan no trajectory can meet: standing still with the DCM at the toes moving forward at
+/// 0.3 m/s. One step later the DCM is past every sole, and as the DCM always diverges from
+/// the VRP it can never come back over the feet to stop. (Feet far apart are not enough:
+/// with ω free, the DCM can travel any distance in time by raising ω.)
+pub fn unstoppable_push() -> Plan {
+    let mut plan = standing_still();
+    plan.initial_state.dcm = Some([0.12, 0.0, 0.53]);
+    plan.initial_state.dcm_velocity = Some([0.3, 0.0, 0.0]);
+    plan
+}
+
 /// A flat walk of `steps` steps sampled so that it has about `intervals` intervals
 /// (for the benchmarks).
 pub fn walk_with_intervals(intervals: usize) -> Plan {

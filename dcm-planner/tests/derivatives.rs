@@ -1,0 +1,404 @@
+//! Every constraint set's and cost term's hand-coded derivatives against dual numbers
+//! (num-dual, first and second order) at random points, and their sparsity patterns against
+//! the dense dual-number matrices: no missing and no extra entry.
+
+use dcm_planner::geometry::SupportRegion;
+use dcm_planner::ipopt::NlpProblem;
+use dcm_planner::plan::Integrator;
+use dcm_planner::transcription::constraints::{
+    ContactSupport, DynamicsDefect, InitialConditions, PendulumFrequency, TerminalRest,
+};
+use dcm_planner::transcription::{ConstraintSet, CostTerm, VariableLayout, costs};
+use dcm_planner::{Planner, scenarios};
+use num_dual::{Dual64, HyperDual64};
+use std::collections::HashSet;
+
+/// xorshift64*: reproducible random points without a dependency.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// A random point with ω ∈ [3, 6] and |u| ≤ 2 (so ω² − u > 0), other values in [−1, 1].
+fn random_point(layout: VariableLayout, rng: &mut Rng) -> Vec<f64> {
+    let mut x: Vec<f64> = (0..layout.len()).map(|_| rng.range(-1.0, 1.0)).collect();
+    for k in 0..=layout.intervals {
+        x[layout.omega(k)] = rng.range(3.0, 6.0);
+        if k < layout.intervals {
+            x[layout.omega_dot(k)] = rng.range(-2.0, 2.0);
+        }
+    }
+    x
+}
+
+fn assert_close(hand: f64, dual: f64, what: &str) {
+    let err = (hand - dual).abs() / dual.abs().max(1.0);
+    assert!(
+        err <= 1e-10,
+        "{what}: hand-coded {hand} vs dual {dual} (relative error {err:e})"
+    );
+}
+
+fn unique(entries: &[(usize, usize)], what: &str) -> HashSet<(usize, usize)> {
+    let set: HashSet<_> = entries.iter().copied().collect();
+    assert_eq!(
+        set.len(),
+        entries.len(),
+        "{what}: repeated entries in the structure"
+    );
+    set
+}
+
+/// Dense Jacobian of `model` by forward-mode duals, one column per variable.
+fn dual_jacobian(
+    n: usize,
+    m: usize,
+    x: &[f64],
+    model: impl Fn(&[Dual64], &mut [Dual64]),
+) -> Vec<Vec<f64>> {
+    let mut jac = vec![vec![0.0; n]; m];
+    let mut g = vec![Dual64::from_re(0.0); m];
+    for j in 0..n {
+        let xd: Vec<Dual64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Dual64::new(v, if i == j { 1.0 } else { 0.0 }))
+            .collect();
+        model(&xd, &mut g);
+        for r in 0..m {
+            jac[r][j] = g[r].eps;
+        }
+    }
+    jac
+}
+
+/// Dense lower triangle of `∇² Σ_r λ_r g_r` by hyper-duals.
+fn dual_hessian(
+    n: usize,
+    m: usize,
+    x: &[f64],
+    lambda: &[f64],
+    model: impl Fn(&[HyperDual64], &mut [HyperDual64]),
+) -> Vec<Vec<f64>> {
+    let mut hess = vec![vec![0.0; n]; n];
+    let mut g = vec![HyperDual64::from_re(0.0); m];
+    for i in 0..n {
+        for j in 0..=i {
+            let xd: Vec<HyperDual64> = x
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| HyperDual64::new(v, f64::from(k == i), f64::from(k == j), 0.0))
+                .collect();
+            model(&xd, &mut g);
+            hess[i][j] = g.iter().zip(lambda).map(|(gr, l)| gr.eps1eps2 * l).sum();
+        }
+    }
+    hess
+}
+
+fn check_pattern(
+    name: &str,
+    dense: &[Vec<f64>],
+    declared: &HashSet<(usize, usize)>,
+    hand: &[Vec<f64>],
+) {
+    for (r, row) in dense.iter().enumerate() {
+        for (c, &v) in row.iter().enumerate() {
+            if declared.contains(&(r, c)) {
+                assert!(
+                    v != 0.0,
+                    "{name}: declared entry ({r}, {c}) is zero at a random point (extra entry)"
+                );
+                assert_close(hand[r][c], v, &format!("{name} ({r}, {c})"));
+            } else {
+                assert!(
+                    v == 0.0,
+                    "{name}: entry ({r}, {c}) = {v} is missing from the pattern"
+                );
+            }
+        }
+    }
+}
+
+fn check_constraint_set<C: ConstraintSet>(set: &C, layout: VariableLayout, seed: u64) {
+    let name = set.name();
+    let mut rng = Rng(seed);
+    let (n, m) = (layout.len(), set.rows());
+    for _ in 0..3 {
+        let x = random_point(layout, &mut rng);
+        let lambda: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
+
+        let mut g = vec![0.0; m];
+        set.values(&x, &mut g);
+        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut gd = vec![Dual64::from_re(0.0); m];
+        set.model(&xd, &mut gd);
+        for r in 0..m {
+            assert_close(g[r], gd[r].re, &format!("{name} value {r}"));
+        }
+
+        let structure = set.jacobian_structure();
+        let declared = unique(&structure, name);
+        let mut values = vec![0.0; structure.len()];
+        set.jacobian_values(&x, &mut values);
+        let mut hand = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        let dense = dual_jacobian(n, m, &x, |x, g| set.model(x, g));
+        check_pattern(&format!("{name} Jacobian"), &dense, &declared, &hand);
+
+        let structure = set.hessian_structure();
+        assert!(
+            structure.iter().all(|(i, j)| i >= j),
+            "{name}: Hessian entries must be in the lower triangle"
+        );
+        let declared = unique(&structure, name);
+        let mut values = vec![0.0; structure.len()];
+        set.hessian_values(&x, &lambda, &mut values);
+        let mut hand = vec![vec![0.0; n]; n];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        let dense = dual_hessian(n, m, &x, &lambda, |x, g| set.model(x, g));
+        check_pattern(&format!("{name} Hessian"), &dense, &declared, &hand);
+    }
+}
+
+fn check_cost_term<C: CostTerm>(term: &C, layout: VariableLayout, seed: u64) {
+    let name = term.name();
+    let mut rng = Rng(seed);
+    let n = layout.len();
+    let x = random_point(layout, &mut rng);
+    let factor = rng.range(0.5, 2.0);
+    let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
+    assert_close(term.value(&x), term.model(&xd).re, &format!("{name} value"));
+
+    let mut grad = vec![0.0; n];
+    term.add_gradient(&x, &mut grad);
+    let dense = dual_jacobian(n, 1, &x, |x, g| g[0] = term.model(x));
+    for j in 0..n {
+        assert_close(grad[j], dense[0][j], &format!("{name} gradient {j}"));
+    }
+
+    let structure = term.hessian_structure();
+    assert!(structure.iter().all(|(i, j)| i >= j));
+    let declared = unique(&structure, name);
+    let mut values = vec![0.0; structure.len()];
+    term.hessian_values(&x, factor, &mut values);
+    let mut hand = vec![vec![0.0; n]; n];
+    for (&(r, c), v) in structure.iter().zip(&values) {
+        hand[r][c] = *v;
+    }
+    let dense = dual_hessian(n, 1, &x, &[factor], |x, g| g[0] = term.model(x));
+    check_pattern(&format!("{name} Hessian"), &dense, &declared, &hand);
+}
+
+fn rect(x: f64, y: f64, z: f64, yaw: f64) -> Vec<[f64; 3]> {
+    let (s, c) = f64::sin_cos(yaw);
+    [[0.1, 0.04], [-0.1, 0.04], [-0.1, -0.04], [0.1, -0.04]]
+        .iter()
+        .map(|p| [x + c * p[0] - s * p[1], y + s * p[0] + c * p[1], z])
+        .collect()
+}
+
+const LAYOUT: VariableLayout = VariableLayout { intervals: 3 };
+
+#[test]
+fn dynamics_defects_match_dual_numbers() {
+    check_constraint_set(
+        &DynamicsDefect::new(LAYOUT, 0.1, Integrator::Euler),
+        LAYOUT,
+        1,
+    );
+    check_constraint_set(
+        &DynamicsDefect::new(LAYOUT, 0.1, Integrator::Exact),
+        LAYOUT,
+        2,
+    );
+    check_constraint_set(
+        &DynamicsDefect::new(LAYOUT, 0.05, Integrator::Exact),
+        LAYOUT,
+        3,
+    );
+}
+
+#[test]
+fn start_end_and_frequency_sets_match_dual_numbers() {
+    check_constraint_set(
+        &InitialConditions::new(LAYOUT, [0.1, 0.0, 0.53], 4.3, [0.1, -0.2, 0.05]),
+        LAYOUT,
+        4,
+    );
+    check_constraint_set(&TerminalRest::new(LAYOUT, 4.3), LAYOUT, 5);
+    check_constraint_set(&PendulumFrequency::new(LAYOUT, 1e-3), LAYOUT, 6);
+}
+
+#[test]
+fn contact_support_matches_dual_numbers_on_flat_turned_and_stepped_supports() {
+    let regions = vec![
+        // Double support, flat, both feet turned.
+        SupportRegion::from_soles(&[rect(0.0, 0.07, 0.0, 0.3), rect(0.05, -0.07, 0.0, 0.1)])
+            .unwrap(),
+        // Single support, axis-aligned (normals with exact zeros).
+        SupportRegion::from_soles(&[rect(0.2, -0.07, 0.0, 0.0)]).unwrap(),
+        // Double support across a 5 cm step: 3-D hull.
+        SupportRegion::from_soles(&[rect(0.2, -0.07, 0.0, 0.0), rect(0.4, 0.07, 0.05, 0.2)])
+            .unwrap(),
+    ];
+    assert!(matches!(regions[2], SupportRegion::Volume { .. }));
+    check_constraint_set(&ContactSupport::new(LAYOUT, 9.81, &regions), LAYOUT, 7);
+}
+
+#[test]
+fn cost_terms_match_dual_numbers() {
+    let reference: Vec<[f64; 3]> = (0..=LAYOUT.intervals)
+        .map(|k| [0.1 * k as f64, -0.02, 0.53])
+        .collect();
+    check_cost_term(
+        &costs::dcm_tracking(LAYOUT, &reference, [1.0, 2.0, 3.0], [4.0, 5.0, 6.0]),
+        LAYOUT,
+        8,
+    );
+    check_cost_term(&costs::omega_dot_effort(LAYOUT, 1.5), LAYOUT, 9);
+    check_cost_term(&costs::dcm_rate(LAYOUT, [1.0, 0.5, 2.0]), LAYOUT, 10);
+    check_cost_term(&costs::vrp_rate(LAYOUT, [100.0, 50.0, 10.0]), LAYOUT, 11);
+    check_cost_term(&costs::omega_dot_rate(LAYOUT, 10.0), LAYOUT, 12);
+    // A zero weight drops its residuals and their Hessian entries.
+    let partial = costs::dcm_rate(LAYOUT, [1.0, 0.0, 2.0]);
+    assert_eq!(partial.residuals().len(), 2 * LAYOUT.intervals);
+    check_cost_term(&partial, LAYOUT, 13);
+}
+
+/// The assembled NLP of a real plan equals the sum of its parts, each proven above: gradient,
+/// Jacobian and Lagrangian Hessian of the whole against dual numbers, and its patterns.
+#[test]
+fn the_assembled_nlp_matches_dual_numbers() {
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let mut plan = scenarios::paper_stairs();
+        plan.sampling_time = 0.4; // 10 intervals keeps the dense checks small
+        plan.integrator = integrator;
+        let mut t = Planner::default().transcribe(&plan).unwrap();
+        let layout = t.layout;
+        let w = &plan.weights;
+        let dcm0 = plan.initial_dcm().unwrap();
+        let omega0 = plan.initial_omega();
+        let sets = (
+            InitialConditions::new(layout, dcm0, omega0, plan.initial_dcm_velocity()),
+            DynamicsDefect::new(layout, t.grid.step, integrator),
+            PendulumFrequency::new(layout, 1e-3),
+            ContactSupport::new(layout, plan.gravity, &t.regions),
+            TerminalRest::new(layout, omega0),
+        );
+        let terms = [
+            costs::dcm_tracking(
+                layout,
+                &t.reference_at_nodes,
+                w.dcm_tracking,
+                w.dcm_terminal,
+            ),
+            costs::omega_dot_effort(layout, w.omega_dot),
+            costs::dcm_rate(layout, w.dcm_rate),
+            costs::vrp_rate(layout, w.vrp_rate),
+            costs::omega_dot_rate(layout, w.omega_dot_rate),
+        ];
+        let sizes = [
+            sets.0.rows(),
+            sets.1.rows(),
+            sets.2.rows(),
+            sets.3.rows(),
+            sets.4.rows(),
+        ];
+        let m: usize = sizes.iter().sum();
+        let n = layout.len();
+        assert_eq!((t.nlp.num_variables(), t.nlp.num_constraints()), (n, m));
+        // The whole model: constraints stacked in the planner's order, then the objective as row m.
+        let model = |x: &[HyperDual64], g: &mut [HyperDual64]| {
+            let mut at = 0;
+            sets.0.model(x, &mut g[at..at + sizes[0]]);
+            at += sizes[0];
+            sets.1.model(x, &mut g[at..at + sizes[1]]);
+            at += sizes[1];
+            sets.2.model(x, &mut g[at..at + sizes[2]]);
+            at += sizes[2];
+            sets.3.model(x, &mut g[at..at + sizes[3]]);
+            at += sizes[3];
+            sets.4.model(x, &mut g[at..at + sizes[4]]);
+            g[m] = terms
+                .iter()
+                .map(|c| c.model(x))
+                .fold(HyperDual64::from_re(0.0), |a, b| a + b);
+        };
+        let model_1 = |x: &[Dual64], g: &mut [Dual64]| {
+            let mut at = 0;
+            sets.0.model(x, &mut g[at..at + sizes[0]]);
+            at += sizes[0];
+            sets.1.model(x, &mut g[at..at + sizes[1]]);
+            at += sizes[1];
+            sets.2.model(x, &mut g[at..at + sizes[2]]);
+            at += sizes[2];
+            sets.3.model(x, &mut g[at..at + sizes[3]]);
+            at += sizes[3];
+            sets.4.model(x, &mut g[at..at + sizes[4]]);
+            g[m] = terms
+                .iter()
+                .map(|c| c.model(x))
+                .fold(Dual64::from_re(0.0), |a, b| a + b);
+        };
+
+        let mut rng = Rng(99);
+        let x = random_point(layout, &mut rng);
+        let sigma = rng.range(0.5, 2.0);
+        let lambda: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
+
+        let dense = dual_jacobian(n, m + 1, &x, model_1);
+        let mut grad = vec![0.0; n];
+        t.nlp.objective_gradient(&x, &mut grad).unwrap();
+        for j in 0..n {
+            assert_close(grad[j], dense[m][j], &format!("NLP gradient {j}"));
+        }
+        let mut g = vec![0.0; m];
+        t.nlp.constraints(&x, &mut g).unwrap();
+        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut gd = vec![Dual64::from_re(0.0); m + 1];
+        model_1(&xd, &mut gd);
+        for r in 0..m {
+            assert_close(g[r], gd[r].re, &format!("NLP constraint {r}"));
+        }
+        assert_close(t.nlp.objective(&x).unwrap(), gd[m].re, "NLP objective");
+
+        let structure = t.nlp.jacobian_structure();
+        let declared = unique(&structure, "NLP Jacobian");
+        let mut values = vec![0.0; structure.len()];
+        t.nlp.jacobian_values(&x, &mut values).unwrap();
+        let mut hand = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        check_pattern("NLP Jacobian", &dense[..m], &declared, &hand);
+
+        let structure = t.nlp.hessian_structure();
+        assert!(structure.iter().all(|(i, j)| i >= j));
+        let declared = unique(&structure, "NLP Hessian");
+        let mut values = vec![0.0; structure.len()];
+        t.nlp
+            .hessian_values(&x, sigma, &lambda, &mut values)
+            .unwrap();
+        let mut hand = vec![vec![0.0; n]; n];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        let mut weights = lambda.clone();
+        weights.push(sigma);
+        let dense = dual_hessian(n, m + 1, &x, &weights, model);
+        check_pattern("NLP Hessian", &dense, &declared, &hand);
+    }
+}

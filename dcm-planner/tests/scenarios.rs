@@ -1,0 +1,225 @@
+//! The scenarios of the planner issue plan, and each solution passes the independent check;
+//! an impossible plan comes back as the solver's status.
+
+use dcm_planner::geometry::SupportRegion;
+use dcm_planner::ipopt::Status;
+use dcm_planner::plan::{Integrator, Plan};
+use dcm_planner::verify::verify;
+use dcm_planner::{PlanError, Planner, Trajectory, scenarios};
+
+fn plan_and_check(name: &str, plan: &Plan) -> Trajectory {
+    let t = Planner::default()
+        .plan(plan)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let grid = plan.grid().unwrap();
+    assert_eq!(t.nodes.len(), grid.intervals + 1, "{name}");
+    let check = verify(plan, &t);
+    assert!(check.max() <= 1e-6, "{name}: {check}");
+    assert_eq!(t.report.max_violation, check.max());
+    assert!(t.report.iterations > 0 || name.contains("standing"));
+
+    for (k, node) in t.nodes.iter().enumerate() {
+        assert!((node.t - (grid.start + k as f64 * grid.step)).abs() < 1e-12);
+        assert!(
+            node.omega > 1e-3 && node.omega.is_finite(),
+            "{name}: ω at {k}"
+        );
+        let ki = k.min(grid.intervals - 1);
+        // Contacts by the spec's rule, sorted and named.
+        let mut active: Vec<String> = plan
+            .contacts()
+            .filter(|(_, c)| {
+                c.activation <= t.nodes[ki].t + 1e-9 && t.nodes[ki].t < c.deactivation - 1e-9
+            })
+            .map(|(n, _)| n.to_string())
+            .collect();
+        active.sort();
+        assert_eq!(node.contacts, active, "{name}: contacts at {k}");
+        // ω² − ω̇ > 0 and the eCMP relation.
+        let s = node.omega_dot;
+        let w = t.nodes[ki].omega;
+        assert!(w * w - s >= 1e-3 - 1e-9);
+        assert!((node.ecmp[2] - (node.vrp[2] - plan.gravity / (w * w - s))).abs() < 1e-12);
+        assert!(((node.com_velocity[0]) - node.omega * (node.dcm[0] - node.com[0])).abs() < 1e-12);
+    }
+    // Row N repeats the inputs of row N − 1.
+    let (last, before) = (&t.nodes[grid.intervals], &t.nodes[grid.intervals - 1]);
+    assert_eq!(
+        (last.omega_dot, last.vrp, last.ecmp, &last.contacts),
+        (before.omega_dot, before.vrp, before.ecmp, &before.contacts)
+    );
+    t
+}
+
+/// A CoM integration of its own: explicit midpoint with 2000 steps per interval.
+fn reference_com(t: &Trajectory, start: [f64; 3]) -> Vec<[f64; 3]> {
+    let mut x = start;
+    let mut out = vec![x];
+    for k in 0..t.nodes.len() - 1 {
+        let (a, b) = (&t.nodes[k], &t.nodes[k + 1]);
+        let steps = 2000;
+        let h = (b.t - a.t) / steps as f64;
+        let at = |s: f64| {
+            let f = s / (b.t - a.t);
+            (
+                a.omega + f * (b.omega - a.omega),
+                std::array::from_fn::<f64, 3, _>(|i| a.dcm[i] + f * (b.dcm[i] - a.dcm[i])),
+            )
+        };
+        for j in 0..steps {
+            let s = j as f64 * h;
+            let (w, xi) = at(s);
+            let mid: [f64; 3] = std::array::from_fn(|i| x[i] + h / 2.0 * w * (xi[i] - x[i]));
+            let (w, xi) = at(s + h / 2.0);
+            x = std::array::from_fn(|i| x[i] + h * w * (xi[i] - mid[i]));
+        }
+        out.push(x);
+    }
+    out
+}
+
+#[test]
+fn the_papers_stairs_plan_with_both_integrators() {
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let mut plan = scenarios::paper_stairs();
+        plan.integrator = integrator;
+        let t = plan_and_check("paper stairs", &plan);
+        assert_eq!(t.nodes.len(), 41);
+        // The CoM to within 1e-6 m of an independent integration.
+        let com = reference_com(&t, plan.initial_dcm().unwrap());
+        for (node, c) in t.nodes.iter().zip(&com) {
+            for i in 0..3 {
+                assert!((node.com[i] - c[i]).abs() < 1e-6, "CoM at t = {}", node.t);
+            }
+        }
+        // Up the stairs: the DCM ends raised over the last feet (at 0.10 and 0.15 m).
+        let end = t.nodes.last().unwrap();
+        assert!(
+            end.dcm[2] > 0.53 + 0.10 && end.dcm[2] < 0.53 + 0.15 + 1e-6,
+            "{:?}",
+            end.dcm
+        );
+        // Double support across a step uses the 3-D hull.
+        let transcription = Planner::default().transcribe(&plan).unwrap();
+        assert!(
+            transcription
+                .regions
+                .iter()
+                .any(|r| matches!(r, SupportRegion::Volume { .. }))
+        );
+        println!(
+            "{integrator:?}: {} iterations, objective {:.9}, solve {:.1} ms, max violation {:.2e}",
+            t.report.iterations,
+            t.report.objective,
+            t.report.solve_time.as_secs_f64() * 1e3,
+            t.report.max_violation
+        );
+    }
+}
+
+#[test]
+fn flat_stairs_down_turning_and_lateral_walks_plan() {
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        for (name, mut plan) in [
+            ("flat walk", scenarios::flat_walk()),
+            ("stairs down", scenarios::stairs_down()),
+            ("turning walk", scenarios::turning_walk()),
+            ("lateral step", scenarios::lateral_step()),
+        ] {
+            plan.integrator = integrator;
+            let t = plan_and_check(name, &plan);
+            // The walk goes where the feet go: the final DCM is over the final feet.
+            let feet: Vec<_> = plan
+                .feet
+                .iter()
+                .map(|f| f.contacts.last().unwrap().position)
+                .collect();
+            let mid = [
+                (feet[0][0] + feet[1][0]) / 2.0,
+                (feet[0][1] + feet[1][1]) / 2.0,
+            ];
+            let end = t.nodes.last().unwrap().dcm;
+            assert!(
+                (end[0] - mid[0]).hypot(end[1] - mid[1]) < 0.1,
+                "{name}: ends at {end:?}, feet at {mid:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn standing_still_stays_put() {
+    let plan = scenarios::standing_still();
+    let t = plan_and_check("standing still", &plan);
+    let start = plan.initial_dcm().unwrap();
+    for node in &t.nodes {
+        for i in 0..3 {
+            assert!((node.dcm[i] - start[i]).abs() < 1e-6);
+            assert!((node.com[i] - start[i]).abs() < 1e-6);
+        }
+        assert!((node.omega - plan.nominal_omega()).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn a_long_walk_of_30_steps_at_50_ms() {
+    let plan = scenarios::long_walk();
+    let t = plan_and_check("long walk", &plan);
+    assert!(t.nodes.len() > 500);
+}
+
+#[test]
+fn an_unstoppable_push_returns_the_solvers_status() {
+    let plan = scenarios::unstoppable_push();
+    plan.validate().expect("the plan itself is well formed");
+    match Planner::default().plan(&plan) {
+        Err(PlanError::NotSolved { status, .. }) => {
+            assert!(!status.is_optimal());
+            assert!(matches!(
+                status,
+                Status::InfeasibleProblemDetected
+                    | Status::RestorationFailed
+                    | Status::MaximumIterationsExceeded
+            ));
+        }
+        other => panic!("expected the solver's failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_plans_fail_before_solving() {
+    let mut plan = scenarios::flat_walk();
+    plan.sampling_time = -0.1;
+    match Planner::default().plan(&plan) {
+        Err(PlanError::Invalid(e)) => assert_eq!(e.field, "sampling_time"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn concurrent_plans_from_many_threads_agree_with_sequential_ones() {
+    let plans = [
+        scenarios::paper_stairs(),
+        scenarios::turning_walk(),
+        scenarios::lateral_step(),
+        scenarios::flat_walk(),
+    ];
+    let expected: Vec<_> = plans
+        .iter()
+        .map(|p| Planner::default().plan(p).unwrap().nodes)
+        .collect();
+    std::thread::scope(|s| {
+        for i in 0..4 {
+            let (plans, expected) = (&plans, &expected);
+            s.spawn(move || {
+                for round in 0..3 {
+                    let j = (i + round) % 4;
+                    assert_eq!(
+                        Planner::default().plan(&plans[j]).unwrap().nodes,
+                        expected[j]
+                    );
+                }
+            });
+        }
+    });
+}
