@@ -1,0 +1,407 @@
+//! The footstep plan file (spec §2): YAML through serde, into the library's [`Plan`], with
+//! every error located at the file, field, line and column it concerns.
+
+use dcm_planner::plan::{Contact, Foot, InitialState, Integrator, Plan, Sole, Weights};
+use serde::Deserialize;
+use serde_saphyr::{Location, Spanned};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A plan file that cannot be used, with where and why.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}", self.render())]
+pub struct PlanFileError {
+    /// The file.
+    pub file: String,
+    /// The field's path (`contacts.left[1].activation`), when known.
+    pub field: Option<String>,
+    /// 1-based line and column, when known.
+    pub position: Option<(u64, u64)>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl PlanFileError {
+    fn render(&self) -> String {
+        let mut out = self.file.clone();
+        if let Some((line, column)) = self.position {
+            out.push_str(&format!(":{line}:{column}"));
+        }
+        out.push_str(": ");
+        if let Some(field) = &self.field {
+            out.push_str(&format!("field `{field}`: "));
+        }
+        out.push_str(&self.message);
+        out
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanFile {
+    com_height: Spanned<f64>,
+    sampling_time: Spanned<f64>,
+    #[serde(default)]
+    gravity: Option<Spanned<f64>>,
+    #[serde(default)]
+    integrator: Option<Spanned<IntegratorName>>,
+    foot: Spanned<SoleFile>,
+    contacts: Spanned<ContactsFile>,
+    #[serde(default)]
+    initial_state: Option<Spanned<InitialStateFile>>,
+    #[serde(default)]
+    weights: Option<Spanned<WeightsFile>>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum IntegratorName {
+    Euler,
+    Exact,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SoleFile {
+    #[serde(default)]
+    length: Option<Spanned<f64>>,
+    #[serde(default)]
+    width: Option<Spanned<f64>>,
+    #[serde(default)]
+    corners: Option<Spanned<Vec<[f64; 2]>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ContactsFile {
+    #[serde(default)]
+    left: Vec<Spanned<ContactFile>>,
+    #[serde(default)]
+    right: Vec<Spanned<ContactFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ContactFile {
+    position: Spanned<[f64; 3]>,
+    #[serde(default)]
+    yaw: Option<Spanned<f64>>,
+    activation: Spanned<f64>,
+    deactivation: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialStateFile {
+    #[serde(default)]
+    dcm: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    dcm_velocity: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    omega: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum WeightValue {
+    Scalar(f64),
+    Diagonal([f64; 3]),
+}
+
+impl WeightValue {
+    fn diagonal(self) -> [f64; 3] {
+        match self {
+            Self::Scalar(w) => [w; 3],
+            Self::Diagonal(d) => d,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WeightsFile {
+    #[serde(default)]
+    dcm_tracking: Option<Spanned<WeightValue>>,
+    #[serde(default)]
+    dcm_terminal: Option<Spanned<WeightValue>>,
+    #[serde(default)]
+    omega_dot: Option<Spanned<f64>>,
+    #[serde(default)]
+    dcm_rate: Option<Spanned<WeightValue>>,
+    #[serde(default)]
+    vrp_rate: Option<Spanned<WeightValue>>,
+    #[serde(default)]
+    omega_dot_rate: Option<Spanned<f64>>,
+}
+
+/// Where each field of the file stands, by its path.
+#[derive(Debug, Default)]
+struct Locations(HashMap<String, Location>);
+
+impl Locations {
+    fn take<T>(&mut self, path: &str, value: Spanned<T>) -> T {
+        self.0.insert(path.to_string(), value.referenced);
+        value.value
+    }
+    /// The location of `path` or of its nearest located parent.
+    fn find(&self, path: &str) -> Option<(u64, u64)> {
+        let mut p = path.to_string();
+        loop {
+            if let Some(loc) = self.0.get(&p) {
+                return Some((loc.line(), loc.column()));
+            }
+            let cut = p.rfind(['.', '['])?;
+            p.truncate(cut);
+        }
+    }
+}
+
+/// Reads and validates a plan file; `max_nodes` caps the horizon.
+pub fn load(path: &Path, max_nodes: usize) -> Result<Plan, PlanFileError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| PlanFileError {
+        file: file.clone(),
+        field: None,
+        position: None,
+        message: format!("cannot read the plan: {e}"),
+    })?;
+    parse(&text, &file, max_nodes)
+}
+
+/// Parses and validates plan text; `file` names it in errors.
+pub fn parse(text: &str, file: &str, max_nodes: usize) -> Result<Plan, PlanFileError> {
+    let raw: PlanFile = serde_saphyr::from_str(text).map_err(|e| syntax_error(file, text, &e))?;
+    let mut at = Locations::default();
+    let plan = convert(raw, &mut at).map_err(|(field, message)| PlanFileError {
+        file: file.to_string(),
+        position: at.find(&field),
+        field: Some(field),
+        message,
+    })?;
+    plan.validate_with_max_nodes(max_nodes)
+        .map_err(|e| PlanFileError {
+            file: file.to_string(),
+            position: at.find(&e.field).or_else(|| at.find("contacts")),
+            field: Some(e.field),
+            message: e.message,
+        })?;
+    Ok(plan)
+}
+
+fn syntax_error(file: &str, source: &str, e: &serde_saphyr::Error) -> PlanFileError {
+    let position = e.location().map(|l| (l.line(), l.column()));
+    // The crate's message may carry its own location and a snippet: keep its first line,
+    // without the location we print ourselves.
+    let text = e.to_string();
+    let mut message = text
+        .lines()
+        .next()
+        .unwrap_or("invalid YAML")
+        .trim()
+        .to_string();
+    if let Some(rest) = message.strip_prefix("error: ") {
+        message = rest.to_string();
+    }
+    if message.starts_with("line ") {
+        if let Some((_, rest)) = message.split_once(": ") {
+            message = rest.to_string();
+        }
+    }
+    if message.contains("untagged enum WeightValue") {
+        message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
+    }
+    let named = message
+        .split('`')
+        .nth(1)
+        .filter(|_| message.contains("field"))
+        .map(str::to_string);
+    let field = match (named, position) {
+        // Reported at the start of the mapping that lacks it.
+        (Some(name), Some((line, column))) if message.starts_with("missing") => Some(
+            field_at(source, line, column, true)
+                .map_or(name.clone(), |parent| format!("{parent}.{name}")),
+        ),
+        // Reported at the unknown key itself.
+        (Some(name), Some((line, column))) if message.starts_with("unknown field") => {
+            field_at(source, line, column + name.len() as u64 + 1, false).or(Some(name))
+        }
+        (_, Some((line, column))) => field_at(source, line, column, false),
+        (named, None) => named,
+    };
+    PlanFileError {
+        file: file.to_string(),
+        field,
+        position,
+        message,
+    }
+}
+
+/// The path of the YAML key that stands at or before `line:column` (1-based), found from
+/// the text's indentation and flow mappings: serde reports where a value failed, not which
+/// field it belonged to. With `enclosing`, the path of the mapping that starts there.
+fn field_at(source: &str, line: u64, column: u64, enclosing: bool) -> Option<String> {
+    /// The key of `key: ...` at the start of `text`, if it is a plain name.
+    fn leading_key(text: &str) -> Option<&str> {
+        let (key, _) = text.split_once(':')?;
+        let key = key.trim();
+        (!key.is_empty() && key.chars().all(|c| c.is_alphanumeric() || c == '_')).then_some(key)
+    }
+    /// The last `name:` in `text` (inside a flow mapping).
+    fn last_key(text: &str) -> Option<&str> {
+        let colon = text.rfind(':')?;
+        let before = &text[..colon];
+        let start = before
+            .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .map_or(0, |i| i + 1);
+        (start < colon).then(|| &before[start..])
+    }
+    // (indent, key, index of the current list item under it)
+    let mut stack: Vec<(usize, String, Option<usize>)> = Vec::new();
+    for (n, raw) in source.lines().enumerate().take(line as usize) {
+        let text = raw.split(" #").next().unwrap_or("");
+        let content = text.trim_start();
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        let indent = text.len() - content.len();
+        let (body, key_indent) = if let Some(rest) = content
+            .strip_prefix("- ")
+            .or(content.strip_prefix('-').filter(|r| r.is_empty()))
+        {
+            while stack.last().is_some_and(|(i, _, _)| *i > indent) {
+                stack.pop();
+            }
+            if let Some(top) = stack.last_mut() {
+                top.2 = Some(top.2.map_or(0, |i| i + 1));
+            }
+            (rest, indent + 2)
+        } else {
+            while stack.last().is_some_and(|(i, _, _)| *i >= indent) {
+                stack.pop();
+            }
+            (content, indent)
+        };
+        let last_line = n + 1 == line as usize;
+        if let Some(key) = leading_key(body).filter(|_| !(last_line && enclosing)) {
+            stack.push((key_indent, key.to_string(), None));
+        }
+        if last_line && !enclosing {
+            let cut = ((column as usize).saturating_sub(1))
+                .saturating_sub(indent)
+                .min(content.len());
+            let visible = &content[..cut];
+            if visible.contains('{') {
+                if let Some(inner) = last_key(visible.rsplit('{').next().unwrap_or("")) {
+                    stack.push((usize::MAX, inner.to_string(), None));
+                }
+            }
+        }
+    }
+    let mut path = String::new();
+    for (_, key, item) in &stack {
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(key);
+        if let Some(i) = item {
+            path.push_str(&format!("[{i}]"));
+        }
+    }
+    (!path.is_empty()).then_some(path)
+}
+
+fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> {
+    let sole_file = at.take("foot", raw.foot);
+    let sole = match (sole_file.length, sole_file.width, sole_file.corners) {
+        (Some(l), Some(w), None) => {
+            let (l, w) = (at.take("foot.length", l), at.take("foot.width", w));
+            for (name, v) in [("foot.length", l), ("foot.width", w)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err((name.into(), format!("must be a finite number > 0, got {v}")));
+                }
+            }
+            Sole::rectangle(l, w)
+        }
+        (None, None, Some(c)) => Sole {
+            corners: at.take("foot.corners", c),
+        },
+        _ => {
+            return Err((
+                "foot".into(),
+                "give either `length` and `width` (a rectangle) or `corners` (a convex polygon), not both".into(),
+            ));
+        }
+    };
+    let contacts = at.take("contacts", raw.contacts);
+    let mut feet = Vec::new();
+    for (name, list) in [("left", contacts.left), ("right", contacts.right)] {
+        let mut out = Vec::new();
+        for (i, c) in list.into_iter().enumerate() {
+            let p = format!("contacts.{name}[{i}]");
+            let c = at.take(&p, c);
+            out.push(Contact {
+                position: at.take(&format!("{p}.position"), c.position),
+                yaw: c.yaw.map_or(0.0, |y| at.take(&format!("{p}.yaw"), y)),
+                activation: at.take(&format!("{p}.activation"), c.activation),
+                deactivation: at.take(&format!("{p}.deactivation"), c.deactivation),
+            });
+        }
+        if !out.is_empty() {
+            feet.push(Foot {
+                name: name.to_string(),
+                contacts: out,
+            });
+        }
+    }
+    let mut plan = Plan::new(
+        at.take("com_height", raw.com_height),
+        at.take("sampling_time", raw.sampling_time),
+        sole,
+        feet,
+    );
+    if let Some(g) = raw.gravity {
+        plan.gravity = at.take("gravity", g);
+    }
+    if let Some(i) = raw.integrator {
+        plan.integrator = match at.take("integrator", i) {
+            IntegratorName::Euler => Integrator::Euler,
+            IntegratorName::Exact => Integrator::Exact,
+        };
+    }
+    if let Some(s) = raw.initial_state {
+        let s = at.take("initial_state", s);
+        plan.initial_state = InitialState {
+            dcm: s.dcm.map(|v| at.take("initial_state.dcm", v)),
+            dcm_velocity: s
+                .dcm_velocity
+                .map(|v| at.take("initial_state.dcm_velocity", v)),
+            omega: s.omega.map(|v| at.take("initial_state.omega", v)),
+        };
+    }
+    if let Some(w) = raw.weights {
+        let w = at.take("weights", w);
+        let d = Weights::default();
+        let mut diag = |name: &str, v: Option<Spanned<WeightValue>>, default: [f64; 3]| {
+            v.map_or(default, |v| {
+                at.take(&format!("weights.{name}"), v).diagonal()
+            })
+        };
+        let dcm_tracking = diag("dcm_tracking", w.dcm_tracking, d.dcm_tracking);
+        let dcm_terminal = diag("dcm_terminal", w.dcm_terminal, d.dcm_terminal);
+        let dcm_rate = diag("dcm_rate", w.dcm_rate, d.dcm_rate);
+        let vrp_rate = diag("vrp_rate", w.vrp_rate, d.vrp_rate);
+        plan.weights = Weights {
+            dcm_tracking,
+            dcm_terminal,
+            omega_dot: w
+                .omega_dot
+                .map_or(d.omega_dot, |v| at.take("weights.omega_dot", v)),
+            dcm_rate,
+            vrp_rate,
+            omega_dot_rate: w
+                .omega_dot_rate
+                .map_or(d.omega_dot_rate, |v| at.take("weights.omega_dot_rate", v)),
+        };
+    }
+    Ok(plan)
+}
