@@ -1,11 +1,8 @@
 //! `dcm-plan`: footstep plan (YAML) in, DCM trajectory (CSV) out. See `../shared/SPEC.md`
 //! §2–4 and the README.
 
-mod output;
-mod plan_file;
-mod plot;
-
 use clap::{Parser, Subcommand, ValueEnum};
+use dcm_plan::{output, plan_file, plot};
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
 use dcm_planner::{PlanError, Planner, PlannerSettings};
 use std::io::Write;

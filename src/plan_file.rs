@@ -83,7 +83,7 @@ struct ContactsFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ContactFile {
-    position: Spanned<[f64; 3]>,
+    position: Spanned<Vec3>,
     #[serde(default)]
     yaw: Option<Spanned<f64>>,
     activation: Spanned<f64>,
@@ -94,11 +94,25 @@ struct ContactFile {
 #[serde(deny_unknown_fields)]
 struct InitialStateFile {
     #[serde(default)]
-    dcm: Option<Spanned<[f64; 3]>>,
+    dcm: Option<Spanned<Vec3>>,
     #[serde(default)]
-    dcm_velocity: Option<Spanned<[f64; 3]>>,
+    dcm_velocity: Option<Spanned<Vec3>>,
     #[serde(default)]
     omega: Option<Spanned<f64>>,
+}
+
+/// Three numbers `[x, y, z]`; a list of another length is an error at the list itself.
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(try_from = "Vec<f64>")]
+struct Vec3([f64; 3]);
+
+impl TryFrom<Vec<f64>> for Vec3 {
+    type Error = String;
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        <[f64; 3]>::try_from(v.as_slice())
+            .map(Vec3)
+            .map_err(|_| format!("expected 3 numbers [x, y, z], got {}", v.len()))
+    }
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -340,7 +354,7 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
             let p = format!("contacts.{name}[{i}]");
             let c = at.take(&p, c);
             out.push(Contact {
-                position: at.take(&format!("{p}.position"), c.position),
+                position: at.take(&format!("{p}.position"), c.position).0,
                 yaw: c.yaw.map_or(0.0, |y| at.take(&format!("{p}.yaw"), y)),
                 activation: at.take(&format!("{p}.activation"), c.activation),
                 deactivation: at.take(&format!("{p}.deactivation"), c.deactivation),
@@ -371,10 +385,10 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
     if let Some(s) = raw.initial_state {
         let s = at.take("initial_state", s);
         plan.initial_state = InitialState {
-            dcm: s.dcm.map(|v| at.take("initial_state.dcm", v)),
+            dcm: s.dcm.map(|v| at.take("initial_state.dcm", v).0),
             dcm_velocity: s
                 .dcm_velocity
-                .map(|v| at.take("initial_state.dcm_velocity", v)),
+                .map(|v| at.take("initial_state.dcm_velocity", v).0),
             omega: s.omega.map(|v| at.take("initial_state.omega", v)),
         };
     }

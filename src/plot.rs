@@ -18,7 +18,7 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
-/// Renders the SVG.
+/// Renders the plot of `trajectory` planned for `plan` as SVG text.
 pub fn svg(plan: &Plan, trajectory: &Trajectory) -> Result<String, String> {
     let mut out = String::new();
     {

@@ -1,0 +1,7 @@
+//! The `dcm-plan` command's parts: the YAML plan file, the CSV and JSON outputs, the plot.
+//! The planner itself is the `dcm-planner` crate.
+#![warn(missing_docs)]
+
+pub mod output;
+pub mod plan_file;
+pub mod plot;

@@ -1,0 +1,387 @@
+//! End to end through the built `dcm-plan` binary: the contract of spec §2–4.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_dcm-plan"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/plans")
+        .join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn parse_csv(bytes: &[u8]) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_reader(bytes);
+    let header = r.headers().unwrap().iter().map(str::to_string).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+const HEADER: &str = "t,dcm_x,dcm_y,dcm_z,dcm_ref_x,dcm_ref_y,dcm_ref_z,omega,omega_dot,vrp_x,vrp_y,vrp_z,ecmp_x,ecmp_y,ecmp_z,com_x,com_y,com_z,com_vel_x,com_vel_y,com_vel_z,contacts";
+
+#[test]
+fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, json_path, svg_path) = (
+        dir.path().join("out.csv"),
+        dir.path().join("s.json"),
+        dir.path().join("p.svg"),
+    );
+    let out = run(&[
+        "plan",
+        example("paper_stairs.yaml").to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "--plot",
+        svg_path.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "nothing but the CSV reaches stdout, and here the CSV went to a file"
+    );
+    let bytes = std::fs::read(&csv_path).unwrap();
+    assert!(bytes.starts_with(format!("{HEADER}\n").as_bytes()));
+    let (header, rows) = parse_csv(&bytes);
+    assert_eq!(header.join(","), HEADER);
+    assert_eq!(rows.len(), 41);
+    let plan = dcm_planner::scenarios::paper_stairs();
+    let sole_x = 0.1 + 1e-6;
+    for (k, row) in rows.iter().enumerate() {
+        let v: Vec<f64> = row[..21].iter().map(|s| s.parse().unwrap()).collect();
+        assert!((v[0] - 0.1 * k as f64).abs() < 1e-12, "time grid at {k}");
+        // The eCMP lies within the feet active at t_k: inside the box around them.
+        let ki = k.min(39);
+        let t = 0.1 * ki as f64;
+        let active: Vec<_> = plan.contacts().filter(|(_, c)| c.is_active_at(t)).collect();
+        let names: Vec<&str> = active.iter().map(|(n, _)| *n).collect();
+        assert_eq!(row[21], names.join("+"));
+        let (lo_x, hi_x) = active
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (_, c)| {
+                (l.min(c.position[0] - sole_x), h.max(c.position[0] + sole_x))
+            });
+        let (lo_y, hi_y) =
+            active
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (_, c)| {
+                    (
+                        l.min(c.position[1] - 0.04 - 1e-6),
+                        h.max(c.position[1] + 0.04 + 1e-6),
+                    )
+                });
+        assert!(
+            v[12] >= lo_x && v[12] <= hi_x && v[13] >= lo_y && v[13] <= hi_y,
+            "eCMP at {k}: {:?}",
+            &v[12..15]
+        );
+        // Floats read back exactly: the text is the shortest round-trip form.
+        for s in &row[..21] {
+            let x: f64 = s.parse().unwrap();
+            assert_eq!(format!("{x:?}"), *s);
+        }
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    assert_eq!(summary["status"], "Solve_Succeeded");
+    assert_eq!(summary["nodes"], 41);
+    assert!(summary["iterations"].as_u64().unwrap() > 0);
+    assert!(summary["objective"].as_f64().unwrap() > 0.0);
+    assert!(summary["solve_time_s"].as_f64().unwrap() > 0.0);
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("Top view") && svg.contains("DCM"));
+    // The stderr line reports the result.
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Solve_Succeeded"));
+}
+
+#[test]
+fn standard_output_carries_the_csv_and_nothing_else() {
+    let plan = example("standing_still.yaml");
+    let to_file = tempfile::tempdir().unwrap();
+    let file = to_file.path().join("o.csv");
+    let a = run(&[
+        "plan",
+        plan.to_str().unwrap(),
+        "-o",
+        file.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(a.status.success() && a.stdout.is_empty() && a.stderr.is_empty());
+    let reference = std::fs::read(&file).unwrap();
+    for args in [
+        vec!["plan", plan.to_str().unwrap()],
+        vec!["plan", plan.to_str().unwrap(), "-o", "-"],
+    ] {
+        let out = run(&args);
+        assert!(out.status.success());
+        assert_eq!(out.stdout, reference, "stdout is exactly the CSV");
+    }
+    let quiet = run(&["plan", plan.to_str().unwrap(), "-q"]);
+    assert!(quiet.stderr.is_empty());
+}
+
+#[test]
+fn an_impossible_plan_exits_1_and_leaves_the_output_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("keep.csv");
+    std::fs::write(&out_path, b"precious").unwrap();
+    let out = run(&[
+        "plan",
+        example("unstoppable_push.yaml").to_str().unwrap(),
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("Infeasible_Problem_Detected") || err.contains("status"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+    assert_eq!(std::fs::read(&out_path).unwrap(), b"precious");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary file left behind"
+    );
+}
+
+#[test]
+fn version_and_help() {
+    let v = run(&["--version"]);
+    assert!(v.status.success());
+    assert!(String::from_utf8_lossy(&v.stdout).contains("Ipopt 3."));
+    let h = run(&["plan", "--help"]);
+    assert!(h.status.success() && String::from_utf8_lossy(&h.stdout).contains("--summary"));
+    let bad = run(&["plan"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let bad = run(&["frobnicate"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+const GOOD: &str = "com_height: 0.53
+sampling_time: 0.1
+foot: {length: 0.2, width: 0.08}
+contacts:
+  left:
+    - {position: [0.0, 0.07, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.6}
+  right:
+    - {position: [0.0, -0.07, 0.0], activation: 0.0, deactivation: 0.6}
+    - {position: [0.15, -0.07, 0.0], activation: 1.0, deactivation: 1.6}
+";
+
+/// Runs a broken plan: exit 2, a message naming the file and `field`, with `line:column`
+/// when given, no panic text, and the existing output file untouched.
+fn rejects(yaml: &str, field: &str, position: Option<(u32, u32)>) {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.yaml");
+    std::fs::write(&plan, yaml).unwrap();
+    let out_path = dir.path().join("out.csv");
+    let summary = dir.path().join("summary.json");
+    std::fs::write(&out_path, b"old,csv\n1,2\n").unwrap();
+    let out = run(&[
+        "plan",
+        plan.to_str().unwrap(),
+        "-o",
+        out_path.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{field}: {err}");
+    assert!(out.stdout.is_empty());
+    assert!(err.contains("plan.yaml"), "names the file: {err}");
+    assert!(
+        err.contains(&format!("`{field}`")),
+        "names the field {field}: {err}"
+    );
+    if let Some((line, column)) = position {
+        assert!(
+            err.contains(&format!("plan.yaml:{line}:{column}:")),
+            "line and column {line}:{column}: {err}"
+        );
+    }
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "one message: {err}");
+    assert_eq!(std::fs::read(&out_path).unwrap(), b"old,csv\n1,2\n");
+    assert!(!summary.exists());
+}
+
+#[test]
+fn bad_plans_exit_2_naming_file_field_line_and_column() {
+    // YAML and type errors.
+    rejects(
+        &GOOD.replace("sampling_time: 0.1", "sampling_time: fast"),
+        "sampling_time",
+        Some((2, 16)),
+    );
+    rejects(
+        &GOOD.replace("yaw: 0.0,", "yw: 0.0,"),
+        "contacts.left[0].yw",
+        Some((6, 36)),
+    );
+    rejects(
+        &GOOD.replace("com_height: 0.53\n", ""),
+        "com_height",
+        Some((1, 1)),
+    );
+    rejects(&format!("{GOOD}colour: red\n"), "colour", Some((10, 1)));
+    rejects(
+        &GOOD.replace("activation: 1.0, ", ""),
+        "contacts.right[1].activation",
+        Some((9, 7)),
+    );
+    rejects(
+        &GOOD.replace("[0.0, 0.07, 0.0]", "[0.0, 0.07]"),
+        "contacts.left[0].position",
+        Some((6, 18)),
+    );
+    rejects(
+        &GOOD.replace("com_height: 0.53", "com_height: [0.53"),
+        "com_height",
+        None,
+    );
+    rejects(
+        &format!("{GOOD}integrator: rk4\n"),
+        "integrator",
+        Some((10, 13)),
+    );
+    // Values.
+    rejects(
+        &GOOD.replace("com_height: 0.53", "com_height: .nan"),
+        "com_height",
+        Some((1, 13)),
+    );
+    rejects(
+        &GOOD.replace("[0.15, -0.07, 0.0]", "[.inf, -0.07, 0.0]"),
+        "contacts.right[1].position",
+        Some((9, 18)),
+    );
+    rejects(
+        &GOOD.replace("sampling_time: 0.1", "sampling_time: 0"),
+        "sampling_time",
+        Some((2, 16)),
+    );
+    rejects(
+        &GOOD.replace("com_height: 0.53", "com_height: -0.5"),
+        "com_height",
+        Some((1, 13)),
+    );
+    rejects(&format!("{GOOD}gravity: 0\n"), "gravity", Some((10, 10)));
+    rejects(
+        &GOOD.replace(
+            "activation: 1.0, deactivation: 1.6",
+            "activation: 1.6, deactivation: 1.0",
+        ),
+        "contacts.right[1].deactivation",
+        Some((9, 69)),
+    );
+    rejects(
+        &GOOD.replace("activation: 1.0,", "activation: 0.5,"),
+        "contacts.right[1].activation",
+        Some((9, 50)),
+    );
+    rejects(
+        &GOOD.replace("deactivation: 1.6}\n  right", "deactivation: 0.8}\n  right"),
+        "contacts",
+        Some((5, 3)),
+    );
+    rejects(
+        &GOOD.replace(
+            "foot: {length: 0.2, width: 0.08}",
+            "foot: {corners: [[0, 0], [1, 1], [1, 0], [0, 1]]}",
+        ),
+        "foot",
+        Some((3, 7)),
+    );
+    rejects(
+        &GOOD.replace(
+            "foot: {length: 0.2, width: 0.08}",
+            "foot: {corners: [[0, 0], [1, 0], [2, 0]]}",
+        ),
+        "foot",
+        Some((3, 7)),
+    );
+    rejects(
+        &GOOD.replace(
+            "foot: {length: 0.2, width: 0.08}",
+            "foot: {length: 0.2, width: 0}",
+        ),
+        "foot.width",
+        Some((3, 28)),
+    );
+    rejects(
+        &format!("{GOOD}initial_state: {{dcm: [0.3, 0.0, 0.53]}}\n"),
+        "initial_state.dcm",
+        Some((10, 22)),
+    );
+    rejects(
+        &format!("{GOOD}weights: {{vrp_rate: [1, 2]}}\n"),
+        "weights.vrp_rate",
+        Some((10, 21)),
+    );
+    rejects(
+        &format!("{GOOD}weights: {{omega_dot: -1}}\n"),
+        "weights.omega_dot",
+        Some((10, 22)),
+    );
+    rejects(
+        &GOOD.replace("sampling_time: 0.1", "sampling_time: 0.00001"),
+        "sampling_time",
+        Some((2, 16)),
+    );
+}
+
+#[test]
+fn unreadable_plans_and_bad_output_folders_exit_2() {
+    let out = run(&["plan", "/nonexistent/plan.yaml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/plan.yaml"));
+    let out = run(&[
+        "plan",
+        example("standing_still.yaml").to_str().unwrap(),
+        "-o",
+        "/nonexistent/dir/out.csv",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn bundled_yaml_plans_are_the_librarys_scenarios() {
+    use dcm_planner::scenarios::*;
+    for (file, plan) in [
+        ("paper_stairs.yaml", paper_stairs()),
+        ("flat_walk.yaml", flat_walk()),
+        ("stairs_down.yaml", stairs_down()),
+        ("turning_walk.yaml", turning_walk()),
+        ("lateral_step.yaml", lateral_step()),
+        ("standing_still.yaml", standing_still()),
+        ("long_walk.yaml", long_walk()),
+    ] {
+        let out = run(&["plan", example(file).to_str().unwrap(), "-q"]);
+        assert!(out.status.success(), "{file}");
+        let (_, rows) = parse_csv(&out.stdout);
+        assert_eq!(rows.len(), plan.grid().unwrap().intervals + 1, "{file}");
+    }
+}
