@@ -5,3 +5,8 @@
 pub mod output;
 pub mod plan_file;
 pub mod plot;
+
+/// The README's code examples, compiled as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

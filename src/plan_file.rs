@@ -216,10 +216,10 @@ fn syntax_error(file: &str, source: &str, e: &serde_saphyr::Error) -> PlanFileEr
     if let Some(rest) = message.strip_prefix("error: ") {
         message = rest.to_string();
     }
-    if message.starts_with("line ") {
-        if let Some((_, rest)) = message.split_once(": ") {
-            message = rest.to_string();
-        }
+    if message.starts_with("line ")
+        && let Some((_, rest)) = message.split_once(": ")
+    {
+        message = rest.to_string();
     }
     if message.contains("untagged enum WeightValue") {
         message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
@@ -304,10 +304,10 @@ fn field_at(source: &str, line: u64, column: u64, enclosing: bool) -> Option<Str
                 .saturating_sub(indent)
                 .min(content.len());
             let visible = &content[..cut];
-            if visible.contains('{') {
-                if let Some(inner) = last_key(visible.rsplit('{').next().unwrap_or("")) {
-                    stack.push((usize::MAX, inner.to_string(), None));
-                }
+            if visible.contains('{')
+                && let Some(inner) = last_key(visible.rsplit('{').next().unwrap_or(""))
+            {
+                stack.push((usize::MAX, inner.to_string(), None));
             }
         }
     }

@@ -154,7 +154,8 @@ fn heights(area: &Area, t: &Trajectory) -> DrawResult {
         .x_desc("t [s]")
         .y_desc("z [m]")
         .draw()?;
-    let series: [(&str, RGBColor, fn(&dcm_planner::TrajectoryNode) -> f64); 4] = [
+    type Height = fn(&dcm_planner::TrajectoryNode) -> f64;
+    let series: [(&str, RGBColor, Height); 4] = [
         ("DCM z", RGBColor(0, 0, 255), |n| n.dcm[2]),
         ("VRP z", RGBColor(20, 150, 60), |n| n.vrp[2]),
         ("eCMP z", RGBColor(200, 0, 200), |n| n.ecmp[2]),

@@ -8,7 +8,7 @@
 //!
 //! - [`plan`]: the footstep plan in memory and its validation.
 //! - [`geometry`]: convex hulls and support regions.
-//! - [`reference`]: the DCM reference `ξ*`.
+//! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
 //! - [`ipopt`]: the safe, generic Ipopt layer.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.

@@ -148,8 +148,8 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
             .collect();
         let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w * w - u)];
         v.support = v.support.max(outside_support(&soles)(ecmp));
-        for i in 0..3 {
-            v.ecmp = v.ecmp.max((ecmp[i] - a.ecmp[i]).abs());
+        for (mine, reported) in ecmp.iter().zip(a.ecmp) {
+            v.ecmp = v.ecmp.max((mine - reported).abs());
         }
         v.frequency = v.frequency.max(1e-3 - (w * w - u));
     }

@@ -2,6 +2,9 @@
 //! (num-dual, first and second order) at random points, and their sparsity patterns against
 //! the dense dual-number matrices: no missing and no extra entry.
 
+// Dense matrices are clearest indexed by (row, column).
+#![allow(clippy::needless_range_loop)]
+
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::ipopt::NlpProblem;
 use dcm_planner::plan::Integrator;

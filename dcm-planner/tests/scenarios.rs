@@ -1,6 +1,8 @@
 //! The scenarios of the planner issue plan, and each solution passes the independent check;
 //! an impossible plan comes back as the solver's status.
 
+#![allow(clippy::needless_range_loop)]
+
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::ipopt::Status;
 use dcm_planner::plan::{Integrator, Plan};
