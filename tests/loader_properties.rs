@@ -22,7 +22,7 @@ fn plan_text(values: &[f64], yaw: f64) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn valid_shaped_plans_with_any_numbers(values in prop::collection::vec(prop_oneof![-10.0..10.0f64, Just(0.0), Just(f64::NAN), Just(f64::INFINITY), Just(1e-12), Just(1e300)], 11), yaw in -7.0..7.0f64) {

@@ -71,8 +71,19 @@ pub fn is_convex_polygon(corners: &[[f64; 2]]) -> bool {
     let sign = area.signum();
     let turns_ok = (0..n)
         .all(|i| cross(corners[i], corners[(i + 1) % n], corners[(i + 2) % n]) * sign > 1e-14);
-    // Strict turns in one direction plus a total turn of 360° (hull keeps every corner).
-    turns_ok && convex_hull_2d(corners).len() == n
+    // Turning one way is not enough (a pentagram does): the corners must also go round in
+    // the hull's order, i.e. be a rotation of the counter-clockwise hull.
+    let mut ccw = corners.to_vec();
+    if sign < 0.0 {
+        ccw.reverse();
+    }
+    let hull = convex_hull_2d(&ccw);
+    turns_ok
+        && hull.len() == n
+        && hull
+            .iter()
+            .position(|h| *h == ccw[0])
+            .is_some_and(|s| (0..n).all(|i| hull[(s + i) % n] == ccw[i]))
 }
 
 #[cfg(test)]

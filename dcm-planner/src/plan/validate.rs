@@ -131,14 +131,14 @@ impl Plan {
                 "the horizon holds no full sampling interval",
             ));
         }
-        if grid.intervals + 1 > max_nodes {
+        if grid.intervals.saturating_add(1) > max_nodes {
             return Err(err(
                 "sampling_time",
                 format!(
                     "the horizon of {:.3} s at {} s gives {} nodes, more than the cap of {max_nodes}; check the units or raise the cap",
                     grid.end - grid.start,
                     self.sampling_time,
-                    grid.intervals + 1
+                    grid.intervals.saturating_add(1)
                 ),
             ));
         }
@@ -280,6 +280,9 @@ mod tests {
         assert!(e.message.contains("4.302"), "{e}");
         let mut p = standing();
         p.sampling_time = 1e-5;
+        assert_eq!(field_of(&p), "sampling_time");
+        // A node count beyond usize (found by the loader's property test) is an error too.
+        p.sampling_time = 1e-300;
         assert_eq!(field_of(&p), "sampling_time");
         let mut p = standing();
         p.weights.vrp_rate = [1.0, -1.0, 1.0];
