@@ -137,6 +137,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             .tol(settings.ipopt.tol())
             .constr_viol_tol(settings.ipopt.constr_viol_tol())
             .mu_strategy(settings.ipopt.mu_strategy())
+            .mu_init(settings.ipopt.mu_init())
             .log_file(log, level);
         if level >= 5 {
             builder = builder.print_timing_statistics(true);

@@ -1,6 +1,7 @@
 //! Prints a scenario as a YAML plan (spec §2): how the files in `examples/plans/` were made.
 //!
 //! `cargo run -p dcm-planner --example write_yaml -- paper_stairs > examples/plans/paper_stairs.yaml`
+//! (`walk_N` gives a flat walk of N intervals, for the benchmarks).
 
 use dcm_planner::plan::{Integrator, Plan};
 use dcm_planner::scenarios;
@@ -67,6 +68,9 @@ fn main() {
         "standing_still" => scenarios::standing_still(),
         "long_walk" => scenarios::long_walk(),
         "unstoppable_push" => scenarios::unstoppable_push(),
+        other if other.starts_with("walk_") && other[5..].parse::<usize>().is_ok() => {
+            scenarios::walk_with_intervals(other[5..].parse().expect("checked"))
+        }
         other => {
             eprintln!("unknown scenario {other}");
             std::process::exit(2);

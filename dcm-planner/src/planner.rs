@@ -53,10 +53,14 @@ pub struct PlannerSettings {
 impl Default for PlannerSettings {
     fn default() -> Self {
         Self {
+            // Monotone barrier from a small μ: our initial guess is close to feasible, and the
+            // adaptive strategy's extra back-solves cost ~15 % more per solve (measured with
+            // `examples/solver_levers.rs`, see the README's benchmark section).
             ipopt: Options::builder()
                 .tol(1e-8)
                 .constr_viol_tol(1e-9)
-                .mu_strategy(MuStrategy::Adaptive)
+                .mu_strategy(MuStrategy::Monotone)
+                .mu_init(1e-3)
                 .build()
                 .expect("valid defaults"),
             max_nodes: crate::plan::DEFAULT_MAX_NODES,

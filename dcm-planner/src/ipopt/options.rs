@@ -135,6 +135,10 @@ impl Options {
     pub fn mu_strategy(&self) -> MuStrategy {
         self.mu_strategy
     }
+    /// Initial barrier parameter (`mu_init`).
+    pub fn mu_init(&self) -> f64 {
+        self.mu_init
+    }
     /// Options passed through by name.
     pub fn raw(&self) -> &[(String, OptionValue)] {
         &self.raw
