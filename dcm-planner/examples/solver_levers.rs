@@ -1,10 +1,12 @@
-//! Measures Ipopt's levers on the planner's solve time, side by side in one run: the
-//! barrier strategy, MUMPS options, and (through the environment) the BLAS.
+//! Measures the levers on the planner's solve time, side by side in one run: the initial
+//! guess, the barrier strategy, MUMPS options, and (through the environment) the BLAS:
+//! `LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-serial` after
+//! `apt-get install libopenblas0-serial`.
 //!
 //! `cargo run --release -p dcm-planner --example solver_levers -- [REPEATS [name=value,... ...]]`
 
 use dcm_planner::ipopt::{MuStrategy, OptionValue, Options};
-use dcm_planner::{Planner, PlannerSettings, scenarios};
+use dcm_planner::{InitialGuess, Planner, PlannerSettings, scenarios};
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -87,6 +89,28 @@ fn main() {
         }
         variants.push((Box::leak(spec.clone().into_boxed_str()), b.build().unwrap()));
     }
+    let mut settings: Vec<(&str, PlannerSettings)> = variants
+        .into_iter()
+        .map(|(name, ipopt)| {
+            (
+                name,
+                PlannerSettings {
+                    ipopt,
+                    ..PlannerSettings::default()
+                },
+            )
+        })
+        .collect();
+    settings.insert(
+        1,
+        (
+            "initial guess: held initial state (default options)",
+            PlannerSettings {
+                initial_guess: InitialGuess::InitialState,
+                ..PlannerSettings::default()
+            },
+        ),
+    );
     let plans = [
         ("paper stairs (N=40)", scenarios::paper_stairs()),
         ("walk N=320", scenarios::walk_with_intervals(320)),
@@ -96,11 +120,8 @@ fn main() {
         "variant", "plan", "iters", "median ms", "callbacks"
     );
     for (plan_name, plan) in &plans {
-        for (name, options) in &variants {
-            let planner = Planner::new(PlannerSettings {
-                ipopt: options.clone(),
-                ..PlannerSettings::default()
-            });
+        for (name, setting) in &settings {
+            let planner = Planner::new(setting.clone());
             let mut times = Vec::new();
             let mut iterations = 0;
             let mut callbacks = Vec::new();

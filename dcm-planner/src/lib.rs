@@ -24,5 +24,7 @@ mod trajectory;
 pub mod transcription;
 pub mod verify;
 
-pub use planner::{FREQUENCY_MINIMUM, PlanError, Planner, PlannerSettings, Transcription};
+pub use planner::{
+    FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
+};
 pub use trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};

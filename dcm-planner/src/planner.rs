@@ -39,6 +39,17 @@ pub enum PlanError {
     Solver(SolveError),
 }
 
+/// Where the solve starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InitialGuess {
+    /// `ξ` on the reference `ξ*`, the eCMP at the centre of each node's support, `ω = ω_init`,
+    /// `ω̇ = 0` (the default).
+    #[default]
+    Reference,
+    /// Everything held at the initial state: `ξ = r = ξ_init`.
+    InitialState,
+}
+
 /// Planner settings; [`PlannerSettings::default`] is what `dcm-plan` uses.
 #[derive(Debug, Clone)]
 pub struct PlannerSettings {
@@ -48,6 +59,8 @@ pub struct PlannerSettings {
     pub max_nodes: usize,
     /// Largest violation the independent check accepts (m, or the unit of the row).
     pub verify_tolerance: f64,
+    /// Where the solve starts.
+    pub initial_guess: InitialGuess,
 }
 
 impl Default for PlannerSettings {
@@ -65,6 +78,7 @@ impl Default for PlannerSettings {
                 .expect("valid defaults"),
             max_nodes: crate::plan::DEFAULT_MAX_NODES,
             verify_tolerance: 1e-6,
+            initial_guess: InitialGuess::Reference,
         }
     }
 }
@@ -143,17 +157,20 @@ impl Planner {
         let upper = vec![f64::INFINITY; n];
         let mut start = vec![0.0; n];
         let rest_height = plan.gravity / (omega_init * omega_init);
+        let dcm_init = plan.initial_dcm().expect("validated");
         for k in 0..=grid.intervals {
             lower[layout.omega(k)] = FREQUENCY_MINIMUM;
             start[layout.omega(k)] = omega_init;
-            start[layout.dcm(k)..layout.dcm(k) + 3].copy_from_slice(&reference_at_nodes[k]);
+            let (dcm, vrp) = match self.settings.initial_guess {
+                InitialGuess::Reference => {
+                    let c = regions[k.min(grid.intervals - 1)].centre();
+                    (reference_at_nodes[k], [c[0], c[1], c[2] + rest_height])
+                }
+                InitialGuess::InitialState => (dcm_init, dcm_init),
+            };
+            start[layout.dcm(k)..layout.dcm(k) + 3].copy_from_slice(&dcm);
             if k < grid.intervals {
-                let c = regions[k].centre();
-                start[layout.vrp(k)..layout.vrp(k) + 3].copy_from_slice(&[
-                    c[0],
-                    c[1],
-                    c[2] + rest_height,
-                ]);
+                start[layout.vrp(k)..layout.vrp(k) + 3].copy_from_slice(&vrp);
             }
         }
 

@@ -225,3 +225,18 @@ fn concurrent_plans_from_many_threads_agree_with_sequential_ones() {
         }
     });
 }
+
+#[test]
+fn the_optimum_does_not_depend_on_the_initial_guess() {
+    use dcm_planner::{InitialGuess, PlannerSettings};
+    let plan = scenarios::paper_stairs();
+    let from_reference = Planner::default().plan(&plan).unwrap();
+    let settings = PlannerSettings {
+        initial_guess: InitialGuess::InitialState,
+        ..PlannerSettings::default()
+    };
+    let from_rest = Planner::new(settings).plan(&plan).unwrap();
+    let (a, b) = (from_reference.report.objective, from_rest.report.objective);
+    assert!((a - b).abs() <= 1e-6 * a.abs(), "{a} vs {b}");
+    assert!(from_rest.report.iterations >= from_reference.report.iterations);
+}
