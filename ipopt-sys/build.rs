@@ -38,11 +38,22 @@ fn main() {
         .probe("ipopt")
     {
         Ok(lib) => lib,
-        Err(e) => fail(&format!(
-            "Ipopt (>= 3.11) was not found by pkg-config ({e})"
-        )),
+        Err(e) => {
+            eprintln!("pkg-config said: {e}");
+            fail("Ipopt (>= 3.11) was not found by pkg-config")
+        }
     };
-    for dir in &lib.link_paths {
+    // Search only where libipopt itself is (the .pc file also lists the compiler's folders).
+    let ipopt_dirs: Vec<_> = lib
+        .link_paths
+        .iter()
+        .filter(|d| d.join("libipopt.so").exists())
+        .collect();
+    for dir in if ipopt_dirs.is_empty() {
+        lib.link_paths.iter().collect()
+    } else {
+        ipopt_dirs
+    } {
         println!("cargo::rustc-link-search=native={}", dir.display());
     }
     println!("cargo::rustc-link-lib=dylib=ipopt");
@@ -50,7 +61,13 @@ fn main() {
     println!("cargo::metadata=version={}", lib.version);
     println!("cargo::rustc-env=IPOPT_SYS_VERSION={}", lib.version);
 
-    if std::panic::catch_unwind(bindgen::clang_version).is_err() {
+    // bindgen panics when it cannot load libclang: ask once, quietly, to fail with our
+    // message instead of a backtrace.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let clang = std::panic::catch_unwind(bindgen::clang_version);
+    std::panic::set_hook(default_hook);
+    if clang.is_err() {
         fail("libclang (needed by bindgen) was not found");
     }
     let builder = bindgen::Builder::default()

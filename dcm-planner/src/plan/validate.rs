@@ -153,6 +153,21 @@ impl Plan {
                 ));
             }
         }
+        // A node can also fall in a gap shorter than the switch tolerance, e.g. a horizon
+        // that ends less than 1e-9 s after the last full node.
+        if let Some(k) =
+            (0..grid.intervals).find(|&k| self.active_contacts(grid.time(k)).is_empty())
+        {
+            return Err(err(
+                "contacts",
+                format!(
+                    "no contact is active at node {k} (t = {} s); make the contacts cover the whole horizon {} s to {} s",
+                    grid.time(k),
+                    grid.start,
+                    grid.end
+                ),
+            ));
+        }
 
         let st = &self.initial_state;
         if let Some(dcm) = st.dcm {
@@ -281,6 +296,14 @@ mod tests {
         let mut p = standing();
         p.sampling_time = 1e-5;
         assert_eq!(field_of(&p), "sampling_time");
+        // A last node that falls 5e-10 s before the end: no contact is active there.
+        let mut p = standing();
+        for f in &mut p.feet {
+            f.contacts[0].deactivation = 1.0 + 5e-10;
+        }
+        assert_eq!(field_of(&p), "contacts");
+        let mut p = standing();
+        p.sampling_time = 1e-5;
         // A node count beyond usize (found by the loader's property test) is an error too.
         p.sampling_time = 1e-300;
         assert_eq!(field_of(&p), "sampling_time");
