@@ -77,7 +77,8 @@ fn main() {
     ];
     // Further variants from the command line: `name=value,name=value` per argument.
     for spec in std::env::args().skip(2) {
-        let mut b = base().mu_strategy(MuStrategy::Adaptive);
+        // On top of the defaults (monotone, mu_init 1e-3).
+        let mut b = base().mu_strategy(MuStrategy::Monotone).mu_init(1e-3);
         for pair in spec.split(',') {
             let (name, value) = pair.split_once('=').expect("name=value");
             let value = match (value.parse::<i32>(), value.parse::<f64>()) {
@@ -119,32 +120,42 @@ fn main() {
         "{:<55} {:>22} {:>6} {:>10} {:>10}",
         "variant", "plan", "iters", "median ms", "callbacks"
     );
+    // Variants take turns, one solve each per round, so that the machine's load drifts over
+    // all of them alike.
     for (plan_name, plan) in &plans {
-        for (name, setting) in &settings {
-            let planner = Planner::new(setting.clone());
-            let mut times = Vec::new();
-            let mut iterations = 0;
-            let mut callbacks = Vec::new();
-            for _ in 0..repeats {
+        let planners: Vec<Planner> = settings
+            .iter()
+            .map(|(_, s)| Planner::new(s.clone()))
+            .collect();
+        let mut times = vec![Vec::new(); settings.len()];
+        let mut callbacks = vec![Vec::new(); settings.len()];
+        let mut iterations = vec![0; settings.len()];
+        let mut failed: Vec<Option<String>> = vec![None; settings.len()];
+        for _ in 0..repeats {
+            for (i, planner) in planners.iter().enumerate() {
+                if failed[i].is_some() {
+                    continue;
+                }
                 let started = Instant::now();
                 match planner.plan(plan) {
                     Ok(t) => {
-                        iterations = t.report.iterations;
-                        callbacks.push(t.report.callback_time.as_secs_f64() * 1e3);
+                        times[i].push(started.elapsed().as_secs_f64() * 1e3);
+                        iterations[i] = t.report.iterations;
+                        callbacks[i].push(t.report.callback_time.as_secs_f64() * 1e3);
                     }
-                    Err(e) => {
-                        println!("{name:<55} {plan_name:>22}: {e}");
-                        break;
-                    }
+                    Err(e) => failed[i] = Some(e.to_string()),
                 }
-                times.push(started.elapsed().as_secs_f64() * 1e3);
             }
-            if times.len() == repeats {
-                println!(
-                    "{name:<55} {plan_name:>22} {iterations:>6} {:>10.2} {:>10.3}",
-                    median(times),
-                    median(callbacks)
-                );
+        }
+        for (i, (name, _)) in settings.iter().enumerate() {
+            match &failed[i] {
+                Some(e) => println!("{name:<55} {plan_name:>22}: {e}"),
+                None => println!(
+                    "{name:<55} {plan_name:>22} {:>6} {:>10.2} {:>10.3}",
+                    iterations[i],
+                    median(times[i].clone()),
+                    median(callbacks[i].clone())
+                ),
             }
         }
     }
