@@ -11,7 +11,8 @@ use dcm_planner::plan::Integrator;
 use dcm_planner::transcription::constraints::{
     ContactSupport, DynamicsDefect, InitialConditions, PendulumFrequency, TerminalRest,
 };
-use dcm_planner::transcription::{ConstraintSet, CostTerm, VariableLayout, costs};
+use dcm_planner::transcription::costs::WeightedSquares;
+use dcm_planner::transcription::{ConstraintSet, CostTerm, Scalar, VariableLayout, costs};
 use dcm_planner::{Planner, scenarios};
 use num_dual::{Dual64, HyperDual64};
 use std::collections::HashSet;
@@ -324,38 +325,40 @@ fn the_assembled_nlp_matches_dual_numbers() {
         let n = layout.len();
         assert_eq!((t.nlp.num_variables(), t.nlp.num_constraints()), (n, m));
         // The whole model: constraints stacked in the planner's order, then the objective as row m.
-        let model = |x: &[HyperDual64], g: &mut [HyperDual64]| {
-            let mut at = 0;
-            sets.0.model(x, &mut g[at..at + sizes[0]]);
-            at += sizes[0];
-            sets.1.model(x, &mut g[at..at + sizes[1]]);
-            at += sizes[1];
-            sets.2.model(x, &mut g[at..at + sizes[2]]);
-            at += sizes[2];
-            sets.3.model(x, &mut g[at..at + sizes[3]]);
-            at += sizes[3];
-            sets.4.model(x, &mut g[at..at + sizes[4]]);
-            g[m] = terms
+        type Sets = (
+            InitialConditions,
+            DynamicsDefect,
+            PendulumFrequency,
+            ContactSupport,
+            TerminalRest,
+        );
+        fn stacked<D: Scalar>(
+            sets: &Sets,
+            terms: &[WeightedSquares],
+            sizes: &[usize; 5],
+            x: &[D],
+            g: &mut [D],
+        ) {
+            let mut parts = Vec::with_capacity(5);
+            let mut rest = &mut g[..];
+            for size in sizes {
+                let (head, tail) = rest.split_at_mut(*size);
+                parts.push(head);
+                rest = tail;
+            }
+            let mut parts = parts.into_iter();
+            sets.0.model(x, parts.next().unwrap());
+            sets.1.model(x, parts.next().unwrap());
+            sets.2.model(x, parts.next().unwrap());
+            sets.3.model(x, parts.next().unwrap());
+            sets.4.model(x, parts.next().unwrap());
+            rest[0] = terms
                 .iter()
                 .map(|c| c.model(x))
-                .fold(HyperDual64::from_re(0.0), |a, b| a + b);
-        };
-        let model_1 = |x: &[Dual64], g: &mut [Dual64]| {
-            let mut at = 0;
-            sets.0.model(x, &mut g[at..at + sizes[0]]);
-            at += sizes[0];
-            sets.1.model(x, &mut g[at..at + sizes[1]]);
-            at += sizes[1];
-            sets.2.model(x, &mut g[at..at + sizes[2]]);
-            at += sizes[2];
-            sets.3.model(x, &mut g[at..at + sizes[3]]);
-            at += sizes[3];
-            sets.4.model(x, &mut g[at..at + sizes[4]]);
-            g[m] = terms
-                .iter()
-                .map(|c| c.model(x))
-                .fold(Dual64::from_re(0.0), |a, b| a + b);
-        };
+                .fold(D::from(0.0), |a, b| a + b);
+        }
+        let model = |x: &[HyperDual64], g: &mut [HyperDual64]| stacked(&sets, &terms, &sizes, x, g);
+        let model_1 = |x: &[Dual64], g: &mut [Dual64]| stacked(&sets, &terms, &sizes, x, g);
 
         let mut rng = Rng(99);
         let x = random_point(layout, &mut rng);
