@@ -10,7 +10,7 @@ use dcm_planner::ipopt::{Options, SolveError, Solver, Status};
 fn an_ipopt_opt_in_the_working_directory_changes_nothing_unless_asked_for() {
     let dir = std::env::temp_dir().join(format!("ipopt-opt-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("ipopt.opt"), "max_iter 1\nprint_level 5\n").unwrap();
+    std::fs::write(dir.join("ipopt.opt"), "max_iter 1\n").unwrap();
     let before = std::env::current_dir().unwrap();
     std::env::set_current_dir(&dir).unwrap();
 

@@ -412,13 +412,6 @@ impl<'a> Solver<'a> {
             evaluations: state.evaluations,
             last_eval_error: state.last_eval_error,
         };
-        if status == Status::InvalidOption {
-            return Err(OptionError::Rejected {
-                name: "(options file)".into(),
-                value: "see Ipopt's log".into(),
-            }
-            .into());
-        }
         if status.is_optimal() {
             Ok(solution)
         } else {
