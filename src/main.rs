@@ -133,12 +133,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         ..PlannerSettings::default()
     };
     if let (Some(log), Some(level)) = (&args.ipopt_log, args.print_level) {
-        let mut builder = dcm_planner::ipopt::Options::builder()
-            .tol(settings.ipopt.tol())
-            .constr_viol_tol(settings.ipopt.constr_viol_tol())
-            .mu_strategy(settings.ipopt.mu_strategy())
-            .mu_init(settings.ipopt.mu_init())
-            .log_file(log, level);
+        let mut builder = settings.ipopt.to_builder().log_file(log, level);
         if level >= 5 {
             builder = builder.print_timing_statistics(true);
         }

@@ -385,3 +385,41 @@ fn bundled_yaml_plans_are_the_librarys_scenarios() {
         assert_eq!(rows.len(), plan.grid().unwrap().intervals + 1, "{file}");
     }
 }
+
+#[test]
+fn the_ipopt_log_goes_to_its_file_and_the_integrator_can_be_overridden() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("ipopt.log");
+    let plan = example("paper_stairs.yaml");
+    let euler = run(&["plan", plan.to_str().unwrap(), "-q"]);
+    let exact = run(&[
+        "plan",
+        plan.to_str().unwrap(),
+        "-q",
+        "--integrator",
+        "exact",
+        "--ipopt-log",
+        log.to_str().unwrap(),
+        "--print-level",
+        "5",
+    ]);
+    assert!(euler.status.success() && exact.status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.contains("EXIT: Optimal Solution Found") && text.contains("Timing Statistics"));
+    let (header, rows) = parse_csv(&exact.stdout);
+    assert_eq!(header.join(","), HEADER, "the log never reaches stdout");
+    assert_eq!(rows.len(), 41);
+    assert_ne!(
+        euler.stdout, exact.stdout,
+        "the exact integrator plans a different trajectory"
+    );
+    let bad = run(&[
+        "plan",
+        plan.to_str().unwrap(),
+        "--print-level",
+        "13",
+        "--ipopt-log",
+        "x.log",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -115,6 +115,12 @@ impl Options {
             options: Self::default(),
         }
     }
+    /// A builder starting from these options, to change a few.
+    pub fn to_builder(&self) -> OptionsBuilder {
+        OptionsBuilder {
+            options: self.clone(),
+        }
+    }
     /// Console print level (0 = silent).
     pub fn print_level(&self) -> i32 {
         self.print_level
