@@ -45,12 +45,12 @@ struct PlanArgs {
     /// Overrides the plan's integrator.
     #[arg(long, value_enum)]
     integrator: Option<IntegratorArg>,
-    /// Writes Ipopt's log to FILE (with --print-level).
-    #[arg(long, value_name = "FILE", requires = "print_level")]
+    /// Writes Ipopt's iteration log (and, from print level 5, its timing statistics) to FILE.
+    #[arg(long, value_name = "FILE")]
     ipopt_log: Option<PathBuf>,
-    /// Ipopt's print level for --ipopt-log.
-    #[arg(long, value_parser = clap::value_parser!(i32).range(0..=12))]
-    print_level: Option<i32>,
+    /// Ipopt's print level for --ipopt-log, 0 to 12.
+    #[arg(long, requires = "ipopt_log", default_value_t = 5, value_parser = clap::value_parser!(i32).range(0..=12))]
+    print_level: i32,
     /// Cap on the number of nodes; longer horizons are rejected as mistakes.
     #[arg(long, default_value_t = DEFAULT_MAX_NODES)]
     max_nodes: usize,
@@ -132,7 +132,8 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         max_nodes: args.max_nodes,
         ..PlannerSettings::default()
     };
-    if let (Some(log), Some(level)) = (&args.ipopt_log, args.print_level) {
+    if let Some(log) = &args.ipopt_log {
+        let level = args.print_level;
         let mut builder = settings.ipopt.to_builder().log_file(log, level);
         if level >= 5 {
             builder = builder.print_timing_statistics(true);
