@@ -137,31 +137,62 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
     Ok(())
 }
 
+/// A value of a node to draw over time.
+type Series = (
+    &'static str,
+    RGBColor,
+    fn(&dcm_planner::TrajectoryNode) -> f64,
+);
+
 fn heights(area: &Area, t: &Trajectory) -> DrawResult {
-    let times = range(t.nodes.iter().map(|n| n.t), 0.0);
-    let zs = t
-        .nodes
-        .iter()
-        .flat_map(|n| [n.dcm[2], n.vrp[2], n.ecmp[2], n.com[2]]);
-    let mut chart = ChartBuilder::on(area)
-        .caption("Heights", ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(times, range(zs, 0.08))?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc("z [m]")
-        .draw()?;
-    type Height = fn(&dcm_planner::TrajectoryNode) -> f64;
-    let series: [(&str, RGBColor, Height); 4] = [
+    let series: [Series; 4] = [
         ("DCM z", RGBColor(0, 0, 255), |n| n.dcm[2]),
         ("VRP z", RGBColor(20, 150, 60), |n| n.vrp[2]),
         ("eCMP z", RGBColor(200, 0, 200), |n| n.ecmp[2]),
         ("CoM z", RGBColor(230, 140, 0), |n| n.com[2]),
     ];
-    for (name, color, f) in series {
+    over_time(area, t, "Heights", "z [m]", &series)
+}
+
+fn frequency(area: &Area, t: &Trajectory) -> DrawResult {
+    let series: [Series; 2] = [
+        ("ω", RGBColor(0, 0, 255), |n| n.omega),
+        ("ω̇", RGBColor(220, 0, 0), |n| n.omega_dot),
+    ];
+    over_time(
+        area,
+        t,
+        "Pendulum frequency ω and its rate ω̇",
+        "ω [1/s], ω̇ [1/s²]",
+        &series,
+    )
+}
+
+/// A time chart of `series` with a legend.
+fn over_time(
+    area: &Area,
+    t: &Trajectory,
+    caption: &str,
+    y_label: &str,
+    series: &[Series],
+) -> DrawResult {
+    let times = range(t.nodes.iter().map(|n| n.t), 0.0);
+    let values = t
+        .nodes
+        .iter()
+        .flat_map(|n| series.iter().map(move |(_, _, f)| f(n)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(times, range(values, 0.08))?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_label)
+        .draw()?;
+    for &(name, color, f) in series {
         chart
             .draw_series(LineSeries::new(
                 t.nodes.iter().map(|n| (n.t, f(n))),
@@ -172,43 +203,6 @@ fn heights(area: &Area, t: &Trajectory) -> DrawResult {
                 PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .position(SeriesLabelPosition::MiddleRight)
-        .draw()?;
-    Ok(())
-}
-
-fn frequency(area: &Area, t: &Trajectory) -> DrawResult {
-    let times = range(t.nodes.iter().map(|n| n.t), 0.0);
-    let values = t.nodes.iter().flat_map(|n| [n.omega, n.omega_dot]);
-    let mut chart = ChartBuilder::on(area)
-        .caption("Pendulum frequency ω and its rate ω̇", ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(times, range(values, 0.08))?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc("ω [1/s], ω̇ [1/s²]")
-        .draw()?;
-    chart
-        .draw_series(LineSeries::new(
-            t.nodes.iter().map(|n| (n.t, n.omega)),
-            BLUE.stroke_width(2),
-        ))?
-        .label("ω")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLUE.stroke_width(2)));
-    chart
-        .draw_series(LineSeries::new(
-            t.nodes.iter().map(|n| (n.t, n.omega_dot)),
-            RED.stroke_width(2),
-        ))?
-        .label("ω̇")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RED.stroke_width(2)));
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
