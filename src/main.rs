@@ -172,15 +172,28 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         None => None,
     };
 
-    let write = |path: &Path, bytes: &[u8], what: &str| {
-        output::write_atomically(path, bytes)
-            .map_err(|e| usage(format!("{what} {}: {e}", path.display())))
-    };
+    // Every file is written to a temporary file first; only when all are written are they
+    // renamed into place, so a failure changes none of them.
+    let mut files: Vec<(&Path, &[u8], &str)> = Vec::new();
     if let (Some(path), Some(bytes)) = (&args.summary, &summary) {
-        write(path, bytes, "summary")?;
+        files.push((path, bytes, "summary"));
     }
     if let (Some(path), Some(text)) = (&args.plot, &svg) {
-        write(path, text.as_bytes(), "plot")?;
+        files.push((path, text.as_bytes(), "plot"));
+    }
+    if !is_stdout(&args.output) {
+        files.push((args.output.as_deref().expect("not stdout"), &csv, "output"));
+    }
+    let staged = files
+        .iter()
+        .map(|(path, bytes, what)| {
+            output::stage(path, bytes).map_err(|e| usage(format!("{what} {}: {e}", path.display())))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    for (staged, (path, _, what)) in staged.into_iter().zip(&files) {
+        staged
+            .commit()
+            .map_err(|e| usage(format!("{what} {}: {e}", path.display())))?;
     }
     if is_stdout(&args.output) {
         let mut out = std::io::stdout().lock();
@@ -190,8 +203,6 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
                 code: 1,
                 message: format!("standard output: {e}"),
             })?;
-    } else {
-        write(args.output.as_ref().expect("not stdout"), &csv, "output")?;
     }
     if !args.quiet {
         let r = &trajectory.report;

@@ -82,9 +82,24 @@ pub fn summary(trajectory: &Trajectory, plan_file: &Path, integrator: &str) -> V
     text
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
-/// that a reader (or a failure) never sees a half-written file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// An output written to a temporary file beside its destination, not yet in place.
+pub struct Staged {
+    file: tempfile::NamedTempFile,
+    path: std::path::PathBuf,
+}
+
+impl Staged {
+    /// Renames the file into place (atomic on one file system).
+    pub fn commit(self) -> std::io::Result<()> {
+        self.file.persist(&self.path).map_err(|e| e.error)?;
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to a temporary file in `path`'s folder, flushed to disk, for
+/// [`Staged::commit`] to move into place: a reader (or a failure) never sees a half-written
+/// file, and an uncommitted one is removed.
+pub fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<Staged> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -94,7 +109,8 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .suffix(".tmp")
         .tempfile_in(dir)?;
     tmp.write_all(bytes)?;
-    // A temporary file is private (0600); an output file is an ordinary one.
+    // A temporary file is private (0600); an output file keeps the mode of the one it
+    // replaces, or is an ordinary one.
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
@@ -105,6 +121,8 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
             .set_permissions(std::fs::Permissions::from_mode(mode))?;
     }
     tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    Ok(Staged {
+        file: tmp,
+        path: path.to_path_buf(),
+    })
 }
