@@ -28,7 +28,11 @@ proptest! {
     fn valid_shaped_plans_with_any_numbers(values in prop::collection::vec(prop_oneof![-10.0..10.0f64, Just(0.0), Just(f64::NAN), Just(f64::INFINITY), Just(1e-12), Just(1e300)], 11), yaw in -7.0..7.0f64) {
         let text = plan_text(&values, yaw).replace("NaN", ".nan").replace("inf", ".inf");
         match parse(&text, "p.yaml", 20_001) {
-            Ok(plan) => prop_assert!(plan.validate().is_ok()),
+            Ok(plan) => {
+                prop_assert!(plan.validate().is_ok());
+                // A plan the loader accepts transcribes without panicking.
+                prop_assert!(dcm_planner::Planner::default().transcribe(&plan).is_ok());
+            }
             Err(e) => {
                 prop_assert!(e.to_string().starts_with("p.yaml"));
                 prop_assert!(e.field.is_some(), "every value error names its field: {e}");
@@ -49,5 +53,56 @@ proptest! {
         }
         let _ = parse(&text, "p.yaml", 20_001);
         let _ = parse(&format!("{text}{base}"), "p.yaml", 20_001);
+    }
+
+    #[test]
+    fn plausible_plans_load_and_transcribe(
+        com_height in 0.2..1.2f64,
+        sampling_time in 0.01..0.3f64,
+        gravity in 1.0..20.0f64,
+        length in 0.05..0.4f64,
+        width in 0.03..0.2f64,
+        x in -0.3..0.3f64,
+        z in -0.1..0.1f64,
+        yaw in -3.2..3.2f64,
+        left_end in 0.5..3.0f64,
+        right_end in 0.5..3.0f64,
+    ) {
+        let text = plan_text(&[com_height, sampling_time, gravity, length, width, x, 0.0, left_end, z, right_end, 10.0], yaw);
+        match parse(&text, "p.yaml", 20_001) {
+            Ok(plan) => {
+                let t = dcm_planner::Planner::default().transcribe(&plan);
+                prop_assert!(t.is_ok(), "{:?}", t.err());
+            }
+            // Only the initial eCMP can be outside the first support here (feet at different
+            // heights or turned): a clear validation error, never a panic.
+            Err(e) => prop_assert!(e.field.is_some(), "{e}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Random plausible plans solve to a checked trajectory or fail with the solver's
+    /// status: never a panic, never an unchecked trajectory.
+    #[test]
+    fn plausible_plans_plan_or_fail_cleanly(
+        com_height in 0.3..1.0f64,
+        sampling_time in 0.05..0.2f64,
+        x in -0.15..0.15f64,
+        z in -0.05..0.05f64,
+        yaw in -0.5..0.5f64,
+        left_end in 0.8..2.0f64,
+        right_end in 0.8..2.0f64,
+    ) {
+        let text = plan_text(&[com_height, sampling_time, 9.81, 0.2, 0.08, x, 0.0, left_end, z, right_end, 100.0], yaw);
+        if let Ok(plan) = parse(&text, "p.yaml", 20_001) {
+            match dcm_planner::Planner::default().plan(&plan) {
+                Ok(t) => prop_assert!(dcm_planner::verify::verify(&plan, &t).max() <= 1e-6),
+                Err(dcm_planner::PlanError::NotSolved { status, .. }) => prop_assert!(!status.is_optimal()),
+                Err(other) => prop_assert!(false, "{other}"),
+            }
+        }
     }
 }

@@ -178,7 +178,7 @@ impl Planner {
         let constraints: Vec<Box<dyn ConstraintSet>> = vec![
             Box::new(InitialConditions::new(
                 layout,
-                plan.initial_dcm().expect("validated"),
+                dcm_init,
                 omega_init,
                 plan.initial_dcm_velocity(),
             )),
