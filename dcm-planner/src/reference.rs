@@ -102,29 +102,45 @@ impl DcmReference {
         self.times.iter().copied().zip(self.values.iter().copied())
     }
 
-    fn segment(&self, t: f64) -> Option<usize> {
+    /// The segment `t` falls in, strictly inside the knots' span.
+    fn segment(&self, t: f64) -> Option<Segment> {
         let n = self.times.len();
         if n < 2 || t <= self.times[0] || t >= self.times[n - 1] {
             return None;
         }
-        Some(self.times.partition_point(|&ti| ti <= t) - 1)
+        let i = self.times.partition_point(|&ti| ti <= t) - 1;
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        Some(Segment {
+            i,
+            h: t1 - t0,
+            a: t1 - t,
+            b: t - t0,
+        })
+    }
+
+    /// `f(M_i, M_{i+1}, y_i, y_{i+1})` on each axis of segment `s`.
+    fn per_axis(&self, s: &Segment, f: impl Fn(f64, f64, f64, f64) -> f64) -> [f64; 3] {
+        std::array::from_fn(|k| {
+            f(
+                self.curvature[s.i][k],
+                self.curvature[s.i + 1][k],
+                self.values[s.i][k],
+                self.values[s.i + 1][k],
+            )
+        })
     }
 
     /// `ξ*(t)`.
     pub fn position(&self, t: f64) -> [f64; 3] {
-        let Some(i) = self.segment(t) else {
+        let Some(s) = self.segment(t) else {
             return if t <= self.times[0] {
                 self.values[0]
             } else {
                 *self.values.last().expect("non-empty")
             };
         };
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let h = t1 - t0;
-        let (a, b) = (t1 - t, t - t0);
-        std::array::from_fn(|k| {
-            let (m0, m1) = (self.curvature[i][k], self.curvature[i + 1][k]);
-            let (y0, y1) = (self.values[i][k], self.values[i + 1][k]);
+        let (h, a, b) = (s.h, s.a, s.b);
+        self.per_axis(&s, |m0, m1, y0, y1| {
             m0 * a.powi(3) / (6.0 * h)
                 + m1 * b.powi(3) / (6.0 * h)
                 + (y0 / h - m0 * h / 6.0) * a
@@ -134,15 +150,11 @@ impl DcmReference {
 
     /// `ξ̇*(t)` (one-sided at the knots; zero outside the knots' span).
     pub fn velocity(&self, t: f64) -> [f64; 3] {
-        let Some(i) = self.segment(t) else {
+        let Some(s) = self.segment(t) else {
             return [0.0; 3];
         };
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let h = t1 - t0;
-        let (a, b) = (t1 - t, t - t0);
-        std::array::from_fn(|k| {
-            let (m0, m1) = (self.curvature[i][k], self.curvature[i + 1][k]);
-            let (y0, y1) = (self.values[i][k], self.values[i + 1][k]);
+        let (h, a, b) = (s.h, s.a, s.b);
+        self.per_axis(&s, |m0, m1, y0, y1| {
             -m0 * a * a / (2.0 * h) + m1 * b * b / (2.0 * h) - (y0 / h - m0 * h / 6.0)
                 + (y1 / h - m1 * h / 6.0)
         })
@@ -150,15 +162,20 @@ impl DcmReference {
 
     /// `ξ̈*(t)`.
     pub fn acceleration(&self, t: f64) -> [f64; 3] {
-        let Some(i) = self.segment(t) else {
+        let Some(s) = self.segment(t) else {
             return [0.0; 3];
         };
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let h = t1 - t0;
-        std::array::from_fn(|k| {
-            (self.curvature[i][k] * (t1 - t) + self.curvature[i + 1][k] * (t - t0)) / h
-        })
+        let (h, a, b) = (s.h, s.a, s.b);
+        self.per_axis(&s, |m0, m1, _, _| (m0 * a + m1 * b) / h)
     }
+}
+
+/// Where a time falls: segment `i` of length `h`, with `a = t_{i+1} − t` and `b = t − t_i`.
+struct Segment {
+    i: usize,
+    h: f64,
+    a: f64,
+    b: f64,
 }
 
 #[cfg(test)]
