@@ -184,7 +184,16 @@ pub fn load(path: &Path, max_nodes: usize) -> Result<Plan, PlanFileError> {
 
 /// Parses and validates plan text; `file` names it in errors.
 pub fn parse(text: &str, file: &str, max_nodes: usize) -> Result<Plan, PlanFileError> {
-    let raw: PlanFile = serde_saphyr::from_str(text).map_err(|e| syntax_error(file, text, &e))?;
+    // serde_path_to_error tracks the path of the value being deserialised, so that an error
+    // names its field; serde-saphyr's own error carries the line and column.
+    let mut path = String::new();
+    let raw: PlanFile = serde_saphyr::with_deserializer_from_str(text, |de| {
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            path = e.path().to_string();
+            e.into_inner()
+        })
+    })
+    .map_err(|e| syntax_error(file, &path, &e))?;
     let mut at = Locations::default();
     let plan = convert(raw, &mut at).map_err(|(field, message)| PlanFileError {
         file: file.to_string(),
@@ -202,7 +211,9 @@ pub fn parse(text: &str, file: &str, max_nodes: usize) -> Result<Plan, PlanFileE
     Ok(plan)
 }
 
-fn syntax_error(file: &str, source: &str, e: &serde_saphyr::Error) -> PlanFileError {
+/// `path` is serde_path_to_error's path of the failing value (`.` for the root), with a
+/// `.value` segment for every `Spanned` wrapper on the way.
+fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileError {
     let position = e.location().map(|l| (l.line(), l.column()));
     // The crate's message may carry its own location and a snippet: keep its first line,
     // without the location we print ourselves.
@@ -224,104 +235,27 @@ fn syntax_error(file: &str, source: &str, e: &serde_saphyr::Error) -> PlanFileEr
     if message.contains("untagged enum WeightValue") {
         message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
     }
-    let named = message
-        .split('`')
-        .nth(1)
-        .filter(|_| message.contains("field"))
-        .map(str::to_string);
-    let field = match (named, position) {
-        // Reported at the start of the mapping that lacks it.
-        (Some(name), Some((line, column))) if message.starts_with("missing") => Some(
-            field_at(source, line, column, true)
-                .map_or(name.clone(), |parent| format!("{parent}.{name}")),
-        ),
-        // Reported at the unknown key itself.
-        (Some(name), Some((line, column))) if message.starts_with("unknown field") => {
-            field_at(source, line, column + name.len() as u64 + 1, false).or(Some(name))
-        }
-        (_, Some((line, column))) => field_at(source, line, column, false),
-        (named, None) => named,
-    };
+    let mut field: String = path
+        .split('.')
+        .filter(|segment| !segment.is_empty() && *segment != "value")
+        .collect::<Vec<_>>()
+        .join(".");
+    // A missing field is reported at the mapping that lacks it.
+    if message.starts_with("missing field")
+        && let Some(name) = message.split('`').nth(1)
+    {
+        field = if field.is_empty() {
+            name.to_string()
+        } else {
+            format!("{field}.{name}")
+        };
+    }
     PlanFileError {
         file: file.to_string(),
-        field,
+        field: (!field.is_empty()).then_some(field),
         position,
         message,
     }
-}
-
-/// The path of the YAML key that stands at or before `line:column` (1-based), found from
-/// the text's indentation and flow mappings: serde reports where a value failed, not which
-/// field it belonged to. With `enclosing`, the path of the mapping that starts there.
-fn field_at(source: &str, line: u64, column: u64, enclosing: bool) -> Option<String> {
-    /// The key of `key: ...` at the start of `text`, if it is a plain name.
-    fn leading_key(text: &str) -> Option<&str> {
-        let (key, _) = text.split_once(':')?;
-        let key = key.trim();
-        (!key.is_empty() && key.chars().all(|c| c.is_alphanumeric() || c == '_')).then_some(key)
-    }
-    /// The last `name:` in `text` (inside a flow mapping).
-    fn last_key(text: &str) -> Option<&str> {
-        let colon = text.rfind(':')?;
-        let before = &text[..colon];
-        let start = before
-            .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
-            .map_or(0, |i| i + 1);
-        (start < colon).then(|| &before[start..])
-    }
-    // (indent, key, index of the current list item under it)
-    let mut stack: Vec<(usize, String, Option<usize>)> = Vec::new();
-    for (n, raw) in source.lines().enumerate().take(line as usize) {
-        let text = raw.split(" #").next().unwrap_or("");
-        let content = text.trim_start();
-        if content.is_empty() || content.starts_with('#') {
-            continue;
-        }
-        let indent = text.len() - content.len();
-        let (body, key_indent) = if let Some(rest) = content
-            .strip_prefix("- ")
-            .or(content.strip_prefix('-').filter(|r| r.is_empty()))
-        {
-            while stack.last().is_some_and(|(i, _, _)| *i > indent) {
-                stack.pop();
-            }
-            if let Some(top) = stack.last_mut() {
-                top.2 = Some(top.2.map_or(0, |i| i + 1));
-            }
-            (rest, indent + 2)
-        } else {
-            while stack.last().is_some_and(|(i, _, _)| *i >= indent) {
-                stack.pop();
-            }
-            (content, indent)
-        };
-        let last_line = n + 1 == line as usize;
-        if let Some(key) = leading_key(body).filter(|_| !(last_line && enclosing)) {
-            stack.push((key_indent, key.to_string(), None));
-        }
-        if last_line && !enclosing {
-            let cut = ((column as usize).saturating_sub(1))
-                .saturating_sub(indent)
-                .min(content.len());
-            let visible = &content[..cut];
-            if visible.contains('{')
-                && let Some(inner) = last_key(visible.rsplit('{').next().unwrap_or(""))
-            {
-                stack.push((usize::MAX, inner.to_string(), None));
-            }
-        }
-    }
-    let mut path = String::new();
-    for (_, key, item) in &stack {
-        if !path.is_empty() {
-            path.push('.');
-        }
-        path.push_str(key);
-        if let Some(i) = item {
-            path.push_str(&format!("[{i}]"));
-        }
-    }
-    (!path.is_empty()).then_some(path)
 }
 
 fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> {
