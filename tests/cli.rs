@@ -266,6 +266,12 @@ fn bad_plans_exit_2_naming_file_field_line_and_column() {
         "integrator",
         Some((10, 13)),
     );
+    // A flow sequence of mappings names the item too.
+    rejects(
+        "com_height: 0.53\nsampling_time: 0.1\nfoot: {length: 0.2, width: 0.08}\ncontacts:\n  left: [{position: [0, 0.07, 0], activation: 0, deactivation: 1}, {position: [0, 0.07, 0], activation: x, deactivation: 2}]\n",
+        "contacts.left[1].activation",
+        Some((5, 105)),
+    );
     // Values.
     rejects(
         &GOOD.replace("com_height: 0.53", "com_height: .nan"),
