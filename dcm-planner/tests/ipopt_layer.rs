@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{Hs071, Infeasible, Rosenbrock};
+use common::{Fault, Faulty, Hs071, Infeasible, Rosenbrock};
 use dcm_planner::ipopt::{
     EvalError, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver, Status,
 };
@@ -71,65 +71,10 @@ fn an_infeasible_problem_reports_infeasibility() {
     }
 }
 
-/// HS071 whose objective panics on its `after`-th evaluation.
-struct Panicking {
-    calls: usize,
-    after: usize,
-}
-
-impl NlpProblem for Panicking {
-    fn num_variables(&self) -> usize {
-        4
-    }
-    fn num_constraints(&self) -> usize {
-        2
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        Hs071.variable_bounds(l, u)
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        Hs071.constraint_bounds(l, u)
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        Hs071.initial_point(x)
-    }
-    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
-        self.calls += 1;
-        if self.calls == self.after {
-            panic!("objective exploded on call {}", self.calls);
-        }
-        Hs071.objective(x)
-    }
-    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        Hs071.objective_gradient(x, g)
-    }
-    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        Hs071.constraints(x, g)
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        Hs071.jacobian_structure()
-    }
-    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
-        Hs071.jacobian_values(x, v)
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        Hs071.hessian_structure()
-    }
-    fn hessian_values(
-        &mut self,
-        x: &[f64],
-        s: f64,
-        l: &[f64],
-        v: &mut [f64],
-    ) -> Result<(), EvalError> {
-        Hs071.hessian_values(x, s, l, v)
-    }
-}
-
 #[test]
 fn a_panicking_callback_ends_the_solve_with_an_error() {
     for after in [1, 5] {
-        let mut p = Panicking { calls: 0, after };
+        let mut p = Faulty::new(Hs071, Fault::PanicOnObjectiveCall(after));
         match Solver::new(&Options::default()).solve(&mut p) {
             Err(SolveError::CallbackPanicked(msg)) => {
                 assert!(msg.contains("objective exploded"), "{msg}")
@@ -137,61 +82,19 @@ fn a_panicking_callback_ends_the_solve_with_an_error() {
             other => panic!("expected a caught panic, got {other:?}"),
         }
         // The solve stopped: the panicking callback was not called again.
-        assert_eq!(p.calls, after);
+        assert_eq!(p.objective_calls, after);
     }
     // The layer is usable afterwards.
     assert!(Solver::new(&Options::default()).solve(&mut Hs071).is_ok());
 }
 
-/// Rosenbrock whose constraints... no: whose objective fails everywhere.
-struct Failing;
-
-impl NlpProblem for Failing {
-    fn num_variables(&self) -> usize {
-        2
-    }
-    fn num_constraints(&self) -> usize {
-        0
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        Rosenbrock { a: 1.0 }.variable_bounds(l, u)
-    }
-    fn constraint_bounds(&self, _: &mut [f64], _: &mut [f64]) {}
-    fn initial_point(&self, x: &mut [f64]) {
-        x.fill(0.0)
-    }
-    fn objective(&mut self, _: &[f64]) -> Result<f64, EvalError> {
-        Err(EvalError("objective undefined here".into()))
-    }
-    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        Rosenbrock { a: 1.0 }.objective_gradient(x, g)
-    }
-    fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![]
-    }
-    fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        Rosenbrock { a: 1.0 }.hessian_structure()
-    }
-    fn hessian_values(
-        &mut self,
-        x: &[f64],
-        s: f64,
-        l: &[f64],
-        v: &mut [f64],
-    ) -> Result<(), EvalError> {
-        Rosenbrock { a: 1.0 }.hessian_values(x, s, l, v)
-    }
-}
-
 #[test]
 fn an_evaluation_error_is_reported_not_solved() {
-    match Solver::new(&Options::default()).solve(&mut Failing) {
+    let mut failing = Faulty::new(
+        Rosenbrock { a: 1.0 },
+        Fault::ObjectiveFails("objective undefined here"),
+    );
+    match Solver::new(&Options::default()).solve(&mut failing) {
         Err(SolveError::NotSolved { status, last }) => {
             assert!(!status.is_optimal());
             assert_eq!(
@@ -300,51 +203,9 @@ fn a_log_file_gets_the_iteration_log() {
 
 #[test]
 fn inconsistent_structures_are_rejected() {
-    struct BadHessian;
-    impl NlpProblem for BadHessian {
-        fn num_variables(&self) -> usize {
-            2
-        }
-        fn num_constraints(&self) -> usize {
-            0
-        }
-        fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-            Rosenbrock { a: 1.0 }.variable_bounds(l, u)
-        }
-        fn constraint_bounds(&self, _: &mut [f64], _: &mut [f64]) {}
-        fn initial_point(&self, x: &mut [f64]) {
-            x.fill(0.0)
-        }
-        fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
-            Rosenbrock { a: 1.0 }.objective(x)
-        }
-        fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-            Rosenbrock { a: 1.0 }.objective_gradient(x, g)
-        }
-        fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-            Ok(())
-        }
-        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-            vec![]
-        }
-        fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> Result<(), EvalError> {
-            Ok(())
-        }
-        fn hessian_structure(&self) -> Vec<(usize, usize)> {
-            vec![(0, 1)] // upper triangle: invalid
-        }
-        fn hessian_values(
-            &mut self,
-            _: &[f64],
-            _: f64,
-            _: &[f64],
-            _: &mut [f64],
-        ) -> Result<(), EvalError> {
-            Ok(())
-        }
-    }
+    let mut bad_hessian = Faulty::new(Rosenbrock { a: 1.0 }, Fault::UpperTriangleHessian);
     assert!(matches!(
-        Solver::new(&Options::default()).solve(&mut BadHessian),
+        Solver::new(&Options::default()).solve(&mut bad_hessian),
         Err(SolveError::InvalidProblem(_))
     ));
 }

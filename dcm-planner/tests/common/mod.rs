@@ -186,3 +186,85 @@ impl NlpProblem for Infeasible {
         Ok(())
     }
 }
+
+/// A fault injected into an otherwise correct problem.
+pub enum Fault {
+    /// The objective panics on its n-th call (1-based).
+    PanicOnObjectiveCall(usize),
+    /// The objective returns this evaluation error everywhere.
+    ObjectiveFails(&'static str),
+    /// The Hessian structure names an entry above the diagonal.
+    UpperTriangleHessian,
+}
+
+/// `inner` with one [`Fault`]; everything else is delegated.
+pub struct Faulty<P> {
+    pub inner: P,
+    pub fault: Fault,
+    pub objective_calls: usize,
+}
+
+impl<P> Faulty<P> {
+    pub fn new(inner: P, fault: Fault) -> Self {
+        Self {
+            inner,
+            fault,
+            objective_calls: 0,
+        }
+    }
+}
+
+impl<P: NlpProblem> NlpProblem for Faulty<P> {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.variable_bounds(l, u)
+    }
+    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.constraint_bounds(l, u)
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        self.inner.initial_point(x)
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.objective_calls += 1;
+        match self.fault {
+            Fault::PanicOnObjectiveCall(n) if n == self.objective_calls => {
+                panic!("objective exploded on call {n}")
+            }
+            Fault::ObjectiveFails(message) => Err(EvalError(message.into())),
+            _ => self.inner.objective(x),
+        }
+    }
+    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.objective_gradient(x, g)
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.constraints(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.jacobian_structure()
+    }
+    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.jacobian_values(x, v)
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        match self.fault {
+            Fault::UpperTriangleHessian => vec![(0, 1)],
+            _ => self.inner.hessian_structure(),
+        }
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.inner.hessian_values(x, s, l, v)
+    }
+}
