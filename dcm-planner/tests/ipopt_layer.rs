@@ -4,7 +4,7 @@ mod common;
 
 use common::{Fault, Faulty, Hs071, Infeasible, Rosenbrock};
 use dcm_planner::ipopt::{
-    EvalError, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver, Status,
+    EvalError, OptionError, OptionValue, Options, SolveError, Solver, Status,
 };
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
