@@ -97,6 +97,25 @@ impl ContactSupport {
     }
 }
 
+impl ContactSupport {
+    /// [`Self::inverse_stiffness`] at a node, computed once per node: the rows come node by
+    /// node, so remembering the last node suffices.
+    fn stiffness_by_node<'a>(&'a self, x: &'a [f64]) -> impl FnMut(usize) -> [f64; 6] + 'a {
+        let mut last: Option<(usize, [f64; 6])> = None;
+        move |node| match last {
+            Some((n, s)) if n == node => s,
+            _ => {
+                let s = Self::inverse_stiffness(
+                    x[self.layout.omega(node)],
+                    x[self.layout.omega_dot(node)],
+                );
+                last = Some((node, s));
+                s
+            }
+        }
+    }
+}
+
 impl ConstraintSet for ContactSupport {
     fn name(&self) -> &'static str {
         "contact support"
@@ -138,7 +157,7 @@ impl ConstraintSet for ContactSupport {
         s
     }
     fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
-        let l = &self.layout;
+        let mut stiffness = self.stiffness_by_node(x);
         let mut at = 0;
         for row in &self.rows {
             for a in row.normal {
@@ -148,7 +167,7 @@ impl ConstraintSet for ContactSupport {
                 }
             }
             if row.normal[2] != 0.0 {
-                let s = Self::inverse_stiffness(x[l.omega(row.node)], x[l.omega_dot(row.node)]);
+                let s = stiffness(row.node);
                 let c = -self.gravity * row.normal[2];
                 v[at] = c * s[1];
                 v[at + 1] = c * s[2];
@@ -160,11 +179,11 @@ impl ConstraintSet for ContactSupport {
         self.hessian.clone()
     }
     fn hessian_values(&self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
-        let l = &self.layout;
+        let mut stiffness = self.stiffness_by_node(x);
         v.fill(0.0);
         for (row, lam) in self.rows.iter().zip(lambda) {
             if let Some(slot) = row.hessian {
-                let s = Self::inverse_stiffness(x[l.omega(row.node)], x[l.omega_dot(row.node)]);
+                let s = stiffness(row.node);
                 let c = -self.gravity * row.normal[2] * lam;
                 v[slot] += c * s[3];
                 v[slot + 1] += c * s[4];
