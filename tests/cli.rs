@@ -98,6 +98,75 @@ fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
             assert_eq!(format!("{x:?}"), *s);
         }
     }
+    // The CSV alone satisfies the contract: read back into nodes, it passes the independent
+    // check (dynamics, support, start, end, frequency bounds), the CoM velocity is
+    // ω(ξ − x), the CoM starts at ξ_init and the reference starts at ξ_init too.
+    let nodes: Vec<dcm_planner::TrajectoryNode> = rows
+        .iter()
+        .map(|row| {
+            let v: Vec<f64> = row[..21].iter().map(|s| s.parse().unwrap()).collect();
+            let v3 = |i: usize| [v[i], v[i + 1], v[i + 2]];
+            dcm_planner::TrajectoryNode {
+                t: v[0],
+                dcm: v3(1),
+                dcm_ref: v3(4),
+                omega: v[7],
+                omega_dot: v[8],
+                vrp: v3(9),
+                ecmp: v3(12),
+                com: v3(15),
+                com_velocity: v3(18),
+                contacts: row[21].split('+').map(str::to_string).collect(),
+            }
+        })
+        .collect();
+    let dcm_init = plan.initial_dcm().unwrap();
+    assert_eq!((nodes[0].com, nodes[0].dcm_ref), (dcm_init, dcm_init));
+    for n in &nodes {
+        for i in 0..3 {
+            assert!((n.com_velocity[i] - n.omega * (n.dcm[i] - n.com[i])).abs() < 1e-12);
+        }
+    }
+    // The objective the summary reports is eq. (7) evaluated on the CSV (default weights).
+    let w = &plan.weights;
+    let n = nodes.len() - 1;
+    let sq = |a: [f64; 3], b: [f64; 3], q: [f64; 3]| {
+        (0..3).map(|i| q[i] * (a[i] - b[i]).powi(2)).sum::<f64>()
+    };
+    let mut cost = sq(nodes[n].dcm, nodes[n].dcm_ref, w.dcm_terminal);
+    for k in 0..n {
+        cost += sq(nodes[k].dcm, nodes[k].dcm_ref, w.dcm_tracking)
+            + w.omega_dot * nodes[k].omega_dot.powi(2);
+        cost += sq(nodes[k + 1].dcm, nodes[k].dcm, w.dcm_rate);
+        if k + 1 < n {
+            cost += sq(nodes[k + 1].vrp, nodes[k].vrp, w.vrp_rate);
+            cost += w.omega_dot_rate * (nodes[k + 1].omega_dot - nodes[k].omega_dot).powi(2);
+        }
+    }
+    let summary_objective = serde_json::from_slice::<serde_json::Value>(
+        &std::fs::read(&json_path).unwrap(),
+    )
+    .unwrap()["objective"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (cost - summary_objective).abs() <= 1e-9 * cost,
+        "{cost} vs {summary_objective}"
+    );
+    let report = dcm_planner::SolveReport {
+        status: dcm_planner::ipopt::Status::SolveSucceeded,
+        objective: 0.0,
+        iterations: 0,
+        nodes: nodes.len(),
+        setup_time: Default::default(),
+        solve_time: Default::default(),
+        callback_time: Default::default(),
+        total_time: Default::default(),
+        max_violation: 0.0,
+    };
+    let check = dcm_planner::verify::verify(&plan, &dcm_planner::Trajectory { nodes, report });
+    assert!(check.max() <= 1e-6, "{check}");
+
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
     assert_eq!(summary["status"], "Solve_Succeeded");
@@ -384,7 +453,43 @@ fn bundled_yaml_plans_are_the_librarys_scenarios() {
         ("lateral_step.yaml", lateral_step()),
         ("standing_still.yaml", standing_still()),
         ("long_walk.yaml", long_walk()),
+        ("unstoppable_push.yaml", unstoppable_push()),
     ] {
+        // The file holds the same plan, to the 1e-9 its numbers are rounded to.
+        let loaded = dcm_plan::plan_file::load(&example(file), 20_001).unwrap();
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+        assert!(
+            near(loaded.com_height, plan.com_height)
+                && near(loaded.sampling_time, plan.sampling_time)
+        );
+        assert!(
+            near(loaded.gravity, plan.gravity) && loaded.integrator == plan.integrator,
+            "{file}"
+        );
+        assert_eq!(loaded.sole, plan.sole, "{file}");
+        assert_eq!(
+            (&loaded.initial_state, &loaded.weights),
+            (&plan.initial_state, &plan.weights),
+            "{file}"
+        );
+        assert_eq!(loaded.feet.len(), plan.feet.len(), "{file}");
+        for (a, b) in loaded.feet.iter().zip(&plan.feet) {
+            assert_eq!(
+                (&a.name, a.contacts.len()),
+                (&b.name, b.contacts.len()),
+                "{file}"
+            );
+            for (c, d) in a.contacts.iter().zip(&b.contacts) {
+                let same = (0..3).all(|i| near(c.position[i], d.position[i]))
+                    && near(c.yaw, d.yaw)
+                    && near(c.activation, d.activation)
+                    && near(c.deactivation, d.deactivation);
+                assert!(same, "{file}: {c:?} vs {d:?}");
+            }
+        }
+        if file == "unstoppable_push.yaml" {
+            continue;
+        }
         let out = run(&["plan", example(file).to_str().unwrap(), "-q"]);
         assert!(out.status.success(), "{file}");
         let (_, rows) = parse_csv(&out.stdout);
