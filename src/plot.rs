@@ -77,7 +77,8 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
 
     let left = RGBColor(60, 120, 200);
     let right = RGBColor(200, 90, 60);
-    for (i, (name, corners)) in feet.iter().enumerate() {
+    let mut labelled: Vec<&str> = Vec::new();
+    for (name, corners) in &feet {
         let color = if name == "left" { left } else { right };
         let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
         poly.push(poly[0]);
@@ -85,7 +86,9 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
             poly.clone(),
             color.mix(0.12).filled(),
         )))?;
-        if i == feet.iter().position(|(n, _)| n == name).unwrap_or(0) {
+        // One legend entry per foot, on its first footprint.
+        if !labelled.contains(&name.as_str()) {
+            labelled.push(name);
             series.label(format!("{name} foot")).legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.mix(0.3).filled())
             });

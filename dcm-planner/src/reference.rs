@@ -97,11 +97,6 @@ impl DcmReference {
         ))
     }
 
-    /// The knots `(t, ξ)`.
-    pub fn knots(&self) -> impl Iterator<Item = (f64, [f64; 3])> + '_ {
-        self.times.iter().copied().zip(self.values.iter().copied())
-    }
-
     /// The segment `t` falls in, strictly inside the knots' span.
     fn segment(&self, t: f64) -> Option<Segment> {
         let n = self.times.len();

@@ -104,7 +104,7 @@ impl Walk {
         }
         left.push(foot_at(left_since.0, 1.0, left_since.1, end));
         right.push(foot_at(right_since.0, -1.0, right_since.1, end));
-        let mut plan = Plan::new(
+        Plan::new(
             self.com_height,
             self.sampling_time,
             Sole::rectangle(0.2, 0.08),
@@ -118,9 +118,7 @@ impl Walk {
                     contacts: right,
                 },
             ],
-        );
-        plan.gravity = 9.81;
-        plan
+        )
     }
 }
 

@@ -78,19 +78,6 @@ impl DcmNlp {
             scratch: vec![0.0; longest],
         }
     }
-
-    /// The constraint sets, in row order, with their first rows.
-    pub fn constraint_sets(&self) -> impl Iterator<Item = (usize, &dyn ConstraintSet)> {
-        self.row_offsets
-            .iter()
-            .copied()
-            .zip(self.constraints.iter().map(|c| c.as_ref()))
-    }
-
-    /// The cost terms.
-    pub fn cost_terms(&self) -> impl Iterator<Item = &dyn CostTerm> {
-        self.costs.iter().map(|c| c.as_ref())
-    }
 }
 
 fn check_finite(values: &[f64], what: &str) -> Result<(), EvalError> {
