@@ -2,6 +2,7 @@
 //! The planner itself is the `dcm-planner` crate.
 #![warn(missing_docs)]
 
+pub mod files;
 pub mod output;
 pub mod plan_file;
 pub mod plot;

@@ -2,11 +2,11 @@
 //! §2–4 and the README.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dcm_plan::{output, plan_file, plot};
+use dcm_plan::{files, output, plan_file, plot};
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
 use dcm_planner::{PlanError, Planner, PlannerSettings};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::io::{Read, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 const VERSION: &str = concat!(
@@ -31,7 +31,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct PlanArgs {
-    /// The footstep plan (YAML).
+    /// The footstep plan (YAML); `-` reads it from standard input.
     plan: PathBuf,
     /// Where to write the trajectory CSV; `-` or absent: standard output.
     #[arg(short, long, value_name = "OUT.csv")]
@@ -92,35 +92,49 @@ fn is_stdout(path: &Option<PathBuf>) -> bool {
     path.as_ref().is_none_or(|p| p.as_os_str() == "-")
 }
 
-/// An output's folder must exist before we spend time solving.
-fn check_writable(path: &Path, what: &str) -> Result<(), Failure> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(usage(format!(
-            "{what} {}: folder {} does not exist",
-            path.display(),
-            dir.display()
-        )));
-    }
-    if path.is_dir() {
-        return Err(usage(format!("{what} {}: is a folder", path.display())));
-    }
-    Ok(())
-}
-
 fn run(args: &PlanArgs) -> Result<(), Failure> {
+    let from_stdin = args.plan.as_os_str() == "-";
+    let plan_name = if from_stdin {
+        "<stdin>".to_string()
+    } else {
+        args.plan.display().to_string()
+    };
+    // Every output is checked before the plan is even read: folders exist, no two outputs
+    // and no output and the plan are one file.
+    let mut outputs = Vec::new();
     if !is_stdout(&args.output) {
-        check_writable(args.output.as_ref().expect("not stdout"), "output")?;
+        outputs.push(files::Output::check("output", args.output.as_deref().expect("a path")).map_err(usage)?);
     }
-    for (path, what) in [(&args.summary, "summary"), (&args.plot, "plot")] {
+    for (path, what) in [
+        (&args.summary, "summary"),
+        (&args.plot, "plot"),
+        (&args.ipopt_log, "Ipopt log"),
+    ] {
         if let Some(p) = path {
-            check_writable(p, what)?;
+            outputs.push(files::Output::check(what, p).map_err(usage)?);
         }
     }
-    let mut plan = plan_file::load(&args.plan, args.max_nodes).map_err(|e| usage(e.to_string()))?;
+    let plan_id = if from_stdin {
+        None
+    } else {
+        files::plan_identity(&args.plan)
+    };
+    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+
+    let mut plan = if from_stdin {
+        let mut text = String::new();
+        std::io::stdin()
+            .read_to_string(&mut text)
+            .map_err(|e| usage(format!("<stdin>: cannot read the plan: {e}")))?;
+        plan_file::parse(&text, &plan_name, args.max_nodes)
+    } else {
+        plan_file::load(&args.plan, args.max_nodes)
+    }
+    .map_err(|e| usage(e.to_string()))?;
+    for warning in plan.plausibility_warnings() {
+        eprintln!("dcm-plan: {plan_name}: warning: {warning}");
+    }
     if let Some(i) = args.integrator {
         plan.integrator = match i {
             IntegratorArg::Euler => Integrator::Euler,
@@ -132,25 +146,42 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         max_nodes: args.max_nodes,
         ..PlannerSettings::default()
     };
-    if let Some(log) = &args.ipopt_log {
+    let mut log_staged = None;
+    if let Some(log) = find("Ipopt log") {
         let level = args.print_level;
-        let mut builder = settings.ipopt.to_builder().log_file(log, level);
+        let (path, staged) = log.staging_path().map_err(usage)?;
+        log_staged = staged;
+        let mut builder = settings.ipopt.to_builder().log_file(path, level);
         if level >= 5 {
             builder = builder.print_timing_statistics(true);
         }
         settings.ipopt = builder.build().map_err(|e| usage(e.to_string()))?;
     }
-    let trajectory = Planner::new(settings).plan(&plan).map_err(|e| match e {
-        PlanError::Invalid(v) => usage(format!("{}: field `{}`: {}", args.plan.display(), v.field, v.message)),
-        PlanError::NotSolved { status, iterations } => Failure {
-            code: 1,
-            message: format!(
-                "{}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations",
-                args.plan.display()
-            ),
-        },
-        other => Failure { code: 1, message: format!("{}: {other}", args.plan.display()) },
-    })?;
+    let planned = Planner::new(settings).plan(&plan);
+    // Ipopt's log is kept whatever the outcome: it is what explains a failure.
+    let mut commit = files::Commit::default();
+    if let Some(log) = find("Ipopt log") {
+        commit.adopt(log, log_staged);
+    }
+    let trajectory = match planned {
+        Ok(t) => t,
+        Err(e) => {
+            let failure = match e {
+                PlanError::Invalid(v) => usage(format!("{plan_name}: field `{}`: {}", v.field, v.message)),
+                PlanError::NotSolved { status, iterations } => Failure {
+                    code: 1,
+                    message: format!(
+                        "{plan_name}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations"
+                    ),
+                },
+                other => Failure { code: 1, message: format!("{plan_name}: {other}") },
+            };
+            if failure.code == 1 {
+                commit.commit().map_err(|e| Failure { code: 1, message: format!("{}; {e}", failure.message) })?;
+            }
+            return Err(failure);
+        }
+    };
 
     let integrator = match plan.integrator {
         Integrator::Euler => "euler",
@@ -158,57 +189,40 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     };
     let csv = output::csv(&trajectory).map_err(|e| Failure {
         code: 1,
-        message: format!("writing the CSV: {e}"),
+        message: format!("{plan_name}: {e}"),
     })?;
-    let summary = args
-        .summary
-        .as_ref()
-        .map(|_| output::summary(&trajectory, &args.plan, integrator));
-    let svg = match &args.plot {
-        Some(_) => Some(plot::svg(&plan, &trajectory).map_err(|e| Failure {
+    if let Some(o) = find("summary") {
+        commit
+            .stage(o, output::summary(&trajectory, &plan_name, integrator))
+            .map_err(usage)?;
+    }
+    if let Some(o) = find("plot") {
+        let svg = plot::svg(&plan, &trajectory).map_err(|e| Failure {
             code: 1,
             message: format!("drawing the plot: {e}"),
-        })?),
-        None => None,
-    };
-
-    // Every file is written to a temporary file first; only when all are written are they
-    // renamed into place, so a failure changes none of them.
-    let mut files: Vec<(&Path, &[u8], &str)> = Vec::new();
-    if let (Some(path), Some(bytes)) = (&args.summary, &summary) {
-        files.push((path, bytes, "summary"));
+        })?;
+        commit.stage(o, svg.into_bytes()).map_err(usage)?;
     }
-    if let (Some(path), Some(text)) = (&args.plot, &svg) {
-        files.push((path, text.as_bytes(), "plot"));
+    match find("output") {
+        Some(o) => commit.stage(o, csv).map_err(usage)?,
+        // Standard output first: if it fails, nothing else is committed.
+        None => {
+            let mut out = std::io::stdout().lock();
+            if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
+                let staged = commit.names();
+                let mut message = format!("standard output: {e}; the CSV was not written");
+                if !staged.is_empty() {
+                    message.push_str(&format!(", nor {}", staged.join(", ")));
+                }
+                return Err(Failure { code: 1, message });
+            }
+        }
     }
-    if !is_stdout(&args.output) {
-        files.push((args.output.as_deref().expect("not stdout"), &csv, "output"));
-    }
-    let staged = files
-        .iter()
-        .map(|(path, bytes, what)| {
-            output::stage(path, bytes).map_err(|e| usage(format!("{what} {}: {e}", path.display())))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    for (staged, (path, _, what)) in staged.into_iter().zip(&files) {
-        staged
-            .commit()
-            .map_err(|e| usage(format!("{what} {}: {e}", path.display())))?;
-    }
-    if is_stdout(&args.output) {
-        let mut out = std::io::stdout().lock();
-        out.write_all(&csv)
-            .and_then(|()| out.flush())
-            .map_err(|e| Failure {
-                code: 1,
-                message: format!("standard output: {e}"),
-            })?;
-    }
+    commit.commit().map_err(|message| Failure { code: 1, message })?;
     if !args.quiet {
         let r = &trajectory.report;
         eprintln!(
-            "dcm-plan: {}: {}, {} iterations, objective {:.9}, {} nodes, solve {:.1} ms, max violation {:.1e}",
-            args.plan.display(),
+            "dcm-plan: {plan_name}: {}, {} iterations, objective {:.9}, {} nodes, solve {:.1} ms, max violation {:.1e}",
             r.status,
             r.iterations,
             r.objective,

@@ -1,8 +1,6 @@
-//! The trajectory CSV (spec §3), the JSON summary, and atomic file writes.
+//! The trajectory CSV (spec §3) and the JSON summary.
 
 use dcm_planner::Trajectory;
-use std::io::Write;
-use std::path::Path;
 
 /// The CSV's columns, in the spec's order.
 pub const COLUMNS: [&str; 22] = [
@@ -35,11 +33,44 @@ fn number(v: f64) -> String {
     format!("{v:?}")
 }
 
-/// The trajectory as CSV text.
-pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, csv::Error> {
+/// Why the CSV was not made.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    /// A value is NaN or infinite (spec §6: such a result is not written).
+    #[error("the trajectory holds a non-finite number ({value}) in column `{column}` at t = {t} s; nothing was written")]
+    NotFinite {
+        /// The column.
+        column: &'static str,
+        /// The node's time.
+        t: f64,
+        /// The value.
+        value: f64,
+    },
+    /// The CSV writer failed.
+    #[error(transparent)]
+    Csv(#[from] csv::Error),
+}
+
+/// The trajectory as CSV text; refuses a trajectory with a NaN or infinite number.
+pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, CsvError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(COLUMNS)?;
     for n in &trajectory.nodes {
+        let numbers = std::iter::once(n.t)
+            .chain(n.dcm)
+            .chain(n.dcm_ref)
+            .chain([n.omega, n.omega_dot])
+            .chain(n.vrp)
+            .chain(n.ecmp)
+            .chain(n.com)
+            .chain(n.com_velocity);
+        if let Some((column, value)) = COLUMNS.iter().zip(numbers).find(|(_, v)| !v.is_finite()) {
+            return Err(CsvError::NotFinite {
+                column,
+                t: n.t,
+                value,
+            });
+        }
         let mut row: Vec<String> = Vec::with_capacity(COLUMNS.len());
         row.push(number(n.t));
         row.extend(n.dcm.iter().chain(&n.dcm_ref).map(|v| number(*v)));
@@ -56,11 +87,12 @@ pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, csv::Error> {
         row.push(n.contacts.join("+"));
         w.write_record(&row)?;
     }
-    w.into_inner().map_err(|e| e.into_error().into())
+    w.into_inner()
+        .map_err(|e| CsvError::Csv(e.into_error().into()))
 }
 
 /// The summary object: the spec's fields and a few more.
-pub fn summary(trajectory: &Trajectory, plan_file: &Path, integrator: &str) -> Vec<u8> {
+pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
     let r = &trajectory.report;
     let value = serde_json::json!({
         "status": r.status.ipopt_name(),
@@ -74,7 +106,7 @@ pub fn summary(trajectory: &Trajectory, plan_file: &Path, integrator: &str) -> V
         "total_time_s": r.total_time.as_secs_f64(),
         "max_violation": r.max_violation,
         "integrator": integrator,
-        "plan": plan_file.display().to_string(),
+        "plan": plan_file,
         "ipopt_version": dcm_planner::ipopt::ipopt_version(),
     });
     let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");
@@ -82,47 +114,3 @@ pub fn summary(trajectory: &Trajectory, plan_file: &Path, integrator: &str) -> V
     text
 }
 
-/// An output written to a temporary file beside its destination, not yet in place.
-pub struct Staged {
-    file: tempfile::NamedTempFile,
-    path: std::path::PathBuf,
-}
-
-impl Staged {
-    /// Renames the file into place (atomic on one file system).
-    pub fn commit(self) -> std::io::Result<()> {
-        self.file.persist(&self.path).map_err(|e| e.error)?;
-        Ok(())
-    }
-}
-
-/// Writes `bytes` to a temporary file in `path`'s folder, flushed to disk, for
-/// [`Staged::commit`] to move into place: a reader (or a failure) never sees a half-written
-/// file, and an uncommitted one is removed.
-pub fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<Staged> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".dcm-plan-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    // A temporary file is private (0600); an output file keeps the mode of the one it
-    // replaces, or is an ordinary one.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let mode = std::fs::metadata(path)
-            .map(|m| m.permissions().mode() & 0o7777)
-            .unwrap_or(0o644);
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(mode))?;
-    }
-    tmp.as_file().sync_all()?;
-    Ok(Staged {
-        file: tmp,
-        path: path.to_path_buf(),
-    })
-}

@@ -237,9 +237,30 @@ fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileErro
     }
     let mut field: String = path
         .split('.')
-        .filter(|segment| !segment.is_empty() && *segment != "value")
+        .filter(|segment| !segment.is_empty() && *segment != "value" && *segment != "?")
         .collect::<Vec<_>>()
         .join(".");
+    // The parser's own words name its settings; say what is wrong in the file instead.
+    if let Some(rest) = message.strip_prefix("duplicate mapping key: ") {
+        let key = rest.split(',').next().unwrap_or(rest).trim().to_string();
+        let within = if field.is_empty() {
+            "the plan".to_string()
+        } else {
+            format!("`{field}`")
+        };
+        message = format!("the key `{key}` appears twice in {within}; each key may appear once");
+        field = if field.is_empty() {
+            key
+        } else {
+            format!("{field}.{key}")
+        };
+    } else if message.starts_with("expected mapping") {
+        message = if field == "contacts" {
+            "`contacts` maps foot names to lists of contacts (`left:` and `right:`, each a list of `- {position: ..., activation: ..., deactivation: ...}`), not a list".into()
+        } else {
+            "expected a mapping (`key: value` entries)".into()
+        };
+    }
     // A missing field is reported at the mapping that lacks it.
     if message.starts_with("missing field")
         && let Some(name) = message.split('`').nth(1)

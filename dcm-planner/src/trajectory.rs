@@ -63,10 +63,21 @@ pub struct Trajectory {
     pub report: SolveReport,
 }
 
-/// RK4 sub-steps per interval for the CoM: with `ω δt ≤ 1` the error is far below 1e-9 m.
-const COM_SUBSTEPS: usize = 64;
+/// Fewest sub-steps per interval for the CoM.
+const COM_MIN_SUBSTEPS: usize = 16;
+/// Largest `ω·h` of a sub-step: with `ω` frozen at the sub-step's midpoint the error is
+/// second order in `h·ω̇`, far below 1e-9 m for walking plans.
+const COM_MAX_OMEGA_STEP: f64 = 0.05;
+/// Cap on sub-steps per interval (reached only at `ω·δt` above 5e3, where the scheme stays
+/// stable and the CoM simply follows the DCM).
+const COM_MAX_SUBSTEPS: usize = 100_000;
 
 /// Integrates `ẋ = ω(ξ − x)` from `x(t₀) = com0` with `ξ`, `ω` linear between nodes.
+///
+/// Each sub-step solves the equation exactly for `ξ` linear and `ω` frozen at the
+/// sub-step's midpoint, `x(h) = x₀ e^{−ωh} + a (1 − e^{−ωh}) + b (h − (1 − e^{−ωh})/ω)`,
+/// so the scheme is stable for any `ω·δt` (an explicit Runge–Kutta step is not once
+/// `ω·δt` passes ~2.8) and the result stays finite and between the DCM's values.
 pub fn integrate_com(
     times: &[f64],
     dcm: &[[f64; 3]],
@@ -78,20 +89,18 @@ pub fn integrate_com(
     com.push(x);
     for k in 0..times.len().saturating_sub(1) {
         let dt = times[k + 1] - times[k];
-        let h = dt / COM_SUBSTEPS as f64;
-        let f = |s: f64, x: [f64; 3]| -> [f64; 3] {
-            let a = s / dt;
-            let w = omega[k] + a * (omega[k + 1] - omega[k]);
-            std::array::from_fn(|i| w * (dcm[k][i] + a * (dcm[k + 1][i] - dcm[k][i]) - x[i]))
-        };
-        for j in 0..COM_SUBSTEPS {
+        let stiffness = omega[k].abs().max(omega[k + 1].abs()) * dt;
+        let steps = ((stiffness / COM_MAX_OMEGA_STEP).ceil() as usize)
+            .clamp(COM_MIN_SUBSTEPS, COM_MAX_SUBSTEPS);
+        let h = dt / steps as f64;
+        let slope: [f64; 3] = std::array::from_fn(|i| (dcm[k + 1][i] - dcm[k][i]) / dt);
+        for j in 0..steps {
             let s = j as f64 * h;
-            let k1 = f(s, x);
-            let k2 = f(s + h / 2.0, std::array::from_fn(|i| x[i] + h / 2.0 * k1[i]));
-            let k3 = f(s + h / 2.0, std::array::from_fn(|i| x[i] + h / 2.0 * k2[i]));
-            let k4 = f(s + h, std::array::from_fn(|i| x[i] + h * k3[i]));
+            let w = omega[k] + (s + h / 2.0) / dt * (omega[k + 1] - omega[k]);
+            let decayed = -(-w * h).exp_m1(); // 1 − e^{−ωh}, exact for small ωh
             x = std::array::from_fn(|i| {
-                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                let a = dcm[k][i] + slope[i] * s;
+                x[i] * (1.0 - decayed) + a * decayed + slope[i] * (h - decayed / w)
             });
         }
         com.push(x);

@@ -1,7 +1,6 @@
 //! Re-checks a trajectory against the spec with code of its own: none of the NLP's
 //! constraint sets or support half-spaces is used here.
 
-use crate::geometry::convex_hull_2d;
 use crate::plan::{Integrator, Plan};
 use crate::trajectory::Trajectory;
 
@@ -61,42 +60,66 @@ fn outside_polygon(hull: &[[f64; 2]], p: [f64; 2]) -> f64 {
     worst
 }
 
-/// How far `p` lies outside the support of soles given by their corners: a polygon at one
-/// height, or for two heights the hull's horizontal cross-section at `p_z`, which is the
-/// convex combination `(1 − s) P_low + s P_high` of the two soles' polygons.
-fn outside_support(soles: &[Vec<[f64; 3]>]) -> impl Fn([f64; 3]) -> f64 + '_ {
-    move |p| {
-        let (lo, hi) = soles
-            .iter()
-            .flatten()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
-                (l.min(c[2]), h.max(c[2]))
-            });
-        let flat = |z: f64| -> Vec<[f64; 2]> {
-            soles
-                .iter()
-                .flatten()
-                .filter(|c| (c[2] - z).abs() <= 1e-6)
-                .map(|c| [c[0], c[1]])
-                .collect()
-        };
-        if hi - lo <= 1e-6 {
-            let hull = convex_hull_2d(&flat(lo));
-            return outside_polygon(&hull, [p[0], p[1]]).max((p[2] - 0.5 * (lo + hi)).abs());
-        }
-        if p[2] < lo || p[2] > hi {
-            return (lo - p[2]).max(p[2] - hi);
-        }
-        let s = (p[2] - lo) / (hi - lo);
-        let (low, high) = (flat(lo), flat(hi));
-        let mut section = Vec::with_capacity(low.len() * high.len());
-        for a in &low {
-            for b in &high {
-                section.push([(1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1]]);
-            }
-        }
-        outside_polygon(&convex_hull_2d(&section), [p[0], p[1]])
+/// The convex hull of points in the plane, counter-clockwise (Andrew's monotone chain),
+/// written here again so that the check shares no geometry with the NLP it checks.
+fn hull_2d(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut p = points.to_vec();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
     }
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let ordered: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in ordered {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// How far `p` lies outside the support of soles given by their corners: a polygon at one
+/// height, else the 3-D hull of all corners. A horizontal cross-section of that hull at
+/// `p_z` is the 2-D hull of the corners at `p_z` and of the points at `p_z` on every segment
+/// between a corner below and a corner above (the hull's edges are among those segments),
+/// so any number of heights is handled without a 3-D hull.
+fn outside_support(soles: &[Vec<[f64; 3]>], p: [f64; 3]) -> f64 {
+    let corners: Vec<[f64; 3]> = soles.iter().flatten().copied().collect();
+    let (lo, hi) = corners
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| (l.min(c[2]), h.max(c[2])));
+    if hi - lo <= 1e-6 {
+        let flat: Vec<[f64; 2]> = corners.iter().map(|c| [c[0], c[1]]).collect();
+        return outside_polygon(&hull_2d(&flat), [p[0], p[1]]).max((p[2] - 0.5 * (lo + hi)).abs());
+    }
+    if p[2] < lo || p[2] > hi {
+        return (lo - p[2]).max(p[2] - hi);
+    }
+    let mut section: Vec<[f64; 2]> = corners
+        .iter()
+        .filter(|c| (c[2] - p[2]).abs() <= 1e-12)
+        .map(|c| [c[0], c[1]])
+        .collect();
+    for a in corners.iter().filter(|c| c[2] < p[2]) {
+        for b in corners.iter().filter(|c| c[2] > p[2]) {
+            let s = (p[2] - a[2]) / (b[2] - a[2]);
+            section.push([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+        }
+    }
+    outside_polygon(&hull_2d(&section), [p[0], p[1]])
 }
 
 /// Checks the trajectory against the plan: dynamics of the plan's integrator, start and end
@@ -147,7 +170,7 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
             })
             .collect();
         let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w * w - u)];
-        v.support = v.support.max(outside_support(&soles)(ecmp));
+        v.support = v.support.max(outside_support(&soles, ecmp));
         for (mine, reported) in ecmp.iter().zip(a.ecmp) {
             v.ecmp = v.ecmp.max((mine - reported).abs());
         }

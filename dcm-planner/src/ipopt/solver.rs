@@ -15,6 +15,30 @@ use std::time::{Duration, Instant};
 /// thread-safe. Held from `CreateIpoptProblem` to `FreeIpoptProblem`.
 static IPOPT_LOCK: Mutex<()> = Mutex::new(());
 
+thread_local! {
+    /// Whether this thread is inside `IpoptSolve`: a solve started from a callback would
+    /// wait for the lock its own thread holds.
+    static IN_SOLVE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Marks the thread as inside a solve until dropped.
+struct InSolve;
+
+impl InSolve {
+    fn enter() -> Result<Self, SolveError> {
+        if IN_SOLVE.with(|f| f.replace(true)) {
+            return Err(SolveError::Reentrant);
+        }
+        Ok(Self)
+    }
+}
+
+impl Drop for InSolve {
+    fn drop(&mut self) {
+        IN_SOLVE.with(|f| f.set(false));
+    }
+}
+
 /// Statistics of one iteration, as Ipopt reports them to its intermediate callback.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IterationStats {
@@ -116,6 +140,10 @@ pub enum SolveError {
     /// An option was rejected.
     #[error(transparent)]
     Option(#[from] OptionError),
+    /// A solve was started from inside a callback of another solve on the same thread
+    /// (an observer or a problem that plans): Ipopt is not re-entrant.
+    #[error("a solve was started from inside an Ipopt callback; Ipopt is not re-entrant")]
+    Reentrant,
     /// The problem's sizes, structure or warm start are inconsistent.
     #[error("invalid problem: {0}")]
     InvalidProblem(String),
@@ -179,6 +207,7 @@ impl<'a> Solver<'a> {
 
     /// Solves the problem. `Ok` only for an optimum ([`Status::is_optimal`]).
     pub fn solve<P: NlpProblem>(self, problem: &mut P) -> Result<Solution, SolveError> {
+        let _in_solve = InSolve::enter()?;
         let n = problem.num_variables();
         let m = problem.num_constraints();
         let to_index = |v: usize, what: &str| {
@@ -242,6 +271,7 @@ impl<'a> Solver<'a> {
             }
             None => problem.initial_point(&mut x),
         }
+        let start = x.clone();
 
         let mut options = self.options.to_ipopt();
         if self.warm_start.is_some() {
@@ -287,6 +317,8 @@ impl<'a> Solver<'a> {
             last_eval_error: None,
             callback_time: Duration::ZERO,
             evaluations: 0,
+            gradient_x: vec![0.0; n],
+            iterate_x: None,
         };
 
         let mut objective = 0.0;
@@ -397,6 +429,24 @@ impl<'a> Solver<'a> {
             )));
         }
         let status = Status::from_code(code);
+        if !status.is_optimal() {
+            // Ipopt 3.11 hands back the untouched start for some endings (a stopped solve):
+            // report the last accepted iterate instead, with its own values.
+            if x == start
+                && let Some(last) = state.iterate_x.take()
+            {
+                x = last;
+            }
+            let problem = &mut *state.problem;
+            let values = catch_unwind(AssertUnwindSafe(|| {
+                let f = problem.objective(&x)?;
+                problem.constraints(&x, &mut g)?;
+                Ok::<f64, EvalError>(f)
+            }));
+            if let Ok(Ok(f)) = values {
+                objective = f;
+            }
+        }
         let solution = Solution {
             status,
             x,
@@ -480,6 +530,11 @@ struct CallbackState<'p, 'o, P> {
     last_eval_error: Option<EvalError>,
     callback_time: Duration,
     evaluations: usize,
+    /// The point of the last gradient evaluation: Ipopt evaluates the gradient at each
+    /// accepted iterate before reporting it to the intermediate callback.
+    gradient_x: Vec<f64>,
+    /// The last iterate reported to the intermediate callback (outside restoration).
+    iterate_x: Option<Vec<f64>>,
 }
 
 /// Runs `body` on the state behind `user_data`, catching panics and timing it.
@@ -568,6 +623,7 @@ extern "C" fn eval_grad_f<P: NlpProblem>(
     guarded::<P>(user_data, true, |s| {
         // SAFETY: Ipopt passes x and grad_f of length n, distinct arrays.
         let (x, grad) = unsafe { (slice(x, s.n), slice_mut(grad_f, s.n)) };
+        s.gradient_x.copy_from_slice(x);
         s.problem.objective_gradient(x, grad)
     })
 }
@@ -692,6 +748,12 @@ extern "C" fn intermediate<P: NlpProblem>(
             ls_trials: ls_trials.max(0) as usize,
         };
         s.history.push(stats);
+        if !stats.restoration && stats.iteration > 0 {
+            match &mut s.iterate_x {
+                Some(x) => x.copy_from_slice(&s.gradient_x),
+                None => s.iterate_x = Some(s.gradient_x.clone()),
+            }
+        }
         if let Some(observer) = s.on_iteration.as_mut() {
             keep_going = observer(&stats);
         }

@@ -5,7 +5,7 @@ mod phases;
 mod validate;
 
 pub use phases::{ContactPhase, TimeGrid};
-pub use validate::{DEFAULT_MAX_NODES, ValidationError};
+pub use validate::{DEFAULT_MAX_NODES, MIN_INTERVALS, ValidationError};
 
 /// Tolerance of the phase test: a node within this of a contact switch counts as after it,
 /// so round-off in `t₀ + k·δt` never moves a node across a phase boundary.
@@ -222,10 +222,47 @@ impl Plan {
         self.initial_state.dcm_velocity.unwrap_or([0.0; 3])
     }
 
-    /// `ω_init`, with its default.
+    /// `ω_init`, with its default: `ω₀ = √(g/z₀)` (spec §1) whenever that puts the initial
+    /// eCMP at the height of the first support; when a given `initial_state.dcm` stands at
+    /// another height (so that `ω₀` would make the plan invalid), the frequency that puts the
+    /// eCMP on the ground for that DCM height and vertical velocity, so that nobody has to
+    /// type `ω` to seven digits.
     pub fn initial_omega(&self) -> f64 {
-        self.initial_state
-            .omega
-            .unwrap_or_else(|| self.nominal_omega())
+        if let Some(omega) = self.initial_state.omega {
+            return omega;
+        }
+        let nominal = self.nominal_omega();
+        let (Some(dcm), Some((lo, hi))) = (self.initial_state.dcm, self.initial_support_heights())
+        else {
+            return nominal;
+        };
+        let v = self.initial_dcm_velocity()[2];
+        let ecmp_height = |w: f64| dcm[2] - v / w - self.gravity / (w * w);
+        let at_nominal = ecmp_height(nominal);
+        if at_nominal >= lo - HEIGHT_EPSILON && at_nominal <= hi + HEIGHT_EPSILON {
+            return nominal;
+        }
+        let ground = at_nominal.clamp(lo, hi);
+        rest_frequency(self.gravity, dcm[2] - ground, v).unwrap_or(nominal)
     }
+
+    /// Lowest and highest sole of the contacts active at `t₀`.
+    pub fn initial_support_heights(&self) -> Option<(f64, f64)> {
+        let t0 = self.grid()?.start;
+        self.active_contacts(t0)
+            .iter()
+            .map(|(_, c)| c.position[2])
+            .fold(None, |acc, z| match acc {
+                None => Some((z, z)),
+                Some((l, h)) => Some((f64::min(l, z), f64::max(h, z))),
+            })
+    }
+}
+
+/// The `ω > 0` with `g/ω² + v/ω = height` (the eCMP `height` below a DCM moving up at `v`),
+/// if there is one.
+pub fn rest_frequency(gravity: f64, height: f64, v: f64) -> Option<f64> {
+    // height·ω² − v·ω − g = 0, the positive root.
+    let root = ((v * v + 4.0 * height * gravity).sqrt() + v) / (2.0 * height);
+    (height > 0.0 && root.is_finite() && root > 0.0).then_some(root)
 }

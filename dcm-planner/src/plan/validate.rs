@@ -7,6 +7,10 @@ use crate::geometry::{SupportRegion, is_convex_polygon};
 /// (a sampling time in ms instead of s, say) rather than meant.
 pub const DEFAULT_MAX_NODES: usize = 20_001;
 
+/// The fewest intervals a horizon may have: with fewer, the start and end conditions of
+/// spec §1 leave no degrees of freedom (Ipopt: `Not_Enough_Degrees_Of_Freedom`).
+pub const MIN_INTERVALS: usize = 3;
+
 /// A plan that cannot be planned as written. `field` is the plan's path to the value
 /// (`contacts.left[1].activation`), as in the YAML file.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -55,6 +59,56 @@ fn non_negative(field: &str, values: &[f64]) -> Result<(), ValidationError> {
 }
 
 impl Plan {
+    /// Values that are valid but implausible for a walking robot, most likely a unit
+    /// mistake (millimetres for metres, milliseconds for seconds, degrees for radians).
+    /// The planner plans them anyway; the command prints these on standard error.
+    pub fn plausibility_warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.com_height > 3.0 {
+            out.push(format!(
+                "`com_height` is {} m: heights are in metres (was it given in cm or mm?)",
+                self.com_height
+            ));
+        }
+        if self.sampling_time > 1.0 {
+            out.push(format!(
+                "`sampling_time` is {} s: times are in seconds (was it given in ms?)",
+                self.sampling_time
+            ));
+        }
+        if let Some(grid) = self.grid() {
+            let horizon = grid.end - grid.start;
+            if horizon > 600.0 {
+                out.push(format!(
+                    "the horizon is {horizon} s long: times are in seconds (were they given in ms?)"
+                ));
+            }
+        }
+        let size = self.sole.corners.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if size > 1.0 {
+            out.push(format!(
+                "the sole reaches {size} m from the foot frame: lengths are in metres (given in cm or mm?)"
+            ));
+        }
+        for foot in &self.feet {
+            for (i, c) in foot.contacts.iter().enumerate() {
+                if c.yaw.abs() > std::f64::consts::TAU {
+                    out.push(format!(
+                        "`contacts.{}[{i}].yaw` is {}: yaw is in radians (was it given in degrees?)",
+                        foot.name, c.yaw
+                    ));
+                }
+            }
+        }
+        if !(1.0..=30.0).contains(&self.gravity) {
+            out.push(format!(
+                "`gravity` is {} m/s²; Earth's is 9.81",
+                self.gravity
+            ));
+        }
+        out
+    }
+
     /// Validates with the default node cap [`DEFAULT_MAX_NODES`].
     pub fn validate(&self) -> Result<(), ValidationError> {
         self.validate_with_max_nodes(DEFAULT_MAX_NODES)
@@ -87,6 +141,17 @@ impl Plan {
         non_negative("weights.vrp_rate", &w.vrp_rate)?;
         non_negative("weights.omega_dot_rate", &[w.omega_dot_rate])?;
 
+        for (i, foot) in self.feet.iter().enumerate() {
+            if foot.name.trim().is_empty() {
+                return Err(err("contacts", format!("foot {i} has an empty name")));
+            }
+            if self.feet[..i].iter().any(|f| f.name == foot.name) {
+                return Err(err(
+                    format!("contacts.{}", foot.name),
+                    format!("two feet are named `{}`: names must be unique", foot.name),
+                ));
+            }
+        }
         if self.contacts().next().is_none() {
             return Err(err("contacts", "the plan has no contacts"));
         }
@@ -125,10 +190,16 @@ impl Plan {
         }
 
         let grid = self.grid().expect("contacts exist");
-        if grid.intervals == 0 {
+        if grid.intervals < MIN_INTERVALS {
             return Err(err(
                 "sampling_time",
-                "the horizon holds no full sampling interval",
+                format!(
+                    "the horizon of {} s at {} s holds {} interval(s), but the problem needs at least {MIN_INTERVALS}: its start and end conditions fix more values than fewer intervals leave free; use a sampling time of at most {} s",
+                    grid.end - grid.start,
+                    self.sampling_time,
+                    grid.intervals,
+                    (grid.end - grid.start) / MIN_INTERVALS as f64
+                ),
             ));
         }
         if grid.intervals.saturating_add(1) > max_nodes {
@@ -183,16 +254,20 @@ impl Plan {
     }
 
     /// The initial conditions fix `r₀ = ξ_init − ξ̇_init/ω_init` (with `u₀ = 0`), hence the
-    /// first eCMP; it must lie in the first support, or no trajectory exists.
+    /// first eCMP; it must lie in the first support, or no trajectory exists. The message
+    /// blames the value to change and, for a height mismatch, gives the `ω` that works.
     fn check_initial_ecmp(&self, t0: f64) -> Result<(), ValidationError> {
         let dcm = self.initial_dcm().expect("contacts exist");
         let v = self.initial_dcm_velocity();
         let omega = self.initial_omega();
-        let ecmp = [
-            dcm[0] - v[0] / omega,
-            dcm[1] - v[1] / omega,
-            dcm[2] - v[2] / omega - self.gravity / (omega * omega),
-        ];
+        let ecmp_at = |v: [f64; 3]| {
+            [
+                dcm[0] - v[0] / omega,
+                dcm[1] - v[1] / omega,
+                dcm[2] - v[2] / omega - self.gravity / (omega * omega),
+            ]
+        };
+        let ecmp = ecmp_at(v);
         let soles: Vec<_> = self
             .active_contacts(t0)
             .iter()
@@ -200,28 +275,47 @@ impl Plan {
             .collect();
         let region = SupportRegion::from_soles(&soles).expect("a convex sole with area");
         let violation = region.violation(ecmp);
-        if violation > HEIGHT_EPSILON {
-            let field = if self.initial_state.dcm.is_some() {
-                "initial_state.dcm"
-            } else {
-                "initial_state"
-            };
-            let mut message = format!(
-                "the initial eCMP ξ − ξ̇/ω − (0, 0, g/ω²) = [{:.6}, {:.6}, {:.6}] lies {violation:.2e} m outside the support at t = {t0} s",
-                ecmp[0], ecmp[1], ecmp[2]
-            );
-            if let SupportRegion::Planar { height, .. } = region {
-                let dz = dcm[2] - v[2] / omega - height;
-                if (ecmp[2] - height).abs() > HEIGHT_EPSILON && dz > 0.0 {
+        if violation <= HEIGHT_EPSILON {
+            return Ok(());
+        }
+        let st = &self.initial_state;
+        let (lo, hi) = self.initial_support_heights().expect("contacts exist");
+        let vertical = (lo - ecmp[2]).max(ecmp[2] - hi);
+        let mut message = format!(
+            "the initial eCMP ξ − ξ̇/ω − (0, 0, g/ω²) = [{:.6}, {:.6}, {:.6}] (ω = {omega}) lies {violation:.2e} m outside the support at t = {t0} s",
+            ecmp[0], ecmp[1], ecmp[2]
+        );
+        let field = if vertical > HEIGHT_EPSILON {
+            let ground = ecmp[2].clamp(lo, hi);
+            match super::rest_frequency(self.gravity, dcm[2] - ground, v[2]) {
+                Some(w) if st.omega.is_some() => {
                     message.push_str(&format!(
-                        "; for this DCM height the rest frequency is ω = √(g/{dz:.6}) = {:.6}",
-                        (self.gravity / dz).sqrt()
+                        ": it is {vertical:.2e} m off the ground height {ground}; for ξ_z = {} and ξ̇_z = {} the frequency that puts it there is ω = {w:.12} (or leave `omega` out: it is then derived from the DCM height)",
+                        dcm[2], v[2]
                     ));
+                    "initial_state.omega"
+                }
+                _ => {
+                    message.push_str(&format!(
+                        ": the DCM at height {} is not above the ground height {ground} by enough for any ω",
+                        dcm[2]
+                    ));
+                    if st.dcm.is_some() {
+                        "initial_state.dcm"
+                    } else {
+                        "initial_state.dcm_velocity"
+                    }
                 }
             }
-            return Err(err(field, message));
-        }
-        Ok(())
+        } else if st.dcm_velocity.is_some() && region.violation(ecmp_at([0.0, 0.0, v[2]])) <= HEIGHT_EPSILON {
+            message.push_str(": the initial DCM velocity carries it out (r₀ = ξ − ξ̇/ω)");
+            "initial_state.dcm_velocity"
+        } else if st.dcm.is_some() {
+            "initial_state.dcm"
+        } else {
+            "initial_state"
+        };
+        Err(err(field, message))
     }
 }
 
