@@ -134,7 +134,10 @@ impl Output {
 }
 
 /// Refuses two outputs that name one file, or an output that names the plan.
-pub fn check_distinct(outputs: &[Output], plan: Option<&(PathBuf, Identity)>) -> Result<(), String> {
+pub fn check_distinct(
+    outputs: &[Output],
+    plan: Option<&(PathBuf, Identity)>,
+) -> Result<(), String> {
     for (i, a) in outputs.iter().enumerate() {
         if let Some((plan_path, plan_id)) = plan
             && a.identity.same_file(plan_id)
@@ -185,7 +188,8 @@ impl Commit {
         let ready = if output.special {
             Ready::Direct(bytes)
         } else {
-            let fail = |e: std::io::Error| format!("{} {}: {e}", output.what, output.given.display());
+            let fail =
+                |e: std::io::Error| format!("{} {}: {e}", output.what, output.given.display());
             let mut tmp = tempfile::Builder::new()
                 .prefix(".dcm-plan-")
                 .suffix(".tmp")
@@ -244,13 +248,10 @@ impl Commit {
             };
             if let Err(e) = result {
                 let mut message = format!("{} {}: {e}", output.what, output.given.display());
-                let not: Vec<String> = std::iter::once(format!(
-                    "{} {}",
-                    output.what,
-                    output.given.display()
-                ))
-                .chain(iter.map(|(o, _)| format!("{} {}", o.what, o.given.display())))
-                .collect();
+                let not: Vec<String> =
+                    std::iter::once(format!("{} {}", output.what, output.given.display()))
+                        .chain(iter.map(|(o, _)| format!("{} {}", o.what, o.given.display())))
+                        .collect();
                 if !done.is_empty() {
                     message.push_str(&format!("; written: {}", done.join(", ")));
                 }

@@ -103,7 +103,10 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     // and no output and the plan are one file.
     let mut outputs = Vec::new();
     if !is_stdout(&args.output) {
-        outputs.push(files::Output::check("output", args.output.as_deref().expect("a path")).map_err(usage)?);
+        outputs.push(
+            files::Output::check("output", args.output.as_deref().expect("a path"))
+                .map_err(usage)?,
+        );
     }
     for (path, what) in [
         (&args.summary, "summary"),
@@ -167,17 +170,25 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         Ok(t) => t,
         Err(e) => {
             let failure = match e {
-                PlanError::Invalid(v) => usage(format!("{plan_name}: field `{}`: {}", v.field, v.message)),
+                PlanError::Invalid(v) => {
+                    usage(format!("{plan_name}: field `{}`: {}", v.field, v.message))
+                }
                 PlanError::NotSolved { status, iterations } => Failure {
                     code: 1,
                     message: format!(
                         "{plan_name}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations"
                     ),
                 },
-                other => Failure { code: 1, message: format!("{plan_name}: {other}") },
+                other => Failure {
+                    code: 1,
+                    message: format!("{plan_name}: {other}"),
+                },
             };
             if failure.code == 1 {
-                commit.commit().map_err(|e| Failure { code: 1, message: format!("{}; {e}", failure.message) })?;
+                commit.commit().map_err(|e| Failure {
+                    code: 1,
+                    message: format!("{}; {e}", failure.message),
+                })?;
             }
             return Err(failure);
         }
@@ -218,7 +229,9 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             }
         }
     }
-    commit.commit().map_err(|message| Failure { code: 1, message })?;
+    commit
+        .commit()
+        .map_err(|message| Failure { code: 1, message })?;
     if !args.quiet {
         let r = &trajectory.report;
         eprintln!(

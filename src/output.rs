@@ -37,7 +37,9 @@ fn number(v: f64) -> String {
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
     /// A value is NaN or infinite (spec §6: such a result is not written).
-    #[error("the trajectory holds a non-finite number ({value}) in column `{column}` at t = {t} s; nothing was written")]
+    #[error(
+        "the trajectory holds a non-finite number ({value}) in column `{column}` at t = {t} s; nothing was written"
+    )]
     NotFinite {
         /// The column.
         column: &'static str,
@@ -113,4 +115,3 @@ pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Ve
     text.push(b'\n');
     text
 }
-

@@ -220,7 +220,7 @@ fn an_impossible_plan_exits_1_and_leaves_the_output_alone() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("Infeasible_Problem_Detected") || err.contains("status"),
+        err.contains("Ipopt status Infeasible_Problem_Detected after"),
         "{err}"
     );
     assert!(out.stdout.is_empty());
@@ -298,6 +298,26 @@ fn rejects(yaml: &str, field: &str, position: Option<(u32, u32)>) {
 
 #[test]
 fn bad_plans_exit_2_naming_file_field_line_and_column() {
+    // Two intervals only: refused with a sampling time that works.
+    rejects(
+        &GOOD.replace("sampling_time: 0.1", "sampling_time: 0.8"),
+        "sampling_time",
+        Some((2, 16)),
+    );
+    // A key written twice names the key, at the second one.
+    rejects(
+        &GOOD.replace("  right:\n", "  left:\n    - {position: [0.0, 0.07, 0.0], activation: 0.0, deactivation: 1.6}\n  right:\n"),
+        "contacts.left",
+        Some((7, 3)),
+    );
+    // A vertical DCM velocity with a given ω: ω is blamed, and told the value that works.
+    rejects(
+        &format!(
+            "{GOOD}initial_state: {{dcm: [0.0, 0.0, 0.53], dcm_velocity: [0.0, 0.0, 0.1], omega: 4.302259}}\n"
+        ),
+        "initial_state.omega",
+        Some((10, 78)),
+    );
     // YAML and type errors.
     rejects(
         &GOOD.replace("sampling_time: 0.1", "sampling_time: fast"),
@@ -425,6 +445,67 @@ fn bad_plans_exit_2_naming_file_field_line_and_column() {
         "sampling_time",
         Some((2, 16)),
     );
+}
+
+#[test]
+fn messages_speak_of_the_plan_not_of_the_parser() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.yaml");
+    let say = |yaml: &str| {
+        std::fs::write(&plan, yaml).unwrap();
+        let out = run(&["plan", plan.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let twice = say(&GOOD.replace(
+        "foot: {length: 0.2, width: 0.08}",
+        "foot: {length: 0.2, width: 0.08, width: 0.1}",
+    ));
+    assert!(
+        twice.contains("`width` appears twice") && twice.contains("plan.yaml:3:"),
+        "{twice}"
+    );
+    assert!(
+        !twice.contains("DuplicateKeyPolicy") && !twice.contains('?'),
+        "{twice}"
+    );
+    let list = say(&GOOD.replace("  left:\n", "").replace("  right:\n", ""));
+    assert!(
+        list.contains("`contacts` maps foot names to lists"),
+        "{list}"
+    );
+}
+
+#[test]
+fn every_yaml_block_of_the_readme_plans() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in readme.lines() {
+        match (&mut current, line.trim_start()) {
+            (None, l) if l.starts_with("```yaml") => current = Some(String::new()),
+            (Some(_), l) if l.starts_with("```") => blocks.push(current.take().unwrap()),
+            (Some(text), _) => {
+                text.push_str(line);
+                text.push('\n');
+            }
+            _ => {}
+        }
+    }
+    assert!(!blocks.is_empty(), "the README shows its plan");
+    let dir = tempfile::tempdir().unwrap();
+    for (i, yaml) in blocks.iter().enumerate() {
+        let plan = dir.path().join(format!("readme_{i}.yaml"));
+        std::fs::write(&plan, yaml).unwrap();
+        let out = run(&["plan", plan.to_str().unwrap(), "-q"]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "README block {i}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
 }
 
 #[test]

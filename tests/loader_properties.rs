@@ -3,6 +3,7 @@
 
 use dcm_plan::plan_file::parse;
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 fn plan_text(values: &[f64], yaw: f64) -> String {
     format!(
@@ -22,7 +23,7 @@ fn plan_text(values: &[f64], yaw: f64) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel("proptest-regressions"))), ..ProptestConfig::default() })]
 
     #[test]
     fn valid_shaped_plans_with_any_numbers(values in prop::collection::vec(prop_oneof![-10.0..10.0f64, Just(0.0), Just(f64::NAN), Just(f64::INFINITY), Just(1e-12), Just(1e300)], 11), yaw in -7.0..7.0f64) {
@@ -82,7 +83,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel("proptest-regressions"))), ..ProptestConfig::default() })]
 
     /// Random plausible plans solve to a checked trajectory or fail with the solver's
     /// status: never a panic, never an unchecked trajectory.
@@ -105,4 +106,24 @@ proptest! {
             }
         }
     }
+}
+
+/// The case proptest once shrank to (a node count beyond `usize`), replayed by name too.
+#[test]
+fn the_stored_regression_is_a_located_error() {
+    let values = [
+        1e-12,
+        1e-12,
+        1e-12,
+        3.108733344088263,
+        2.3215761974750473,
+        0.0,
+        0.0,
+        1e-12,
+        1e-12,
+        1e-12,
+        1e-12,
+    ];
+    let e = parse(&plan_text(&values, 0.0), "p.yaml", 20_001).unwrap_err();
+    assert!(e.field.is_some() && e.position.is_some(), "{e}");
 }

@@ -64,11 +64,11 @@ pub struct Trajectory {
 }
 
 /// Fewest sub-steps per interval for the CoM.
-const COM_MIN_SUBSTEPS: usize = 16;
+const COM_MIN_SUBSTEPS: usize = 64;
 /// Largest `ω·h` of a sub-step: with `ω` frozen at the sub-step's midpoint the error is
-/// second order in `h·ω̇`, far below 1e-9 m for walking plans.
-const COM_MAX_OMEGA_STEP: f64 = 0.05;
-/// Cap on sub-steps per interval (reached only at `ω·δt` above 5e3, where the scheme stays
+/// second order in `h·ω̇`, about 1e-8 m for walking plans (the spec asks 1e-6).
+const COM_MAX_OMEGA_STEP: f64 = 0.02;
+/// Cap on sub-steps per interval (reached only at `ω·δt` above 2e3, where the scheme stays
 /// stable and the CoM simply follows the DCM).
 const COM_MAX_SUBSTEPS: usize = 100_000;
 

@@ -81,7 +81,9 @@ fn hull_2d(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
             Box::new(p.iter().rev())
         };
         for &q in ordered {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+            {
                 hull.pop();
             }
             hull.push(q);
@@ -100,7 +102,9 @@ fn outside_support(soles: &[Vec<[f64; 3]>], p: [f64; 3]) -> f64 {
     let corners: Vec<[f64; 3]> = soles.iter().flatten().copied().collect();
     let (lo, hi) = corners
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| (l.min(c[2]), h.max(c[2])));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
+            (l.min(c[2]), h.max(c[2]))
+        });
     if hi - lo <= 1e-6 {
         let flat: Vec<[f64; 2]> = corners.iter().map(|c| [c[0], c[1]]).collect();
         return outside_polygon(&hull_2d(&flat), [p[0], p[1]]).max((p[2] - 0.5 * (lo + hi)).abs());

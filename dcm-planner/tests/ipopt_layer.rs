@@ -4,7 +4,7 @@ mod common;
 
 use common::{Fault, Faulty, Hs071, Infeasible, Rosenbrock};
 use dcm_planner::ipopt::{
-    EvalError, OptionError, OptionValue, Options, SolveError, Solver, Status,
+    EvalError, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver, Status,
 };
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -139,10 +139,45 @@ fn the_iteration_observer_sees_every_iteration_and_can_stop() {
         Err(SolveError::NotSolved { status, last }) => {
             assert_eq!(status, Status::UserRequestedStop);
             assert_eq!(last.iterations, 2);
+            // The last iterate, not the start, with its own objective and constraints.
+            let mut start = [0.0; 4];
+            Hs071.initial_point(&mut start);
+            assert_ne!(last.x, start);
+            let mut problem = Hs071;
+            assert_eq!(last.objective, problem.objective(&last.x).unwrap());
+            let mut g = [0.0; 2];
+            problem.constraints(&last.x, &mut g).unwrap();
+            assert_eq!(last.g, g);
+            assert!(last.objective != 0.0 && last.g.iter().all(|v| *v != 0.0));
         }
         other => panic!("expected a stop, got {other:?}"),
     }
     assert_eq!(seen, vec![0, 1, 2]);
+}
+
+#[test]
+fn a_solve_started_inside_a_callback_is_refused_not_deadlocked() {
+    let mut inner = Vec::new();
+    let mut observer = |_: &dcm_planner::ipopt::IterationStats| {
+        inner.push(Solver::new(&Options::default()).solve(&mut Rosenbrock { a: 1.0 }));
+        true
+    };
+    let outer = Solver::new(&Options::default())
+        .on_iteration(&mut observer)
+        .solve(&mut Hs071);
+    assert!(outer.is_ok(), "{outer:?}");
+    assert!(!inner.is_empty());
+    assert!(
+        inner
+            .iter()
+            .all(|r| matches!(r, Err(SolveError::Reentrant)))
+    );
+    // And the thread solves again afterwards.
+    assert!(
+        Solver::new(&Options::default())
+            .solve(&mut Rosenbrock { a: 1.0 })
+            .is_ok()
+    );
 }
 
 #[test]

@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use dcm_planner::geometry::SupportRegion;
-use dcm_planner::ipopt::Status;
+use dcm_planner::ipopt::{NlpProblem, Status};
 use dcm_planner::plan::{Integrator, Plan};
 use dcm_planner::verify::verify;
 use dcm_planner::{PlanError, Planner, Trajectory, scenarios};
@@ -15,9 +15,38 @@ fn plan_and_check(name: &str, plan: &Plan) -> Trajectory {
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     let grid = plan.grid().unwrap();
     assert_eq!(t.nodes.len(), grid.intervals + 1, "{name}");
+    // The NLP's own constraint functions, evaluated at the trajectory read back into the
+    // variables, agree with the independent check that the planner ran: both hold.
+    let mut tr = Planner::default().transcribe(plan).unwrap();
+    let (l, n) = (tr.layout, grid.intervals);
+    let mut x = vec![0.0; l.len()];
+    for (k, node) in t.nodes.iter().enumerate() {
+        x[l.dcm(k)..l.dcm(k) + 3].copy_from_slice(&node.dcm);
+        x[l.omega(k)] = node.omega;
+        if k < n {
+            x[l.vrp(k)..l.vrp(k) + 3].copy_from_slice(&node.vrp);
+            x[l.omega_dot(k)] = node.omega_dot;
+        }
+    }
+    let m = tr.nlp.num_constraints();
+    let (mut g, mut lo, mut hi) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    tr.nlp.constraints(&x, &mut g).unwrap();
+    tr.nlp.constraint_bounds(&mut lo, &mut hi);
+    let worst = (0..m)
+        .map(|i| (lo[i] - g[i]).max(g[i] - hi[i]))
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-6, "{name}: NLP constraint violated by {worst}");
+    assert!(
+        (tr.nlp.objective(&x).unwrap() - t.report.objective).abs()
+            <= 1e-9 * t.report.objective.abs().max(1.0),
+        "{name}: the reported objective is the NLP's at the trajectory"
+    );
     let check = verify(plan, &t);
-    assert!(check.max() <= 1e-6, "{name}: {check}");
-    assert_eq!(t.report.max_violation, check.max());
+    assert_eq!(
+        t.report.max_violation,
+        check.max(),
+        "{name}: the report carries the check"
+    );
     assert!(t.report.iterations > 0 || name.contains("standing"));
 
     for (k, node) in t.nodes.iter().enumerate() {

@@ -121,17 +121,45 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_code_round_trips_through_its_name() {
-        let codes = [
-            0, 1, 2, 3, 4, 5, 6, -1, -2, -3, -4, -10, -11, -12, -13, -100, -101, -102, -199,
+    fn every_code_maps_to_its_own_status_and_ipopt_name() {
+        // Ipopt 3.11's IpReturnCodes_inc.h, written out by hand: a swapped arm in
+        // `from_code` or `ipopt_name` fails here.
+        let table = [
+            (0, "Solve_Succeeded"),
+            (1, "Solved_To_Acceptable_Level"),
+            (2, "Infeasible_Problem_Detected"),
+            (3, "Search_Direction_Becomes_Too_Small"),
+            (4, "Diverging_Iterates"),
+            (5, "User_Requested_Stop"),
+            (6, "Feasible_Point_Found"),
+            (-1, "Maximum_Iterations_Exceeded"),
+            (-2, "Restoration_Failed"),
+            (-3, "Error_In_Step_Computation"),
+            (-4, "Maximum_CpuTime_Exceeded"),
+            (-10, "Not_Enough_Degrees_Of_Freedom"),
+            (-11, "Invalid_Problem_Definition"),
+            (-12, "Invalid_Option"),
+            (-13, "Invalid_Number_Detected"),
+            (-100, "Unrecoverable_Exception"),
+            (-101, "NonIpopt_Exception_Thrown"),
+            (-102, "Insufficient_Memory"),
+            (-199, "Internal_Error"),
         ];
-        for code in codes {
+        let mut seen = Vec::new();
+        for (code, name) in table {
             let s = Status::from_code(code);
-            assert!(!matches!(s, Status::Unknown(_)), "code {code} unmapped");
-            assert_ne!(s.ipopt_name(), "Unknown");
+            assert_eq!(s.ipopt_name(), name, "code {code}");
+            assert_eq!(s.to_string(), name);
+            assert!(!seen.contains(&s), "code {code} shares its status");
+            seen.push(s);
         }
         assert_eq!(Status::from_code(42), Status::Unknown(42));
-        assert!(Status::from_code(0).is_optimal() && Status::from_code(1).is_optimal());
-        assert!(!Status::from_code(2).is_optimal());
+        assert_eq!(Status::from_code(42).to_string(), "Unknown (42)");
+        let optimal: Vec<i32> = table
+            .iter()
+            .map(|(c, _)| *c)
+            .filter(|c| Status::from_code(*c).is_optimal())
+            .collect();
+        assert_eq!(optimal, [0, 1]);
     }
 }

@@ -84,7 +84,12 @@ impl Plan {
                 ));
             }
         }
-        let size = self.sole.corners.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let size = self
+            .sole
+            .corners
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
         if size > 1.0 {
             out.push(format!(
                 "the sole reaches {size} m from the foot frame: lengths are in metres (given in cm or mm?)"
@@ -307,7 +312,9 @@ impl Plan {
                     }
                 }
             }
-        } else if st.dcm_velocity.is_some() && region.violation(ecmp_at([0.0, 0.0, v[2]])) <= HEIGHT_EPSILON {
+        } else if st.dcm_velocity.is_some()
+            && region.violation(ecmp_at([0.0, 0.0, v[2]])) <= HEIGHT_EPSILON
+        {
             message.push_str(": the initial DCM velocity carries it out (r₀ = ξ − ξ̇/ω)");
             "initial_state.dcm_velocity"
         } else if st.dcm.is_some() {
@@ -407,5 +414,95 @@ mod tests {
         let mut p = standing();
         p.feet[0].contacts[0].position[0] = f64::INFINITY;
         assert_eq!(field_of(&p), "contacts.left[0].position");
+    }
+
+    /// The value a message suggests, read back from it.
+    fn suggested_omega(message: &str) -> f64 {
+        let at = message.rfind("ω = ").expect("a suggested ω") + "ω = ".len();
+        let rest = &message[at..];
+        let suggestion = message[at..].find(" (or").map_or(rest, |end| &rest[..end]);
+        suggestion.trim().parse().expect("a number")
+    }
+
+    #[test]
+    fn too_few_intervals_are_refused_with_a_sampling_time_that_works() {
+        let mut p = standing();
+        p.sampling_time = 0.5; // 1 s: two intervals
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "sampling_time");
+        assert!(
+            e.message.contains("2 interval(s)") && e.message.contains("at most 0.333"),
+            "{e}"
+        );
+        p.sampling_time = 1.0 / 3.0;
+        assert!(p.validate().is_ok());
+    }
+
+    #[test]
+    fn feet_need_unique_names() {
+        let mut p = standing();
+        p.feet[1].name = "left".into();
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "contacts.left");
+        assert!(e.message.contains("unique"), "{e}");
+        p.feet[1].name = " ".into();
+        assert_eq!(field_of(&p), "contacts");
+    }
+
+    #[test]
+    fn omega_follows_the_dcm_height_and_a_wrong_one_is_told_the_right_one() {
+        // Omitted: derived from the DCM's height, so any height works.
+        let mut p = standing();
+        p.initial_state.dcm = Some([0.0, 0.0, 0.6]);
+        assert!(p.validate().is_ok());
+        assert!((p.initial_omega() - (9.81f64 / 0.6).sqrt()).abs() < 1e-12);
+        // At the nominal height the spec's default ω₀ stands.
+        p.initial_state.dcm = Some([0.0, 0.0, 0.53]);
+        assert_eq!(p.initial_omega(), p.nominal_omega());
+        // Given to five digits: refused, blaming ω, with the value that works.
+        p.initial_state.omega = Some(4.30225);
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "initial_state.omega", "{e}");
+        p.initial_state.omega = Some(suggested_omega(&e.message));
+        assert!(p.validate().is_ok(), "the suggestion works");
+    }
+
+    #[test]
+    fn a_vertical_dcm_velocity_is_accounted_for() {
+        let mut p = standing();
+        p.initial_state.dcm = Some([0.0, 0.0, 0.53]);
+        p.initial_state.dcm_velocity = Some([0.0, 0.0, 0.1]);
+        assert!(
+            p.validate().is_ok(),
+            "ω is derived for the height and the velocity"
+        );
+        p.initial_state.omega = Some(p.nominal_omega());
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "initial_state.omega", "{e}");
+        let w = suggested_omega(&e.message);
+        assert!(w > p.nominal_omega(), "moving up needs a higher ω: {w}");
+        p.initial_state.omega = Some(w);
+        assert!(p.validate().is_ok());
+        // A horizontal velocity that carries the eCMP off the feet is blamed on itself.
+        let mut p = standing();
+        p.initial_state.dcm_velocity = Some([2.0, 0.0, 0.0]);
+        assert_eq!(field_of(&p), "initial_state.dcm_velocity");
+    }
+
+    #[test]
+    fn implausible_units_are_warned_about() {
+        let mut p = standing();
+        assert!(p.plausibility_warnings().is_empty());
+        p.com_height = 60.0;
+        p.feet[0].contacts[0].yaw = 90.0;
+        let w = p.plausibility_warnings().join("\n");
+        assert!(w.contains("cm or mm") && w.contains("degrees"), "{w}");
+        let mut p = standing();
+        p.sampling_time = 50.0;
+        for f in &mut p.feet {
+            f.contacts[0].deactivation = 4000.0;
+        }
+        let w = p.plausibility_warnings().join("\n");
+        assert!(w.contains("ms") && w.contains("4000"), "{w}");
     }
 }
