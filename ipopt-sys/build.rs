@@ -73,15 +73,15 @@ fn main() {
     let builder = bindgen::Builder::default()
         .header("wrapper.h")
         .clang_args(lib.include_paths.iter().map(|p| format!("-I{}", p.display())))
-        .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|AddIpopt.*Option|OpenIpoptOutputFile|SetIpoptProblemScaling|SetIntermediateCallback|IpoptSolve")
-        .allowlist_type("ApplicationReturnStatus|AlgorithmMode|Eval_.*_CB|Intermediate_CB|Number|Index|Int|Bool|IpoptProblem|UserDataPtr")
+        .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|AddIpopt.*Option|OpenIpoptOutputFile|SetIpoptProblemScaling|SetIntermediateCallback|IpoptSolve|LSL_setMA27|LSL_isMA27available")
+        .allowlist_type("ApplicationReturnStatus|AlgorithmMode|Eval_.*_CB|Intermediate_CB|Number|Index|Int|Bool|IpoptProblem|UserDataPtr|ipfint|ma27[abci]d_t")
         // Constants, not Rust enums: a value Ipopt adds later must not be undefined behaviour.
         .constified_enum_module("ApplicationReturnStatus|AlgorithmMode")
         .layout_tests(false);
     let bindings = match builder.generate() {
         Ok(b) => b,
         Err(e) => fail(&format!(
-            "could not generate bindings to IpStdCInterface.h ({e}); are the Ipopt headers and libclang installed?"
+            "could not generate bindings to IpStdCInterface.h and HSLLoader.h ({e}); are the Ipopt headers and libclang installed?"
         )),
     };
     let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));

@@ -1,1 +1,2 @@
 #include <IpStdCInterface.h>
+#include <HSLLoader.h>

@@ -11,11 +11,13 @@
 //! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
 //! - [`ipopt`]: the safe, generic Ipopt layer.
+//! - [`linear_solver`]: our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
 #![warn(missing_docs)]
 
 pub mod geometry;
 pub mod ipopt;
+pub mod linear_solver;
 pub mod plan;
 mod planner;
 pub mod reference;

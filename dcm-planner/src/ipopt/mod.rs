@@ -6,10 +6,13 @@
 //! - [`Solver`]: one solve, optionally warm-started and observed per iteration.
 //!
 //! # Concurrency
-//! Ipopt 3.11 with the sequential MUMPS that Debian ships keeps global state and is not
-//! thread-safe. Every solve therefore holds one process-wide lock from the creation of the
-//! Ipopt problem to its release, so solves started from many threads run one after the other
-//! and each is correct. Problem setup in the caller (before [`Solver::solve`]) runs in parallel.
+//! Ipopt 3.11 with the sequential MUMPS that Debian ships keeps global state in MUMPS and is
+//! not thread-safe. A solve with [`LinearSolver::Mumps`] therefore holds one process-wide
+//! lock from the creation of the Ipopt problem to its release, so such solves take turns.
+//! With [`LinearSolver::Native`] (the default) Ipopt calls our own solver, whose state lives
+//! entirely in the arrays each Ipopt instance owns: those solves hold no lock and run in
+//! parallel. A solve started from inside a callback of another is refused
+//! ([`SolveError::Reentrant`]).
 //!
 //! # Panics and errors in callbacks
 //! A panic in a problem callback is caught at the C boundary; the solve is stopped and the
@@ -20,7 +23,7 @@ mod problem;
 mod solver;
 mod status;
 
-pub use options::{MuStrategy, OptionError, OptionValue, Options, OptionsBuilder};
+pub use options::{LinearSolver, MuStrategy, OptionError, OptionValue, Options, OptionsBuilder};
 pub use problem::{EvalError, NlpProblem};
 pub use solver::{IterationStats, Solution, SolveError, Solver, WarmStart};
 pub use status::Status;

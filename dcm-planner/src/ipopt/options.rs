@@ -64,6 +64,27 @@ pub enum MuStrategy {
     Adaptive,
 }
 
+/// The sparse linear solver under Ipopt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolver {
+    /// Our block `LDLᵀ` ([`crate::linear_solver`]) in Ipopt's MA27 slot: no global state,
+    /// so solves on many threads run in parallel.
+    #[default]
+    Native,
+    /// Debian's MUMPS 5.5 (Ipopt's default), which is not thread-safe: its solves take turns.
+    Mumps,
+}
+
+impl LinearSolver {
+    /// `native` or `mumps`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Native => "native",
+            Self::Mumps => "mumps",
+        }
+    }
+}
+
 /// Validated solver settings. Build them with [`Options::builder`]; [`Options::default`]
 /// is quiet (no banner, no iteration log) with Ipopt's own tolerances.
 ///
@@ -83,6 +104,7 @@ pub struct Options {
     pub(crate) max_cpu_time: f64,
     pub(crate) mu_strategy: MuStrategy,
     pub(crate) mu_init: f64,
+    pub(crate) linear_solver: LinearSolver,
     pub(crate) print_timing_statistics: bool,
     pub(crate) log_file: Option<(PathBuf, i32)>,
     pub(crate) options_file: Option<PathBuf>,
@@ -100,6 +122,7 @@ impl Default for Options {
             max_cpu_time: 1e6,
             mu_strategy: MuStrategy::Monotone,
             mu_init: 0.1,
+            linear_solver: LinearSolver::Native,
             print_timing_statistics: false,
             log_file: None,
             options_file: None,
@@ -144,6 +167,10 @@ impl Options {
     /// Initial barrier parameter (`mu_init`).
     pub fn mu_init(&self) -> f64 {
         self.mu_init
+    }
+    /// The sparse linear solver under Ipopt.
+    pub fn linear_solver(&self) -> LinearSolver {
+        self.linear_solver
     }
     /// Options passed through by name.
     pub fn raw(&self) -> &[(String, OptionValue)] {
@@ -255,6 +282,14 @@ impl Options {
             None => String::new(),
         };
         out.push(("option_file_name".to_string(), Str(file)));
+        match self.linear_solver {
+            LinearSolver::Native => out.extend(
+                crate::linear_solver::ma27::IPOPT_OPTIONS
+                    .iter()
+                    .map(|(name, value)| (name.to_string(), Str(value.to_string()))),
+            ),
+            LinearSolver::Mumps => out.push(("linear_solver".to_string(), Str("mumps".into()))),
+        }
         out.extend(self.raw.iter().cloned());
         out
     }
@@ -305,6 +340,11 @@ impl OptionsBuilder {
     /// Initial barrier parameter `mu_init` (> 0); small values suit warm starts.
     pub fn mu_init(mut self, mu: f64) -> Self {
         self.options.mu_init = mu;
+        self
+    }
+    /// The sparse linear solver under Ipopt (default: [`LinearSolver::Native`]).
+    pub fn linear_solver(mut self, solver: LinearSolver) -> Self {
+        self.options.linear_solver = solver;
         self
     }
     /// Print Ipopt's timing statistics at the end (to the console and the log file).

@@ -1,6 +1,6 @@
 //! One Ipopt solve: the only place, with `ipopt-sys`, where `unsafe` code lives.
 
-use super::options::{OptionError, OptionValue, Options};
+use super::options::{LinearSolver, OptionError, OptionValue, Options};
 use super::problem::{EvalError, NlpProblem};
 use super::status::Status;
 use ipopt_sys as sys;
@@ -11,9 +11,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// Serialises every use of Ipopt in the process: Ipopt 3.11 with sequential MUMPS is not
+/// Serialises the solves that use MUMPS: Ipopt 3.11 with sequential MUMPS is not
 /// thread-safe. Held from `CreateIpoptProblem` to `FreeIpoptProblem`.
-static IPOPT_LOCK: Mutex<()> = Mutex::new(());
+static MUMPS_LOCK: Mutex<()> = Mutex::new(());
 
 thread_local! {
     /// Whether this thread is inside `IpoptSolve`: a solve started from a callback would
@@ -323,9 +323,17 @@ impl<'a> Solver<'a> {
 
         let mut objective = 0.0;
         let mut g = vec![0.0; m];
-        let guard = IPOPT_LOCK
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let guard = match self.options.linear_solver {
+            LinearSolver::Mumps => Some(
+                MUMPS_LOCK
+                    .lock()
+                    .unwrap_or_else(|poisoned| poisoned.into_inner()),
+            ),
+            LinearSolver::Native => {
+                crate::linear_solver::ma27::register();
+                None
+            }
+        };
         // SAFETY: the bound arrays have lengths n and m as declared; Ipopt copies them. The
         // callbacks are `extern "C"` functions with the exact signatures of the typedefs.
         let handle = unsafe {

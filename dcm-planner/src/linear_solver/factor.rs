@@ -1,0 +1,546 @@
+//! Block `LDLᵀ` of a symmetric indefinite matrix: `P A Pᵀ = L D Lᵀ` with `L` unit lower
+//! triangular by blocks and `D` block diagonal with 1×1 and 2×2 blocks fixed by the
+//! [`Ordering`] (the matched pairs). Up-looking, one block row at a time (the scheme of
+//! Davis's LDL, with blocks of one or two rows).
+//!
+//! The factor lives in two flat arrays, integers and reals, in exactly the layout that the
+//! MA27 entry points store in Ipopt's `IW` and `A`: a [`FactorView`] reads it back from either.
+//!
+//! Written here rather than taken from a crate: faer's sparse `LDLᵀ` does not pivot (it can
+//! only replace a tiny pivot by a regularisation of a given sign, which changes the matrix
+//! and hides a singular one from Ipopt), and its `LBLᵀ` pivots only inside the supernodes
+//! its own analysis forms, so a zero pivot that the ordering puts at a supernode boundary is
+//! neither paired nor delayed. Ipopt needs the exact inertia and an honest "singular".
+
+use super::matrix::SymmetricMatrix;
+use super::ordering::Ordering;
+
+/// Marks an integer array written by [`factorize`].
+pub const MAGIC: i32 = 0x4C44_4C32;
+const HEADER: usize = 8;
+
+/// A factor in its flat layout (see the module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Factor {
+    /// Header, block starts, permutation, column pointers, row blocks, value offsets.
+    pub ints: Vec<i32>,
+    /// `D⁻¹` blocks (three numbers each) and `L`'s values.
+    pub reals: Vec<f64>,
+    /// Rows (not yet delayed) whose pivot let a column of `L` grow past `1/tolerance`.
+    pub grown: Vec<usize>,
+}
+
+/// Why a factorization gave no factor.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FactorError {
+    /// These rows met a pivot too small in its place (or one whose column grows too much);
+    /// eliminated after all others they may not.
+    Delay(Vec<usize>),
+    /// The matrix is singular to working precision: a zero pivot with no partner to take.
+    Singular {
+        /// Pivots found before the zero one (a lower bound on the rank).
+        rank: usize,
+    },
+    /// The factor's sizes exceed 32-bit indices.
+    TooLarge,
+}
+
+/// A pivot is zero when it is below this fraction of the terms it was summed from (its
+/// original entries and the updates of the rows before it): what is left is round-off.
+/// Judged against its own row and updates, not the matrix's norm, because an interior-point
+/// KKT matrix near its solution is legitimately scaled over 18 orders of magnitude.
+const ZERO_PIVOT: f64 = 1e-13;
+/// The smallest threshold honoured, whatever `CNTL(1)` asks. Ipopt passes 1e-8 (growth of
+/// `L` up to 1e8 accepted, as MA27 accepts it) and raises it towards 1e-4 when its iterative
+/// refinement finds the solves inaccurate; a threshold of 1e-6 everywhere would cost the
+/// 567-node walk 205 ms instead of 116 ms in extra delays.
+const GROWTH_TOLERANCE_FLOOR: f64 = 1e-10;
+
+fn to_i32(v: usize) -> Result<i32, FactorError> {
+    i32::try_from(v).map_err(|_| FactorError::TooLarge)
+}
+
+/// The permuted matrix by blocks and the structure of its factor: what
+/// [`Analysis::factorize`] fills in.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    n: usize,
+    ns: usize,
+    block_start: Vec<usize>,
+    block_of: Vec<usize>,
+    /// `[a, b, c]` of each diagonal block `[[a, b], [b, c]]` of the permuted matrix.
+    d0: Vec<[f64; 3]>,
+    /// Each block column's entries above its diagonal block: `(row position, column in the
+    /// block, value)`.
+    col_ptr: Vec<usize>,
+    column: Vec<(usize, usize, f64)>,
+    parent: Vec<usize>,
+    l_ptr: Vec<usize>,
+    l_off: Vec<usize>,
+}
+
+const NONE: usize = usize::MAX;
+
+impl Analysis {
+    /// Permutes `matrix` into `ordering`'s blocks and finds the factor's structure (the
+    /// elimination tree of the block graph and each block column's row blocks and values).
+    pub fn new(matrix: &SymmetricMatrix, ordering: &Ordering) -> Self {
+        let n = matrix.n();
+        let perm = &ordering.perm;
+        let mut position = vec![0usize; n];
+        for (p, &r) in perm.iter().enumerate() {
+            position[r] = p;
+        }
+        // Blocks in elimination order.
+        let mut block_start: Vec<usize> = Vec::with_capacity(n + 1);
+        let mut block_of = vec![0usize; n];
+        let mut p = 0;
+        while p < n {
+            block_start.push(p);
+            let size = if ordering.pair_start[p] { 2 } else { 1 };
+            for q in p..p + size {
+                block_of[q] = block_start.len() - 1;
+            }
+            p += size;
+        }
+        let ns = block_start.len();
+        block_start.push(n);
+        let size = |s: usize| block_start[s + 1] - block_start[s];
+
+        // The permuted matrix by block column: entries above the diagonal block go to the
+        // column's list; entries inside a block (the diagonal and a pair's coupling) to `d0`.
+        let mut d0 = vec![[0.0f64; 3]; ns]; // [a, b, c] of [[a, b], [b, c]]
+        for (r, &v) in matrix.diagonal().iter().enumerate() {
+            let q = position[r];
+            let s = block_of[q];
+            if q == block_start[s] {
+                d0[s][0] += v;
+            } else {
+                d0[s][2] += v;
+            }
+        }
+        let mut col_ptr = vec![0usize; ns + 1];
+        let mut arrows: Vec<(usize, usize, usize, f64)> = Vec::with_capacity(matrix.entries().len());
+        for &(i, j, v) in matrix.entries() {
+            let (pi, pj) = (position[i], position[j]);
+            let (lo, hi) = if block_of[pi] <= block_of[pj] { (pi, pj) } else { (pj, pi) };
+            let (bl, bh) = (block_of[lo], block_of[hi]);
+            if bl == bh {
+                d0[bl][1] += v;
+            } else {
+                arrows.push((bh, lo, hi - block_start[bh], v));
+                col_ptr[bh + 1] += 1;
+            }
+        }
+        for s in 0..ns {
+            col_ptr[s + 1] += col_ptr[s];
+        }
+        let mut next = col_ptr.clone();
+        let mut column = vec![(0usize, 0usize, 0.0f64); arrows.len()];
+        for (k, row, c, v) in arrows {
+            column[next[k]] = (row, c, v);
+            next[k] += 1;
+        }
+
+        // Symbolic: elimination tree of the block graph and each block column's row-block and
+        // value counts.
+        let mut parent = vec![NONE; ns];
+        let mut flag = vec![NONE; ns];
+        let mut count = vec![0usize; ns];
+        let mut values = vec![0usize; ns];
+        for k in 0..ns {
+            flag[k] = k;
+            for &(row, _, _) in &column[col_ptr[k]..col_ptr[k + 1]] {
+                let mut s = block_of[row];
+                while flag[s] != k {
+                    if parent[s] == NONE {
+                        parent[s] = k;
+                    }
+                    count[s] += 1;
+                    values[s] += size(k) * size(s);
+                    flag[s] = k;
+                    s = parent[s];
+                }
+            }
+        }
+        let mut l_ptr = vec![0usize; ns + 1];
+        let mut l_off = vec![0usize; ns + 1];
+        for s in 0..ns {
+            l_ptr[s + 1] = l_ptr[s] + count[s];
+            l_off[s + 1] = l_off[s] + values[s];
+        }
+        Self {
+            n,
+            ns,
+            block_start,
+            block_of,
+            d0,
+            col_ptr,
+            column,
+            parent,
+            l_ptr,
+            l_off,
+        }
+    }
+
+    /// The lengths of the factor's integer and real arrays.
+    pub fn factor_len(&self) -> (usize, usize) {
+        let nnzb = self.l_ptr[self.ns];
+        (
+            HEADER + 3 * (self.ns + 1) + self.n + nnzb,
+            3 * self.ns + self.l_off[self.ns],
+        )
+    }
+
+    /// Factorizes. `pivot_tolerance` bounds the growth of `L`'s entries by
+    /// `1/pivot_tolerance` (MA27's `CNTL(1)`); `scales` are the matrix's
+    /// [`SymmetricMatrix::row_scales`].
+    pub fn factorize(
+        &self,
+        ordering: &Ordering,
+        pivot_tolerance: f64,
+        scales: &[f64],
+    ) -> Result<Factor, FactorError> {
+        let Self {
+            n,
+            ns,
+            block_start,
+            block_of,
+            d0,
+            col_ptr,
+            column,
+            parent,
+            l_ptr,
+            l_off,
+        } = self;
+        let (n, ns) = (*n, *ns);
+        let perm = &ordering.perm;
+        let size = |s: usize| block_start[s + 1] - block_start[s];
+        let (nnzb, nval) = (l_ptr[ns], l_off[ns]);
+        let mut flag = vec![NONE; ns];
+        // Numeric, one block row at a time.
+        let mut l_rows = vec![0usize; nnzb];
+        let mut l_val = vec![0.0f64; nval];
+        let mut fill = vec![0usize; ns]; // row blocks appended to each column so far
+        let mut dinv = vec![[0.0f64; 3]; ns];
+        let mut y = vec![0.0f64; 2 * n];
+        let mut pattern = vec![0usize; ns];
+        let mut stack = vec![0usize; ns];
+        let growth_limit = 1.0 / pivot_tolerance.clamp(GROWTH_TOLERANCE_FLOOR, 0.5);
+        // Rows whose column of L grew past the limit: the factor is still exact in exact
+        // arithmetic, so it is kept unless the caller wants another try with them delayed.
+        let mut grown: Vec<usize> = Vec::new();
+        let mut negative = 0usize;
+        for k in 0..ns {
+            let bk = size(k);
+            let mut d = d0[k];
+            // What each entry of the pivot block was summed from, in magnitude, and at least
+            // its rows' largest original entry (round-off can also cancel inside the solve
+            // that gives the updates, out of sight of these sums).
+            let mut magnitude = d0[k].map(f64::abs);
+            let pk = block_start[k];
+            magnitude[0] = magnitude[0].max(scales[perm[pk]]);
+            if bk == 2 {
+                magnitude[2] = magnitude[2].max(scales[perm[pk + 1]]);
+            }
+            let mut top = ns;
+            flag[k] = k;
+            for &(row, c, v) in &column[col_ptr[k]..col_ptr[k + 1]] {
+                y[2 * row + c] += v;
+                let mut s = block_of[row];
+                let mut len = 0;
+                while flag[s] != k {
+                    stack[len] = s;
+                    len += 1;
+                    flag[s] = k;
+                    s = parent[s];
+                }
+                while len > 0 {
+                    len -= 1;
+                    top -= 1;
+                    pattern[top] = stack[len];
+                }
+            }
+            for &s in &pattern[top..ns] {
+                let bs = size(s);
+                let ps = block_start[s];
+                // ys = Y[s] (bs × bk), then cleared.
+                let mut ys = [[0.0f64; 2]; 2];
+                for (m, row) in ys.iter_mut().enumerate().take(bs) {
+                    for (c, v) in row.iter_mut().enumerate().take(bk) {
+                        *v = std::mem::take(&mut y[2 * (ps + m) + c]);
+                    }
+                }
+                // Y[t] -= L_ts · ys for the row blocks t of column s found so far.
+                let mut off = l_off[s];
+                for &t in &l_rows[l_ptr[s]..l_ptr[s] + fill[s]] {
+                    let (bt, pt) = (size(t), block_start[t]);
+                    for r in 0..bt {
+                        for c in 0..bk {
+                            let mut acc = 0.0;
+                            for m in 0..bs {
+                                acc += l_val[off + r * bs + m] * ys[m][c];
+                            }
+                            y[2 * (pt + r) + c] -= acc;
+                        }
+                    }
+                    off += bt * bs;
+                }
+                // L_ks = ysᵀ D_s⁻¹ (bk × bs), and D_k -= L_ks · ys.
+                let di = dinv[s];
+                let dm = [[di[0], di[1]], [di[1], di[2]]];
+                let mut lks = [[0.0f64; 2]; 2];
+                for c in 0..bk {
+                    for m in 0..bs {
+                        let mut acc = 0.0;
+                        for q in 0..bs {
+                            acc += ys[q][c] * dm[q][m];
+                        }
+                        lks[c][m] = acc;
+                        if !(acc.abs() <= growth_limit) && !ordering.delayed[perm[ps]] {
+                            grown.extend_from_slice(&perm[ps..ps + bs]);
+                        }
+                    }
+                }
+                let mut upd = [[0.0f64; 2]; 2];
+                for (c, row) in upd.iter_mut().enumerate().take(bk) {
+                    for (c2, v) in row.iter_mut().enumerate().take(bk) {
+                        for m in 0..bs {
+                            *v += lks[c][m] * ys[m][c2];
+                        }
+                    }
+                }
+                d[0] -= upd[0][0];
+                magnitude[0] += upd[0][0].abs();
+                if bk == 2 {
+                    d[1] -= upd[0][1];
+                    d[2] -= upd[1][1];
+                    magnitude[1] += upd[0][1].abs();
+                    magnitude[2] += upd[1][1].abs();
+                }
+                let slot = l_ptr[s] + fill[s];
+                l_rows[slot] = k;
+                let start = off;
+                for c in 0..bk {
+                    for m in 0..bs {
+                        l_val[start + c * bs + m] = lks[c][m];
+                    }
+                }
+                fill[s] += 1;
+            }
+            // The pivot.
+            if bk == 1 {
+                let pivot = d[0];
+                let row = perm[pk];
+                if !(pivot.abs() > ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE)) {
+                    return Err(if ordering.delayed[row] {
+                        FactorError::Singular { rank: pk }
+                    } else {
+                        FactorError::Delay(vec![row])
+                    });
+                }
+                dinv[k] = [1.0 / pivot, 0.0, 0.0];
+                negative += usize::from(pivot < 0.0);
+            } else {
+                let (a, b, c) = (d[0], d[1], d[2]);
+                let det = a * c - b * b;
+                if !(smaller_eigenvalue_is_above_round_off(a, b, c, magnitude)) {
+                    let rows = vec![perm[pk], perm[pk + 1]];
+                    return Err(if ordering.delayed[rows[0]] {
+                        FactorError::Singular { rank: pk }
+                    } else {
+                        FactorError::Delay(rows)
+                    });
+                }
+                dinv[k] = [c / det, -b / det, a / det];
+                negative += if det < 0.0 {
+                    1
+                } else if a < 0.0 {
+                    2
+                } else {
+                    0
+                };
+            }
+        }
+
+        let mut ints = Vec::with_capacity(HEADER + 3 * (ns + 1) + n + nnzb);
+        ints.extend([
+            MAGIC,
+            to_i32(n)?,
+            to_i32(ns)?,
+            to_i32(nnzb)?,
+            to_i32(nval)?,
+            to_i32(negative)?,
+            0,
+            0,
+        ]);
+        for v in block_start.iter().chain(perm.iter()).chain(l_ptr.iter()).chain(&l_rows).chain(l_off.iter()) {
+            ints.push(to_i32(*v)?);
+        }
+        let mut reals = Vec::with_capacity(3 * ns + nval);
+        reals.extend(dinv.iter().flatten());
+        reals.extend(l_val);
+        grown.sort_unstable();
+        grown.dedup();
+        Ok(Factor {
+            ints,
+            reals,
+            grown,
+        })
+    }
+}
+
+/// Whether the smaller eigenvalue `λ₂` of `[[a, b], [b, c]]` stands above the round-off in
+/// its entries (each at most `ZERO_PIVOT` times its `magnitude`). That round-off moves `λ₂`
+/// by about `vᵀ δD v` for its unit eigenvector `v`, which is what it is compared with: a
+/// block `[[1e9, 1], [1, −1e−9]]` (a KKT pair near an active bound) is sound, while
+/// `[[9, 1e−16], [1e−16, 1e−32]]` left by cancellation is zero.
+fn smaller_eigenvalue_is_above_round_off(a: f64, b: f64, c: f64, magnitude: [f64; 3]) -> bool {
+    let det = a * c - b * b;
+    let half_trace = 0.5 * (a + c);
+    let radius = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    let larger = if half_trace >= 0.0 {
+        half_trace + radius
+    } else {
+        half_trace - radius
+    };
+    if !(det.is_finite() && larger.is_finite()) || larger == 0.0 {
+        return false;
+    }
+    let smaller = det / larger;
+    // Eigenvector of `smaller`: the better conditioned of (b, λ − a) and (λ − c, b).
+    let (p, q) = ((b, smaller - a), (smaller - c, b));
+    let (x, y) = if p.0.hypot(p.1) >= q.0.hypot(q.1) { p } else { q };
+    let norm = x.hypot(y);
+    let (x, y) = if norm > 0.0 { (x / norm, y / norm) } else { (1.0, 0.0) };
+    let noise = magnitude[0] * x * x + 2.0 * magnitude[1] * (x * y).abs() + magnitude[2] * y * y;
+    smaller.abs() > ZERO_PIVOT * noise.max(f64::MIN_POSITIVE)
+}
+
+/// A factor read from its flat arrays (owned by a [`Factor`] or by Ipopt).
+#[derive(Debug, Clone, Copy)]
+pub struct FactorView<'a> {
+    n: usize,
+    ns: usize,
+    negative: usize,
+    block_start: &'a [i32],
+    perm: &'a [i32],
+    l_ptr: &'a [i32],
+    l_rows: &'a [i32],
+    l_off: &'a [i32],
+    dinv: &'a [f64],
+    l_val: &'a [f64],
+}
+
+impl<'a> FactorView<'a> {
+    /// Reads the layout; `None` if the arrays do not hold a factor of this solver.
+    pub fn parse(ints: &'a [i32], reals: &'a [f64]) -> Option<Self> {
+        if ints.len() < HEADER || ints[0] != MAGIC {
+            return None;
+        }
+        let get = |i: usize| usize::try_from(ints[i]).ok();
+        let (n, ns, nnzb, nval, negative) = (get(1)?, get(2)?, get(3)?, get(4)?, get(5)?);
+        let mut at = HEADER;
+        let mut take = |len: usize| -> Option<&'a [i32]> {
+            let s = ints.get(at..at.checked_add(len)?)?;
+            at += len;
+            Some(s)
+        };
+        let block_start = take(ns + 1)?;
+        let perm = take(n)?;
+        let l_ptr = take(ns + 1)?;
+        let l_rows = take(nnzb)?;
+        let l_off = take(ns + 1)?;
+        let dinv = reals.get(..3 * ns)?;
+        let l_val = reals.get(3 * ns..3 * ns + nval)?;
+        Some(Self {
+            n,
+            ns,
+            negative,
+            block_start,
+            perm,
+            l_ptr,
+            l_rows,
+            l_off,
+            dinv,
+            l_val,
+        })
+    }
+
+    /// The order of the matrix.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Negative eigenvalues of the matrix (Sylvester: those of `D`).
+    pub fn negative_eigenvalues(&self) -> usize {
+        self.negative
+    }
+
+    /// Solves `A x = rhs` in place; `work` has at least `n` entries.
+    pub fn solve(&self, rhs: &mut [f64], work: &mut [f64]) {
+        let u = |v: i32| v as usize;
+        let n = self.n;
+        let z = &mut work[..n];
+        for (zp, &r) in z.iter_mut().zip(self.perm) {
+            *zp = rhs[u(r)];
+        }
+        let size = |s: usize| u(self.block_start[s + 1]) - u(self.block_start[s]);
+        // Forward: z_t -= L_ts z_s.
+        for s in 0..self.ns {
+            let (bs, ps) = (size(s), u(self.block_start[s]));
+            let mut off = u(self.l_off[s]);
+            for &t in &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])] {
+                let (bt, pt) = (size(u(t)), u(self.block_start[u(t)]));
+                for r in 0..bt {
+                    let mut acc = 0.0;
+                    for m in 0..bs {
+                        acc += self.l_val[off + r * bs + m] * z[ps + m];
+                    }
+                    z[pt + r] -= acc;
+                }
+                off += bt * bs;
+            }
+        }
+        // Diagonal: z_s = D_s⁻¹ z_s.
+        for s in 0..self.ns {
+            let ps = u(self.block_start[s]);
+            let d = &self.dinv[3 * s..3 * s + 3];
+            if size(s) == 1 {
+                z[ps] *= d[0];
+            } else {
+                let (a, b) = (z[ps], z[ps + 1]);
+                z[ps] = d[0] * a + d[1] * b;
+                z[ps + 1] = d[1] * a + d[2] * b;
+            }
+        }
+        // Backward: z_s -= Σ_t L_tsᵀ z_t.
+        for s in (0..self.ns).rev() {
+            let (bs, ps) = (size(s), u(self.block_start[s]));
+            let mut off = u(self.l_off[s]);
+            let mut acc = [0.0f64; 2];
+            for &t in &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])] {
+                let (bt, pt) = (size(u(t)), u(self.block_start[u(t)]));
+                for r in 0..bt {
+                    for (m, a) in acc.iter_mut().enumerate().take(bs) {
+                        *a += self.l_val[off + r * bs + m] * z[pt + r];
+                    }
+                }
+                off += bt * bs;
+            }
+            for (m, a) in acc.iter().enumerate().take(bs) {
+                z[ps + m] -= a;
+            }
+        }
+        for (zp, &r) in z.iter().zip(self.perm) {
+            rhs[u(r)] = *zp;
+        }
+    }
+}
+
+impl Factor {
+    /// This factor's view.
+    pub fn view(&self) -> FactorView<'_> {
+        FactorView::parse(&self.ints, &self.reals).expect("a factor parses")
+    }
+}

@@ -1,0 +1,365 @@
+//! The four MA27 entry points Ipopt calls once [`register`] has put them in its MA27 slot
+//! (`LSL_setMA27`), and the options that select them.
+//!
+//! The calling convention is MA27's (HSL): Fortran 1-based indices, entries in either
+//! triangle, duplicates summed, an index out of range ignored and flagged (`INFO(1) = 1`
+//! in the analysis). All state lives in the arrays the caller owns, as Ipopt's
+//! `Ma27TSolverInterface` keeps them:
+//!
+//! - `MA27AD` (analysis) writes the pattern-only order into `IKEEP` (`3n` integers: the
+//!   permutation, where 2×2 blocks start, which rows were matched or delayed) and the factor's sizes
+//!   into `INFO(5)`/`INFO(6)`. Ipopt then reallocates `IW`, so nothing else survives.
+//! - `MA27BD` (factorization) reads `IKEEP` and the values at the start of `A`, factorizes
+//!   (pairing rows as the values demand, the pairing written back to `IKEEP`), and stores the
+//!   factor in `IW` and `A`: `INFO(1) = −3`/`−4` with the size needed in `INFO(2)` when they
+//!   are too small, `3` for a singular matrix, the negative eigenvalues in `INFO(15)`.
+//! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT = n` reals) as its work.
+//!
+//! Nothing is static, so solves on many threads share nothing. A panic never crosses into C:
+//! it is caught at each entry and reported as an error flag (`INFO(1) = −99`) or a NaN
+//! solution, which Ipopt treats as a failed step.
+
+use super::factor::FactorView;
+use super::ordering::Ordering;
+use super::{FactorError, SymmetricMatrix};
+use ipopt_sys as sys;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// `INFO(1)` for a failure inside this solver (a caught panic, sizes beyond 32-bit).
+pub const INTERNAL_ERROR: i32 = -99;
+const LEN_ICNTL: usize = 30;
+const LEN_CNTL: usize = 5;
+const LEN_INFO: usize = 20;
+
+/// The Ipopt options that make it call these entry points (after [`register`]):
+/// `linear_solver ma27`, and no scaling, which would ask for HSL's MC19.
+pub const IPOPT_OPTIONS: [(&str, &str); 2] =
+    [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
+
+/// Puts our entry points in Ipopt's MA27 slot, once per process (Ipopt then never loads
+/// HSL's library for MA27).
+pub fn register() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // SAFETY: the four functions have exactly the signatures of HSLLoader.h's typedefs;
+        // LSL_setMA27 only stores the pointers, and `Once` orders it before every solve.
+        unsafe { sys::LSL_setMA27(Some(ma27ad), Some(ma27bd), Some(ma27cd), Some(ma27id)) }
+    });
+}
+
+/// The pattern `(row, column)` of `IRN`/`ICN`, 0-based, and how many entries are out of range.
+fn pattern(n: usize, irn: &[i32], icn: &[i32]) -> (Vec<Option<(usize, usize)>>, usize) {
+    let mut bad = 0;
+    let entries = irn
+        .iter()
+        .zip(icn)
+        .map(|(&r, &c)| {
+            let ok = |v: i32| (1..=n as i64).contains(&i64::from(v));
+            if ok(r) && ok(c) {
+                Some((r as usize - 1, c as usize - 1))
+            } else {
+                bad += 1;
+                None
+            }
+        })
+        .collect();
+    (entries, bad)
+}
+
+fn read_ordering(ikeep: &[i32], n: usize) -> Ordering {
+    Ordering {
+        perm: ikeep[..n].iter().map(|&v| v.max(0) as usize).collect(),
+        pair_start: ikeep[n..2 * n].iter().map(|&v| v == 1).collect(),
+        forced: ikeep[2 * n..3 * n].iter().map(|&v| v & 1 == 1).collect(),
+        delayed: ikeep[2 * n..3 * n].iter().map(|&v| v & 2 == 2).collect(),
+    }
+}
+
+fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
+    let n = o.perm.len();
+    for (k, &p) in ikeep[..n].iter_mut().zip(&o.perm) {
+        *k = p as i32;
+    }
+    for (k, &b) in ikeep[n..2 * n].iter_mut().zip(&o.pair_start) {
+        *k = i32::from(b);
+    }
+    for (k, (&f, &d)) in ikeep[2 * n..3 * n].iter_mut().zip(o.forced.iter().zip(&o.delayed)) {
+        *k = i32::from(f) | (i32::from(d) << 1);
+    }
+}
+
+/// MA27AD's work on safe slices: the order into `IKEEP`, the sizes into `INFO(5)`/`INFO(6)`.
+fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]) {
+    let n = n as usize;
+    let (entries, bad) = pattern(n, irn, icn);
+    let matrix = SymmetricMatrix::from_triplets(n, entries.into_iter().flatten().map(|(r, c)| (r, c, 1.0)));
+    let ordering = super::pattern_ordering(&matrix);
+    write_ordering(&ordering, ikeep);
+    let (ints, reals) = super::factor::Analysis::new(&matrix, &ordering).factor_len();
+    // Room for the pairs the values may ask for (they merge rows, which adds fill).
+    let (ints, reals) = (2 * ints + n, 2 * reals + n);
+    match (i32::try_from(reals), i32::try_from(ints)) {
+        (Ok(r), Ok(i)) => {
+            info[4] = r;
+            info[5] = i;
+            if bad > 0 {
+                info[0] = 1;
+                info[1] = bad.min(i32::MAX as usize) as i32;
+            }
+        }
+        _ => info[0] = INTERNAL_ERROR,
+    }
+}
+
+/// MA27BD's work on safe slices.
+#[allow(clippy::too_many_arguments)]
+fn factorize(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    a: &mut [f64],
+    iw: &mut [i32],
+    ikeep: &mut [i32],
+    pivot_tolerance: f64,
+    info: &mut [i32],
+) -> Option<i32> {
+    let n = n as usize;
+    let (entries, _) = pattern(n, irn, icn);
+    let matrix = SymmetricMatrix::from_triplets(
+        n,
+        entries
+            .iter()
+            .zip(a.iter())
+            .filter_map(|(e, &v)| e.map(|(r, c)| (r, c, v))),
+    );
+    let mut ordering = read_ordering(ikeep, n);
+    let result = super::factorize(&matrix, &mut ordering, pivot_tolerance);
+    write_ordering(&ordering, ikeep);
+    match result {
+        Ok(factor) => {
+            if factor.ints.len() > iw.len() {
+                info[0] = -3;
+                info[1] = i32::try_from(factor.ints.len()).unwrap_or(i32::MAX);
+            } else if factor.reals.len() > a.len() {
+                info[0] = -4;
+                info[1] = i32::try_from(factor.reals.len()).unwrap_or(i32::MAX);
+            } else {
+                iw[..factor.ints.len()].copy_from_slice(&factor.ints);
+                a[..factor.reals.len()].copy_from_slice(&factor.reals);
+                info[14] = i32::try_from(factor.view().negative_eigenvalues()).unwrap_or(i32::MAX);
+                return Some(i32::try_from(n).unwrap_or(i32::MAX));
+            }
+        }
+        Err(FactorError::Singular { rank }) => {
+            info[0] = 3;
+            info[1] = i32::try_from(rank).unwrap_or(i32::MAX);
+        }
+        Err(FactorError::Delay(_) | FactorError::TooLarge) => info[0] = INTERNAL_ERROR,
+    }
+    None
+}
+
+/// Reads `len` values behind a pointer Ipopt passed, or none for a zero or negative length.
+///
+/// # Safety
+/// `ptr` must point to at least `len` valid values for the call's duration.
+unsafe fn ints<'s>(ptr: *const i32, len: i32) -> &'s [i32] {
+    match usize::try_from(len) {
+        // SAFETY: guaranteed by the caller.
+        Ok(len) if len > 0 && !ptr.is_null() => unsafe { std::slice::from_raw_parts(ptr, len) },
+        _ => &[],
+    }
+}
+
+/// Mutable [`ints`].
+///
+/// # Safety
+/// `ptr` must point to at least `len` writable values, aliased by nothing, for the call.
+unsafe fn ints_mut<'s>(ptr: *mut i32, len: i32) -> &'s mut [i32] {
+    match usize::try_from(len) {
+        // SAFETY: guaranteed by the caller.
+        Ok(len) if len > 0 && !ptr.is_null() => unsafe { std::slice::from_raw_parts_mut(ptr, len) },
+        _ => &mut [],
+    }
+}
+
+/// Mutable reals, as [`ints_mut`].
+///
+/// # Safety
+/// `ptr` must point to at least `len` writable values, aliased by nothing, for the call.
+unsafe fn reals_mut<'s>(ptr: *mut f64, len: i32) -> &'s mut [f64] {
+    match usize::try_from(len) {
+        // SAFETY: guaranteed by the caller.
+        Ok(len) if len > 0 && !ptr.is_null() => unsafe { std::slice::from_raw_parts_mut(ptr, len) },
+        _ => &mut [],
+    }
+}
+
+/// MA27ID: default controls (`CNTL(1) = 0.1`, the threshold; Ipopt sets its own).
+///
+/// # Safety
+/// `icntl` and `cntl` point to MA27's 30 integers and 5 reals.
+pub unsafe extern "C" fn ma27id(icntl: *mut sys::ipfint, cntl: *mut f64) {
+    // SAFETY: MA27's documented array lengths, which Ipopt's interface allocates.
+    let (icntl, cntl) = unsafe { (ints_mut(icntl, LEN_ICNTL as i32), reals_mut(cntl, LEN_CNTL as i32)) };
+    icntl.fill(0);
+    if let [out, diag, ..] = icntl {
+        (*out, *diag) = (6, 6);
+    }
+    cntl.fill(0.0);
+    if let [u, frac, ..] = cntl {
+        (*u, *frac) = (0.1, 1.0);
+    }
+}
+
+/// MA27AD: analysis of the pattern `IRN`/`ICN` (1-based, `NZ` entries).
+///
+/// # Safety
+/// The pointers follow MA27AD's contract: `IRN`, `ICN` of `NZ` entries, `IKEEP` of `3N`,
+/// `INFO` of 20, scalars valid.
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ma27ad(
+    n: *mut sys::ipfint,
+    nz: *mut sys::ipfint,
+    irn: *const sys::ipfint,
+    icn: *const sys::ipfint,
+    _iw: *mut sys::ipfint,
+    _liw: *mut sys::ipfint,
+    ikeep: *mut sys::ipfint,
+    _iw1: *mut sys::ipfint,
+    nsteps: *mut sys::ipfint,
+    _iflag: *mut sys::ipfint,
+    _icntl: *mut sys::ipfint,
+    _cntl: *mut f64,
+    info: *mut sys::ipfint,
+    ops: *mut f64,
+) {
+    // SAFETY: INFO has 20 entries, N and NZ are valid scalars (MA27AD's contract).
+    let (info, n, nz) = unsafe { (ints_mut(info, LEN_INFO as i32), *n, *nz) };
+    info.fill(0);
+    if n < 1 {
+        info[0] = -1;
+        return;
+    }
+    if nz < 0 {
+        info[0] = -2;
+        return;
+    }
+    let Some(len3) = n.checked_mul(3) else {
+        info[0] = -1;
+        return;
+    };
+    // SAFETY: IRN and ICN hold NZ entries and IKEEP 3N, distinct arrays.
+    let (irn, icn, ikeep) = unsafe { (ints(irn, nz), ints(icn, nz), ints_mut(ikeep, len3)) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| analyse(n, irn, icn, ikeep, info)));
+    if outcome.is_err() {
+        info[0] = INTERNAL_ERROR;
+    }
+    // SAFETY: valid scalars.
+    unsafe {
+        *nsteps = 1;
+        *ops = 0.0;
+    }
+}
+
+/// MA27BD: factorization of the values at the start of `A` (pattern `IRN`/`ICN`).
+///
+/// # Safety
+/// MA27BD's contract: `IRN`, `ICN` of `NZ`, `A` of `LA ≥ NZ`, `IW` of `LIW`, `IKEEP` of `3N`
+/// as MA27AD left it (or any values: they are checked), `CNTL` of 5, `INFO` of 20.
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ma27bd(
+    n: *mut sys::ipfint,
+    nz: *mut sys::ipfint,
+    irn: *const sys::ipfint,
+    icn: *const sys::ipfint,
+    a: *mut f64,
+    la: *mut sys::ipfint,
+    iw: *mut sys::ipfint,
+    liw: *mut sys::ipfint,
+    ikeep: *mut sys::ipfint,
+    _nsteps: *mut sys::ipfint,
+    maxfrt: *mut sys::ipfint,
+    _iw1: *mut sys::ipfint,
+    _icntl: *mut sys::ipfint,
+    cntl: *mut f64,
+    info: *mut sys::ipfint,
+) {
+    // SAFETY: INFO has 20 entries, CNTL 5, the scalars are valid (MA27BD's contract).
+    let (info, n, nz, la, liw, u) =
+        unsafe { (ints_mut(info, LEN_INFO as i32), *n, *nz, *la, *liw, *cntl) };
+    info.fill(0);
+    if n < 1 {
+        info[0] = -1;
+        return;
+    }
+    if nz < 0 || la < nz {
+        info[0] = -2;
+        return;
+    }
+    let Some(len3) = n.checked_mul(3) else {
+        info[0] = -1;
+        return;
+    };
+    // SAFETY: the arrays have the lengths of MA27BD's contract and do not overlap.
+    let (irn, icn, a, iw, ikeep) = unsafe {
+        (
+            ints(irn, nz),
+            ints(icn, nz),
+            reals_mut(a, la),
+            ints_mut(iw, liw),
+            ints_mut(ikeep, len3),
+        )
+    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        factorize(n, irn, icn, a, iw, ikeep, u, info)
+    }));
+    match outcome {
+        // SAFETY: a valid scalar.
+        Ok(Some(front)) => unsafe { *maxfrt = front },
+        Ok(None) => {}
+        Err(_) => info[0] = INTERNAL_ERROR,
+    }
+}
+
+/// MA27CD: solves with the factor in `A` and `IW`, `RHS` (`N` values) in place.
+///
+/// # Safety
+/// MA27CD's contract: `A` of `LA`, `IW` of `LIW` as MA27BD left them, `W` of `MAXFRT`,
+/// `RHS` of `N`.
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ma27cd(
+    n: *mut sys::ipfint,
+    a: *mut f64,
+    la: *mut sys::ipfint,
+    iw: *mut sys::ipfint,
+    liw: *mut sys::ipfint,
+    w: *mut f64,
+    maxfrt: *mut sys::ipfint,
+    rhs: *mut f64,
+    _iw1: *mut sys::ipfint,
+    _nsteps: *mut sys::ipfint,
+    _icntl: *mut sys::ipfint,
+    _cntl: *mut f64,
+) {
+    // SAFETY: valid scalars and arrays of the contract's lengths, distinct.
+    let (rhs, a, iw, w) = unsafe {
+        let (n, la, liw, maxfrt) = (*n, *la, *liw, *maxfrt);
+        (reals_mut(rhs, n), reals_mut(a, la), ints_mut(iw, liw), reals_mut(w, maxfrt))
+    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| match FactorView::parse(iw, a) {
+        Some(view) if view.n() == rhs.len() => {
+            if w.len() >= rhs.len() {
+                view.solve(rhs, w);
+            } else {
+                view.solve(rhs, &mut vec![0.0; rhs.len()]);
+            }
+            true
+        }
+        _ => false,
+    }));
+    if !matches!(outcome, Ok(true)) {
+        // No factor to solve with: a NaN solution makes Ipopt reject the step.
+        rhs.fill(f64::NAN);
+    }
+}

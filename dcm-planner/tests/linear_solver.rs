@@ -1,0 +1,285 @@
+//! The native sparse `LDLᵀ` alone: residuals and inertia against dense eigenvalues on random
+//! KKT matrices, singular matrices reported singular, zero pivots that only the ordering
+//! causes, and MA27's calling convention through the entry points Ipopt calls.
+
+use dcm_planner::linear_solver::{self, FactorError, Ordering, SymmetricMatrix, ma27};
+use nalgebra::DMatrix;
+
+/// A small deterministic generator (xorshift64*), so every run sees the same matrices.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn uniform(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// `[H + Σ, Jᵀ; J, −δI]` as triplets: `H` sparse and indefinite, `J` with `nc` rows, each
+/// entry in a random triangle and some split into duplicates.
+fn kkt(rng: &mut Rng, nv: usize, nc: usize, delta: f64) -> (usize, Vec<(usize, usize, f64)>) {
+    let n = nv + nc;
+    let mut logical: Vec<(usize, usize, f64)> = Vec::new();
+    for i in 0..nv {
+        logical.push((i, i, rng.range(-1.0, 3.0)));
+        for _ in 0..2 {
+            let j = rng.below(nv);
+            if j != i {
+                logical.push((i, j, rng.range(-1.0, 1.0)));
+            }
+        }
+    }
+    for c in 0..nc {
+        let row = nv + c;
+        for _ in 0..3 {
+            logical.push((row, rng.below(nv), rng.range(-2.0, 2.0)));
+        }
+        logical.push((row, row, -delta));
+    }
+    let mut triplets = Vec::new();
+    for (i, j, v) in logical {
+        let (r, c) = if rng.uniform() < 0.5 { (i, j) } else { (j, i) };
+        if rng.uniform() < 0.2 {
+            let part = rng.range(-1.0, 1.0);
+            triplets.push((r, c, part));
+            triplets.push((c, r, v - part));
+        } else {
+            triplets.push((r, c, v));
+        }
+    }
+    (n, triplets)
+}
+
+fn dense(n: usize, triplets: &[(usize, usize, f64)]) -> DMatrix<f64> {
+    let mut a = DMatrix::zeros(n, n);
+    for &(r, c, v) in triplets {
+        a[(r, c)] += v;
+        if r != c {
+            a[(c, r)] += v;
+        }
+    }
+    a
+}
+
+/// Normwise relative residual `‖Ax − b‖∞ / (‖A‖∞‖x‖∞ + ‖b‖∞)`.
+fn residual(a: &DMatrix<f64>, x: &[f64], b: &[f64]) -> f64 {
+    let xv = nalgebra::DVector::from_column_slice(x);
+    let r = a * &xv - nalgebra::DVector::from_column_slice(b);
+    let norm_a = (0..a.nrows()).map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    r.amax() / (norm_a * xv.amax() + b.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+}
+
+fn negatives(a: &DMatrix<f64>) -> (usize, f64) {
+    let eig = a.clone().symmetric_eigen().eigenvalues;
+    let smallest = eig.iter().fold(f64::INFINITY, |m, v| m.min(v.abs()));
+    (eig.iter().filter(|v| **v < 0.0).count(), smallest)
+}
+
+#[test]
+fn random_kkt_matrices_solve_with_the_dense_inertia() {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut checked = 0;
+    for (nv, nc) in [(3, 1), (6, 2), (10, 4), (20, 9), (40, 17), (80, 30), (150, 70)] {
+        for delta in [0.0, 1e-8, 1e-3] {
+            for _ in 0..4 {
+                let (n, triplets) = kkt(&mut rng, nv, nc, delta);
+                let a = dense(n, &triplets);
+                let (neg, smallest) = negatives(&a);
+                let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+                // Ipopt's first threshold, and the one its first `IncreaseQuality` gives.
+                let mut loose_order = linear_solver::pattern_ordering(&matrix);
+                if let Ok(loose) = linear_solver::factorize(&matrix, &mut loose_order, 1e-8) {
+                    assert_eq!(loose.view().negative_eigenvalues(), neg, "{nv}+{nc}, δ {delta}, 1e-8");
+                }
+                let mut ordering = linear_solver::pattern_ordering(&matrix);
+                let factor = match linear_solver::factorize(&matrix, &mut ordering, 1e-6) {
+                    Ok(f) => f,
+                    Err(e) => {
+                        // Only a matrix that is singular to working precision may fail.
+                        assert!(smallest < 1e-9 * a.amax(), "{nv}+{nc}, δ {delta}: {e:?}, smallest |λ| {smallest}");
+                        continue;
+                    }
+                };
+                assert_eq!(factor.view().negative_eigenvalues(), neg, "{nv}+{nc}, δ {delta}");
+                let b: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+                let mut x = b.clone();
+                factor.view().solve(&mut x, &mut vec![0.0; n]);
+                let res = residual(&a, &x, &b);
+                assert!(res <= 1e-10, "{nv}+{nc}, δ {delta}: residual {res:e}");
+                if delta == 0.0 {
+                    assert!(ordering.pair_start.iter().any(|p| *p), "zero diagonals were paired");
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 80, "{checked} matrices checked");
+}
+
+#[test]
+fn singular_matrices_are_reported_singular() {
+    let mut rng = Rng(7);
+    for (nv, nc) in [(6, 2), (20, 8), (60, 25)] {
+        let (n, mut triplets) = kkt(&mut rng, nv, nc, 0.0);
+        // The last constraint repeats the first one: J loses rank.
+        let last = n - 1;
+        triplets.retain(|&(r, c, _)| !(r == last || c == last) || (r == last && c == last));
+        let first: Vec<_> = triplets
+            .iter()
+            .filter(|&&(r, c, _)| (r == nv) != (c == nv) && r.min(c) < nv)
+            .map(|&(r, c, v)| (if r == nv { c } else { r }, v))
+            .collect();
+        for (j, v) in first {
+            triplets.push((last, j, v));
+        }
+        let a = dense(n, &triplets);
+        assert!(negatives(&a).1 < 1e-10, "the test matrix is singular");
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        let mut ordering = linear_solver::pattern_ordering(&matrix);
+        let got = linear_solver::factorize(&matrix, &mut ordering, 1e-8);
+        assert!(matches!(got, Err(FactorError::Singular { .. })), "{nv}+{nc}: {:?}", got.map(|f| f.view().negative_eigenvalues()));
+    }
+    // A zero row and column.
+    let matrix = SymmetricMatrix::from_triplets(3, [(0, 0, 1.0), (2, 2, 1.0), (0, 2, 0.5)].into_iter());
+    let mut ordering = linear_solver::pattern_ordering(&matrix);
+    assert!(matches!(linear_solver::factorize(&matrix, &mut ordering, 1e-8), Err(FactorError::Singular { .. })));
+}
+
+#[test]
+fn a_zero_pivot_that_only_the_order_causes_is_paired_not_reported() {
+    // [[1, 1, 0], [1, 1, 1], [0, 1, 1]] is nonsingular (det −1), but in the natural order the
+    // second pivot is 1 − 1·1 = 0 exactly.
+    let triplets = [(0, 0, 1.0), (1, 0, 1.0), (1, 1, 1.0), (2, 1, 1.0), (2, 2, 1.0)];
+    let matrix = SymmetricMatrix::from_triplets(3, triplets.iter().copied());
+    let mut ordering = Ordering {
+        perm: vec![0, 1, 2],
+        pair_start: vec![false; 3],
+        forced: vec![false; 3],
+        delayed: vec![false; 3],
+    };
+    let factor = linear_solver::factorize(&matrix, &mut ordering, 1e-8).expect("nonsingular");
+    assert!(ordering.delayed[1], "the row was delayed");
+    let a = dense(3, &triplets);
+    assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+    let b = [1.0, 2.0, 3.0];
+    let mut x = b;
+    factor.view().solve(&mut x, &mut [0.0; 3]);
+    assert!(residual(&a, &x, &b) < 1e-15, "{x:?}");
+    // A constraint row ordered before its variables: [[0, 2], [2, 5]], row 0 first.
+    let matrix = SymmetricMatrix::from_triplets(2, [(0, 1, 2.0), (1, 1, 5.0)].into_iter());
+    let mut ordering = Ordering {
+        perm: vec![0, 1],
+        pair_start: vec![false; 2],
+        forced: vec![false; 2],
+        delayed: vec![false; 2],
+    };
+    let factor = linear_solver::factorize(&matrix, &mut ordering, 1e-8).unwrap();
+    let mut x = [1.0, 0.0];
+    factor.view().solve(&mut x, &mut [0.0; 2]);
+    // x = A⁻¹ e₀ = [−5/4, 1/2].
+    assert!((x[0] + 1.25).abs() < 1e-15 && (x[1] - 0.5).abs() < 1e-15, "{x:?}");
+    assert_eq!(factor.view().negative_eigenvalues(), 1);
+}
+
+/// Runs the three MA27 calls as Ipopt's `Ma27TSolverInterface` does, with 1-based indices.
+struct Ma27Run {
+    info_ad: [i32; 20],
+    info_bd: [i32; 20],
+    solution: Vec<f64>,
+}
+
+fn ma27_run(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64], liw_factor: f64, la_factor: f64) -> Ma27Run {
+    let mut nz = irn.len() as i32;
+    let (mut irn, mut icn) = (irn.to_vec(), icn.to_vec());
+    let mut icntl = [0i32; 30];
+    let mut cntl = [0.0f64; 5];
+    let mut n_ = n;
+    // SAFETY: the arrays have MA27's documented lengths.
+    unsafe { ma27::ma27id(icntl.as_mut_ptr(), cntl.as_mut_ptr()) };
+    cntl[0] = 1e-8;
+    let mut liw = 2 * (2 * nz + 3 * n + 1);
+    let mut iw = vec![0i32; liw as usize];
+    let mut ikeep = vec![0i32; 3 * n as usize];
+    let mut iw1 = vec![0i32; 2 * n as usize];
+    let (mut nsteps, mut iflag, mut ops) = (0, 0, 0.0);
+    let mut info_ad = [0i32; 20];
+    // SAFETY: as Ipopt calls it, lengths as MA27AD documents.
+    unsafe {
+        ma27::ma27ad(&mut n_, &mut nz, irn.as_mut_ptr(), icn.as_mut_ptr(), iw.as_mut_ptr(), &mut liw, ikeep.as_mut_ptr(), iw1.as_mut_ptr(), &mut nsteps, &mut iflag, icntl.as_mut_ptr(), cntl.as_mut_ptr(), info_ad.as_mut_ptr(), &mut ops)
+    };
+    let mut info_bd = [0i32; 20];
+    let mut liw = ((info_ad[5] as f64) * liw_factor) as i32;
+    let mut la = (nz).max(((info_ad[4] as f64) * la_factor) as i32);
+    let mut maxfrt = 0;
+    let mut a;
+    loop {
+        iw = vec![0i32; liw.max(1) as usize];
+        a = vec![0.0f64; la as usize];
+        a[..values.len()].copy_from_slice(values);
+        // SAFETY: as above, lengths LA and LIW.
+        unsafe {
+            ma27::ma27bd(&mut n_, &mut nz, irn.as_mut_ptr(), icn.as_mut_ptr(), a.as_mut_ptr(), &mut la, iw.as_mut_ptr(), &mut liw, ikeep.as_mut_ptr(), &mut nsteps, &mut maxfrt, iw1.as_mut_ptr(), icntl.as_mut_ptr(), cntl.as_mut_ptr(), info_bd.as_mut_ptr())
+        };
+        match info_bd[0] {
+            // Ipopt's answer: more memory, and again.
+            -3 => liw = 2 * info_bd[1],
+            -4 => la = 2 * info_bd[1],
+            _ => break,
+        }
+    }
+    let mut solution = rhs.to_vec();
+    if info_bd[0] == 0 {
+        let mut w = vec![0.0f64; maxfrt as usize];
+        let mut iw1 = vec![0i32; nsteps as usize];
+        // SAFETY: as MA27CD documents: W of MAXFRT, IW1 of NSTEPS, RHS of N.
+        unsafe {
+            ma27::ma27cd(&mut n_, a.as_mut_ptr(), &mut la, iw.as_mut_ptr(), &mut liw, w.as_mut_ptr(), &mut maxfrt, solution.as_mut_ptr(), iw1.as_mut_ptr(), &mut nsteps, icntl.as_mut_ptr(), cntl.as_mut_ptr())
+        };
+    }
+    Ma27Run { info_ad, info_bd, solution }
+}
+
+#[test]
+fn the_ma27_calling_convention_holds() {
+    let mut rng = Rng(42);
+    let (n, triplets) = kkt(&mut rng, 30, 12, 0.0);
+    let a = dense(n, &triplets);
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+    // Generous memory, then too little of each: -3/-4 answered, and the same solution.
+    let roomy = ma27_run(n as i32, &irn, &icn, &values, &b, 5.0, 5.0);
+    assert_eq!((roomy.info_ad[0], roomy.info_bd[0]), (0, 0));
+    assert_eq!(roomy.info_bd[14] as usize, negatives(&a).0);
+    assert!(residual(&a, &roomy.solution, &b) <= 1e-12);
+    for (liw_factor, la_factor) in [(0.01, 5.0), (5.0, 0.01), (0.01, 0.01)] {
+        let tight = ma27_run(n as i32, &irn, &icn, &values, &b, liw_factor, la_factor);
+        assert_eq!(tight.info_bd[0], 0);
+        assert_eq!(tight.solution, roomy.solution, "bit for bit after more memory");
+    }
+    // An index out of range is flagged by the analysis and ignored.
+    let (mut irn2, mut icn2, mut values2) = (irn.clone(), icn.clone(), values.clone());
+    irn2.push(n as i32 + 5);
+    icn2.push(1);
+    values2.push(1e3);
+    let flagged = ma27_run(n as i32, &irn2, &icn2, &values2, &b, 5.0, 5.0);
+    assert_eq!((flagged.info_ad[0], flagged.info_ad[1]), (1, 1));
+    assert_eq!(flagged.solution, roomy.solution);
+    // A singular matrix: INFO(1) = 3.
+    let singular = ma27_run(2, &[1, 2, 1], &[1, 2, 2], &[1.0, 1.0, 1.0], &[1.0, 1.0], 5.0, 5.0);
+    assert_eq!(singular.info_bd[0], 3);
+    // N < 1 and NZ < 0 are MA27's -1 and -2.
+    assert_eq!(ma27_run(0, &[], &[], &[], &[], 5.0, 5.0).info_ad[0], -1);
+}
