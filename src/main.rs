@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use dcm_plan::{files, output, plan_file, plot};
+use dcm_planner::ipopt::LinearSolver;
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
 use dcm_planner::{PlanError, Planner, PlannerSettings};
 use std::io::{Read, Write};
@@ -45,6 +46,9 @@ struct PlanArgs {
     /// Overrides the plan's integrator.
     #[arg(long, value_enum)]
     integrator: Option<IntegratorArg>,
+    /// The sparse linear solver under Ipopt: ours, or Debian's MUMPS.
+    #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
+    linear_solver: LinearSolverArg,
     /// Writes Ipopt's iteration log (and, from print level 5, its timing statistics) to FILE.
     #[arg(long, value_name = "FILE")]
     ipopt_log: Option<PathBuf>,
@@ -57,6 +61,12 @@ struct PlanArgs {
     /// No result line on standard error.
     #[arg(short, long)]
     quiet: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LinearSolverArg {
+    Native,
+    Mumps,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -147,6 +157,10 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
 
     let mut settings = PlannerSettings {
         max_nodes: args.max_nodes,
+        linear_solver: match args.linear_solver {
+            LinearSolverArg::Native => LinearSolver::Native,
+            LinearSolverArg::Mumps => LinearSolver::Mumps,
+        },
         ..PlannerSettings::default()
     };
     let mut log_staged = None;
@@ -235,13 +249,17 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     if !args.quiet {
         let r = &trajectory.report;
         eprintln!(
-            "dcm-plan: {plan_name}: {}, {} iterations, objective {:.9}, {} nodes, solve {:.1} ms, max violation {:.1e}",
+            "dcm-plan: {plan_name}: {}, {} iterations, objective {:.9}, {} nodes, solve {:.1} ms, max violation {:.1e}, {} linear solver{}",
             r.status,
             r.iterations,
             r.objective,
             r.nodes,
             r.solve_time.as_secs_f64() * 1e3,
-            r.max_violation
+            r.max_violation,
+            r.linear_solver.name(),
+            r.fallback_from
+                .map(|s| format!(" (the native one ended with {s})"))
+                .unwrap_or_default()
         );
     }
     Ok(())

@@ -110,6 +110,8 @@ pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Ve
         "integrator": integrator,
         "plan": plan_file,
         "ipopt_version": dcm_planner::ipopt::ipopt_version(),
+        "linear_solver": r.linear_solver.name(),
+        "linear_solver_fallback": r.fallback_from.map(|s| s.ipopt_name()),
     });
     let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");
     text.push(b'\n');

@@ -163,6 +163,8 @@ fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
         callback_time: Default::default(),
         total_time: Default::default(),
         max_violation: 0.0,
+        linear_solver: dcm_planner::ipopt::LinearSolver::Native,
+        fallback_from: None,
     };
     let check = dcm_planner::verify::verify(&plan, &dcm_planner::Trajectory { nodes, report });
     assert!(check.max() <= 1e-6, "{check}");

@@ -1,7 +1,7 @@
 //! The planner: a plan in, a verified trajectory out.
 
 use crate::geometry::SupportRegion;
-use crate::ipopt::{MuStrategy, Options, SolveError, Solver, Status};
+use crate::ipopt::{LinearSolver, MuStrategy, Options, SolveError, Solver, Status};
 use crate::plan::{Plan, TimeGrid, ValidationError};
 use crate::reference::DcmReference;
 use crate::trajectory::{SolveReport, Trajectory};
@@ -61,6 +61,10 @@ pub struct PlannerSettings {
     pub verify_tolerance: f64,
     /// Where the solve starts.
     pub initial_guess: InitialGuess,
+    /// The sparse linear solver under Ipopt; overrides the one in `ipopt`. A native solve
+    /// that fails as a linear-solver failure would ([`Status::ErrorInStepComputation`] and
+    /// Ipopt's internal errors) is retried once with MUMPS.
+    pub linear_solver: LinearSolver,
 }
 
 impl Default for PlannerSettings {
@@ -68,17 +72,22 @@ impl Default for PlannerSettings {
         Self {
             // Monotone barrier from a small μ: our initial guess is close to feasible, and the
             // adaptive strategy's extra back-solves cost ~15 % more per solve (measured with
-            // `examples/solver_levers.rs`, see the README's benchmark section).
+            // `examples/solver_levers.rs`, see the README's benchmark section). Ipopt's
+            // infeasibility heuristics change no iteration of any bundled feasible plan and
+            // make the native solver detect `unstoppable_push` in 24 iterations instead of
+            // running into the iteration cap (MUMPS: 19 instead of 22).
             ipopt: Options::builder()
                 .tol(1e-8)
                 .constr_viol_tol(1e-9)
                 .mu_strategy(MuStrategy::Monotone)
                 .mu_init(1e-3)
+                .expect_infeasible_problem(true)
                 .build()
                 .expect("valid defaults"),
             max_nodes: crate::plan::DEFAULT_MAX_NODES,
             verify_tolerance: 1e-6,
             initial_guess: InitialGuess::Reference,
+            linear_solver: LinearSolver::Native,
         }
     }
 }
@@ -215,7 +224,26 @@ impl Planner {
         let started = Instant::now();
         let mut t = self.transcribe(plan)?;
         let setup_time = started.elapsed();
-        let solution = match Solver::new(&self.settings.ipopt).solve(&mut t.nlp) {
+        let options = |solver: LinearSolver| {
+            self.settings
+                .ipopt
+                .to_builder()
+                .linear_solver(solver)
+                .build()
+                .map_err(|e| PlanError::Solver(e.into()))
+        };
+        let mut linear_solver = self.settings.linear_solver;
+        let mut fallback_from = None;
+        let mut result = Solver::new(&options(linear_solver)?).solve(&mut t.nlp);
+        if linear_solver == LinearSolver::Native
+            && let Err(SolveError::NotSolved { status, .. }) = &result
+            && status.is_linear_solver_failure()
+        {
+            fallback_from = Some(*status);
+            linear_solver = LinearSolver::Mumps;
+            result = Solver::new(&options(linear_solver)?).solve(&mut t.nlp);
+        }
+        let solution = match result {
             Ok(s) => s,
             Err(SolveError::NotSolved { status, last }) => {
                 return Err(PlanError::NotSolved {
@@ -235,6 +263,8 @@ impl Planner {
             callback_time: solution.callback_time,
             total_time: Duration::ZERO,
             max_violation: 0.0,
+            linear_solver,
+            fallback_from,
         };
         let mut trajectory = Trajectory::from_solution(plan, &t, &solution.x, report);
         let check = verify(plan, &trajectory);

@@ -1,6 +1,6 @@
 //! The planned trajectory, node by node, with the CoM it implies.
 
-use crate::ipopt::Status;
+use crate::ipopt::{LinearSolver, Status};
 use crate::plan::Plan;
 use crate::planner::Transcription;
 use std::time::Duration;
@@ -52,6 +52,11 @@ pub struct SolveReport {
     pub total_time: Duration,
     /// Largest violation found by the independent check.
     pub max_violation: f64,
+    /// The linear solver whose solution this is.
+    pub linear_solver: LinearSolver,
+    /// The status of a native solve that failed as a linear-solver failure would, after
+    /// which MUMPS solved the plan.
+    pub fallback_from: Option<Status>,
 }
 
 /// A planned trajectory.

@@ -76,7 +76,9 @@ fn dense(n: usize, triplets: &[(usize, usize, f64)]) -> DMatrix<f64> {
 fn residual(a: &DMatrix<f64>, x: &[f64], b: &[f64]) -> f64 {
     let xv = nalgebra::DVector::from_column_slice(x);
     let r = a * &xv - nalgebra::DVector::from_column_slice(b);
-    let norm_a = (0..a.nrows()).map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let norm_a = (0..a.nrows())
+        .map(|i| a.row(i).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
     r.amax() / (norm_a * xv.amax() + b.iter().fold(0.0f64, |m, v| m.max(v.abs())))
 }
 
@@ -90,7 +92,15 @@ fn negatives(a: &DMatrix<f64>) -> (usize, f64) {
 fn random_kkt_matrices_solve_with_the_dense_inertia() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let mut checked = 0;
-    for (nv, nc) in [(3, 1), (6, 2), (10, 4), (20, 9), (40, 17), (80, 30), (150, 70)] {
+    for (nv, nc) in [
+        (3, 1),
+        (6, 2),
+        (10, 4),
+        (20, 9),
+        (40, 17),
+        (80, 30),
+        (150, 70),
+    ] {
         for delta in [0.0, 1e-8, 1e-3] {
             for _ in 0..4 {
                 let (n, triplets) = kkt(&mut rng, nv, nc, delta);
@@ -100,25 +110,39 @@ fn random_kkt_matrices_solve_with_the_dense_inertia() {
                 // Ipopt's first threshold, and the one its first `IncreaseQuality` gives.
                 let mut loose_order = linear_solver::pattern_ordering(&matrix);
                 if let Ok(loose) = linear_solver::factorize(&matrix, &mut loose_order, 1e-8) {
-                    assert_eq!(loose.view().negative_eigenvalues(), neg, "{nv}+{nc}, δ {delta}, 1e-8");
+                    assert_eq!(
+                        loose.view().negative_eigenvalues(),
+                        neg,
+                        "{nv}+{nc}, δ {delta}, 1e-8"
+                    );
                 }
                 let mut ordering = linear_solver::pattern_ordering(&matrix);
                 let factor = match linear_solver::factorize(&matrix, &mut ordering, 1e-6) {
                     Ok(f) => f,
                     Err(e) => {
                         // Only a matrix that is singular to working precision may fail.
-                        assert!(smallest < 1e-9 * a.amax(), "{nv}+{nc}, δ {delta}: {e:?}, smallest |λ| {smallest}");
+                        assert!(
+                            smallest < 1e-9 * a.amax(),
+                            "{nv}+{nc}, δ {delta}: {e:?}, smallest |λ| {smallest}"
+                        );
                         continue;
                     }
                 };
-                assert_eq!(factor.view().negative_eigenvalues(), neg, "{nv}+{nc}, δ {delta}");
+                assert_eq!(
+                    factor.view().negative_eigenvalues(),
+                    neg,
+                    "{nv}+{nc}, δ {delta}"
+                );
                 let b: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
                 let mut x = b.clone();
                 factor.view().solve(&mut x, &mut vec![0.0; n]);
                 let res = residual(&a, &x, &b);
                 assert!(res <= 1e-10, "{nv}+{nc}, δ {delta}: residual {res:e}");
                 if delta == 0.0 {
-                    assert!(ordering.pair_start.iter().any(|p| *p), "zero diagonals were paired");
+                    assert!(
+                        ordering.pair_start.iter().any(|p| *p),
+                        "zero diagonals were paired"
+                    );
                 }
                 checked += 1;
             }
@@ -148,19 +172,33 @@ fn singular_matrices_are_reported_singular() {
         let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
         let mut ordering = linear_solver::pattern_ordering(&matrix);
         let got = linear_solver::factorize(&matrix, &mut ordering, 1e-8);
-        assert!(matches!(got, Err(FactorError::Singular { .. })), "{nv}+{nc}: {:?}", got.map(|f| f.view().negative_eigenvalues()));
+        assert!(
+            matches!(got, Err(FactorError::Singular { .. })),
+            "{nv}+{nc}: {:?}",
+            got.map(|f| f.view().negative_eigenvalues())
+        );
     }
     // A zero row and column.
-    let matrix = SymmetricMatrix::from_triplets(3, [(0, 0, 1.0), (2, 2, 1.0), (0, 2, 0.5)].into_iter());
+    let matrix =
+        SymmetricMatrix::from_triplets(3, [(0, 0, 1.0), (2, 2, 1.0), (0, 2, 0.5)].into_iter());
     let mut ordering = linear_solver::pattern_ordering(&matrix);
-    assert!(matches!(linear_solver::factorize(&matrix, &mut ordering, 1e-8), Err(FactorError::Singular { .. })));
+    assert!(matches!(
+        linear_solver::factorize(&matrix, &mut ordering, 1e-8),
+        Err(FactorError::Singular { .. })
+    ));
 }
 
 #[test]
 fn a_zero_pivot_that_only_the_order_causes_is_paired_not_reported() {
     // [[1, 1, 0], [1, 1, 1], [0, 1, 1]] is nonsingular (det −1), but in the natural order the
     // second pivot is 1 − 1·1 = 0 exactly.
-    let triplets = [(0, 0, 1.0), (1, 0, 1.0), (1, 1, 1.0), (2, 1, 1.0), (2, 2, 1.0)];
+    let triplets = [
+        (0, 0, 1.0),
+        (1, 0, 1.0),
+        (1, 1, 1.0),
+        (2, 1, 1.0),
+        (2, 2, 1.0),
+    ];
     let matrix = SymmetricMatrix::from_triplets(3, triplets.iter().copied());
     let mut ordering = Ordering {
         perm: vec![0, 1, 2],
@@ -188,7 +226,10 @@ fn a_zero_pivot_that_only_the_order_causes_is_paired_not_reported() {
     let mut x = [1.0, 0.0];
     factor.view().solve(&mut x, &mut [0.0; 2]);
     // x = A⁻¹ e₀ = [−5/4, 1/2].
-    assert!((x[0] + 1.25).abs() < 1e-15 && (x[1] - 0.5).abs() < 1e-15, "{x:?}");
+    assert!(
+        (x[0] + 1.25).abs() < 1e-15 && (x[1] - 0.5).abs() < 1e-15,
+        "{x:?}"
+    );
     assert_eq!(factor.view().negative_eigenvalues(), 1);
 }
 
@@ -199,7 +240,15 @@ struct Ma27Run {
     solution: Vec<f64>,
 }
 
-fn ma27_run(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64], liw_factor: f64, la_factor: f64) -> Ma27Run {
+fn ma27_run(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    values: &[f64],
+    rhs: &[f64],
+    liw_factor: f64,
+    la_factor: f64,
+) -> Ma27Run {
     let mut nz = irn.len() as i32;
     let (mut irn, mut icn) = (irn.to_vec(), icn.to_vec());
     let mut icntl = [0i32; 30];
@@ -216,7 +265,22 @@ fn ma27_run(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64], liw_f
     let mut info_ad = [0i32; 20];
     // SAFETY: as Ipopt calls it, lengths as MA27AD documents.
     unsafe {
-        ma27::ma27ad(&mut n_, &mut nz, irn.as_mut_ptr(), icn.as_mut_ptr(), iw.as_mut_ptr(), &mut liw, ikeep.as_mut_ptr(), iw1.as_mut_ptr(), &mut nsteps, &mut iflag, icntl.as_mut_ptr(), cntl.as_mut_ptr(), info_ad.as_mut_ptr(), &mut ops)
+        ma27::ma27ad(
+            &mut n_,
+            &mut nz,
+            irn.as_mut_ptr(),
+            icn.as_mut_ptr(),
+            iw.as_mut_ptr(),
+            &mut liw,
+            ikeep.as_mut_ptr(),
+            iw1.as_mut_ptr(),
+            &mut nsteps,
+            &mut iflag,
+            icntl.as_mut_ptr(),
+            cntl.as_mut_ptr(),
+            info_ad.as_mut_ptr(),
+            &mut ops,
+        )
     };
     let mut info_bd = [0i32; 20];
     let mut liw = ((info_ad[5] as f64) * liw_factor) as i32;
@@ -229,7 +293,23 @@ fn ma27_run(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64], liw_f
         a[..values.len()].copy_from_slice(values);
         // SAFETY: as above, lengths LA and LIW.
         unsafe {
-            ma27::ma27bd(&mut n_, &mut nz, irn.as_mut_ptr(), icn.as_mut_ptr(), a.as_mut_ptr(), &mut la, iw.as_mut_ptr(), &mut liw, ikeep.as_mut_ptr(), &mut nsteps, &mut maxfrt, iw1.as_mut_ptr(), icntl.as_mut_ptr(), cntl.as_mut_ptr(), info_bd.as_mut_ptr())
+            ma27::ma27bd(
+                &mut n_,
+                &mut nz,
+                irn.as_mut_ptr(),
+                icn.as_mut_ptr(),
+                a.as_mut_ptr(),
+                &mut la,
+                iw.as_mut_ptr(),
+                &mut liw,
+                ikeep.as_mut_ptr(),
+                &mut nsteps,
+                &mut maxfrt,
+                iw1.as_mut_ptr(),
+                icntl.as_mut_ptr(),
+                cntl.as_mut_ptr(),
+                info_bd.as_mut_ptr(),
+            )
         };
         match info_bd[0] {
             // Ipopt's answer: more memory, and again.
@@ -244,10 +324,27 @@ fn ma27_run(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64], liw_f
         let mut iw1 = vec![0i32; nsteps as usize];
         // SAFETY: as MA27CD documents: W of MAXFRT, IW1 of NSTEPS, RHS of N.
         unsafe {
-            ma27::ma27cd(&mut n_, a.as_mut_ptr(), &mut la, iw.as_mut_ptr(), &mut liw, w.as_mut_ptr(), &mut maxfrt, solution.as_mut_ptr(), iw1.as_mut_ptr(), &mut nsteps, icntl.as_mut_ptr(), cntl.as_mut_ptr())
+            ma27::ma27cd(
+                &mut n_,
+                a.as_mut_ptr(),
+                &mut la,
+                iw.as_mut_ptr(),
+                &mut liw,
+                w.as_mut_ptr(),
+                &mut maxfrt,
+                solution.as_mut_ptr(),
+                iw1.as_mut_ptr(),
+                &mut nsteps,
+                icntl.as_mut_ptr(),
+                cntl.as_mut_ptr(),
+            )
         };
     }
-    Ma27Run { info_ad, info_bd, solution }
+    Ma27Run {
+        info_ad,
+        info_bd,
+        solution,
+    }
 }
 
 #[test]
@@ -267,7 +364,10 @@ fn the_ma27_calling_convention_holds() {
     for (liw_factor, la_factor) in [(0.01, 5.0), (5.0, 0.01), (0.01, 0.01)] {
         let tight = ma27_run(n as i32, &irn, &icn, &values, &b, liw_factor, la_factor);
         assert_eq!(tight.info_bd[0], 0);
-        assert_eq!(tight.solution, roomy.solution, "bit for bit after more memory");
+        assert_eq!(
+            tight.solution, roomy.solution,
+            "bit for bit after more memory"
+        );
     }
     // An index out of range is flagged by the analysis and ignored.
     let (mut irn2, mut icn2, mut values2) = (irn.clone(), icn.clone(), values.clone());
@@ -278,7 +378,15 @@ fn the_ma27_calling_convention_holds() {
     assert_eq!((flagged.info_ad[0], flagged.info_ad[1]), (1, 1));
     assert_eq!(flagged.solution, roomy.solution);
     // A singular matrix: INFO(1) = 3.
-    let singular = ma27_run(2, &[1, 2, 1], &[1, 2, 2], &[1.0, 1.0, 1.0], &[1.0, 1.0], 5.0, 5.0);
+    let singular = ma27_run(
+        2,
+        &[1, 2, 1],
+        &[1, 2, 2],
+        &[1.0, 1.0, 1.0],
+        &[1.0, 1.0],
+        5.0,
+        5.0,
+    );
     assert_eq!(singular.info_bd[0], 3);
     // N < 1 and NZ < 0 are MA27's -1 and -2.
     assert_eq!(ma27_run(0, &[], &[], &[], &[], 5.0, 5.0).info_ad[0], -1);

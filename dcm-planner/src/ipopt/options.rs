@@ -106,6 +106,7 @@ pub struct Options {
     pub(crate) mu_init: f64,
     pub(crate) linear_solver: LinearSolver,
     pub(crate) print_timing_statistics: bool,
+    pub(crate) expect_infeasible_problem: bool,
     pub(crate) log_file: Option<(PathBuf, i32)>,
     pub(crate) options_file: Option<PathBuf>,
     pub(crate) raw: Vec<(String, OptionValue)>,
@@ -124,6 +125,7 @@ impl Default for Options {
             mu_init: 0.1,
             linear_solver: LinearSolver::Native,
             print_timing_statistics: false,
+            expect_infeasible_problem: false,
             log_file: None,
             options_file: None,
             raw: Vec::new(),
@@ -275,6 +277,9 @@ impl Options {
                 .into()),
             ),
         ];
+        if self.expect_infeasible_problem {
+            out.push(("expect_infeasible_problem".to_string(), Str("yes".into())));
+        }
         // Ipopt 3.11 silently reads `ipopt.opt` from the working directory unless told
         // otherwise; point it at the caller's file or at none (an empty name).
         let file = match &self.options_file {
@@ -345,6 +350,13 @@ impl OptionsBuilder {
     /// The sparse linear solver under Ipopt (default: [`LinearSolver::Native`]).
     pub fn linear_solver(mut self, solver: LinearSolver) -> Self {
         self.options.linear_solver = solver;
+        self
+    }
+    /// Ipopt's heuristics for an infeasible problem (`expect_infeasible_problem`): it enters
+    /// the restoration phase early when the multipliers grow while the constraints stay
+    /// violated, and so declares an infeasible problem in tens of iterations, not thousands.
+    pub fn expect_infeasible_problem(mut self, on: bool) -> Self {
+        self.options.expect_infeasible_problem = on;
         self
     }
     /// Print Ipopt's timing statistics at the end (to the console and the log file).

@@ -80,6 +80,19 @@ impl Status {
         matches!(self, Self::SolveSucceeded | Self::SolvedToAcceptableLevel)
     }
 
+    /// Whether the status is one a failing linear solver causes (no step could be computed,
+    /// or Ipopt failed inside): worth a retry with another solver.
+    pub fn is_linear_solver_failure(self) -> bool {
+        matches!(
+            self,
+            Self::ErrorInStepComputation
+                | Self::UnrecoverableException
+                | Self::NonIpoptExceptionThrown
+                | Self::InsufficientMemory
+                | Self::InternalError
+        )
+    }
+
     /// Ipopt's own name of the status, as in its log (`Solve_Succeeded`, ...).
     pub fn ipopt_name(self) -> &'static str {
         match self {

@@ -98,9 +98,8 @@ impl Analysis {
         while p < n {
             block_start.push(p);
             let size = if ordering.pair_start[p] { 2 } else { 1 };
-            for q in p..p + size {
-                block_of[q] = block_start.len() - 1;
-            }
+            let block = block_start.len() - 1;
+            block_of[p..p + size].fill(block);
             p += size;
         }
         let ns = block_start.len();
@@ -120,10 +119,15 @@ impl Analysis {
             }
         }
         let mut col_ptr = vec![0usize; ns + 1];
-        let mut arrows: Vec<(usize, usize, usize, f64)> = Vec::with_capacity(matrix.entries().len());
+        let mut arrows: Vec<(usize, usize, usize, f64)> =
+            Vec::with_capacity(matrix.entries().len());
         for &(i, j, v) in matrix.entries() {
             let (pi, pj) = (position[i], position[j]);
-            let (lo, hi) = if block_of[pi] <= block_of[pj] { (pi, pj) } else { (pj, pi) };
+            let (lo, hi) = if block_of[pi] <= block_of[pj] {
+                (pi, pj)
+            } else {
+                (pj, pi)
+            };
             let (bl, bh) = (block_of[lo], block_of[hi]);
             if bl == bh {
                 d0[bl][1] += v;
@@ -216,6 +220,7 @@ impl Analysis {
         let (n, ns) = (*n, *ns);
         let perm = &ordering.perm;
         let size = |s: usize| block_start[s + 1] - block_start[s];
+        let bsize: Vec<usize> = (0..ns).map(size).collect();
         let (nnzb, nval) = (l_ptr[ns], l_off[ns]);
         let mut flag = vec![NONE; ns];
         // Numeric, one block row at a time.
@@ -230,6 +235,8 @@ impl Analysis {
         // Rows whose column of L grew past the limit: the factor is still exact in exact
         // arithmetic, so it is kept unless the caller wants another try with them delayed.
         let mut grown: Vec<usize> = Vec::new();
+        // Rows whose pivot was zero in its place.
+        let mut bad: Vec<usize> = Vec::new();
         let mut negative = 0usize;
         for k in 0..ns {
             let bk = size(k);
@@ -267,22 +274,32 @@ impl Analysis {
                 // ys = Y[s] (bs × bk), then cleared.
                 let mut ys = [[0.0f64; 2]; 2];
                 for (m, row) in ys.iter_mut().enumerate().take(bs) {
-                    for (c, v) in row.iter_mut().enumerate().take(bk) {
-                        *v = std::mem::take(&mut y[2 * (ps + m) + c]);
+                    for (c, v) in row.iter_mut().enumerate() {
+                        // Both columns are cleared; the second is zero for a 1×1 block k.
+                        let taken = std::mem::take(&mut y[2 * (ps + m) + c]);
+                        if c < bk {
+                            *v = taken;
+                        }
                     }
                 }
-                // Y[t] -= L_ts · ys for the row blocks t of column s found so far.
+                // Y[t] -= L_ts · ys for the row blocks t of column s found so far. Written for
+                // 2×2 blocks: a 1×1 block's missing entries are zeros (ys is zero-padded and
+                // Y's second column stays zero for a 1×1 row block), which keeps this hot
+                // loop free of branches on the block sizes.
+                let [[y00, y01], [y10, y11]] = ys;
                 let mut off = l_off[s];
                 for &t in &l_rows[l_ptr[s]..l_ptr[s] + fill[s]] {
-                    let (bt, pt) = (size(t), block_start[t]);
+                    let (bt, pt) = (bsize[t], block_start[t]);
                     for r in 0..bt {
-                        for c in 0..bk {
-                            let mut acc = 0.0;
-                            for m in 0..bs {
-                                acc += l_val[off + r * bs + m] * ys[m][c];
-                            }
-                            y[2 * (pt + r) + c] -= acc;
-                        }
+                        let l0 = l_val[off + r * bs];
+                        let l1 = if bs == 2 {
+                            l_val[off + r * bs + 1]
+                        } else {
+                            0.0
+                        };
+                        let at = 2 * (pt + r);
+                        y[at] -= l0 * y00 + l1 * y10;
+                        y[at + 1] -= l0 * y01 + l1 * y11;
                     }
                     off += bt * bs;
                 }
@@ -297,7 +314,7 @@ impl Analysis {
                             acc += ys[q][c] * dm[q][m];
                         }
                         lks[c][m] = acc;
-                        if !(acc.abs() <= growth_limit) && !ordering.delayed[perm[ps]] {
+                        if (acc.is_nan() || acc.abs() > growth_limit) && !ordering.delayed[perm[ps]] {
                             grown.extend_from_slice(&perm[ps..ps + bs]);
                         }
                     }
@@ -332,25 +349,29 @@ impl Analysis {
             if bk == 1 {
                 let pivot = d[0];
                 let row = perm[pk];
-                if !(pivot.abs() > ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE)) {
-                    return Err(if ordering.delayed[row] {
-                        FactorError::Singular { rank: pk }
-                    } else {
-                        FactorError::Delay(vec![row])
-                    });
+                if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE) {
+                    if ordering.delayed[row] {
+                        return Err(FactorError::Singular { rank: pk });
+                    }
+                    // Go on with a stand-in pivot to find every bad pivot in one pass; this
+                    // factor is discarded.
+                    bad.push(row);
+                    dinv[k] = [1.0 / magnitude[0].max(1.0), 0.0, 0.0];
+                    continue;
                 }
                 dinv[k] = [1.0 / pivot, 0.0, 0.0];
                 negative += usize::from(pivot < 0.0);
             } else {
                 let (a, b, c) = (d[0], d[1], d[2]);
                 let det = a * c - b * b;
-                if !(smaller_eigenvalue_is_above_round_off(a, b, c, magnitude)) {
-                    let rows = vec![perm[pk], perm[pk + 1]];
-                    return Err(if ordering.delayed[rows[0]] {
-                        FactorError::Singular { rank: pk }
-                    } else {
-                        FactorError::Delay(rows)
-                    });
+                if !smaller_eigenvalue_is_above_round_off(a, b, c, magnitude) {
+                    if ordering.delayed[perm[pk]] {
+                        return Err(FactorError::Singular { rank: pk });
+                    }
+                    bad.extend([perm[pk], perm[pk + 1]]);
+                    let stand_in = 1.0 / magnitude[0].max(magnitude[2]).max(1.0);
+                    dinv[k] = [stand_in, 0.0, stand_in];
+                    continue;
                 }
                 dinv[k] = [c / det, -b / det, a / det];
                 negative += if det < 0.0 {
@@ -363,6 +384,9 @@ impl Analysis {
             }
         }
 
+        if !bad.is_empty() {
+            return Err(FactorError::Delay(bad));
+        }
         let mut ints = Vec::with_capacity(HEADER + 3 * (ns + 1) + n + nnzb);
         ints.extend([
             MAGIC,
@@ -374,7 +398,13 @@ impl Analysis {
             0,
             0,
         ]);
-        for v in block_start.iter().chain(perm.iter()).chain(l_ptr.iter()).chain(&l_rows).chain(l_off.iter()) {
+        for v in block_start
+            .iter()
+            .chain(perm.iter())
+            .chain(l_ptr.iter())
+            .chain(&l_rows)
+            .chain(l_off.iter())
+        {
             ints.push(to_i32(*v)?);
         }
         let mut reals = Vec::with_capacity(3 * ns + nval);
@@ -382,11 +412,7 @@ impl Analysis {
         reals.extend(l_val);
         grown.sort_unstable();
         grown.dedup();
-        Ok(Factor {
-            ints,
-            reals,
-            grown,
-        })
+        Ok(Factor { ints, reals, grown })
     }
 }
 
@@ -410,9 +436,17 @@ fn smaller_eigenvalue_is_above_round_off(a: f64, b: f64, c: f64, magnitude: [f64
     let smaller = det / larger;
     // Eigenvector of `smaller`: the better conditioned of (b, λ − a) and (λ − c, b).
     let (p, q) = ((b, smaller - a), (smaller - c, b));
-    let (x, y) = if p.0.hypot(p.1) >= q.0.hypot(q.1) { p } else { q };
-    let norm = x.hypot(y);
-    let (x, y) = if norm > 0.0 { (x / norm, y / norm) } else { (1.0, 0.0) };
+    let (x, y) = if p.0 * p.0 + p.1 * p.1 >= q.0 * q.0 + q.1 * q.1 {
+        p
+    } else {
+        q
+    };
+    let norm = (x * x + y * y).sqrt();
+    let (x, y) = if norm > 0.0 {
+        (x / norm, y / norm)
+    } else {
+        (1.0, 0.0)
+    };
     let noise = magnitude[0] * x * x + 2.0 * magnitude[1] * (x * y).abs() + magnitude[2] * y * y;
     smaller.abs() > ZERO_PIVOT * noise.max(f64::MIN_POSITIVE)
 }

@@ -83,7 +83,10 @@ fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
     for (k, &b) in ikeep[n..2 * n].iter_mut().zip(&o.pair_start) {
         *k = i32::from(b);
     }
-    for (k, (&f, &d)) in ikeep[2 * n..3 * n].iter_mut().zip(o.forced.iter().zip(&o.delayed)) {
+    for (k, (&f, &d)) in ikeep[2 * n..3 * n]
+        .iter_mut()
+        .zip(o.forced.iter().zip(&o.delayed))
+    {
         *k = i32::from(f) | (i32::from(d) << 1);
     }
 }
@@ -92,7 +95,8 @@ fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
 fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]) {
     let n = n as usize;
     let (entries, bad) = pattern(n, irn, icn);
-    let matrix = SymmetricMatrix::from_triplets(n, entries.into_iter().flatten().map(|(r, c)| (r, c, 1.0)));
+    let matrix =
+        SymmetricMatrix::from_triplets(n, entries.into_iter().flatten().map(|(r, c)| (r, c, 1.0)));
     let ordering = super::pattern_ordering(&matrix);
     write_ordering(&ordering, ikeep);
     let (ints, reals) = super::factor::Analysis::new(&matrix, &ordering).factor_len();
@@ -134,6 +138,27 @@ fn factorize(
     );
     let mut ordering = read_ordering(ikeep, n);
     let result = super::factorize(&matrix, &mut ordering, pivot_tolerance);
+    if let Some(dir) = std::env::var_os("DCM_LDL_DUMP") {
+        use std::io::Write;
+        static COUNT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let c = COUNT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        if c < 60 {
+            let mut f =
+                std::fs::File::create(std::path::Path::new(&dir).join(format!("m{c:03}.txt")))
+                    .unwrap();
+            let neg = match &result {
+                Ok(fa) => fa.view().negative_eigenvalues() as i64,
+                Err(_) => -1,
+            };
+            writeln!(f, "{n} {neg}").unwrap();
+            for (i, d) in matrix.diagonal().iter().enumerate() {
+                writeln!(f, "{i} {i} {d:e}").unwrap();
+            }
+            for (i, j, v) in matrix.entries() {
+                writeln!(f, "{i} {j} {v:e}").unwrap();
+            }
+        }
+    }
     write_ordering(&ordering, ikeep);
     match result {
         Ok(factor) => {
@@ -201,7 +226,12 @@ unsafe fn reals_mut<'s>(ptr: *mut f64, len: i32) -> &'s mut [f64] {
 /// `icntl` and `cntl` point to MA27's 30 integers and 5 reals.
 pub unsafe extern "C" fn ma27id(icntl: *mut sys::ipfint, cntl: *mut f64) {
     // SAFETY: MA27's documented array lengths, which Ipopt's interface allocates.
-    let (icntl, cntl) = unsafe { (ints_mut(icntl, LEN_ICNTL as i32), reals_mut(cntl, LEN_CNTL as i32)) };
+    let (icntl, cntl) = unsafe {
+        (
+            ints_mut(icntl, LEN_ICNTL as i32),
+            reals_mut(cntl, LEN_CNTL as i32),
+        )
+    };
     icntl.fill(0);
     if let [out, diag, ..] = icntl {
         (*out, *diag) = (6, 6);
@@ -345,7 +375,12 @@ pub unsafe extern "C" fn ma27cd(
     // SAFETY: valid scalars and arrays of the contract's lengths, distinct.
     let (rhs, a, iw, w) = unsafe {
         let (n, la, liw, maxfrt) = (*n, *la, *liw, *maxfrt);
-        (reals_mut(rhs, n), reals_mut(a, la), ints_mut(iw, liw), reals_mut(w, maxfrt))
+        (
+            reals_mut(rhs, n),
+            reals_mut(a, la),
+            ints_mut(iw, liw),
+            reals_mut(w, maxfrt),
+        )
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| match FactorView::parse(iw, a) {
         Some(view) if view.n() == rhs.len() => {

@@ -87,22 +87,21 @@ pub fn factorize(
             Err(e) => return Err(e),
         };
         // A bad 1×1 pivot gets a partner if it has none yet; a bad pair is delayed.
-        let mut partner = ordering.partners();
-        let mut forced = ordering.forced.clone();
-        let mut delayed = ordering.delayed.clone();
-        let mut repair = false;
-        for &i in &rows {
-            if partner[i].is_none() && !forced[i] {
+        let partner = ordering.partners();
+        let (unpaired, paired): (Vec<usize>, Vec<usize>) = rows
+            .into_iter()
+            .partition(|&i| partner[i].is_none() && !ordering.forced[i]);
+        if unpaired.is_empty() {
+            *ordering = ordering.delay(&paired);
+        } else {
+            let mut forced = ordering.forced.clone();
+            for &i in &unpaired {
                 forced[i] = true;
-                repair = true;
-            } else {
-                delayed[i] = true;
             }
+            let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
+            *ordering =
+                ordering::order(matrix, &partner, forced, ordering.delayed.clone()).delay(&paired);
         }
-        if repair {
-            partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
-        }
-        *ordering = ordering::order(matrix, &partner, forced, delayed);
     }
     match kept {
         Some((f, o)) => {

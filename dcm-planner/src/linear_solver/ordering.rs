@@ -21,6 +21,42 @@ pub struct Ordering {
 }
 
 impl Ordering {
+    /// The same order with these rows' blocks moved after all others (in their order): a
+    /// delay needs no new AMD ordering.
+    pub fn delay(&self, rows: &[usize]) -> Ordering {
+        let mut delayed = self.delayed.clone();
+        for &r in rows {
+            delayed[r] = true;
+        }
+        let n = self.perm.len();
+        let mut blocks: Vec<(usize, usize)> = Vec::with_capacity(n);
+        let mut p = 0;
+        while p < n {
+            let size = if self.pair_start[p] { 2 } else { 1 };
+            if size == 2 && (delayed[self.perm[p]] || delayed[self.perm[p + 1]]) {
+                delayed[self.perm[p]] = true;
+                delayed[self.perm[p + 1]] = true;
+            }
+            blocks.push((p, size));
+            p += size;
+        }
+        let (early, late): (Vec<_>, Vec<_>) = blocks
+            .into_iter()
+            .partition(|&(p, _)| !delayed[self.perm[p]]);
+        let mut perm = Vec::with_capacity(n);
+        let mut pair_start = Vec::with_capacity(n);
+        for (p, size) in early.into_iter().chain(late) {
+            perm.extend_from_slice(&self.perm[p..p + size]);
+            pair_start.extend_from_slice(&self.pair_start[p..p + size]);
+        }
+        Ordering {
+            perm,
+            pair_start,
+            forced: self.forced.clone(),
+            delayed,
+        }
+    }
+
     /// `partner[row]` of the 2×2 blocks.
     pub fn partners(&self) -> Vec<Option<usize>> {
         let mut partner = vec![None; self.perm.len()];
@@ -157,16 +193,18 @@ pub fn order(
         rows[next[b]] = a;
         next[b] += 1;
     }
-    let node_order: Vec<usize> = match amd::order::<usize>(nc, &col_count, &rows, &amd::Control::default()) {
-        Ok((p, _, _)) if p.len() == nc => p,
-        // AMD refuses only malformed input, which this construction never makes; the
-        // natural order is still correct, just slower.
-        _ => (0..nc).collect(),
-    };
+    let node_order: Vec<usize> =
+        match amd::order::<usize>(nc, &col_count, &rows, &amd::Control::default()) {
+            Ok((p, _, _)) if p.len() == nc => p,
+            // AMD refuses only malformed input, which this construction never makes; the
+            // natural order is still correct, just slower.
+            _ => (0..nc).collect(),
+        };
     let mut perm = Vec::with_capacity(n);
     let mut pair_start = Vec::with_capacity(n);
     let is_delayed = |node: usize| delayed[members[node].0];
-    let (early, late): (Vec<usize>, Vec<usize>) = node_order.into_iter().partition(|&c| !is_delayed(c));
+    let (early, late): (Vec<usize>, Vec<usize>) =
+        node_order.into_iter().partition(|&c| !is_delayed(c));
     let mut late = late;
     late.sort_unstable();
     for node in early.into_iter().chain(late) {
