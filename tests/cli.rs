@@ -617,3 +617,47 @@ fn the_ipopt_log_goes_to_its_file_and_the_integrator_can_be_overridden() {
     ]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn the_linear_solver_is_chosen_on_the_command_line_and_named_in_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = example("paper_stairs.yaml");
+    let mut objectives = Vec::new();
+    for (flag, name) in [
+        (None, "native"),
+        (Some("native"), "native"),
+        (Some("mumps"), "mumps"),
+    ] {
+        let summary = dir.path().join(format!("{name}.json"));
+        let mut args = vec![
+            "plan",
+            plan.to_str().unwrap(),
+            "-o",
+            "-",
+            "--summary",
+            summary.to_str().unwrap(),
+        ];
+        if let Some(f) = flag {
+            args.extend(["--linear-solver", f]);
+        }
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stderr).contains(&format!("{name} linear solver")));
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
+        assert_eq!(s["linear_solver"], name);
+        assert!(s["linear_solver_fallback"].is_null());
+        objectives.push(s["objective"].as_f64().unwrap());
+    }
+    assert!(
+        (objectives[0] - objectives[2]).abs() <= 1e-8 * objectives[0],
+        "{objectives:?}"
+    );
+    let bad = run(&["plan", plan.to_str().unwrap(), "--linear-solver", "ma57"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--linear-solver"));
+}

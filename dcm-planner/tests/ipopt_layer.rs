@@ -4,8 +4,16 @@ mod common;
 
 use common::{Fault, Faulty, Hs071, Infeasible, Rosenbrock};
 use dcm_planner::ipopt::{
-    EvalError, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver, Status,
+    EvalError, LinearSolver, NlpProblem, OptionError, OptionValue, Options, SolveError, Solver,
+    Status,
 };
+
+/// Every test that solves runs with both linear solvers.
+const SOLVERS: [LinearSolver; 2] = [LinearSolver::Native, LinearSolver::Mumps];
+
+fn with(solver: LinearSolver) -> Options {
+    Options::builder().linear_solver(solver).build().unwrap()
+}
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -13,146 +21,179 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 
 #[test]
 fn hs071_matches_the_documented_solution() {
-    let options = Options::builder().tol(1e-10).build().unwrap();
-    let s = Solver::new(&options).solve(&mut Hs071).unwrap();
-    assert_eq!(s.status, Status::SolveSucceeded);
-    assert!(
-        close(s.objective, 17.0140171402, 1e-6),
-        "f* = {}",
-        s.objective
-    );
-    let x_star = [1.0, 4.7429996, 3.8211500, 1.3794083];
-    for (x, e) in s.x.iter().zip(x_star) {
-        assert!(close(*x, e, 1e-6), "x = {:?}", s.x);
+    for ls in SOLVERS {
+        let options = Options::builder()
+            .linear_solver(ls)
+            .tol(1e-10)
+            .build()
+            .unwrap();
+        let s = Solver::new(&options).solve(&mut Hs071).unwrap();
+        assert_eq!(s.status, Status::SolveSucceeded);
+        assert!(
+            close(s.objective, 17.0140171402, 1e-6),
+            "f* = {}",
+            s.objective
+        );
+        let x_star = [1.0, 4.7429996, 3.8211500, 1.3794083];
+        for (x, e) in s.x.iter().zip(x_star) {
+            assert!(close(*x, e, 1e-6), "x = {:?}", s.x);
+        }
+        assert!(
+            close(s.lambda[0], -0.5522937, 1e-6),
+            "lambda = {:?}",
+            s.lambda
+        );
+        assert!(
+            close(s.lambda[1], 0.1614686, 1e-6),
+            "lambda = {:?}",
+            s.lambda
+        );
+        assert!(
+            close(s.z_lower[0], 1.0878712, 1e-6),
+            "z_L = {:?}",
+            s.z_lower
+        );
+        assert!(s.z_upper.iter().all(|z| z.abs() < 1e-6));
+        assert!(s.iterations > 0 && s.history.len() == s.iterations + 1);
+        assert!(s.evaluations > 0);
+        assert!(close(s.g[0], 25.0, 1e-6) && close(s.g[1], 40.0, 1e-6));
     }
-    assert!(
-        close(s.lambda[0], -0.5522937, 1e-6),
-        "lambda = {:?}",
-        s.lambda
-    );
-    assert!(
-        close(s.lambda[1], 0.1614686, 1e-6),
-        "lambda = {:?}",
-        s.lambda
-    );
-    assert!(
-        close(s.z_lower[0], 1.0878712, 1e-6),
-        "z_L = {:?}",
-        s.z_lower
-    );
-    assert!(s.z_upper.iter().all(|z| z.abs() < 1e-6));
-    assert!(s.iterations > 0 && s.history.len() == s.iterations + 1);
-    assert!(s.evaluations > 0);
-    assert!(close(s.g[0], 25.0, 1e-6) && close(s.g[1], 40.0, 1e-6));
 }
 
 #[test]
 fn rosenbrock_without_constraints() {
-    let s = Solver::new(&Options::builder().tol(1e-12).build().unwrap())
+    for ls in SOLVERS {
+        let s = Solver::new(
+            &Options::builder()
+                .linear_solver(ls)
+                .tol(1e-12)
+                .build()
+                .unwrap(),
+        )
         .solve(&mut Rosenbrock { a: 1.0 })
         .unwrap();
-    assert!(
-        close(s.x[0], 1.0, 1e-6) && close(s.x[1], 1.0, 1e-6),
-        "{:?}",
-        s.x
-    );
-    assert!(s.objective < 1e-12);
-    assert!(s.lambda.is_empty());
+        assert!(
+            close(s.x[0], 1.0, 1e-6) && close(s.x[1], 1.0, 1e-6),
+            "{:?}",
+            s.x
+        );
+        assert!(s.objective < 1e-12);
+        assert!(s.lambda.is_empty());
+    }
 }
 
 #[test]
 fn an_infeasible_problem_reports_infeasibility() {
-    match Solver::new(&Options::default()).solve(&mut Infeasible) {
-        Err(SolveError::NotSolved { status, last }) => {
-            assert_eq!(status, Status::InfeasibleProblemDetected);
-            assert_eq!(last.status, status);
+    for ls in SOLVERS {
+        match Solver::new(&with(ls)).solve(&mut Infeasible) {
+            Err(SolveError::NotSolved { status, last }) => {
+                assert_eq!(status, Status::InfeasibleProblemDetected);
+                assert_eq!(last.status, status);
+            }
+            other => panic!("expected infeasibility, got {other:?}"),
         }
-        other => panic!("expected infeasibility, got {other:?}"),
     }
 }
 
 #[test]
 fn a_panicking_callback_ends_the_solve_with_an_error() {
-    for after in [1, 5] {
-        let mut p = Faulty::new(Hs071, Fault::PanicOnObjectiveCall(after));
-        match Solver::new(&Options::default()).solve(&mut p) {
-            Err(SolveError::CallbackPanicked(msg)) => {
-                assert!(msg.contains("objective exploded"), "{msg}")
+    for ls in SOLVERS {
+        for after in [1, 5] {
+            let mut p = Faulty::new(Hs071, Fault::PanicOnObjectiveCall(after));
+            match Solver::new(&with(ls)).solve(&mut p) {
+                Err(SolveError::CallbackPanicked(msg)) => {
+                    assert!(msg.contains("objective exploded"), "{msg}")
+                }
+                other => panic!("expected a caught panic, got {other:?}"),
             }
-            other => panic!("expected a caught panic, got {other:?}"),
+            // The solve stopped: the panicking callback was not called again.
+            assert_eq!(p.objective_calls, after);
         }
-        // The solve stopped: the panicking callback was not called again.
-        assert_eq!(p.objective_calls, after);
+        // The layer is usable afterwards.
+        assert!(Solver::new(&with(ls)).solve(&mut Hs071).is_ok());
     }
-    // The layer is usable afterwards.
-    assert!(Solver::new(&Options::default()).solve(&mut Hs071).is_ok());
 }
 
 #[test]
 fn an_evaluation_error_is_reported_not_solved() {
-    let mut failing = Faulty::new(
-        Rosenbrock { a: 1.0 },
-        Fault::ObjectiveFails("objective undefined here"),
-    );
-    match Solver::new(&Options::default()).solve(&mut failing) {
-        Err(SolveError::NotSolved { status, last }) => {
-            assert!(!status.is_optimal());
-            assert_eq!(
-                last.last_eval_error,
-                Some(EvalError("objective undefined here".into()))
-            );
+    for ls in SOLVERS {
+        let mut failing = Faulty::new(
+            Rosenbrock { a: 1.0 },
+            Fault::ObjectiveFails("objective undefined here"),
+        );
+        match Solver::new(&with(ls)).solve(&mut failing) {
+            Err(SolveError::NotSolved { status, last }) => {
+                assert!(!status.is_optimal());
+                assert_eq!(
+                    last.last_eval_error,
+                    Some(EvalError("objective undefined here".into()))
+                );
+            }
+            other => panic!("expected a failed solve, got {other:?}"),
         }
-        other => panic!("expected a failed solve, got {other:?}"),
     }
 }
 
 #[test]
 fn warm_start_from_the_optimum_needs_fewer_iterations() {
-    let options = Options::builder().tol(1e-10).build().unwrap();
-    let cold = Solver::new(&options).solve(&mut Hs071).unwrap();
-    let warm_options = Options::builder().tol(1e-10).mu_init(1e-9).build().unwrap();
-    let start = cold.warm_start();
-    let warm = Solver::new(&warm_options)
-        .warm_start(&start)
-        .solve(&mut Hs071)
-        .unwrap();
-    assert!(
-        warm.iterations < cold.iterations,
-        "warm {} vs cold {}",
-        warm.iterations,
-        cold.iterations
-    );
-    assert!(close(warm.objective, cold.objective, 1e-8));
+    for ls in SOLVERS {
+        let options = Options::builder()
+            .linear_solver(ls)
+            .tol(1e-10)
+            .build()
+            .unwrap();
+        let cold = Solver::new(&options).solve(&mut Hs071).unwrap();
+        let warm_options = Options::builder()
+            .linear_solver(ls)
+            .tol(1e-10)
+            .mu_init(1e-9)
+            .build()
+            .unwrap();
+        let start = cold.warm_start();
+        let warm = Solver::new(&warm_options)
+            .warm_start(&start)
+            .solve(&mut Hs071)
+            .unwrap();
+        assert!(
+            warm.iterations < cold.iterations,
+            "warm {} vs cold {}",
+            warm.iterations,
+            cold.iterations
+        );
+        assert!(close(warm.objective, cold.objective, 1e-8));
+    }
 }
 
 #[test]
 fn the_iteration_observer_sees_every_iteration_and_can_stop() {
-    let mut seen = Vec::new();
-    let mut observer = |s: &dcm_planner::ipopt::IterationStats| {
-        seen.push(s.iteration);
-        s.iteration < 2
-    };
-    let result = Solver::new(&Options::default())
-        .on_iteration(&mut observer)
-        .solve(&mut Hs071);
-    match result {
-        Err(SolveError::NotSolved { status, last }) => {
-            assert_eq!(status, Status::UserRequestedStop);
-            assert_eq!(last.iterations, 2);
-            // The last iterate, not the start, with its own objective and constraints.
-            let mut start = [0.0; 4];
-            Hs071.initial_point(&mut start);
-            assert_ne!(last.x, start);
-            let mut problem = Hs071;
-            assert_eq!(last.objective, problem.objective(&last.x).unwrap());
-            let mut g = [0.0; 2];
-            problem.constraints(&last.x, &mut g).unwrap();
-            assert_eq!(last.g, g);
-            assert!(last.objective != 0.0 && last.g.iter().all(|v| *v != 0.0));
+    for ls in SOLVERS {
+        let mut seen = Vec::new();
+        let mut observer = |s: &dcm_planner::ipopt::IterationStats| {
+            seen.push(s.iteration);
+            s.iteration < 2
+        };
+        let result = Solver::new(&with(ls))
+            .on_iteration(&mut observer)
+            .solve(&mut Hs071);
+        match result {
+            Err(SolveError::NotSolved { status, last }) => {
+                assert_eq!(status, Status::UserRequestedStop);
+                assert_eq!(last.iterations, 2);
+                // The last iterate, not the start, with its own objective and constraints.
+                let mut start = [0.0; 4];
+                Hs071.initial_point(&mut start);
+                assert_ne!(last.x, start);
+                let mut problem = Hs071;
+                assert_eq!(last.objective, problem.objective(&last.x).unwrap());
+                let mut g = [0.0; 2];
+                problem.constraints(&last.x, &mut g).unwrap();
+                assert_eq!(last.g, g);
+                assert!(last.objective != 0.0 && last.g.iter().all(|v| *v != 0.0));
+            }
+            other => panic!("expected a stop, got {other:?}"),
         }
-        other => panic!("expected a stop, got {other:?}"),
+        assert_eq!(seen, vec![0, 1, 2]);
     }
-    assert_eq!(seen, vec![0, 1, 2]);
 }
 
 #[test]
@@ -247,37 +288,120 @@ fn inconsistent_structures_are_rejected() {
 
 #[test]
 fn solves_from_eight_threads_at_once_are_all_exact() {
-    let options = Options::builder().tol(1e-12).build().unwrap();
-    // Sequential references first.
-    let reference: Vec<Vec<f64>> = (0..8)
-        .map(|i| {
-            Solver::new(&options)
-                .solve(&mut Rosenbrock {
-                    a: 0.5 + i as f64 * 0.25,
-                })
-                .unwrap()
-                .x
-        })
-        .collect();
-    let hs_reference = Solver::new(&options).solve(&mut Hs071).unwrap().x;
-    std::thread::scope(|scope| {
-        for i in 0..8 {
-            let options = &options;
-            let reference = &reference;
-            let hs_reference = &hs_reference;
-            scope.spawn(move || {
-                for round in 0..20 {
-                    if (i + round) % 4 == 0 {
-                        let s = Solver::new(options).solve(&mut Hs071).unwrap();
-                        assert_eq!(&s.x, hs_reference, "thread {i} round {round}");
-                    } else {
-                        let a = 0.5 + i as f64 * 0.25;
-                        let s = Solver::new(options).solve(&mut Rosenbrock { a }).unwrap();
-                        assert_eq!(s.x, reference[i], "thread {i} round {round}");
-                        assert!(close(s.x[0], a, 1e-6) && close(s.x[1], a * a, 1e-6));
+    for ls in SOLVERS {
+        let options = Options::builder()
+            .linear_solver(ls)
+            .tol(1e-12)
+            .build()
+            .unwrap();
+        // Sequential references first.
+        let reference: Vec<Vec<f64>> = (0..8)
+            .map(|i| {
+                Solver::new(&options)
+                    .solve(&mut Rosenbrock {
+                        a: 0.5 + i as f64 * 0.25,
+                    })
+                    .unwrap()
+                    .x
+            })
+            .collect();
+        let hs_reference = Solver::new(&options).solve(&mut Hs071).unwrap().x;
+        std::thread::scope(|scope| {
+            for i in 0..8 {
+                let options = &options;
+                let reference = &reference;
+                let hs_reference = &hs_reference;
+                scope.spawn(move || {
+                    for round in 0..20 {
+                        if (i + round) % 4 == 0 {
+                            let s = Solver::new(options).solve(&mut Hs071).unwrap();
+                            assert_eq!(&s.x, hs_reference, "thread {i} round {round}");
+                        } else {
+                            let a = 0.5 + i as f64 * 0.25;
+                            let s = Solver::new(options).solve(&mut Rosenbrock { a }).unwrap();
+                            assert_eq!(s.x, reference[i], "thread {i} round {round}");
+                            assert!(close(s.x[0], a, 1e-6) && close(s.x[1], a * a, 1e-6));
+                        }
                     }
-                }
-            });
-        }
+                });
+            }
+        });
+    }
+}
+
+/// Two solves on two threads wait for each other inside their first iteration callback:
+/// they meet only if neither holds a lock the other needs.
+fn solves_meet(solver: LinearSolver) -> bool {
+    use std::sync::{Condvar, Mutex};
+    let arrived = Mutex::new(0usize);
+    let all_here = Condvar::new();
+    let met: Vec<bool> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..2)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut met = false;
+                    let mut observer = |s: &dcm_planner::ipopt::IterationStats| {
+                        if s.iteration == 1 {
+                            let mut count = arrived.lock().unwrap();
+                            *count += 1;
+                            all_here.notify_all();
+                            let (_count, wait) = all_here
+                                .wait_timeout_while(count, std::time::Duration::from_secs(2), |c| {
+                                    *c < 2
+                                })
+                                .unwrap();
+                            met = !wait.timed_out();
+                        }
+                        true
+                    };
+                    Solver::new(&with(solver))
+                        .on_iteration(&mut observer)
+                        .solve(&mut Rosenbrock { a: 1.0 })
+                        .unwrap();
+                    met
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
+    met.iter().all(|m| *m)
+}
+
+#[test]
+fn native_solves_run_at_once_while_mumps_solves_take_turns() {
+    assert!(
+        solves_meet(LinearSolver::Native),
+        "native solves hold no lock"
+    );
+    // The negative control: the test can fail, and does where there is a lock.
+    assert!(
+        !solves_meet(LinearSolver::Mumps),
+        "MUMPS solves are serialised"
+    );
+}
+
+#[test]
+fn a_failing_native_factorization_ends_the_solve_with_a_linear_solver_status() {
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
+    let result = Solver::new(&with(LinearSolver::Native)).solve(&mut Hs071);
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
+    match result {
+        Err(SolveError::NotSolved { status, .. }) => {
+            assert!(status.is_linear_solver_failure(), "{status}")
+        }
+        other => panic!("expected a failed solve, got {other:?}"),
+    }
+    // MUMPS is not affected, and native works again once the fault is gone.
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
+    assert!(
+        Solver::new(&with(LinearSolver::Mumps))
+            .solve(&mut Hs071)
+            .is_ok()
+    );
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
+    assert!(
+        Solver::new(&with(LinearSolver::Native))
+            .solve(&mut Hs071)
+            .is_ok()
+    );
 }

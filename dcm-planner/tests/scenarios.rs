@@ -4,10 +4,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use dcm_planner::geometry::SupportRegion;
+use dcm_planner::ipopt::LinearSolver;
 use dcm_planner::ipopt::{NlpProblem, Status};
 use dcm_planner::plan::{Integrator, Plan};
 use dcm_planner::verify::verify;
-use dcm_planner::{PlanError, Planner, Trajectory, scenarios};
+use dcm_planner::{PlanError, Planner, PlannerSettings, Trajectory, scenarios};
 
 fn plan_and_check(name: &str, plan: &Plan) -> Trajectory {
     let t = Planner::default()
@@ -205,13 +206,7 @@ fn an_unstoppable_push_returns_the_solvers_status() {
     plan.validate().expect("the plan itself is well formed");
     match Planner::default().plan(&plan) {
         Err(PlanError::NotSolved { status, .. }) => {
-            assert!(!status.is_optimal());
-            assert!(matches!(
-                status,
-                Status::InfeasibleProblemDetected
-                    | Status::RestorationFailed
-                    | Status::MaximumIterationsExceeded
-            ));
+            assert_eq!(status, Status::InfeasibleProblemDetected);
         }
         other => panic!("expected the solver's failure, got {other:?}"),
     }
@@ -229,30 +224,101 @@ fn invalid_plans_fail_before_solving() {
 
 #[test]
 fn concurrent_plans_from_many_threads_agree_with_sequential_ones() {
+    // 8 threads × 20 rounds on the native solver, which holds no lock: bit for bit the
+    // trajectories of a sequential run.
     let plans = [
         scenarios::paper_stairs(),
         scenarios::turning_walk(),
         scenarios::lateral_step(),
         scenarios::flat_walk(),
     ];
+    let planner = Planner::default();
+    assert_eq!(planner.settings().linear_solver, LinearSolver::Native);
     let expected: Vec<_> = plans
         .iter()
-        .map(|p| Planner::default().plan(p).unwrap().nodes)
+        .map(|p| planner.plan(p).unwrap().nodes)
         .collect();
     std::thread::scope(|s| {
-        for i in 0..4 {
-            let (plans, expected) = (&plans, &expected);
+        for i in 0..8 {
+            let (plans, expected, planner) = (&plans, &expected, &planner);
             s.spawn(move || {
-                for round in 0..3 {
+                for round in 0..20 {
                     let j = (i + round) % 4;
-                    assert_eq!(
-                        Planner::default().plan(&plans[j]).unwrap().nodes,
-                        expected[j]
-                    );
+                    let t = planner.plan(&plans[j]).unwrap();
+                    assert_eq!(t.report.linear_solver, LinearSolver::Native);
+                    assert_eq!(t.nodes, expected[j], "thread {i} round {round}");
                 }
             });
         }
     });
+}
+
+fn with_solver(solver: LinearSolver) -> Planner {
+    Planner::new(PlannerSettings {
+        linear_solver: solver,
+        ..PlannerSettings::default()
+    })
+}
+
+#[test]
+fn native_and_mumps_reach_the_same_optimum_on_every_scenario() {
+    let plans = [
+        ("paper stairs", scenarios::paper_stairs()),
+        ("flat walk", scenarios::flat_walk()),
+        ("stairs down", scenarios::stairs_down()),
+        ("turning walk", scenarios::turning_walk()),
+        ("lateral step", scenarios::lateral_step()),
+        ("standing still", scenarios::standing_still()),
+        ("long walk", scenarios::long_walk()),
+    ];
+    for (name, plan) in plans {
+        for integrator in [Integrator::Euler, Integrator::Exact] {
+            let mut plan = plan.clone();
+            plan.integrator = integrator;
+            let native = with_solver(LinearSolver::Native).plan(&plan).unwrap();
+            let mumps = with_solver(LinearSolver::Mumps).plan(&plan).unwrap();
+            assert_eq!(native.report.status, mumps.report.status, "{name}");
+            assert_eq!(
+                (native.report.linear_solver, native.report.fallback_from),
+                (LinearSolver::Native, None),
+                "{name}: the native solver's own solution"
+            );
+            assert_eq!(mumps.report.linear_solver, LinearSolver::Mumps);
+            let (a, b) = (native.report.objective, mumps.report.objective);
+            assert!(
+                (a - b).abs() <= 1e-8 * a.abs().max(b.abs()).max(1e-6),
+                "{name} {integrator:?}: objective {a} vs {b}"
+            );
+            assert!(verify(&plan, &native).max() <= 1e-6, "{name}");
+        }
+    }
+    for solver in [LinearSolver::Native, LinearSolver::Mumps] {
+        match with_solver(solver).plan(&scenarios::unstoppable_push()) {
+            Err(PlanError::NotSolved { status, .. }) => {
+                assert_eq!(status, Status::InfeasibleProblemDetected, "{solver:?}")
+            }
+            other => panic!("{solver:?}: expected infeasibility, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_failing_native_solver_falls_back_to_mumps_and_says_so() {
+    let plan = scenarios::paper_stairs();
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
+    let t = Planner::default().plan(&plan);
+    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
+    let t = t.expect("MUMPS plans it");
+    assert_eq!(t.report.linear_solver, LinearSolver::Mumps);
+    assert!(
+        t.report
+            .fallback_from
+            .is_some_and(|s| s.is_linear_solver_failure()),
+        "{:?}",
+        t.report.fallback_from
+    );
+    let direct = with_solver(LinearSolver::Mumps).plan(&plan).unwrap();
+    assert_eq!(t.nodes, direct.nodes);
 }
 
 #[test]

@@ -80,12 +80,15 @@ impl Status {
         matches!(self, Self::SolveSucceeded | Self::SolvedToAcceptableLevel)
     }
 
-    /// Whether the status is one a failing linear solver causes (no step could be computed,
-    /// or Ipopt failed inside): worth a retry with another solver.
+    /// Whether the status is one a failing linear solver causes: no step could be computed,
+    /// Ipopt failed inside, or (when every factorization fails, Ipopt falls back to its
+    /// restoration phase, which then fails too) the restoration failed. Worth one retry with
+    /// another solver.
     pub fn is_linear_solver_failure(self) -> bool {
         matches!(
             self,
             Self::ErrorInStepComputation
+                | Self::RestorationFailed
                 | Self::UnrecoverableException
                 | Self::NonIpoptExceptionThrown
                 | Self::InsufficientMemory

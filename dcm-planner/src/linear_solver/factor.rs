@@ -314,7 +314,8 @@ impl Analysis {
                             acc += ys[q][c] * dm[q][m];
                         }
                         lks[c][m] = acc;
-                        if (acc.is_nan() || acc.abs() > growth_limit) && !ordering.delayed[perm[ps]] {
+                        if (acc.is_nan() || acc.abs() > growth_limit) && !ordering.delayed[perm[ps]]
+                        {
                             grown.extend_from_slice(&perm[ps..ps + bs]);
                         }
                     }
@@ -349,7 +350,8 @@ impl Analysis {
             if bk == 1 {
                 let pivot = d[0];
                 let row = perm[pk];
-                if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE) {
+                if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE)
+                {
                     if ordering.delayed[row] {
                         return Err(FactorError::Singular { rank: pk });
                     }

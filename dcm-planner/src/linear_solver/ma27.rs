@@ -36,6 +36,18 @@ const LEN_INFO: usize = 20;
 pub const IPOPT_OPTIONS: [(&str, &str); 2] =
     [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
 
+thread_local! {
+    static FAIL_NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Fault injection for tests: the next `count` factorizations on this thread report an
+/// internal error (`INFO(1) = −99`), as a broken solver would. Ipopt runs its linear solver
+/// on the thread that called the solve.
+#[doc(hidden)]
+pub fn fail_next_factorizations(count: usize) {
+    FAIL_NEXT.with(|f| f.set(count));
+}
+
 /// Puts our entry points in Ipopt's MA27 slot, once per process (Ipopt then never loads
 /// HSL's library for MA27).
 pub fn register() {
@@ -319,6 +331,10 @@ pub unsafe extern "C" fn ma27bd(
     let (info, n, nz, la, liw, u) =
         unsafe { (ints_mut(info, LEN_INFO as i32), *n, *nz, *la, *liw, *cntl) };
     info.fill(0);
+    if FAIL_NEXT.with(|f| f.replace(f.get().saturating_sub(1))) > 0 {
+        info[0] = INTERNAL_ERROR;
+        return;
+    }
     if n < 1 {
         info[0] = -1;
         return;
