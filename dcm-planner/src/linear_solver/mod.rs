@@ -63,14 +63,19 @@ pub fn factorize(
     let wanting: Vec<usize> = small.into_iter().filter(|&i| !ordering.forced[i]).collect();
     let too_many_delays = ordering.delayed.iter().filter(|d| **d).count() > MAX_DELAYED.max(n / 50);
     if !wanting.is_empty() || too_many_delays {
-        // New rows to pair (the matrix changed its character): pair afresh, and forget the
-        // delays that the old pairing needed.
+        // New rows to pair: pair afresh, keeping the delays the values asked for before
+        // (the next matrix is alike), unless they have piled up.
         let mut forced = ordering.forced.clone();
         for &i in &wanting {
             forced[i] = true;
         }
         let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
-        *ordering = ordering::order(matrix, &partner, forced, vec![false; n]);
+        let delayed = if too_many_delays {
+            vec![false; n]
+        } else {
+            ordering.delayed.clone()
+        };
+        *ordering = ordering::order(matrix, &partner, forced, delayed);
     }
     let mut kept: Option<(Factor, Ordering)> = None;
     for _ in 0..ATTEMPTS {
