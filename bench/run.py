@@ -1,11 +1,14 @@
-"""Side-by-side benchmark: dcm-plan against CasADi + IPOPT on the same NLPs, in one run.
+"""Side-by-side benchmark: dcm-plan with its native linear solver and with MUMPS, against
+CasADi + IPOPT on the same NLPs, in one run.
 
 For the paper's scenario and flat walks of N = 40 ... 1280 intervals it
   1. exports each plan's NLP data (examples/export_nlp.rs) and solves the same NLP with
      CasADi + its bundled IPOPT (casadi_dcm.py), timing the build and the solve;
-  2. times our library (examples/bench_library.rs: validation, transcription, solve, check);
-  3. times the whole `dcm-plan plan` process, YAML to CSV, and reads its peak RSS;
-  4. checks that both reach the same optimum (objective within 1e-6 relative) before it
+  2. times our library with each linear solver (examples/bench_library.rs: validation,
+     transcription, solve, check; and plans per second on one and on two threads);
+  3. times the whole `dcm-plan plan` process, YAML to CSV, with each linear solver, and reads
+     its peak RSS; reads the factorizations' count and time from Ipopt's own log;
+  4. checks that all three reach the same optimum (objective within 1e-6 relative) before it
      reports any time, and prints a Markdown table of medians.
 
 Usage: python3 bench/run.py [--repeats R] [--sizes 40,80,...]  (bench/run.sh sets it up)
@@ -29,12 +32,12 @@ def run(cmd, **kw):
     return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw).stdout
 
 
-def cli_once(plan, out):
+def cli_once(plan, out, solver):
     """Wall time and peak RSS (KiB) of one `dcm-plan plan` process."""
     started = time.perf_counter()
     pid = os.posix_spawn(
         os.path.join(RELEASE, "dcm-plan"),
-        ["dcm-plan", "plan", plan, "-o", out, "--quiet"],
+        ["dcm-plan", "plan", plan, "-o", out, "--quiet", "--linear-solver", solver],
         os.environ,
     )
     _, status, usage = os.wait4(pid, 0)
@@ -42,6 +45,26 @@ def cli_once(plan, out):
     if os.waitstatus_to_exitcode(status) != 0:
         raise SystemExit(f"dcm-plan failed on {plan}")
     return elapsed, usage.ru_maxrss
+
+
+def factorizations(plan, work, solver):
+    """(count, median seconds per factorization) from Ipopt's log of one solve: the count
+    from print level 6, the time from the timing statistics of a print-level-5 run."""
+    log = os.path.join(work, "ipopt.log")
+    out = os.path.join(work, "f.csv")
+    base = [os.path.join(RELEASE, "dcm-plan"), "plan", plan, "-o", out, "-q", "--linear-solver", solver, "--ipopt-log", log]
+    run(base + ["--print-level", "6"])
+    with open(log) as fh:
+        text = fh.read()
+    count = text.count("Factorization successful") + text.count("Factorization failed")
+    times = []
+    for _ in range(3):
+        run(base + ["--print-level", "5"])
+        with open(log) as fh:
+            for line in fh:
+                if line.strip().startswith("LinearSystemFactorization."):
+                    times.append(float(line.split("wall:")[1].split(")")[0]))
+    return count, statistics.median(times) / max(count, 1)
 
 
 def machine():
@@ -78,33 +101,33 @@ def main():
         with open(nlp, "w") as fh:
             fh.write(run([os.path.join(RELEASE, "examples", "export_nlp"), plan]))
         casadi = json.loads(run([args.python, os.path.join(ROOT, "bench", "casadi_dcm.py"), nlp, str(args.repeats)]))
-        ours = json.loads(run([os.path.join(RELEASE, "examples", "bench_library"), plan, str(args.repeats)]))
-        rel = abs(ours["objective"] - casadi["objective"]) / max(abs(casadi["objective"]), 1e-12)
-        if casadi["status"] != "Solve_Succeeded" or rel > 1e-6:
-            raise SystemExit(
-                f"{name}: the optima differ (ours {ours['objective']!r}, CasADi {casadi['objective']!r}, "
-                f"relative {rel:.2e}, CasADi status {casadi['status']}); no times reported"
-            )
-        out = os.path.join(work, "out.csv")
-        cli = [cli_once(plan, out) for _ in range(args.repeats)]
-        cli_s = statistics.median(t for t, _ in cli)
-        rss = max(r for _, r in cli)
+        ours = {}
+        for solver in ("native", "mumps"):
+            lib = json.loads(run([os.path.join(RELEASE, "examples", "bench_library"), plan, str(args.repeats), solver]))
+            rel = abs(lib["objective"] - casadi["objective"]) / max(abs(casadi["objective"]), 1e-12)
+            if casadi["status"] != "Solve_Succeeded" or rel > 1e-6:
+                raise SystemExit(
+                    f"{name}: the optima differ (ours with {solver} {lib['objective']!r}, CasADi {casadi['objective']!r}, "
+                    f"relative {rel:.2e}, CasADi status {casadi['status']}); no times reported"
+                )
+            out = os.path.join(work, "out.csv")
+            cli = [cli_once(plan, out, solver) for _ in range(args.repeats)]
+            count, per = factorizations(plan, work, solver)
+            ours[solver] = dict(lib=lib, rel=rel, cli=statistics.median(t for t, _ in cli), rss=max(r for _, r in cli), factorizations=count, per_factorization=per)
         casadi_total = casadi["build_s"] + casadi["solve_s"]
+        n, m = ours["native"], ours["mumps"]
         rows.append(
             dict(
                 name=name,
-                nodes=ours["nodes"],
-                iters=(ours["iterations"], casadi["iterations"]),
-                rel=rel,
+                nodes=n["lib"]["nodes"],
+                iters=(n["lib"]["iterations"], m["lib"]["iterations"], casadi["iterations"]),
+                rel=max(n["rel"], m["rel"]),
                 casadi_build=casadi["build_s"],
                 casadi_solve=casadi["solve_s"],
-                ours_plan=ours["plan_s"],
-                ours_solve=ours["solve_s"],
-                ours_cb=ours["callbacks_s"] + ours["setup_s"],
-                cli=cli_s,
-                rss=rss,
-                speedup_cli=casadi_total / cli_s,
-                speedup_lib=casadi_total / ours["plan_s"],
+                native=n,
+                mumps=m,
+                speedup_cli=casadi_total / n["cli"],
+                speedup_lib=casadi_total / n["lib"]["plan_s"],
                 casadi_version=casadi["ipopt"],
             )
         )
@@ -113,20 +136,24 @@ def main():
     ms = lambda s: f"{s * 1e3:.1f}"
     print(f"Machine: {machine()}; {args.repeats} repeats, medians; CasADi {rows[0]['casadi_version']} (its bundled IPOPT).")
     print()
-    print("| plan | nodes | iterations (ours / CasADi) | objective rel. diff | CasADi build ms | CasADi solve ms | our plan ms (library) | our callbacks + setup | our CLI ms (process) | CLI speed-up vs CasADi build+solve | library speed-up | our peak RSS MiB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| plan | nodes | iterations (native / MUMPS / CasADi) | objective rel. diff | CasADi build + solve ms | CasADi solve ms | our solve ms, native / MUMPS | native solve / CasADi solve | per factorization µs, native / MUMPS (count) | our plan ms (library), native / MUMPS | our CLI ms (process), native / MUMPS | CLI speed-up vs CasADi build+solve | plans/s native, 1 → 2 threads | plans/s MUMPS, 1 → 2 threads | peak RSS MiB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
+        n, m = r["native"], r["mumps"]
         print(
-            f"| {r['name']} | {r['nodes']} | {r['iters'][0]} / {r['iters'][1]} | {r['rel']:.1e} | {ms(r['casadi_build'])} | "
-            f"{ms(r['casadi_solve'])} | {ms(r['ours_plan'])} | {100 * r['ours_cb'] / r['ours_plan']:.1f} % | {ms(r['cli'])} | "
-            f"{r['speedup_cli']:.1f}× | {r['speedup_lib']:.1f}× | {r['rss'] / 1024:.1f} |"
+            f"| {r['name']} | {r['nodes']} | {r['iters'][0]} / {r['iters'][1]} / {r['iters'][2]} | {r['rel']:.1e} | "
+            f"{ms(r['casadi_build'] + r['casadi_solve'])} | {ms(r['casadi_solve'])} | {ms(n['lib']['solve_s'])} / {ms(m['lib']['solve_s'])} | "
+            f"{n['lib']['solve_s'] / r['casadi_solve']:.2f} | {n['per_factorization'] * 1e6:.0f} / {m['per_factorization'] * 1e6:.0f} ({n['factorizations']} / {m['factorizations']}) | "
+            f"{ms(n['lib']['plan_s'])} / {ms(m['lib']['plan_s'])} | {ms(n['cli'])} / {ms(m['cli'])} | {r['speedup_cli']:.1f}× | "
+            f"{n['lib']['plans_per_s_1']:.1f} → {n['lib']['plans_per_s_2']:.1f} ({n['lib']['plans_per_s_2'] / n['lib']['plans_per_s_1']:.2f}×) | "
+            f"{m['lib']['plans_per_s_1']:.1f} → {m['lib']['plans_per_s_2']:.1f} ({m['lib']['plans_per_s_2'] / m['lib']['plans_per_s_1']:.2f}×) | {n['rss'] / 1024:.1f} |"
         )
     walks = [r for r in rows if r["name"].startswith("walk")]
     if len(walks) >= 2:
         print()
         print(
-            f"Growth: the {walks[-1]['name']} plan costs {walks[-1]['ours_plan'] / walks[0]['ours_plan']:.1f}× the "
-            f"{walks[0]['name']} one (library), {walks[-1]['cli'] / walks[0]['cli']:.1f}× (CLI process)."
+            f"Growth (native): the {walks[-1]['name']} plan costs {walks[-1]['native']['lib']['plan_s'] / walks[0]['native']['lib']['plan_s']:.1f}× the "
+            f"{walks[0]['name']} one (library), {walks[-1]['native']['cli'] / walks[0]['native']['cli']:.1f}× (CLI process)."
         )
 
 

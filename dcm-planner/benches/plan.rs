@@ -1,12 +1,13 @@
 //! The library's plan time (validation, transcription, solve, independent check) on the
-//! paper's scenario and on flat walks of 40 to 1280 intervals, and the cost of one round of
+//! paper's scenario and on flat walks of 40 to 1280 intervals with the native linear solver,
+//! the paper's and the 1280-interval walk with MUMPS beside them, and the cost of one round of
 //! NLP callbacks at the largest size.
 //!
 //! `cargo bench -p dcm-planner --bench plan`
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use dcm_planner::ipopt::NlpProblem;
-use dcm_planner::{Planner, scenarios};
+use dcm_planner::ipopt::{LinearSolver, NlpProblem};
+use dcm_planner::{Planner, PlannerSettings, scenarios};
 use std::hint::black_box;
 
 fn plan_time(c: &mut Criterion) {
@@ -16,6 +17,18 @@ fn plan_time(c: &mut Criterion) {
     let paper = scenarios::paper_stairs();
     group.bench_function("paper_stairs", |b| {
         b.iter(|| planner.plan(black_box(&paper)).unwrap())
+    });
+    // The same plans with Debian's MUMPS under Ipopt, side by side.
+    let mumps = Planner::new(PlannerSettings {
+        linear_solver: LinearSolver::Mumps,
+        ..PlannerSettings::default()
+    });
+    group.bench_function("paper_stairs_mumps", |b| {
+        b.iter(|| mumps.plan(black_box(&paper)).unwrap())
+    });
+    let long = scenarios::walk_with_intervals(1280);
+    group.bench_function("walk_1280_mumps", |b| {
+        b.iter(|| mumps.plan(black_box(&long)).unwrap())
     });
     for n in [40, 80, 160, 320, 640, 1280] {
         let plan = scenarios::walk_with_intervals(n);

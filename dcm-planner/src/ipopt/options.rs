@@ -288,11 +288,19 @@ impl Options {
         };
         out.push(("option_file_name".to_string(), Str(file)));
         match self.linear_solver {
-            LinearSolver::Native => out.extend(
-                crate::linear_solver::ma27::IPOPT_OPTIONS
-                    .iter()
-                    .map(|(name, value)| (name.to_string(), Str(value.to_string()))),
-            ),
+            LinearSolver::Native => {
+                use crate::linear_solver::ma27::{IPOPT_INIT_FACTORS, IPOPT_OPTIONS};
+                out.extend(
+                    IPOPT_OPTIONS
+                        .iter()
+                        .map(|(name, value)| (name.to_string(), Str(value.to_string()))),
+                );
+                out.extend(
+                    IPOPT_INIT_FACTORS
+                        .iter()
+                        .map(|(name, value)| (name.to_string(), Num(*value))),
+                );
+            }
             LinearSolver::Mumps => out.push(("linear_solver".to_string(), Str("mumps".into()))),
         }
         out.extend(self.raw.iter().cloned());

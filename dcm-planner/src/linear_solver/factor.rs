@@ -43,6 +43,13 @@ pub enum FactorError {
     },
     /// The factor's sizes exceed 32-bit indices.
     TooLarge,
+    /// The factor needs more room than it was given.
+    TooSmall {
+        /// Integers needed.
+        ints: usize,
+        /// Reals needed.
+        reals: usize,
+    },
 }
 
 /// A pivot is zero when it is below this fraction of the terms it was summed from (its

@@ -36,6 +36,11 @@ const LEN_INFO: usize = 20;
 pub const IPOPT_OPTIONS: [(&str, &str); 2] =
     [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
 
+/// The room Ipopt gives `IW` and `A` beyond what the analysis asks for (its defaults are 5,
+/// which for our exact sizes only costs memory: 81 MiB instead of 45 at 1280 intervals).
+pub const IPOPT_INIT_FACTORS: [(&str, f64); 2] =
+    [("ma27_liw_init_factor", 2.0), ("ma27_la_init_factor", 2.0)];
+
 thread_local! {
     static FAIL_NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
@@ -112,8 +117,9 @@ fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]
     let ordering = super::pattern_ordering(&matrix);
     write_ordering(&ordering, ikeep);
     let (ints, reals) = super::factor::Analysis::new(&matrix, &ordering).factor_len();
-    // Room for the pairs the values may ask for (they merge rows, which adds fill).
-    let (ints, reals) = (2 * ints + n, 2 * reals + n);
+    // Exact for the pattern's order; Ipopt multiplies by its `ma27_*_init_factor`s, and the
+    // pairs and delays the values may ask for are met by −3/−4 and more memory.
+    let (ints, reals) = (ints + n, reals + n);
     match (i32::try_from(reals), i32::try_from(ints)) {
         (Ok(r), Ok(i)) => {
             info[4] = r;
@@ -149,7 +155,8 @@ fn factorize(
             .filter_map(|(e, &v)| e.map(|(r, c)| (r, c, v))),
     );
     let mut ordering = read_ordering(ikeep, n);
-    let result = super::factorize(&matrix, &mut ordering, pivot_tolerance);
+    let result =
+        super::factorize_within(&matrix, &mut ordering, pivot_tolerance, (iw.len(), a.len()));
     if let Some(dir) = std::env::var_os("DCM_LDL_DUMP") {
         use std::io::Write;
         static COUNT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
@@ -186,6 +193,15 @@ fn factorize(
                 info[14] = i32::try_from(factor.view().negative_eigenvalues()).unwrap_or(i32::MAX);
                 return Some(i32::try_from(n).unwrap_or(i32::MAX));
             }
+        }
+        // Checked before any numeric work: Ipopt gives more memory and calls again.
+        Err(FactorError::TooSmall { ints, .. }) if ints > iw.len() => {
+            info[0] = -3;
+            info[1] = i32::try_from(ints).unwrap_or(i32::MAX);
+        }
+        Err(FactorError::TooSmall { reals, .. }) => {
+            info[0] = -4;
+            info[1] = i32::try_from(reals).unwrap_or(i32::MAX);
         }
         Err(FactorError::Singular { rank }) => {
             info[0] = 3;

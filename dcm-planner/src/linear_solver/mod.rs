@@ -52,6 +52,17 @@ pub fn factorize(
     ordering: &mut Ordering,
     pivot_tolerance: f64,
 ) -> Result<Factor, FactorError> {
+    factorize_within(matrix, ordering, pivot_tolerance, (usize::MAX, usize::MAX))
+}
+
+/// [`factorize`] into at most `capacity = (integers, reals)`: a factor that would not fit is
+/// not computed ([`FactorError::TooSmall`]).
+pub fn factorize_within(
+    matrix: &SymmetricMatrix,
+    ordering: &mut Ordering,
+    pivot_tolerance: f64,
+    capacity: (usize, usize),
+) -> Result<Factor, FactorError> {
     let n = matrix.n();
     let scales = matrix.row_scales();
     let small: Vec<usize> = (0..n)
@@ -80,6 +91,10 @@ pub fn factorize(
     let mut kept: Option<(Factor, Ordering)> = None;
     for _ in 0..ATTEMPTS {
         let analysis = factor::Analysis::new(matrix, ordering);
+        let (ints, reals) = analysis.factor_len();
+        if ints > capacity.0 || reals > capacity.1 {
+            return Err(FactorError::TooSmall { ints, reals });
+        }
         let rows = match analysis.factorize(ordering, pivot_tolerance, &scales) {
             Ok(f) if f.grown.is_empty() => return Ok(f),
             // Usable, with growth: kept in case delaying its rows does not do better.
