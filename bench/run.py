@@ -48,8 +48,10 @@ def cli_once(plan, out, solver):
 
 
 def factorizations(plan, work, solver):
-    """(count, median seconds per factorization) from Ipopt's log of one solve: the count
-    from print level 6, the time from the timing statistics of a print-level-5 run."""
+    """(count, median seconds of linear algebra per factorization) from Ipopt's log of one
+    solve: the count from print level 6, the time from the timing statistics of a
+    print-level-5 run. The time is `StdAugSystemSolverMultiSolve` (each factorization with
+    its solves): Ipopt 3.11 does not time MUMPS's factorization apart from its solves."""
     log = os.path.join(work, "ipopt.log")
     out = os.path.join(work, "f.csv")
     base = [os.path.join(RELEASE, "dcm-plan"), "plan", plan, "-o", out, "-q", "--linear-solver", solver, "--ipopt-log", log]
@@ -62,7 +64,7 @@ def factorizations(plan, work, solver):
         run(base + ["--print-level", "5"])
         with open(log) as fh:
             for line in fh:
-                if line.strip().startswith("LinearSystemFactorization."):
+                if line.strip().startswith("StdAugSystemSolverMultiSolve."):
                     times.append(float(line.split("wall:")[1].split(")")[0]))
     return count, statistics.median(times) / max(count, 1)
 
@@ -136,7 +138,7 @@ def main():
     ms = lambda s: f"{s * 1e3:.1f}"
     print(f"Machine: {machine()}; {args.repeats} repeats, medians; CasADi {rows[0]['casadi_version']} (its bundled IPOPT).")
     print()
-    print("| plan | nodes | iterations (native / MUMPS / CasADi) | objective rel. diff | CasADi build + solve ms | CasADi solve ms | our solve ms, native / MUMPS | native solve / CasADi solve | per factorization µs, native / MUMPS (count) | our plan ms (library), native / MUMPS | our CLI ms (process), native / MUMPS | CLI speed-up vs CasADi build+solve | plans/s native, 1 → 2 threads | plans/s MUMPS, 1 → 2 threads | peak RSS MiB |")
+    print("| plan | nodes | iterations (native / MUMPS / CasADi) | objective rel. diff | CasADi build + solve ms | CasADi solve ms | our solve ms, native / MUMPS | native solve / CasADi solve | linear algebra µs per factorization, native / MUMPS (count) | our plan ms (library), native / MUMPS | our CLI ms (process), native / MUMPS | CLI speed-up vs CasADi build+solve | plans/s native, 1 → 2 threads | plans/s MUMPS, 1 → 2 threads | peak RSS MiB |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         n, m = r["native"], r["mumps"]

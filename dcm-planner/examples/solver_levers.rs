@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p dcm-planner --example solver_levers -- [REPEATS [name=value,... ...]]`
 
-use dcm_planner::ipopt::{MuStrategy, OptionValue, Options};
+use dcm_planner::ipopt::{LinearSolver, MuStrategy, OptionValue, Options};
 use dcm_planner::{InitialGuess, Planner, PlannerSettings, scenarios};
 use std::time::Instant;
 
@@ -23,6 +23,10 @@ fn main() {
     let mut variants: Vec<(&str, Options)> = vec![
         (
             "monotone, mu_init 1e-3 (default)",
+            PlannerSettings::default().ipopt,
+        ),
+        (
+            "monotone, mu_init 1e-3, MUMPS instead of the native solver",
             PlannerSettings::default().ipopt,
         ),
         (
@@ -97,6 +101,12 @@ fn main() {
                 name,
                 PlannerSettings {
                     ipopt,
+                    // MUMPS's own options only mean something with MUMPS under Ipopt.
+                    linear_solver: if name.contains("mumps") || name.contains("MUMPS") {
+                        LinearSolver::Mumps
+                    } else {
+                        LinearSolver::Native
+                    },
                     ..PlannerSettings::default()
                 },
             )
