@@ -6,16 +6,7 @@ use dcm_planner::{Planner, scenarios};
 
 fn main() {
     let planner = Planner::default();
-    let all = [
-        ("paper stairs", scenarios::paper_stairs()),
-        ("flat walk", scenarios::flat_walk()),
-        ("stairs down", scenarios::stairs_down()),
-        ("turning walk", scenarios::turning_walk()),
-        ("lateral step", scenarios::lateral_step()),
-        ("standing still", scenarios::standing_still()),
-        ("long walk", scenarios::long_walk()),
-    ];
-    for (name, plan) in all {
+    for (name, plan) in scenarios::all_feasible() {
         match planner.plan(&plan) {
             Ok(t) => println!(
                 "{name:>15}: {} nodes, {} iterations, objective {:.6}, solve {:.1} ms (callbacks {:.1} ms), max violation {:.1e}",

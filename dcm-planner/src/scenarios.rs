@@ -122,6 +122,19 @@ impl Walk {
     }
 }
 
+/// Every feasible bundled scenario with its name, in the order the README lists them.
+pub fn all_feasible() -> Vec<(&'static str, Plan)> {
+    vec![
+        ("paper stairs", paper_stairs()),
+        ("flat walk", flat_walk()),
+        ("stairs down", stairs_down()),
+        ("turning walk", turning_walk()),
+        ("lateral step", lateral_step()),
+        ("standing still", standing_still()),
+        ("long walk", long_walk()),
+    ]
+}
+
 /// The paper's scenario: straight up three 5 cm stairs, 4 s at 0.1 s (40 intervals).
 pub fn paper_stairs() -> Plan {
     Walk {

@@ -262,16 +262,7 @@ fn with_solver(solver: LinearSolver) -> Planner {
 
 #[test]
 fn native_and_mumps_reach_the_same_optimum_on_every_scenario() {
-    let plans = [
-        ("paper stairs", scenarios::paper_stairs()),
-        ("flat walk", scenarios::flat_walk()),
-        ("stairs down", scenarios::stairs_down()),
-        ("turning walk", scenarios::turning_walk()),
-        ("lateral step", scenarios::lateral_step()),
-        ("standing still", scenarios::standing_still()),
-        ("long walk", scenarios::long_walk()),
-    ];
-    for (name, plan) in plans {
+    for (name, plan) in scenarios::all_feasible() {
         for integrator in [Integrator::Euler, Integrator::Exact] {
             let mut plan = plan.clone();
             plan.integrator = integrator;
