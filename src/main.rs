@@ -55,6 +55,9 @@ struct PlanArgs {
     /// Ipopt's print level for --ipopt-log, 0 to 12.
     #[arg(long, requires = "ipopt_log", default_value_t = 5, value_parser = clap::value_parser!(i32).range(0..=12))]
     print_level: i32,
+    /// Wall-time limit for the plan, in seconds: a plan not solved by then exits 1.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
+    time_limit: Option<f64>,
     /// Cap on the number of nodes; longer horizons are rejected as mistakes.
     #[arg(long, default_value_t = DEFAULT_MAX_NODES)]
     max_nodes: usize,
@@ -73,6 +76,13 @@ enum LinearSolverArg {
 enum IntegratorArg {
     Euler,
     Exact,
+}
+
+fn parse_time_limit(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
+        _ => Err(format!("expected a number of seconds > 0, got `{text}`")),
+    }
 }
 
 /// A failure with its exit code (spec §4).
@@ -157,6 +167,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
 
     let mut settings = PlannerSettings {
         max_nodes: args.max_nodes,
+        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
         linear_solver: match args.linear_solver {
             LinearSolverArg::Native => LinearSolver::Native,
             LinearSolverArg::Mumps => LinearSolver::Mumps,
@@ -187,10 +198,22 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
                 PlanError::Invalid(v) => {
                     usage(format!("{plan_name}: field `{}`: {}", v.field, v.message))
                 }
-                PlanError::NotSolved { status, iterations } => Failure {
+                PlanError::NotSolved {
+                    status,
+                    iterations,
+                    diagnosis,
+                } => Failure {
                     code: 1,
                     message: format!(
-                        "{plan_name}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations"
+                        "{plan_name}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations{}",
+                        diagnosis.map(|d| format!("; {d}")).unwrap_or_default()
+                    ),
+                },
+                PlanError::TimeLimit { limit, iterations } => Failure {
+                    code: 1,
+                    message: format!(
+                        "{plan_name}: ran out of time: no trajectory within the time limit of {} s (--time-limit); the solve stopped after {iterations} iterations",
+                        limit.as_secs_f64()
                     ),
                 },
                 other => Failure {
@@ -246,6 +269,10 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     commit
         .commit()
         .map_err(|message| Failure { code: 1, message })?;
+    // Implausible figures are named even with -q: the trajectory may not be followable.
+    for warning in trajectory.plausibility().warnings() {
+        eprintln!("dcm-plan: {plan_name}: warning: {warning}");
+    }
     if !args.quiet {
         let r = &trajectory.report;
         eprintln!(

@@ -96,6 +96,7 @@ pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, CsvError> {
 /// The summary object: the spec's fields and a few more.
 pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
     let r = &trajectory.report;
+    let figures = trajectory.plausibility();
     let value = serde_json::json!({
         "status": r.status.ipopt_name(),
         "objective": r.objective,
@@ -111,6 +112,11 @@ pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Ve
         "plan": plan_file,
         "ipopt_version": dcm_planner::ipopt::ipopt_version(),
         "linear_solver": r.linear_solver.name(),
+        "omega_range": figures.omega_range,
+        // JSON has no infinity: a CoM not above the eCMP anywhere is written as null.
+        "friction_ratio_max": figures.friction_ratio_max.is_finite().then_some(figures.friction_ratio_max),
+        "com_height_above_support": figures.com_height_above_support,
+        "implausible": figures.warnings(),
         "linear_solver_fallback": r.fallback_from.map(|s| s.ipopt_name()),
     });
     let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");

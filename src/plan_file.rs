@@ -1,7 +1,9 @@
 //! The footstep plan file (spec §2): YAML through serde, into the library's [`Plan`], with
 //! every error located at the file, field, line and column it concerns.
 
-use dcm_planner::plan::{Contact, Foot, InitialState, Integrator, Plan, Sole, Weights};
+use dcm_planner::plan::{
+    Contact, Foot, InitialState, Integrator, Limits, Plan, ReferenceSample, Sole, Weights,
+};
 use serde::Deserialize;
 use serde_saphyr::{Location, Spanned};
 use std::collections::HashMap;
@@ -51,6 +53,24 @@ struct PlanFile {
     initial_state: Option<Spanned<InitialStateFile>>,
     #[serde(default)]
     weights: Option<Spanned<WeightsFile>>,
+    #[serde(default)]
+    dcm_reference: Option<Spanned<Vec<Spanned<ReferenceSampleFile>>>>,
+    #[serde(default)]
+    limits: Option<Spanned<LimitsFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReferenceSampleFile {
+    t: Spanned<f64>,
+    dcm: Spanned<Vec3>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsFile {
+    #[serde(default)]
+    omega: Option<Spanned<[f64; 2]>>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -235,6 +255,8 @@ fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileErro
     if message.contains("untagged enum WeightValue") {
         message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
     }
+    // A `Spanned` list's items come as `value[0]`: the index belongs to the list's name.
+    let path = path.replace(".value[", "[");
     let mut field: String = path
         .split('.')
         .filter(|segment| !segment.is_empty() && *segment != "value" && *segment != "?")
@@ -345,6 +367,25 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
                 .dcm_velocity
                 .map(|v| at.take("initial_state.dcm_velocity", v).0),
             omega: s.omega.map(|v| at.take("initial_state.omega", v)),
+        };
+    }
+    if let Some(list) = raw.dcm_reference {
+        let list = at.take("dcm_reference", list);
+        let mut samples = Vec::with_capacity(list.len());
+        for (i, sample) in list.into_iter().enumerate() {
+            let p = format!("dcm_reference[{i}]");
+            let sample = at.take(&p, sample);
+            samples.push(ReferenceSample {
+                t: at.take(&format!("{p}.t"), sample.t),
+                dcm: at.take(&format!("{p}.dcm"), sample.dcm).0,
+            });
+        }
+        plan.dcm_reference = Some(samples);
+    }
+    if let Some(limits) = raw.limits {
+        let limits = at.take("limits", limits);
+        plan.limits = Limits {
+            omega: limits.omega.map(|o| at.take("limits.omega", o)),
         };
     }
     if let Some(w) = raw.weights {

@@ -29,7 +29,7 @@ pub fn svg(plan: &Plan, trajectory: &Trajectory) -> Result<String, String> {
         let (middle, bottom) = rest.split_vertically(HEIGHTS.1);
         top_view(&top, plan, trajectory).map_err(|e| e.to_string())?;
         heights(&middle, trajectory).map_err(|e| e.to_string())?;
-        frequency(&bottom, trajectory).map_err(|e| e.to_string())?;
+        frequency(&bottom, plan, trajectory).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(out)
@@ -154,10 +154,10 @@ fn heights(area: &Area, t: &Trajectory) -> DrawResult {
         ("eCMP z", RGBColor(200, 0, 200), |n| n.ecmp[2]),
         ("CoM z", RGBColor(230, 140, 0), |n| n.com[2]),
     ];
-    over_time(area, t, "Heights", "z [m]", &series)
+    over_time(area, t, "Heights", "z [m]", &series, &[])
 }
 
-fn frequency(area: &Area, t: &Trajectory) -> DrawResult {
+fn frequency(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
     let series: [Series; 2] = [
         ("ω", RGBColor(0, 0, 255), |n| n.omega),
         ("ω̇", RGBColor(220, 0, 0), |n| n.omega_dot),
@@ -168,22 +168,29 @@ fn frequency(area: &Area, t: &Trajectory) -> DrawResult {
         "Pendulum frequency ω and its rate ω̇",
         "ω [1/s], ω̇ [1/s²]",
         &series,
+        &plan
+            .limits
+            .omega
+            .map(|[lo, hi]| vec![("ω min", lo), ("ω max", hi)])
+            .unwrap_or_default(),
     )
 }
 
-/// A time chart of `series` with a legend.
+/// A time chart of `series` with a legend, and `bounds` drawn as grey horizontal lines.
 fn over_time(
     area: &Area,
     t: &Trajectory,
     caption: &str,
     y_label: &str,
     series: &[Series],
+    bounds: &[(&str, f64)],
 ) -> DrawResult {
     let times = range(t.nodes.iter().map(|n| n.t), 0.0);
     let values = t
         .nodes
         .iter()
-        .flat_map(|n| series.iter().map(move |(_, _, f)| f(n)));
+        .flat_map(|n| series.iter().map(move |(_, _, f)| f(n)))
+        .chain(bounds.iter().map(|(_, v)| *v));
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
         .margin(12)
@@ -195,6 +202,19 @@ fn over_time(
         .x_desc("t [s]")
         .y_desc(y_label)
         .draw()?;
+    let (t0, t1) = (t.nodes[0].t, t.nodes[t.nodes.len() - 1].t);
+    for &(name, value) in bounds {
+        let grey = RGBColor(120, 120, 120);
+        chart
+            .draw_series(LineSeries::new(
+                [(t0, value), (t1, value)],
+                grey.stroke_width(1),
+            ))?
+            .label(format!("{name} {value}"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], grey.stroke_width(1))
+            });
+    }
     for &(name, color, f) in series {
         chart
             .draw_series(LineSeries::new(

@@ -661,3 +661,179 @@ fn the_linear_solver_is_chosen_on_the_command_line_and_named_in_the_summary() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--linear-solver"));
 }
+
+#[test]
+fn references_and_limits_in_the_yaml_are_used_and_their_misuse_located() {
+    let with = |extra: &str| format!("{GOOD}{extra}");
+    rejects(
+        &with("dcm_reference: []\n"),
+        "dcm_reference",
+        Some((10, 16)),
+    );
+    rejects(
+        &with(
+            "dcm_reference:\n  - {t: 0.5, dcm: [0.0, 0.0, 0.53]}\n  - {t: 0.5, dcm: [0.0, 0.0, 0.53]}\n",
+        ),
+        "dcm_reference[1].t",
+        Some((12, 9)),
+    );
+    rejects(
+        &with("dcm_reference:\n  - {t: .nan, dcm: [0.0, 0.0, 0.53]}\n"),
+        "dcm_reference[0].t",
+        Some((11, 9)),
+    );
+    rejects(
+        &with("dcm_reference:\n  - {t: 0.0, dcm: [0.0, 0.53]}\n"),
+        "dcm_reference[0].dcm",
+        None,
+    );
+    rejects(
+        &with("dcm_reference:\n  - {t: 0.0, dcm: [0.0, 0.0, 0.53], v: 1}\n"),
+        "dcm_reference[0].v",
+        None,
+    );
+    rejects(
+        &with("limits:\n  omega: [5.0, 4.0]\n"),
+        "limits.omega",
+        Some((11, 10)),
+    );
+    rejects(
+        &with("limits:\n  omega: [0.0001, 5.0]\n"),
+        "limits.omega",
+        Some((11, 10)),
+    );
+    rejects(
+        &with("limits:\n  omega: [3.0, 4.0]\n"),
+        "limits.omega",
+        Some((11, 10)),
+    );
+    rejects(
+        &with("limits:\n  omega: [3.0, 5.0]\n  height: [0, 1]\n"),
+        "limits.height",
+        None,
+    );
+    rejects(
+        &with("limits:\n  omega: [3.0, 4.0]\ninitial_state: {omega: 4.5, dcm: [0.0, 0.0, 0.53]}\n"),
+        "initial_state.omega",
+        None,
+    );
+
+    // A good one: the CSV's reference is the samples' interpolation, the bounds hold, the
+    // summary's figures are the CSV's, and the plot draws the bounds.
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.yaml");
+    std::fs::write(
+        &plan,
+        with("dcm_reference:\n  - {t: 0.0, dcm: [0.0, 0.0, 0.53]}\n  - {t: 1.6, dcm: [0.2, 0.0, 0.56]}\nlimits:\n  omega: [4.0, 4.6]\n"),
+    )
+    .unwrap();
+    let (csv_path, json_path, svg_path) = (
+        dir.path().join("o.csv"),
+        dir.path().join("s.json"),
+        dir.path().join("p.svg"),
+    );
+    let out = run(&[
+        "plan",
+        plan.to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "--plot",
+        svg_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    let v = |row: &Vec<String>, i: usize| -> f64 { row[i].parse().unwrap() };
+    let (mut wmin, mut wmax, mut friction, mut hmin, mut hmax) =
+        (f64::MAX, f64::MIN, 0.0f64, f64::MAX, f64::MIN);
+    for (k, row) in rows.iter().enumerate() {
+        let t = v(row, 0);
+        let s = t / 1.6;
+        let expected = [0.2 * s, 0.0, 0.53 + 0.03 * s];
+        for (i, e) in expected.iter().enumerate() {
+            assert!((v(row, 4 + i) - e).abs() <= 1e-12, "ξ* at {t}");
+        }
+        let w = v(row, 7);
+        assert!((4.0 - 1e-8..=4.6 + 1e-8).contains(&w));
+        wmin = wmin.min(w);
+        wmax = wmax.max(w);
+        if k + 1 < rows.len() {
+            let d: Vec<f64> = (0..3).map(|i| v(row, 15 + i) - v(row, 12 + i)).collect();
+            friction = friction.max(d[0].hypot(d[1]) / d[2]);
+            hmin = hmin.min(d[2]);
+            hmax = hmax.max(d[2]);
+        }
+    }
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    let close =
+        |a: &serde_json::Value, b: f64| (a.as_f64().unwrap() - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert!(
+        close(&s["omega_range"][0], wmin) && close(&s["omega_range"][1], wmax),
+        "{}",
+        s["omega_range"]
+    );
+    assert!(
+        close(&s["friction_ratio_max"], friction),
+        "{} vs {friction}",
+        s["friction_ratio_max"]
+    );
+    assert!(
+        close(&s["com_height_above_support"][0], hmin)
+            && close(&s["com_height_above_support"][1], hmax)
+    );
+    assert_eq!(s["implausible"], serde_json::json!([]));
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    assert!(
+        svg.contains("ω min 4") && svg.contains("ω max 4.6"),
+        "the plot draws the bounds"
+    );
+}
+
+#[test]
+fn impossible_plans_exit_1_saying_where_and_a_time_limit_says_it_ran_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let wide = dir.path().join("wide_push.yaml");
+    std::fs::write(
+        &wide,
+        "com_height: 0.53\nsampling_time: 0.1\nfoot: {length: 0.2, width: 0.08}\ncontacts:\n  left:\n    - {position: [0.0, 0.75, 0.0], activation: 0.0, deactivation: 2.0}\n  right:\n    - {position: [0.0, -0.75, 0.0], activation: 0.0, deactivation: 2.0}\ninitial_state:\n  dcm: [0.0, 0.78, 0.53]\n  dcm_velocity: [0.0, 0.3, 0.0]\n",
+    )
+    .unwrap();
+    for plan in [example("unstoppable_push.yaml"), wide] {
+        let started = std::time::Instant::now();
+        let out = run(&["plan", plan.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("Infeasible_Problem_Detected"), "{err}");
+        assert!(
+            err.contains("cannot be kept over the feet") && err.contains("at t = ")
+                || err.contains("from t = "),
+            "{err}"
+        );
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(5),
+            "answered fast"
+        );
+    }
+    let long = example("long_walk.yaml");
+    let started = std::time::Instant::now();
+    let out = run(&["plan", long.to_str().unwrap(), "--time-limit", "0.02"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("ran out of time") && err.contains("0.02 s"),
+        "{err}"
+    );
+    assert!(
+        started.elapsed() < std::time::Duration::from_millis(1000),
+        "{:?}",
+        started.elapsed()
+    );
+    let bad = run(&["plan", long.to_str().unwrap(), "--time-limit", "soon"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--time-limit"));
+}

@@ -29,4 +29,7 @@ pub mod verify;
 pub use planner::{
     FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
 };
-pub use trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};
+pub use trajectory::{
+    PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility, SolveReport,
+    Trajectory, TrajectoryNode, integrate_com,
+};

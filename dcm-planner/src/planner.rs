@@ -23,11 +23,22 @@ pub enum PlanError {
     Invalid(#[from] ValidationError),
     /// Ipopt found no optimal trajectory.
     #[error(
-        "the solver found no optimal trajectory: Ipopt status {status} after {iterations} iterations"
+        "the solver found no optimal trajectory: Ipopt status {status} after {iterations} iterations{}",
+        diagnosis.as_ref().map(|d| format!("; {d}")).unwrap_or_default()
     )]
     NotSolved {
         /// Ipopt's status.
         status: Status,
+        /// Iterations made.
+        iterations: usize,
+        /// What the last iterate shows to make the plan impossible, where it shows it.
+        diagnosis: Option<String>,
+    },
+    /// The solve ran out of its wall-time limit ([`PlannerSettings::time_limit`]).
+    #[error("no trajectory within the time limit of {} s: the solve stopped after {iterations} iterations", limit.as_secs_f64())]
+    TimeLimit {
+        /// The limit.
+        limit: Duration,
         /// Iterations made.
         iterations: usize,
     },
@@ -61,6 +72,9 @@ pub struct PlannerSettings {
     pub verify_tolerance: f64,
     /// Where the solve starts.
     pub initial_guess: InitialGuess,
+    /// Wall time for the whole plan call; a solve still running then stops
+    /// ([`PlanError::TimeLimit`]). `None`: no limit but Ipopt's iteration cap.
+    pub time_limit: Option<Duration>,
     /// The sparse linear solver under Ipopt; overrides the one in `ipopt`. A native solve
     /// that fails as a linear-solver failure would ([`Status::ErrorInStepComputation`] and
     /// Ipopt's internal errors) is retried once with MUMPS.
@@ -82,14 +96,53 @@ impl Default for PlannerSettings {
                 .mu_strategy(MuStrategy::Monotone)
                 .mu_init(1e-3)
                 .expect_infeasible_problem(true)
+                // Every bundled plan needs 5 to 14 iterations: 100 leave room for hard plans
+                // and end a hopeless one at the paper's size in ~80 ms (12× a feasible
+                // solve) instead of seconds; raise it in `ipopt` for plans that need more.
+                .max_iter(100)
                 .build()
                 .expect("valid defaults"),
             max_nodes: crate::plan::DEFAULT_MAX_NODES,
             verify_tolerance: 1e-6,
             initial_guess: InitialGuess::Reference,
             linear_solver: LinearSolver::Native,
+            time_limit: None,
         }
     }
+}
+
+/// What the last iterate of a failed solve shows to make the plan impossible: where its eCMP
+/// is farthest outside the support of the feet on the ground, or which end condition fails.
+fn diagnose(plan: &Plan, last: &Trajectory) -> Option<String> {
+    let check = verify(plan, last);
+    const SHOWS: f64 = 1e-3;
+    if check.support > SHOWS {
+        let node = &last.nodes[check.support_node];
+        return Some(format!(
+            "the eCMP cannot stay in the support: at t = {:.3} s (node {}), with {} on the ground, the last iterate has it {:.3} m outside",
+            node.t,
+            check.support_node,
+            node.contacts.join("+"),
+            check.support
+        ));
+    }
+    if check.end > SHOWS {
+        return Some(format!(
+            "the walk cannot end at rest over the last support: the last iterate misses the end conditions by {:.3}",
+            check.end
+        ));
+    }
+    if check.dynamics > SHOWS {
+        let node = &last.nodes[check.dynamics_node];
+        return Some(format!(
+            "the DCM cannot be kept over the feet: from t = {:.3} s (node {}), with {} on the ground, the last iterate's DCM misses its step by {:.3} m, diverging from the eCMP the support allows",
+            node.t,
+            check.dynamics_node,
+            node.contacts.join("+"),
+            check.dynamics
+        ));
+    }
+    None
 }
 
 /// The NLP of a plan with what it was built from.
@@ -163,12 +216,17 @@ impl Planner {
         let omega_init = plan.initial_omega();
         let n = layout.len();
         let mut lower = vec![f64::NEG_INFINITY; n];
-        let upper = vec![f64::INFINITY; n];
+        let mut upper = vec![f64::INFINITY; n];
+        let [omega_min, omega_max] = plan
+            .limits
+            .omega
+            .unwrap_or([FREQUENCY_MINIMUM, f64::INFINITY]);
         let mut start = vec![0.0; n];
         let rest_height = plan.gravity / (omega_init * omega_init);
         let dcm_init = plan.initial_dcm().expect("validated");
         for k in 0..=grid.intervals {
-            lower[layout.omega(k)] = FREQUENCY_MINIMUM;
+            lower[layout.omega(k)] = omega_min.max(FREQUENCY_MINIMUM);
+            upper[layout.omega(k)] = omega_max;
             start[layout.omega(k)] = omega_init;
             let (dcm, vrp) = match self.settings.initial_guess {
                 InitialGuess::Reference => {
@@ -232,23 +290,54 @@ impl Planner {
                 .build()
                 .map_err(|e| PlanError::Solver(e.into()))
         };
+        let deadline = self.settings.time_limit.map(|limit| started + limit);
+        let solve = |solver: LinearSolver, nlp: &mut DcmNlp| {
+            let options = options(solver)?;
+            let mut s = Solver::new(&options);
+            if let Some(d) = deadline {
+                s = s.deadline(d);
+            }
+            Ok::<_, PlanError>(s.solve(nlp))
+        };
         let mut linear_solver = self.settings.linear_solver;
         let mut fallback_from = None;
-        let mut result = Solver::new(&options(linear_solver)?).solve(&mut t.nlp);
+        let mut result = solve(linear_solver, &mut t.nlp)?;
         if linear_solver == LinearSolver::Native
-            && let Err(SolveError::NotSolved { status, .. }) = &result
+            && let Err(SolveError::NotSolved { status, last }) = &result
             && status.is_linear_solver_failure()
+            && !last.timed_out
         {
             fallback_from = Some(*status);
             linear_solver = LinearSolver::Mumps;
-            result = Solver::new(&options(linear_solver)?).solve(&mut t.nlp);
+            result = solve(linear_solver, &mut t.nlp)?;
         }
         let solution = match result {
             Ok(s) => s,
+            Err(SolveError::NotSolved { last, .. }) if last.timed_out => {
+                return Err(PlanError::TimeLimit {
+                    limit: self.settings.time_limit.unwrap_or_default(),
+                    iterations: last.iterations,
+                });
+            }
             Err(SolveError::NotSolved { status, last }) => {
+                let report = SolveReport {
+                    status,
+                    objective: last.objective,
+                    iterations: last.iterations,
+                    nodes: t.grid.intervals + 1,
+                    setup_time,
+                    solve_time: last.solve_time,
+                    callback_time: last.callback_time,
+                    total_time: started.elapsed(),
+                    max_violation: 0.0,
+                    linear_solver,
+                    fallback_from,
+                };
+                let last_iterate = Trajectory::from_solution(plan, &t, &last.x, report);
                 return Err(PlanError::NotSolved {
                     status,
                     iterations: last.iterations,
+                    diagnosis: diagnose(plan, &last_iterate),
                 });
             }
             Err(other) => return Err(PlanError::Solver(other)),

@@ -69,10 +69,33 @@ impl DcmReference {
         }
     }
 
-    /// The reference of a plan: knots at `(t₀, ξ_init)`, the middle of every double support
+    /// Linear interpolation of samples (times strictly increasing), held at the first value
+    /// before them and the last after: the spline with zero curvature at every knot.
+    pub fn linear(times: Vec<f64>, values: Vec<[f64; 3]>) -> Self {
+        assert_eq!(times.len(), values.len());
+        assert!(!times.is_empty());
+        let curvature = vec![[0.0; 3]; times.len()];
+        Self {
+            times,
+            values,
+            curvature,
+        }
+    }
+
+    /// The reference of a plan: its own `dcm_reference` samples, linearly interpolated, or
+    /// else knots at `(t₀, ξ_init)`, the middle of every double support
     /// that is neither the first nor the last phase, and `T` when the last phase is a double
     /// support; each later knot at the mean of the contacts' positions raised by `z₀`.
     pub fn for_plan(plan: &Plan) -> Option<Self> {
+        if let Some(samples) = &plan.dcm_reference {
+            if samples.is_empty() {
+                return None;
+            }
+            return Some(Self::linear(
+                samples.iter().map(|s| s.t).collect(),
+                samples.iter().map(|s| s.dcm).collect(),
+            ));
+        }
         let grid = plan.grid()?;
         let phases = plan.phases();
         let mut times = vec![grid.start];

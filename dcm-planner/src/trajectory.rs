@@ -68,6 +68,55 @@ pub struct Trajectory {
     pub report: SolveReport,
 }
 
+/// Figures that tell whether a trajectory is plausible for a legged robot (spec §5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plausibility {
+    /// `[min, max]` of `ω` over the nodes, 1/s.
+    pub omega_range: [f64; 2],
+    /// The largest `‖(x_k − e_k)_xy‖ / (x_k − e_k)_z` over `k = 0..N−1`: the friction
+    /// coefficient the contact force needs, since it points from the eCMP to the CoM
+    /// (infinite where the CoM is not above the eCMP).
+    pub friction_ratio_max: f64,
+    /// `[min, max]` of the CoM's height above the eCMP, which lies on the support, m.
+    pub com_height_above_support: [f64; 2],
+}
+
+/// Friction coefficients above this are beyond rubber soles on most floors.
+pub const PLAUSIBLE_FRICTION: f64 = 1.0;
+/// Pendulum frequencies outside this range (1/s) mean a CoM height far from a robot's
+/// (`ω = √(g/z)`: 1 ↔ 9.8 m, 20 ↔ 2.5 cm).
+pub const PLAUSIBLE_OMEGA: [f64; 2] = [1.0, 20.0];
+/// CoM heights above the support (m) outside this range are not a legged robot's.
+pub const PLAUSIBLE_COM_HEIGHT: [f64; 2] = [0.05, 3.0];
+
+impl Plausibility {
+    /// What looks implausible, and why; empty when nothing does.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let [wl, wh] = self.omega_range;
+        if wl < PLAUSIBLE_OMEGA[0] || wh > PLAUSIBLE_OMEGA[1] {
+            out.push(format!(
+                "ω ranges over [{wl:.3}, {wh:.3}] 1/s, outside [{}, {}]: ω = √(g/z) there means a CoM height no robot has (bound it with limits.omega)",
+                PLAUSIBLE_OMEGA[0], PLAUSIBLE_OMEGA[1]
+            ));
+        }
+        if self.friction_ratio_max.is_nan() || self.friction_ratio_max > PLAUSIBLE_FRICTION {
+            out.push(format!(
+                "the contact force needs a friction coefficient of {:.2} (above {PLAUSIBLE_FRICTION}): the feet would slip",
+                self.friction_ratio_max
+            ));
+        }
+        let [hl, hh] = self.com_height_above_support;
+        if hl < PLAUSIBLE_COM_HEIGHT[0] || hh > PLAUSIBLE_COM_HEIGHT[1] {
+            out.push(format!(
+                "the CoM stands [{hl:.3}, {hh:.3}] m above the support, outside [{}, {}] m",
+                PLAUSIBLE_COM_HEIGHT[0], PLAUSIBLE_COM_HEIGHT[1]
+            ));
+        }
+        out
+    }
+}
+
 /// Fewest sub-steps per interval for the CoM.
 const COM_MIN_SUBSTEPS: usize = 64;
 /// Largest `ω·h` of a sub-step: with `ω` frozen at the sub-step's midpoint the error is
@@ -114,6 +163,32 @@ pub fn integrate_com(
 }
 
 impl Trajectory {
+    /// The plausibility figures of the trajectory.
+    pub fn plausibility(&self) -> Plausibility {
+        let fold = |values: &mut dyn Iterator<Item = f64>| {
+            values.fold([f64::INFINITY, f64::NEG_INFINITY], |[l, h], v| {
+                [l.min(v), h.max(v)]
+            })
+        };
+        let inputs = &self.nodes[..self.nodes.len().saturating_sub(1)];
+        let friction_ratio_max = inputs
+            .iter()
+            .map(|n| {
+                let d: [f64; 3] = std::array::from_fn(|i| n.com[i] - n.ecmp[i]);
+                if d[2] > 0.0 {
+                    d[0].hypot(d[1]) / d[2]
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0, f64::max);
+        Plausibility {
+            omega_range: fold(&mut self.nodes.iter().map(|n| n.omega)),
+            friction_ratio_max,
+            com_height_above_support: fold(&mut inputs.iter().map(|n| n.com[2] - n.ecmp[2])),
+        }
+    }
+
     /// Reads the trajectory out of an NLP solution `x`.
     pub fn from_solution(plan: &Plan, t: &Transcription, x: &[f64], report: SolveReport) -> Self {
         let (l, n) = (t.layout, t.grid.intervals);

@@ -15,10 +15,14 @@ pub struct Verification {
     pub start: f64,
     /// The end conditions.
     pub end: f64,
-    /// `1e-3 − min(ω)` and `1e-3 − min(ω² − ω̇)`.
+    /// `1e-3 − min(ω)`, `1e-3 − min(ω² − ω̇)`, and how far `ω` leaves `limits.omega`.
     pub frequency: f64,
     /// The reported eCMP against the one recomputed from the VRP, ω and ω̇.
     pub ecmp: f64,
+    /// The node `k` where the eCMP is farthest outside its support.
+    pub support_node: usize,
+    /// The interval `k` whose step misses the dynamics most.
+    pub dynamics_node: usize,
 }
 
 impl Verification {
@@ -147,9 +151,16 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
                         + (a.dcm[i] - a.vrp[i]) * (w / w_next) * (w * dt + u * dt * dt / 2.0).exp()
                 }
             };
-            v.dynamics = v.dynamics.max((b.dcm[i] - predicted).abs());
+            let miss = (b.dcm[i] - predicted).abs();
+            if miss > v.dynamics {
+                v.dynamics = miss;
+                v.dynamics_node = k;
+            }
         }
-        v.dynamics = v.dynamics.max((b.omega - w_next).abs());
+        if (b.omega - w_next).abs() > v.dynamics {
+            v.dynamics = (b.omega - w_next).abs();
+            v.dynamics_node = k;
+        }
 
         // The contacts active at t_k, by the spec's rule, straight from the plan.
         let t = a.t;
@@ -174,14 +185,23 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
             })
             .collect();
         let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w * w - u)];
-        v.support = v.support.max(outside_support(&soles, ecmp));
+        let outside = outside_support(&soles, ecmp);
+        if outside > v.support {
+            v.support = outside;
+            v.support_node = k;
+        }
         for (mine, reported) in ecmp.iter().zip(a.ecmp) {
             v.ecmp = v.ecmp.max((mine - reported).abs());
         }
         v.frequency = v.frequency.max(1e-3 - (w * w - u));
     }
+    let [lo, hi] = plan.limits.omega.unwrap_or([1e-3, f64::INFINITY]);
     for node in nodes {
-        v.frequency = v.frequency.max(1e-3 - node.omega);
+        v.frequency = v
+            .frequency
+            .max(1e-3 - node.omega)
+            .max(lo - node.omega)
+            .max(node.omega - hi);
     }
 
     let first = &nodes[0];

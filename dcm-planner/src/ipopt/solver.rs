@@ -108,6 +108,8 @@ pub struct Solution {
     pub evaluations: usize,
     /// The last evaluation error a callback returned, if any.
     pub last_eval_error: Option<EvalError>,
+    /// Whether the solve was stopped because its deadline passed ([`Solver::deadline`]).
+    pub timed_out: bool,
 }
 
 impl Solution {
@@ -180,6 +182,7 @@ pub struct Solver<'a> {
     options: &'a Options,
     warm_start: Option<&'a WarmStart>,
     on_iteration: Option<&'a mut dyn FnMut(&IterationStats) -> bool>,
+    deadline: Option<Instant>,
 }
 
 impl<'a> Solver<'a> {
@@ -189,6 +192,7 @@ impl<'a> Solver<'a> {
             options,
             warm_start: None,
             on_iteration: None,
+            deadline: None,
         }
     }
 
@@ -202,6 +206,14 @@ impl<'a> Solver<'a> {
     /// then ends with [`Status::UserRequestedStop`].
     pub fn on_iteration(mut self, observer: &'a mut dyn FnMut(&IterationStats) -> bool) -> Self {
         self.on_iteration = Some(observer);
+        self
+    }
+
+    /// Stops the solve at the first iteration that ends after `deadline` (wall time, checked
+    /// from Ipopt's intermediate callback); the solve then ends with
+    /// [`Status::UserRequestedStop`] and [`Solution::timed_out`] set.
+    pub fn deadline(mut self, deadline: Instant) -> Self {
+        self.deadline = Some(deadline);
         self
     }
 
@@ -319,6 +331,8 @@ impl<'a> Solver<'a> {
             evaluations: 0,
             gradient_x: vec![0.0; n],
             iterate_x: None,
+            deadline: self.deadline,
+            timed_out: false,
         };
 
         let mut objective = 0.0;
@@ -469,6 +483,7 @@ impl<'a> Solver<'a> {
             callback_time: state.callback_time,
             evaluations: state.evaluations,
             last_eval_error: state.last_eval_error,
+            timed_out: state.timed_out,
         };
         if status.is_optimal() {
             Ok(solution)
@@ -543,6 +558,8 @@ struct CallbackState<'p, 'o, P> {
     gradient_x: Vec<f64>,
     /// The last iterate reported to the intermediate callback (outside restoration).
     iterate_x: Option<Vec<f64>>,
+    deadline: Option<Instant>,
+    timed_out: bool,
 }
 
 /// Runs `body` on the state behind `user_data`, catching panics and timing it.
@@ -764,6 +781,10 @@ extern "C" fn intermediate<P: NlpProblem>(
         }
         if let Some(observer) = s.on_iteration.as_mut() {
             keep_going = observer(&stats);
+        }
+        if s.deadline.is_some_and(|d| Instant::now() >= d) {
+            s.timed_out = true;
+            keep_going = false;
         }
         Ok(())
     });

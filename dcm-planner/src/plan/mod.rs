@@ -128,6 +128,22 @@ pub struct InitialState {
     pub omega: Option<f64>,
 }
 
+/// A sample of an external DCM reference (spec §5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceSample {
+    /// Time, s.
+    pub t: f64,
+    /// `ξ*(t)`, m.
+    pub dcm: [f64; 3],
+}
+
+/// Bounds on the solution beyond the problem's own (spec §5).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Limits {
+    /// `[min, max]` on `ω_k`, `k = 0..N`, 1/s.
+    pub omega: Option<[f64; 2]>,
+}
+
 /// A complete footstep plan.
 ///
 /// ```
@@ -158,6 +174,10 @@ pub struct Plan {
     pub initial_state: InitialState,
     /// The cost weights.
     pub weights: Weights,
+    /// An external DCM reference replacing the built-in one: linearly interpolated samples.
+    pub dcm_reference: Option<Vec<ReferenceSample>>,
+    /// Bounds on `ω`.
+    pub limits: Limits,
 }
 
 impl Plan {
@@ -172,6 +192,8 @@ impl Plan {
             feet,
             initial_state: InitialState::default(),
             weights: Weights::default(),
+            dcm_reference: None,
+            limits: Limits::default(),
         }
     }
 

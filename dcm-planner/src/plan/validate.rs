@@ -245,6 +245,43 @@ impl Plan {
             ));
         }
 
+        if let Some(samples) = &self.dcm_reference {
+            if samples.is_empty() {
+                return Err(err(
+                    "dcm_reference",
+                    "the reference needs at least one sample {t, dcm}",
+                ));
+            }
+            for (i, sample) in samples.iter().enumerate() {
+                finite(&format!("dcm_reference[{i}].t"), &[sample.t])?;
+                finite(&format!("dcm_reference[{i}].dcm"), &sample.dcm)?;
+                if i > 0 && sample.t <= samples[i - 1].t {
+                    return Err(err(
+                        format!("dcm_reference[{i}].t"),
+                        format!(
+                            "sample times must increase strictly: {} follows {}",
+                            sample.t,
+                            samples[i - 1].t
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some([lo, hi]) = self.limits.omega {
+            finite("limits.omega", &[lo, hi])?;
+            if lo < crate::FREQUENCY_MINIMUM {
+                return Err(err(
+                    "limits.omega",
+                    format!("the lower bound {lo} is below the problem's own 1e-3"),
+                ));
+            }
+            if lo >= hi {
+                return Err(err(
+                    "limits.omega",
+                    format!("write [min, max] with min < max, got [{lo}, {hi}]"),
+                ));
+            }
+        }
         let st = &self.initial_state;
         if let Some(dcm) = st.dcm {
             finite("initial_state.dcm", &dcm)?;
@@ -254,6 +291,22 @@ impl Plan {
         }
         if let Some(omega) = st.omega {
             positive("initial_state.omega", omega)?;
+        }
+        if let Some([lo, hi]) = self.limits.omega {
+            let omega = self.initial_omega();
+            if omega < lo || omega > hi {
+                let field = if st.omega.is_some() {
+                    "initial_state.omega"
+                } else {
+                    "limits.omega"
+                };
+                return Err(err(
+                    field,
+                    format!(
+                        "the initial ω = {omega} lies outside limits.omega [{lo}, {hi}]; the start fixes ω_0 = ω_init and the end ω_N = ω_init"
+                    ),
+                ));
+            }
         }
         self.check_initial_ecmp(grid.start)
     }
