@@ -15,7 +15,7 @@
 use super::matrix::SymmetricMatrix;
 use super::ordering::Ordering;
 
-/// Marks an integer array written by [`factorize`].
+/// Marks an integer array written by [`Analysis::factorize`].
 pub const MAGIC: i32 = 0x4C44_4C32;
 const HEADER: usize = 8;
 
