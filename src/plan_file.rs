@@ -6,7 +6,7 @@ use dcm_planner::plan::{
 };
 use serde::Deserialize;
 use serde_saphyr::{Location, Spanned};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 /// A plan file that cannot be used, with where and why.
@@ -47,8 +47,13 @@ struct PlanFile {
     gravity: Option<Spanned<f64>>,
     #[serde(default)]
     integrator: Option<Spanned<IntegratorName>>,
-    foot: Spanned<SoleFile>,
-    contacts: Spanned<ContactsFile>,
+    #[serde(default)]
+    foot: Option<Spanned<SoleFile>>,
+    #[serde(default)]
+    soles: Option<Spanned<BTreeMap<String, Spanned<SoleFile>>>>,
+    #[serde(default)]
+    support_margin: Option<Spanned<f64>>,
+    contacts: Spanned<BTreeMap<String, Vec<Spanned<ContactFile>>>>,
     #[serde(default)]
     initial_state: Option<Spanned<InitialStateFile>>,
     #[serde(default)]
@@ -89,15 +94,6 @@ struct SoleFile {
     width: Option<Spanned<f64>>,
     #[serde(default)]
     corners: Option<Spanned<Vec<[f64; 2]>>>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ContactsFile {
-    #[serde(default)]
-    left: Vec<Spanned<ContactFile>>,
-    #[serde(default)]
-    right: Vec<Spanned<ContactFile>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -301,31 +297,61 @@ fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileErro
     }
 }
 
-fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> {
-    let sole_file = at.take("foot", raw.foot);
-    let sole = match (sole_file.length, sole_file.width, sole_file.corners) {
+/// A sole from its `length`/`width` or `corners`, at the path `field`.
+fn sole(sole_file: SoleFile, field: &str, at: &mut Locations) -> Result<Sole, (String, String)> {
+    match (sole_file.length, sole_file.width, sole_file.corners) {
         (Some(l), Some(w), None) => {
-            let (l, w) = (at.take("foot.length", l), at.take("foot.width", w));
-            for (name, v) in [("foot.length", l), ("foot.width", w)] {
+            let (l, w) = (
+                at.take(&format!("{field}.length"), l),
+                at.take(&format!("{field}.width"), w),
+            );
+            for (name, v) in [("length", l), ("width", w)] {
                 if !(v.is_finite() && v > 0.0) {
-                    return Err((name.into(), format!("must be a finite number > 0, got {v}")));
+                    return Err((
+                        format!("{field}.{name}"),
+                        format!("must be a finite number > 0, got {v}"),
+                    ));
                 }
             }
-            Sole::rectangle(l, w)
+            Ok(Sole::rectangle(l, w))
         }
-        (None, None, Some(c)) => Sole {
-            corners: at.take("foot.corners", c),
-        },
-        _ => {
+        (None, None, Some(c)) => Ok(Sole {
+            corners: at.take(&format!("{field}.corners"), c),
+        }),
+        _ => Err((
+            field.to_string(),
+            "give either `length` and `width` (a rectangle) or `corners` (a convex polygon), not both".into(),
+        )),
+    }
+}
+
+fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> {
+    let default_sole = match raw.foot {
+        Some(f) => {
+            let f = at.take("foot", f);
+            Some(sole(f, "foot", at)?)
+        }
+        None => None,
+    };
+    let mut own_soles: BTreeMap<String, Sole> = BTreeMap::new();
+    if let Some(soles) = raw.soles {
+        for (name, s) in at.take("soles", soles) {
+            let field = format!("soles.{name}");
+            let s = at.take(&field, s);
+            own_soles.insert(name, sole(s, &field, at)?);
+        }
+    }
+    let contacts = at.take("contacts", raw.contacts);
+    for name in own_soles.keys() {
+        if !contacts.contains_key(name) {
             return Err((
-                "foot".into(),
-                "give either `length` and `width` (a rectangle) or `corners` (a convex polygon), not both".into(),
+                format!("soles.{name}"),
+                format!("there is no foot `{name}` in `contacts`"),
             ));
         }
-    };
-    let contacts = at.take("contacts", raw.contacts);
+    }
     let mut feet = Vec::new();
-    for (name, list) in [("left", contacts.left), ("right", contacts.right)] {
+    for (name, list) in contacts {
         let mut out = Vec::new();
         for (i, c) in list.into_iter().enumerate() {
             let p = format!("contacts.{name}[{i}]");
@@ -338,12 +364,31 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
             });
         }
         if !out.is_empty() {
+            let sole = own_soles.remove(&name);
+            if sole.is_none() && default_sole.is_none() {
+                return Err((
+                    "foot".into(),
+                    format!(
+                        "missing: give `foot` (the sole of every foot), or a sole for every foot in `soles` (`{name}` has none)"
+                    ),
+                ));
+            }
             feet.push(Foot {
-                name: name.to_string(),
+                name,
                 contacts: out,
+                sole,
             });
         }
     }
+    // The plan's sole serves the feet without their own; with none, any foot's sole stands
+    // in (it is never used).
+    let sole = match default_sole {
+        Some(s) => s,
+        None => feet
+            .iter()
+            .find_map(|f| f.sole.clone())
+            .unwrap_or_else(|| Sole::rectangle(0.2, 0.1)),
+    };
     let mut plan = Plan::new(
         at.take("com_height", raw.com_height),
         at.take("sampling_time", raw.sampling_time),
@@ -352,6 +397,9 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
     );
     if let Some(g) = raw.gravity {
         plan.gravity = at.take("gravity", g);
+    }
+    if let Some(m) = raw.support_margin {
+        plan.support_margin = at.take("support_margin", m);
     }
     if let Some(i) = raw.integrator {
         plan.integrator = match at.take("integrator", i) {

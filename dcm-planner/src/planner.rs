@@ -167,8 +167,8 @@ pub struct Transcription {
 /// use dcm_planner::{Planner, plan::{Contact, Foot, Plan, Sole}};
 /// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
 /// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
-///     Foot { name: "left".into(), contacts: vec![stand(0.07)] },
-///     Foot { name: "right".into(), contacts: vec![stand(-0.07)] },
+///     Foot::new("left", vec![stand(0.07)]),
+///     Foot::new("right", vec![stand(-0.07)]),
 /// ]);
 /// let trajectory = Planner::default().plan(&plan)?;
 /// println!("{} nodes, objective {}", trajectory.nodes.len(), trajectory.report.objective);
@@ -203,13 +203,8 @@ impl Planner {
             .collect();
         let regions: Vec<SupportRegion> = (0..grid.intervals)
             .map(|k| {
-                let soles: Vec<_> = plan
-                    .active_contacts(grid.time(k))
-                    .iter()
-                    .map(|(_, c)| c.sole_corners(&plan.sole))
-                    .collect();
-                SupportRegion::from_soles(&soles)
-                    .expect("validated: every node has a sole with area")
+                SupportRegion::from_soles(&plan.interval_soles(&grid, k))
+                    .expect("validated: every interval has a sole with area")
             })
             .collect();
 

@@ -112,10 +112,12 @@ impl Walk {
                 Foot {
                     name: "left".into(),
                     contacts: left,
+                    sole: None,
                 },
                 Foot {
                     name: "right".into(),
                     contacts: right,
+                    sole: None,
                 },
             ],
         )

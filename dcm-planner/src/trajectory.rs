@@ -27,7 +27,7 @@ pub struct TrajectoryNode {
     pub com: [f64; 3],
     /// `ẋ(t_k) = ω_k (ξ_k − x(t_k))`.
     pub com_velocity: [f64; 3],
-    /// Names of the feet in contact at `t_k`, sorted.
+    /// Names of the feet on the ground throughout interval `k` (spec §1), sorted.
     pub contacts: Vec<String>,
 }
 
@@ -206,9 +206,9 @@ impl Trajectory {
                 let w_in = omega[ki];
                 let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
                 let contacts = plan
-                    .active_contacts(times[ki])
+                    .interval_contacts(&t.grid, ki)
                     .iter()
-                    .map(|(name, _)| name.to_string())
+                    .map(|(foot, _)| foot.name.clone())
                     .collect();
                 TrajectoryNode {
                     t: times[k],

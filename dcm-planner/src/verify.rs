@@ -97,6 +97,43 @@ fn hull_2d(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     hull
 }
 
+/// The polygon `corners` with every edge moved inward by `margin` (counter-clockwise): each
+/// new corner lies on the bisector of its corner, `margin / sin(θ/2)` inside, for the
+/// corner's interior angle θ. A polygon too small for the margin is refused by the plan's
+/// validation before any solve, so it is not handled here.
+fn inset(corners: &[[f64; 2]], margin: f64) -> Vec<[f64; 2]> {
+    let n = corners.len();
+    let signed: f64 = (0..n)
+        .map(|i| corners[i][0] * corners[(i + 1) % n][1] - corners[(i + 1) % n][0] * corners[i][1])
+        .sum();
+    let mut c = corners.to_vec();
+    if signed < 0.0 {
+        c.reverse();
+    }
+    if margin == 0.0 {
+        return c;
+    }
+    (0..n)
+        .map(|i| {
+            let (prev, here, next) = (c[(i + n - 1) % n], c[i], c[(i + 1) % n]);
+            let unit = |a: [f64; 2], b: [f64; 2]| {
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                let l = dx.hypot(dy);
+                [dx / l, dy / l]
+            };
+            let (to_prev, to_next) = (unit(here, prev), unit(here, next));
+            let bisector = unit(
+                [0.0, 0.0],
+                [to_prev[0] + to_next[0], to_prev[1] + to_next[1]],
+            );
+            // sin(θ/2) = |to_next × bisector|.
+            let half_sine = (to_next[0] * bisector[1] - to_next[1] * bisector[0]).abs();
+            let depth = margin / half_sine;
+            [here[0] + depth * bisector[0], here[1] + depth * bisector[1]]
+        })
+        .collect()
+}
+
 /// How far `p` lies outside the support of soles given by their corners: a polygon at one
 /// height, else the 3-D hull of all corners. A horizontal cross-section of that hull at
 /// `p_z` is the 2-D hull of the corners at `p_z` and of the points at `p_z` on every segment
@@ -138,6 +175,12 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
     let g = plan.gravity;
     let mut v = Verification::default();
     let dt = plan.sampling_time;
+    let horizon_end = plan
+        .feet
+        .iter()
+        .flat_map(|f| f.contacts.iter())
+        .map(|c| c.deactivation)
+        .fold(f64::NEG_INFINITY, f64::max);
 
     for k in 0..n {
         let (a, b) = (&nodes[k], &nodes[k + 1]);
@@ -162,18 +205,21 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
             v.dynamics_node = k;
         }
 
-        // The contacts active at t_k, by the spec's rule, straight from the plan.
-        let t = a.t;
+        // The contacts on the ground throughout interval k, by the spec's rule, straight
+        // from the plan, each with its own sole shrunk by the margin.
+        let (t, t_next) = (a.t, b.t.min(horizon_end));
         let soles: Vec<Vec<[f64; 3]>> = plan
             .feet
             .iter()
-            .flat_map(|f| f.contacts.iter())
-            .filter(|c| c.activation <= t + 1e-9 && t < c.deactivation - 1e-9)
-            .map(|c| {
+            .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+            .filter(|(_, c)| c.activation <= t + 1e-9 && t_next <= c.deactivation + 1e-9)
+            .map(|(f, c)| {
                 let (s, co) = c.yaw.sin_cos();
-                plan.sole
-                    .corners
-                    .iter()
+                let sole = inset(
+                    &f.sole.as_ref().unwrap_or(&plan.sole).corners,
+                    plan.support_margin,
+                );
+                sole.iter()
                     .map(|q| {
                         [
                             c.position[0] + co * q[0] - s * q[1],

@@ -162,14 +162,17 @@ fn three_heights() -> Plan {
             Foot {
                 name: "left".into(),
                 contacts: vec![stand([0.0, 0.1, 0.0])],
+                sole: None,
             },
             Foot {
                 name: "right".into(),
                 contacts: vec![stand([0.0, -0.1, 0.05])],
+                sole: None,
             },
             Foot {
                 name: "hand".into(),
                 contacts: vec![stand([0.25, 0.0, 0.10])],
+                sole: None,
             },
         ],
     )

@@ -58,13 +58,27 @@ impl Contact {
     }
 }
 
-/// A foot and its time-ordered contacts.
+/// A foot (or hand, or any body that touches the ground) and its time-ordered contacts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Foot {
-    /// The foot's name (`left`, `right`), used in the trajectory's `contacts` column.
+    /// The foot's name (`left`, `right`, `front_left`, ...), unique, used in the
+    /// trajectory's `contacts` column.
     pub name: String,
     /// Its contacts, in time order, not overlapping.
     pub contacts: Vec<Contact>,
+    /// Its own sole; `None`: the plan's [`Plan::sole`].
+    pub sole: Option<Sole>,
+}
+
+impl Foot {
+    /// A foot with the plan's sole.
+    pub fn new(name: impl Into<String>, contacts: Vec<Contact>) -> Self {
+        Self {
+            name: name.into(),
+            contacts,
+            sole: None,
+        }
+    }
 }
 
 /// The sole: a convex polygon in the foot frame (x forward, y left).
@@ -75,6 +89,57 @@ pub struct Sole {
 }
 
 impl Sole {
+    /// The polygon with every edge moved inward by `margin`, counter-clockwise; `None` when
+    /// the sole is too small for it (an edge would vanish or turn over).
+    pub fn shrunk(&self, margin: f64) -> Option<Sole> {
+        let mut c = self.corners.clone();
+        let n = c.len();
+        if n < 3 {
+            return None;
+        }
+        let area2: f64 = (0..n)
+            .map(|i| {
+                let (a, b) = (c[i], c[(i + 1) % n]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum();
+        if area2 < 0.0 {
+            c.reverse();
+        }
+        if margin == 0.0 {
+            return Some(Sole { corners: c });
+        }
+        // Edge i from c[i] to c[i+1], moved left (inward) by `margin`: a point and direction.
+        let edges: Vec<([f64; 2], [f64; 2])> = (0..n)
+            .map(|i| {
+                let (a, b) = (c[i], c[(i + 1) % n]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let len = d[0].hypot(d[1]);
+                let inward = [-d[1] / len, d[0] / len];
+                ([a[0] + margin * inward[0], a[1] + margin * inward[1]], d)
+            })
+            .collect();
+        let mut corners = Vec::with_capacity(n);
+        for i in 0..n {
+            // Corner i joins edge i−1 and edge i.
+            let (p, d) = edges[(i + n - 1) % n];
+            let (q, e) = edges[i];
+            let det = d[0] * e[1] - d[1] * e[0];
+            if det.abs() < 1e-15 {
+                return None;
+            }
+            let s = ((q[0] - p[0]) * e[1] - (q[1] - p[1]) * e[0]) / det;
+            corners.push([p[0] + s * d[0], p[1] + s * d[1]]);
+        }
+        // Every edge keeps its direction, or the margin ate it.
+        let keeps = (0..n).all(|i| {
+            let (a, b) = (corners[i], corners[(i + 1) % n]);
+            let d = edges[i].1;
+            (b[0] - a[0]) * d[0] + (b[1] - a[1]) * d[1] > 1e-12
+        });
+        keeps.then_some(Sole { corners })
+    }
+
     /// A rectangle of `length` (along x) by `width` (along y) centred on the foot frame.
     pub fn rectangle(length: f64, width: f64) -> Self {
         let (a, b) = (length / 2.0, width / 2.0);
@@ -150,8 +215,8 @@ pub struct Limits {
 /// use dcm_planner::plan::{Contact, Foot, Plan, Sole};
 /// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
 /// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
-///     Foot { name: "left".into(), contacts: vec![stand(0.07)] },
-///     Foot { name: "right".into(), contacts: vec![stand(-0.07)] },
+///     Foot::new("left", vec![stand(0.07)]),
+///     Foot::new("right", vec![stand(-0.07)]),
 /// ]);
 /// plan.validate().unwrap();
 /// assert_eq!(plan.grid().unwrap().intervals, 10);
@@ -166,8 +231,11 @@ pub struct Plan {
     pub gravity: f64,
     /// The transcription's integrator.
     pub integrator: Integrator,
-    /// The sole polygon, shared by both feet.
+    /// The sole polygon of every foot without its own ([`Foot::sole`]).
     pub sole: Sole,
+    /// Every sole is shrunk by this distance (m) before the supports are formed, so that the
+    /// eCMP keeps it from the soles' edges.
+    pub support_margin: f64,
     /// The feet and their contacts.
     pub feet: Vec<Foot>,
     /// The initial state.
@@ -189,6 +257,7 @@ impl Plan {
             gravity: 9.81,
             integrator: Integrator::Euler,
             sole,
+            support_margin: 0.0,
             feet,
             initial_state: InitialState::default(),
             weights: Weights::default(),
@@ -216,16 +285,46 @@ impl Plan {
         active
     }
 
+    /// The contacts of interval `k` (spec §1): on the ground throughout `[t_k, t_{k+1}]`
+    /// (the end clipped at `T`), with [`TIME_EPSILON`] on both switches; sorted by foot name.
+    pub fn interval_contacts(&self, grid: &TimeGrid, k: usize) -> Vec<(&Foot, &Contact)> {
+        let (start, end) = (grid.time(k), grid.time(k + 1).min(grid.end));
+        let mut on: Vec<(&Foot, &Contact)> = self
+            .feet
+            .iter()
+            .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+            .filter(|(_, c)| {
+                c.activation <= start + TIME_EPSILON && end <= c.deactivation + TIME_EPSILON
+            })
+            .collect();
+        on.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+        on
+    }
+
+    /// The sole of `foot` as the supports use it: its own or the plan's, shrunk by the
+    /// support margin (`None` when too small for it).
+    pub fn support_sole(&self, foot: &Foot) -> Option<Sole> {
+        foot.sole
+            .as_ref()
+            .unwrap_or(&self.sole)
+            .shrunk(self.support_margin)
+    }
+
+    /// The world corners of the soles of interval `k`'s contacts, one list per contact.
+    pub fn interval_soles(&self, grid: &TimeGrid, k: usize) -> Vec<Vec<[f64; 3]>> {
+        self.interval_contacts(grid, k)
+            .iter()
+            .filter_map(|(f, c)| self.support_sole(f).map(|s| c.sole_corners(&s)))
+            .collect()
+    }
+
     /// `ξ_init`, with its default.
     pub fn initial_dcm(&self) -> Option<[f64; 3]> {
         if let Some(dcm) = self.initial_state.dcm {
             return Some(dcm);
         }
-        let t0 = self
-            .contacts()
-            .map(|(_, c)| c.activation)
-            .reduce(f64::min)?;
-        let active = self.active_contacts(t0);
+        let grid = self.grid()?;
+        let active = self.interval_contacts(&grid, 0);
         if active.is_empty() {
             return None;
         }
@@ -268,10 +367,10 @@ impl Plan {
         rest_frequency(self.gravity, dcm[2] - ground, v).unwrap_or(nominal)
     }
 
-    /// Lowest and highest sole of the contacts active at `t₀`.
+    /// Lowest and highest sole of the contacts of interval 0.
     pub fn initial_support_heights(&self) -> Option<(f64, f64)> {
-        let t0 = self.grid()?.start;
-        self.active_contacts(t0)
+        let grid = self.grid()?;
+        self.interval_contacts(&grid, 0)
             .iter()
             .map(|(_, c)| c.position[2])
             .fold(None, |acc, z| match acc {

@@ -124,10 +124,12 @@ mod tests {
                 Foot {
                     name: "left".into(),
                     contacts: vec![c(0.0, 0.1, 0.0, 2.0)],
+                    sole: None,
                 },
                 Foot {
                     name: "right".into(),
                     contacts: vec![c(0.0, -0.1, 0.0, 0.5), c(0.3, -0.1, 1.0, 2.0)],
+                    sole: None,
                 },
             ],
         );
@@ -156,6 +158,7 @@ mod tests {
             vec![Foot {
                 name: "left".into(),
                 contacts: vec![c(0.0, 0.0, 0.0, 0.7)],
+                sole: None,
             }],
         );
         assert_eq!(plan.grid().unwrap().intervals, 7);

@@ -125,17 +125,47 @@ impl Plan {
         positive("sampling_time", self.sampling_time)?;
         positive("gravity", self.gravity)?;
 
-        for (i, c) in self.sole.corners.iter().enumerate() {
-            finite(&format!("foot.corners[{i}]"), c)?;
-        }
-        if !is_convex_polygon(&self.sole.corners) {
+        if !(self.support_margin.is_finite() && self.support_margin >= 0.0) {
             return Err(err(
-                "foot",
+                "support_margin",
                 format!(
-                    "the sole must be a convex polygon with area, corners in order around it; got {:?}",
-                    self.sole.corners
+                    "must be a finite distance ≥ 0 m, got {}",
+                    self.support_margin
                 ),
             ));
+        }
+        // The plan's sole matters only for feet without their own.
+        let mut soles: Vec<(String, &super::Sole)> = Vec::new();
+        if self.feet.iter().any(|f| f.sole.is_none()) {
+            soles.push(("foot".to_string(), &self.sole));
+        }
+        for f in &self.feet {
+            if let Some(sole) = &f.sole {
+                soles.push((format!("soles.{}", f.name), sole));
+            }
+        }
+        for (field, sole) in soles {
+            for (i, c) in sole.corners.iter().enumerate() {
+                finite(&format!("{field}.corners[{i}]"), c)?;
+            }
+            if !is_convex_polygon(&sole.corners) {
+                return Err(err(
+                    field,
+                    format!(
+                        "the sole must be a convex polygon with area, corners in order around it; got {:?}",
+                        sole.corners
+                    ),
+                ));
+            }
+            if self.support_margin > 0.0 && sole.shrunk(self.support_margin).is_none() {
+                return Err(err(
+                    field,
+                    format!(
+                        "the sole is too small for support_margin {} m: shrunk by it, an edge would vanish",
+                        self.support_margin
+                    ),
+                ));
+            }
         }
 
         let w = &self.weights;
@@ -229,18 +259,43 @@ impl Plan {
                 ));
             }
         }
-        // A node can also fall in a gap shorter than the switch tolerance, e.g. a horizon
-        // that ends less than 1e-9 s after the last full node.
-        if let Some(k) =
-            (0..grid.intervals).find(|&k| self.active_contacts(grid.time(k)).is_empty())
+        // Every interval needs a contact on the ground throughout it (spec §1): a phase
+        // shorter than an interval, or off the grid so that no interval fits in it, leaves
+        // an interval without one.
+        if let Some(k) = (0..grid.intervals).find(|&k| self.interval_contacts(&grid, k).is_empty())
         {
+            let (a, b) = (grid.time(k), grid.time(k + 1).min(grid.end));
+            let phases = self.phases();
+            let culprit = phases
+                .iter()
+                .filter(|p| p.end > a + super::TIME_EPSILON && p.start < b - super::TIME_EPSILON)
+                .min_by(|p, q| (p.end - p.start).total_cmp(&(q.end - q.start)));
+            let what = match culprit {
+                Some(p) => {
+                    let names: Vec<&str> = p.contacts.iter().map(|(n, _)| n.as_str()).collect();
+                    let kind = match names.len() {
+                        2 => "double support".to_string(),
+                        1 => format!("single support on `{}`", names[0]),
+                        n => format!("support on {n} contacts"),
+                    };
+                    if p.end - p.start < self.sampling_time {
+                        format!(
+                            "the {kind} from {} s to {} s is shorter than an interval ({} s)",
+                            p.start, p.end, self.sampling_time
+                        )
+                    } else {
+                        format!(
+                            "the {kind} from {} s to {} s is off the grid of {} s",
+                            p.start, p.end, self.sampling_time
+                        )
+                    }
+                }
+                None => "the contacts do not cover the horizon".to_string(),
+            };
             return Err(err(
                 "contacts",
                 format!(
-                    "no contact is active at node {k} (t = {} s); make the contacts cover the whole horizon {} s to {} s",
-                    grid.time(k),
-                    grid.start,
-                    grid.end
+                    "{what}: no interval has a foot on the ground from {a} s to {b} s; use a finer sampling_time or put the switches on its grid"
                 ),
             ));
         }
@@ -326,12 +381,9 @@ impl Plan {
             ]
         };
         let ecmp = ecmp_at(v);
-        let soles: Vec<_> = self
-            .active_contacts(t0)
-            .iter()
-            .map(|(_, c)| c.sole_corners(&self.sole))
-            .collect();
-        let region = SupportRegion::from_soles(&soles).expect("a convex sole with area");
+        let grid = self.grid().expect("contacts exist");
+        let region = SupportRegion::from_soles(&self.interval_soles(&grid, 0))
+            .expect("a convex sole with area");
         let violation = region.violation(ecmp);
         if violation <= HEIGHT_EPSILON {
             return Ok(());
@@ -398,10 +450,12 @@ mod tests {
                 Foot {
                     name: "left".into(),
                     contacts: vec![c(0.07)],
+                    sole: None,
                 },
                 Foot {
                     name: "right".into(),
                     contacts: vec![c(-0.07)],
+                    sole: None,
                 },
             ],
         )
@@ -450,12 +504,13 @@ mod tests {
         let mut p = standing();
         p.sampling_time = 1e-5;
         assert_eq!(field_of(&p), "sampling_time");
-        // A last node that falls 5e-10 s before the end: no contact is active there.
+        // A horizon that ends 5e-10 s after the last full interval: the extra interval is
+        // clipped at T (spec §1) and its contacts cover it.
         let mut p = standing();
         for f in &mut p.feet {
             f.contacts[0].deactivation = 1.0 + 5e-10;
         }
-        assert_eq!(field_of(&p), "contacts");
+        assert!(p.validate().is_ok());
         let mut p = standing();
         p.sampling_time = 1e-5;
         // A node count beyond usize (found by the loader's property test) is an error too.
@@ -475,6 +530,41 @@ mod tests {
         let rest = &message[at..];
         let suggestion = message[at..].find(" (or").map_or(rest, |end| &rest[..end]);
         suggestion.trim().parse().expect("a number")
+    }
+
+    #[test]
+    fn an_interval_no_contact_covers_is_refused_naming_the_phase() {
+        // The example: right lands at 1.32, left lifts at 1.37, at 0.1 s.
+        let c = |y: f64, a: f64, d: f64| Contact {
+            position: [0.0, y, 0.0],
+            yaw: 0.0,
+            activation: a,
+            deactivation: d,
+        };
+        let p = Plan::new(
+            0.53,
+            0.1,
+            Sole::rectangle(0.2, 0.08),
+            vec![
+                Foot::new("left", vec![c(0.07, 0.0, 1.37), c(0.07, 2.0, 3.0)]),
+                Foot::new("right", vec![c(-0.07, 0.0, 0.6), c(-0.07, 1.32, 3.0)]),
+            ],
+        );
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "contacts");
+        assert!(
+            e.message.contains(
+                "the double support from 1.32 s to 1.37 s is shorter than an interval (0.1 s)"
+            ) && e
+                .message
+                .contains("no interval has a foot on the ground from 1.3 s to 1.4"),
+            "{e}"
+        );
+        // On the grid it is fine.
+        let mut on_grid = p.clone();
+        on_grid.feet[0].contacts[0].deactivation = 1.4;
+        on_grid.feet[1].contacts[1].activation = 1.3;
+        assert!(on_grid.validate().is_ok());
     }
 
     #[test]
