@@ -4,8 +4,10 @@
 
 pub mod files;
 pub mod output;
-pub mod plan_file;
 pub mod plot;
+
+/// The YAML plan loader, which lives in the library (`dcm_planner::plan_file`).
+pub use dcm_planner::plan_file;
 
 /// The README's code examples, compiled as doc tests.
 #[cfg(doctest)]

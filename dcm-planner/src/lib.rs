@@ -6,7 +6,8 @@
 //! and from them the eCMP and the CoM, by solving the multiple-shooting NLP of the paper's
 //! Sec. III with Ipopt and exact, hand-coded sparse derivatives.
 //!
-//! - [`plan`]: the footstep plan in memory and its validation.
+//! - [`plan`]: the footstep plan in memory and its validation; `plan_file` (feature `yaml`,
+//!   on by default) reads it from YAML with located errors.
 //! - [`geometry`]: convex hulls and support regions.
 //! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
@@ -19,6 +20,8 @@ pub mod geometry;
 pub mod ipopt;
 pub mod linear_solver;
 pub mod plan;
+#[cfg(feature = "yaml")]
+pub mod plan_file;
 mod planner;
 pub mod reference;
 pub mod scenarios;

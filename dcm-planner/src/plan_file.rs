@@ -1,7 +1,8 @@
-//! The footstep plan file (spec §2): YAML through serde, into the library's [`Plan`], with
-//! every error located at the file, field, line and column it concerns.
+//! The footstep plan file (the README's YAML schema): YAML through serde into a [`Plan`],
+//! with every error located at the file, field, line and column it concerns. Behind the
+//! default feature `yaml`.
 
-use dcm_planner::plan::{
+use crate::plan::{
     Contact, Foot, InitialState, Integrator, Limits, Plan, ReferenceSample, Sole, Weights,
 };
 use serde::Deserialize;
