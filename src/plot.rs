@@ -1,59 +1,146 @@
-//! A picture of the plan like the paper's Fig. 2: the top view with the footprints, DCM,
-//! VRP, eCMP and reference; beneath it the heights over time; then ω and ω̇.
+//! A picture of the plan like the paper's Fig. 2: the top view with the footprints (one
+//! colour per foot, numbered in the order they are set down), DCM, VRP, eCMP and reference;
+//! beneath it, over time, the CoM and DCM heights, the VRP and eCMP heights, ω (with its
+//! bounds) and ω̇. Inputs held over an interval (VRP, eCMP, ω̇) are drawn as steps; every
+//! chart is scaled to its data; legends stand beside the charts, off the data.
 
-use dcm_planner::Trajectory;
 use dcm_planner::plan::Plan;
+use dcm_planner::{Trajectory, TrajectoryNode};
 use plotters::prelude::*;
 
-const WIDTH: u32 = 1000;
-const HEIGHTS: (u32, u32, u32) = (520, 300, 280);
+const WIDTH: u32 = 1100;
+/// Top view, then the four time charts.
+const HEIGHTS: [u32; 5] = [560, 240, 240, 240, 240];
+/// Room right of each chart for its legend.
+const LEGEND_WIDTH: u32 = 190;
+
+/// Colours for the feet, in the plan's order, repeating after eight.
+const FEET: [RGBColor; 8] = [
+    RGBColor(60, 120, 200),
+    RGBColor(200, 90, 60),
+    RGBColor(60, 160, 90),
+    RGBColor(150, 80, 180),
+    RGBColor(200, 160, 40),
+    RGBColor(40, 170, 180),
+    RGBColor(180, 60, 120),
+    RGBColor(110, 110, 110),
+];
 
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
         (l.min(v), h.max(v))
     });
-    let span = (hi - lo).max(1e-3);
+    // A flat series still gets a readable axis around its value.
+    let span = (hi - lo).max(1e-6 * lo.abs().max(1.0));
     (lo - pad * span)..(hi + pad * span)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Renders the plot of `trajectory` planned for `plan` as SVG text.
 pub fn svg(plan: &Plan, trajectory: &Trajectory) -> Result<String, String> {
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, (WIDTH, HEIGHTS.0 + HEIGHTS.1 + HEIGHTS.2))
-            .into_drawing_area();
+        let total: u32 = HEIGHTS.iter().sum();
+        let root = SVGBackend::with_string(&mut out, (WIDTH, total)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (top, rest) = root.split_vertically(HEIGHTS.0);
-        let (middle, bottom) = rest.split_vertically(HEIGHTS.1);
-        top_view(&top, plan, trajectory).map_err(|e| e.to_string())?;
-        heights(&middle, trajectory).map_err(|e| e.to_string())?;
-        frequency(&bottom, plan, trajectory).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+        let mut rest = root;
+        let mut areas = Vec::new();
+        for h in &HEIGHTS[..HEIGHTS.len() - 1] {
+            let (a, b) = rest.split_vertically(*h);
+            areas.push(a);
+            rest = b;
+        }
+        areas.push(rest);
+        let t = trajectory;
+        let draw = || -> DrawResult {
+            top_view(&areas[0], plan, t)?;
+            let line = |name, color, f: fn(&TrajectoryNode) -> f64| Series {
+                name,
+                color,
+                f,
+                held: false,
+            };
+            let step = |name, color, f: fn(&TrajectoryNode) -> f64| Series {
+                name,
+                color,
+                f,
+                held: true,
+            };
+            over_time(
+                &areas[1],
+                t,
+                "CoM and DCM heights",
+                "z [m]",
+                &[
+                    line("DCM z", RGBColor(0, 0, 255), |n| n.dcm[2]),
+                    line("CoM z", RGBColor(230, 140, 0), |n| n.com[2]),
+                ],
+                &[],
+            )?;
+            over_time(
+                &areas[2],
+                t,
+                "VRP and eCMP heights (held over each interval)",
+                "z [m]",
+                &[
+                    step("VRP z", RGBColor(20, 150, 60), |n| n.vrp[2]),
+                    step("eCMP z", RGBColor(200, 0, 200), |n| n.ecmp[2]),
+                ],
+                &[],
+            )?;
+            let bounds = plan
+                .limits
+                .omega
+                .map(|[lo, hi]| vec![("ω min", lo), ("ω max", hi)])
+                .unwrap_or_default();
+            over_time(
+                &areas[3],
+                t,
+                "Pendulum frequency ω",
+                "ω [1/s]",
+                &[line("ω", RGBColor(0, 0, 255), |n| n.omega)],
+                &bounds,
+            )?;
+            over_time(
+                &areas[4],
+                t,
+                "Its rate ω̇ (held over each interval)",
+                "ω̇ [1/s²]",
+                &[step("ω̇", RGBColor(220, 0, 0), |n| n.omega_dot)],
+                &[],
+            )?;
+            Ok(())
+        };
+        draw().map_err(|e| e.to_string())?;
+        areas[0].present().map_err(|e| e.to_string())?;
     }
     Ok(out)
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
-
 fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
-    let feet: Vec<(String, Vec<[f64; 3]>)> = plan
-        .contacts()
-        .map(|(name, c)| (name.to_string(), c.sole_corners(&plan.sole)))
-        .collect();
-    let xs = feet
+    // Every footprint with its foot's index, numbered in the order the feet are set down.
+    let mut prints: Vec<(usize, f64, Vec<[f64; 3]>)> = Vec::new();
+    for (i, foot) in plan.feet.iter().enumerate() {
+        let sole = foot.sole.as_ref().unwrap_or(&plan.sole);
+        for c in &foot.contacts {
+            prints.push((i, c.activation, c.sole_corners(sole)));
+        }
+    }
+    prints.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let xs = prints
         .iter()
-        .flat_map(|(_, c)| c.iter().map(|p| p[0]))
-        .chain(t.nodes.iter().map(|n| n.dcm[0]));
-    let ys = feet
+        .flat_map(|(_, _, c)| c.iter().map(|p| p[0]))
+        .chain(t.nodes.iter().flat_map(|n| [n.dcm[0], n.ecmp[0]]));
+    let ys = prints
         .iter()
-        .flat_map(|(_, c)| c.iter().map(|p| p[1]))
-        .chain(t.nodes.iter().map(|n| n.dcm[1]));
+        .flat_map(|(_, _, c)| c.iter().map(|p| p[1]))
+        .chain(t.nodes.iter().flat_map(|n| [n.dcm[1], n.ecmp[1]]));
     let (mut xr, mut yr) = (range(xs, 0.08), range(ys, 0.15));
     // Equal scales on both axes so the footprints keep their shape.
-    let plot_w = f64::from(WIDTH - 110);
-    let plot_h = f64::from(HEIGHTS.0 - 90);
+    let plot_w = f64::from(WIDTH - LEGEND_WIDTH - 90);
+    let plot_h = f64::from(HEIGHTS[0] - 90);
     let per_px = ((xr.end - xr.start) / plot_w).max((yr.end - yr.start) / plot_h);
     let (cx, cy) = ((xr.start + xr.end) / 2.0, (yr.start + yr.end) / 2.0);
     xr = (cx - per_px * plot_w / 2.0)..(cx + per_px * plot_w / 2.0);
@@ -61,10 +148,11 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
 
     let mut chart = ChartBuilder::on(area)
         .caption(
-            "Top view: footprints, DCM, VRP and eCMP",
+            "Top view: footprints (numbered in order), DCM, VRP and eCMP",
             ("sans-serif", 20),
         )
         .margin(12)
+        .margin_right(LEGEND_WIDTH)
         .x_label_area_size(36)
         .y_label_area_size(60)
         .build_cartesian_2d(xr, yr)?;
@@ -75,108 +163,112 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
 
-    let left = RGBColor(60, 120, 200);
-    let right = RGBColor(200, 90, 60);
-    let mut labelled: Vec<&str> = Vec::new();
-    for (name, corners) in &feet {
-        let color = if name == "left" { left } else { right };
+    let mut entries: Vec<(String, RGBColor, Mark)> = plan
+        .feet
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.name.clone(), FEET[i % FEET.len()], Mark::Patch))
+        .collect();
+    for (number, (foot, _, corners)) in prints.iter().enumerate() {
+        let color = FEET[foot % FEET.len()];
         let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
         poly.push(poly[0]);
-        let series = chart.draw_series(std::iter::once(Polygon::new(
+        chart.draw_series(std::iter::once(Polygon::new(
             poly.clone(),
-            color.mix(0.12).filled(),
+            color.mix(0.15).filled(),
         )))?;
-        // One legend entry per foot, on its first footprint.
-        if !labelled.contains(&name.as_str()) {
-            labelled.push(name);
-            series.label(format!("{name} foot")).legend(move |(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.mix(0.3).filled())
-            });
-        }
         chart.draw_series(std::iter::once(PathElement::new(
             poly,
             color.stroke_width(1),
         )))?;
+        let n = corners.len() as f64;
+        let centre = (
+            corners.iter().map(|p| p[0]).sum::<f64>() / n,
+            corners.iter().map(|p| p[1]).sum::<f64>() / n,
+        );
+        chart.draw_series(std::iter::once(Text::new(
+            format!("{}", number + 1),
+            centre,
+            ("sans-serif", 13).into_font().color(&color.mix(0.9)),
+        )))?;
     }
-    let line = |f: &dyn Fn(&dcm_planner::TrajectoryNode) -> (f64, f64)| {
-        t.nodes.iter().map(f).collect::<Vec<_>>()
-    };
-    chart
-        .draw_series(LineSeries::new(
-            line(&|n| (n.dcm_ref[0], n.dcm_ref[1])),
-            BLACK.mix(0.5).stroke_width(1),
-        ))?
-        .label("DCM reference")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.mix(0.5)));
-    chart
-        .draw_series(LineSeries::new(
-            line(&|n| (n.dcm[0], n.dcm[1])),
-            BLUE.stroke_width(2),
-        ))?
-        .label("DCM")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLUE.stroke_width(2)));
+    let line =
+        |f: &dyn Fn(&TrajectoryNode) -> (f64, f64)| t.nodes.iter().map(f).collect::<Vec<_>>();
+    let grey = RGBColor(128, 128, 128);
     let green = RGBColor(20, 150, 60);
-    chart
-        .draw_series(LineSeries::new(
-            line(&|n| (n.vrp[0], n.vrp[1])),
-            green.stroke_width(2),
-        ))?
-        .label("VRP")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], green.stroke_width(2)));
-    chart
-        .draw_series(
-            t.nodes
-                .iter()
-                .map(|n| Circle::new((n.ecmp[0], n.ecmp[1]), 3, MAGENTA.filled())),
-        )?
-        .label("eCMP (ZMP)")
-        .legend(|(x, y)| Circle::new((x + 8, y), 3, MAGENTA.filled()));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    let blue = RGBColor(0, 0, 255);
+    let magenta = RGBColor(255, 0, 255);
+    chart.draw_series(LineSeries::new(
+        line(&|n| (n.dcm_ref[0], n.dcm_ref[1])),
+        grey.stroke_width(1),
+    ))?;
+    chart.draw_series(LineSeries::new(
+        line(&|n| (n.dcm[0], n.dcm[1])),
+        blue.stroke_width(2),
+    ))?;
+    // The VRP is held over each interval: it jumps at the nodes.
+    chart.draw_series(LineSeries::new(
+        line(&|n| (n.vrp[0], n.vrp[1])),
+        green.stroke_width(2),
+    ))?;
+    chart.draw_series(
+        t.nodes
+            .iter()
+            .map(|n| Circle::new((n.ecmp[0], n.ecmp[1]), 3, magenta.filled())),
+    )?;
+    entries.extend([
+        ("DCM reference".to_string(), grey, Mark::Line(1)),
+        ("DCM".to_string(), blue, Mark::Line(2)),
+        ("VRP".to_string(), green, Mark::Line(2)),
+        ("eCMP (ZMP)".to_string(), magenta, Mark::Dot),
+    ]);
+    legend(area, &entries)
+}
+
+/// How a legend entry is marked.
+#[derive(Clone, Copy)]
+enum Mark {
+    Line(u32),
+    Patch,
+    Dot,
+}
+
+/// The legend, drawn in the margin right of the chart (plotters' own legend stays inside
+/// the plotting area, over the data).
+fn legend(area: &Area, entries: &[(String, RGBColor, Mark)]) -> DrawResult {
+    let (w, _) = area.dim_in_pixel();
+    let x = w as i32 - LEGEND_WIDTH as i32 + 16;
+    for (i, (name, color, mark)) in entries.iter().enumerate() {
+        let y = 44 + 20 * i as i32;
+        match mark {
+            Mark::Line(width) => area.draw(&PathElement::new(
+                vec![(x, y), (x + 22, y)],
+                color.stroke_width(*width),
+            ))?,
+            Mark::Patch => area.draw(&Rectangle::new(
+                [(x, y - 6), (x + 22, y + 6)],
+                color.mix(0.4).filled(),
+            ))?,
+            Mark::Dot => area.draw(&Circle::new((x + 11, y), 4, color.filled()))?,
+        }
+        area.draw(&Text::new(
+            name.clone(),
+            (x + 30, y - 7),
+            ("sans-serif", 14),
+        ))?;
+    }
     Ok(())
 }
 
-/// A value of a node to draw over time.
-type Series = (
-    &'static str,
-    RGBColor,
-    fn(&dcm_planner::TrajectoryNode) -> f64,
-);
-
-fn heights(area: &Area, t: &Trajectory) -> DrawResult {
-    let series: [Series; 4] = [
-        ("DCM z", RGBColor(0, 0, 255), |n| n.dcm[2]),
-        ("VRP z", RGBColor(20, 150, 60), |n| n.vrp[2]),
-        ("eCMP z", RGBColor(200, 0, 200), |n| n.ecmp[2]),
-        ("CoM z", RGBColor(230, 140, 0), |n| n.com[2]),
-    ];
-    over_time(area, t, "Heights", "z [m]", &series, &[])
+/// A value of a node to draw over time; `held` values are constant over `[t_k, t_{k+1})`.
+struct Series {
+    name: &'static str,
+    color: RGBColor,
+    f: fn(&TrajectoryNode) -> f64,
+    held: bool,
 }
 
-fn frequency(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
-    let series: [Series; 2] = [
-        ("ω", RGBColor(0, 0, 255), |n| n.omega),
-        ("ω̇", RGBColor(220, 0, 0), |n| n.omega_dot),
-    ];
-    over_time(
-        area,
-        t,
-        "Pendulum frequency ω and its rate ω̇",
-        "ω [1/s], ω̇ [1/s²]",
-        &series,
-        &plan
-            .limits
-            .omega
-            .map(|[lo, hi]| vec![("ω min", lo), ("ω max", hi)])
-            .unwrap_or_default(),
-    )
-}
-
-/// A time chart of `series` with a legend, and `bounds` drawn as grey horizontal lines.
+/// A time chart of `series`, and `bounds` drawn as grey horizontal lines.
 fn over_time(
     area: &Area,
     t: &Trajectory,
@@ -189,48 +281,48 @@ fn over_time(
     let values = t
         .nodes
         .iter()
-        .flat_map(|n| series.iter().map(move |(_, _, f)| f(n)))
+        .flat_map(|n| series.iter().map(move |s| (s.f)(n)))
         .chain(bounds.iter().map(|(_, v)| *v));
+    let y_range = range(values, 0.08);
+    // Enough digits that neighbouring ticks differ, however narrow the range.
+    let digits = (2.0 - (y_range.end - y_range.start).log10())
+        .ceil()
+        .clamp(1.0, 12.0) as usize;
     let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(times, range(values, 0.08))?;
+        .caption(caption, ("sans-serif", 17))
+        .margin(10)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(32)
+        .y_label_area_size(90)
+        .build_cartesian_2d(times, y_range)?;
+    let label = move |v: &f64| format!("{v:.digits$}");
     chart
         .configure_mesh()
         .x_desc("t [s]")
         .y_desc(y_label)
+        .y_label_formatter(&label)
         .draw()?;
     let (t0, t1) = (t.nodes[0].t, t.nodes[t.nodes.len() - 1].t);
+    let mut entries = Vec::new();
     for &(name, value) in bounds {
         let grey = RGBColor(120, 120, 120);
-        chart
-            .draw_series(LineSeries::new(
-                [(t0, value), (t1, value)],
-                grey.stroke_width(1),
-            ))?
-            .label(format!("{name} {value}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], grey.stroke_width(1))
-            });
+        chart.draw_series(LineSeries::new(
+            [(t0, value), (t1, value)],
+            grey.stroke_width(1),
+        ))?;
+        entries.push((format!("{name} {value}"), grey, Mark::Line(1)));
     }
-    for &(name, color, f) in series {
-        chart
-            .draw_series(LineSeries::new(
-                t.nodes.iter().map(|n| (n.t, f(n))),
-                color.stroke_width(2),
-            ))?
-            .label(name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+    for s in series {
+        let points: Vec<(f64, f64)> = if s.held {
+            t.nodes
+                .windows(2)
+                .flat_map(|w| [(w[0].t, (s.f)(&w[0])), (w[1].t, (s.f)(&w[0]))])
+                .collect()
+        } else {
+            t.nodes.iter().map(|n| (n.t, (s.f)(n))).collect()
+        };
+        chart.draw_series(LineSeries::new(points, s.color.stroke_width(2)))?;
+        entries.push((s.name.to_string(), s.color, Mark::Line(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .position(SeriesLabelPosition::MiddleRight)
-        .draw()?;
-    Ok(())
+    legend(area, &entries)
 }

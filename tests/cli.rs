@@ -837,3 +837,99 @@ fn impossible_plans_exit_1_saying_where_and_a_time_limit_says_it_ran_out() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--time-limit"));
 }
+
+#[test]
+fn any_feet_their_own_soles_and_a_margin_from_the_yaml() {
+    // The bundled trot: four named feet, each with its own sole, and a margin.
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("q.csv");
+    let out = run(&[
+        "plan",
+        example("quadruped_trot.yaml").to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    assert_eq!(rows[0][21], "front_left+front_right+hind_left+hind_right");
+    assert!(rows.iter().any(|r| r[21] == "front_left+hind_right"));
+    let plan = dcm_plan::plan_file::load(&example("quadruped_trot.yaml"), 20_001).unwrap();
+    assert_eq!(plan.feet.len(), 4);
+    assert_eq!(plan.support_margin, 0.01);
+    assert!(plan.feet.iter().all(|f| f.sole.is_some()));
+
+    const FOUR: &str = "com_height: 0.45\nsampling_time: 0.1\nsoles:\n  a: {length: 0.08, width: 0.06}\n  b: {length: 0.08, width: 0.06}\ncontacts:\n  a:\n    - {position: [0.0, 0.1, 0.0], activation: 0.0, deactivation: 1.0}\n  b:\n    - {position: [0.0, -0.1, 0.0], activation: 0.0, deactivation: 1.0}\n";
+    let ok = dir.path().join("two.yaml");
+    std::fs::write(&ok, FOUR).unwrap();
+    assert!(run(&["plan", ok.to_str().unwrap(), "-q"]).status.success());
+    rejects(
+        &FOUR.replace("  b: {length", "  c: {length"),
+        "soles.c",
+        Some((5, 6)),
+    );
+    rejects(
+        &FOUR.replace("  b: {length: 0.08, width: 0.06}\n", ""),
+        "foot",
+        None,
+    );
+    rejects(
+        &format!("{FOUR}support_margin: 0.04\n"),
+        "soles.a",
+        Some((4, 6)),
+    );
+    rejects(
+        &format!("{FOUR}support_margin: -0.01\n"),
+        "support_margin",
+        Some((11, 17)),
+    );
+    rejects(
+        &FOUR.replace("length: 0.08, width: 0.06}\n  b", "length: 0.08}\n  b"),
+        "soles.a",
+        Some((4, 6)),
+    );
+}
+
+#[test]
+fn a_double_support_no_interval_fits_in_exits_2_naming_the_phase() {
+    let plan = "com_height: 0.53\nsampling_time: 0.1\nfoot: {length: 0.2, width: 0.08}\ncontacts:\n  left:\n    - {position: [0.0, 0.07, 0.0], activation: 0.0, deactivation: 1.37}\n    - {position: [0.3, 0.07, 0.0], activation: 2.0, deactivation: 3.0}\n  right:\n    - {position: [0.0, -0.07, 0.0], activation: 0.0, deactivation: 0.6}\n    - {position: [0.15, -0.07, 0.0], activation: 1.32, deactivation: 3.0}\n";
+    rejects(plan, "contacts", None);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("p.yaml");
+    std::fs::write(&path, plan).unwrap();
+    let err = String::from_utf8_lossy(&run(&["plan", path.to_str().unwrap()]).stderr).into_owned();
+    assert!(
+        err.contains("the double support from 1.32 s to 1.37 s is shorter than an interval (0.1 s): no interval has a foot on the ground from 1.3 s to 1.4"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_library_loader_and_the_command_say_the_same() {
+    let cases = [
+        GOOD.replace("sampling_time: 0.1", "sampling_time: fast"),
+        GOOD.replace("yaw: 0.0,", "yw: 0.0,"),
+        GOOD.replace("com_height: 0.53\n", ""),
+        format!("{GOOD}colour: red\n"),
+        GOOD.replace("[0.0, 0.07, 0.0]", "[0.0, 0.07]"),
+        GOOD.replace("activation: 1.0", "activation: 0.5"),
+        GOOD.replace("  left:\n", "").replace("  right:\n", ""),
+        format!("{GOOD}limits:\n  omega: [5.0, 4.0]\n"),
+        GOOD.replace("sampling_time: 0.1", "sampling_time: 0.8"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (i, text) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("case{i}.yaml"));
+        std::fs::write(&path, text).unwrap();
+        let library = dcm_planner::plan_file::load(&path, 20_001)
+            .unwrap_err()
+            .to_string();
+        let out = run(&["plan", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2));
+        let command = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(command.trim(), format!("dcm-plan: {library}"), "case {i}");
+    }
+}
