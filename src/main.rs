@@ -55,6 +55,10 @@ struct PlanArgs {
     /// Ipopt's print level for --ipopt-log, 0 to 12.
     #[arg(long, requires = "ipopt_log", default_value_t = 5, value_parser = clap::value_parser!(i32).range(0..=12))]
     print_level: i32,
+    /// Writes the CSV at this rate (Hz), `t = t₀ + j/HZ`, instead of at the nodes: the
+    /// trajectory's own model between nodes, inputs held.
+    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    rate: Option<f64>,
     /// Wall-time limit for the plan, in seconds: a plan not solved by then exits 1.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
     time_limit: Option<f64>,
@@ -77,6 +81,16 @@ enum IntegratorArg {
     Euler,
     Exact,
 }
+
+fn parse_rate(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a rate in Hz > 0, got `{text}`")),
+    }
+}
+
+/// Rows a `--rate` CSV may have: beyond, the rate (or the horizon) is taken as a mistake.
+const MAX_RATE_ROWS: f64 = 1e7;
 
 fn parse_time_limit(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
@@ -155,6 +169,15 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         plan_file::load(&args.plan, args.max_nodes)
     }
     .map_err(|e| usage(e.to_string()))?;
+    if let (Some(hz), Some(grid)) = (args.rate, plan.grid()) {
+        let rows = (grid.end - grid.start) * hz;
+        if rows > MAX_RATE_ROWS {
+            return Err(usage(format!(
+                "--rate {hz}: the horizon of {} s would give {rows:.0} rows, more than {MAX_RATE_ROWS:.0}",
+                grid.end - grid.start
+            )));
+        }
+    }
     for warning in plan.plausibility_warnings() {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
     }
@@ -235,7 +258,18 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         Integrator::Euler => "euler",
         Integrator::Exact => "exact",
     };
-    let csv = output::csv(&trajectory).map_err(|e| Failure {
+    let csv = match args.rate {
+        None => output::csv(&trajectory),
+        Some(hz) => {
+            let grid = plan.grid().expect("planned");
+            let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
+            let samples: Vec<_> = (0..=rows)
+                .map(|j| trajectory.sample(grid.start + j as f64 / hz))
+                .collect();
+            output::csv_rows(&samples)
+        }
+    }
+    .map_err(|e| Failure {
         code: 1,
         message: format!("{plan_name}: {e}"),
     })?;

@@ -1,6 +1,6 @@
 //! The trajectory CSV (spec §3) and the JSON summary.
 
-use dcm_planner::Trajectory;
+use dcm_planner::{Trajectory, TrajectoryNode};
 
 /// The CSV's columns, in the spec's order.
 pub const COLUMNS: [&str; 22] = [
@@ -53,11 +53,17 @@ pub enum CsvError {
     Csv(#[from] csv::Error),
 }
 
-/// The trajectory as CSV text; refuses a trajectory with a NaN or infinite number.
+/// The trajectory as CSV text, a row per node; refuses a NaN or infinite number.
 pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, CsvError> {
+    csv_rows(&trajectory.nodes)
+}
+
+/// CSV text with a row per state (nodes, or [`Trajectory::sample`]s); refuses a NaN or
+/// infinite number.
+pub fn csv_rows(states: &[TrajectoryNode]) -> Result<Vec<u8>, CsvError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(COLUMNS)?;
-    for n in &trajectory.nodes {
+    for n in states {
         let numbers = std::iter::once(n.t)
             .chain(n.dcm)
             .chain(n.dcm_ref)

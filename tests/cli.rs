@@ -166,7 +166,15 @@ fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
         linear_solver: dcm_planner::ipopt::LinearSolver::Native,
         fallback_from: None,
     };
-    let check = dcm_planner::verify::verify(&plan, &dcm_planner::Trajectory { nodes, report });
+    let check = dcm_planner::verify::verify(
+        &plan,
+        &dcm_planner::Trajectory {
+            nodes,
+            report,
+            integrator: plan.integrator,
+            reference: dcm_planner::reference::DcmReference::for_plan(&plan).unwrap(),
+        },
+    );
     assert!(check.max() <= 1e-6, "{check}");
 
     let summary: serde_json::Value =
@@ -931,5 +939,47 @@ fn the_library_loader_and_the_command_say_the_same() {
         assert_eq!(out.status.code(), Some(2));
         let command = String::from_utf8_lossy(&out.stderr);
         assert_eq!(command.trim(), format!("dcm-plan: {library}"), "case {i}");
+    }
+}
+
+#[test]
+fn rate_writes_the_libraries_samples_at_that_rate() {
+    let plan_path = example("paper_stairs.yaml");
+    let out = run(&["plan", plan_path.to_str().unwrap(), "--rate", "250", "-q"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = parse_csv(&out.stdout);
+    assert_eq!(header.join(","), HEADER);
+    // t = t₀ + j/250, j = 0..floor(4 s · 250 + 1e-9).
+    assert_eq!(rows.len(), 1001);
+    let plan = dcm_plan::plan_file::load(&plan_path, 20_001).unwrap();
+    let t = dcm_planner::Planner::default().plan(&plan).unwrap();
+    for (j, row) in rows.iter().enumerate() {
+        let s = t.sample(j as f64 / 250.0);
+        let numbers: Vec<f64> = std::iter::once(s.t)
+            .chain(s.dcm)
+            .chain(s.dcm_ref)
+            .chain([s.omega, s.omega_dot])
+            .chain(s.vrp)
+            .chain(s.ecmp)
+            .chain(s.com)
+            .chain(s.com_velocity)
+            .collect();
+        for (cell, v) in row.iter().zip(&numbers) {
+            assert_eq!(cell.parse::<f64>().unwrap(), *v, "row {j}");
+        }
+        assert_eq!(row[21], s.contacts.join("+"));
+    }
+    for bad in ["0", "-5", "fast", "inf"] {
+        let out = run(&[
+            "plan",
+            plan_path.to_str().unwrap(),
+            &format!("--rate={bad}"),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--rate"));
     }
 }

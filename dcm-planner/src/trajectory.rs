@@ -1,8 +1,10 @@
 //! The planned trajectory, node by node, with the CoM it implies.
 
 use crate::ipopt::{LinearSolver, Status};
+use crate::plan::Integrator;
 use crate::plan::Plan;
 use crate::planner::Transcription;
+use crate::reference::DcmReference;
 use std::time::Duration;
 
 /// One node `k` of the trajectory (spec §3). At `k = N` the inputs and contacts repeat
@@ -66,6 +68,10 @@ pub struct Trajectory {
     pub nodes: Vec<TrajectoryNode>,
     /// The solve's report.
     pub report: SolveReport,
+    /// The integrator between nodes, for [`Trajectory::sample`].
+    pub integrator: Integrator,
+    /// The DCM reference `ξ*`, for [`Trajectory::sample`].
+    pub reference: DcmReference,
 }
 
 /// Figures that tell whether a trajectory is plausible for a legged robot (spec §5).
@@ -163,6 +169,69 @@ pub fn integrate_com(
 }
 
 impl Trajectory {
+    /// The state at any time `t` (spec §7): between nodes `t_k ≤ t < t_{k+1}`
+    /// (`τ = t − t_k`) the transcription's own model with the inputs held — `r = r_k`,
+    /// `ω̇ = u_k`, `e = e_k`, `ω(t) = ω_k + τ u_k`, and `ξ` linear between `ξ_k` and
+    /// `ξ_{k+1}` (Euler) or `ξ(t) = r_k + (ξ_k − r_k)(ω_k/ω(t)) exp(ω_k τ + u_k τ²/2)`
+    /// (exact); the CoM integrated from node `k` as the nodes' is, `ẋ = ω(ξ − x)` with `ξ`
+    /// and `ω` linear, and its velocity `ω(t)(ξ(t) − x(t))`; the contacts of interval `k`.
+    /// At a node it is the node; before `t₀` node 0 and after `t_N` node `N`.
+    pub fn sample(&self, t: f64) -> TrajectoryNode {
+        let nodes = &self.nodes;
+        let last = nodes.len() - 1;
+        if last == 0 || t <= nodes[0].t {
+            return nodes[0].clone();
+        }
+        if t >= nodes[last].t {
+            return nodes[last].clone();
+        }
+        let k = nodes.partition_point(|n| n.t <= t) - 1;
+        let (a, b) = (&nodes[k], &nodes[k + 1]);
+        let tau = t - a.t;
+        // Within round-off of a node (`t₀ + j/rate` against `t₀ + k·δt`): that node, so that
+        // its contacts are the ones of the interval that starts there.
+        for node in [a, b] {
+            if (node.t - t).abs() <= 1e-9 {
+                return TrajectoryNode { t, ..node.clone() };
+            }
+        }
+        let u = a.omega_dot;
+        let omega = a.omega + tau * u;
+        let dcm: [f64; 3] = match self.integrator {
+            Integrator::Euler => {
+                let s = tau / (b.t - a.t);
+                std::array::from_fn(|i| a.dcm[i] + s * (b.dcm[i] - a.dcm[i]))
+            }
+            Integrator::Exact => {
+                let growth = (a.omega / omega) * (a.omega * tau + 0.5 * u * tau * tau).exp();
+                std::array::from_fn(|i| a.vrp[i] + (a.dcm[i] - a.vrp[i]) * growth)
+            }
+        };
+        // The CoM from node k to t, with ξ and ω linear between nodes k and k + 1 as the
+        // nodes' own CoM: the same integrator over the part of the interval.
+        let s = tau / (b.t - a.t);
+        let dcm_linear: [f64; 3] = std::array::from_fn(|i| a.dcm[i] + s * (b.dcm[i] - a.dcm[i]));
+        let omega_linear = a.omega + s * (b.omega - a.omega);
+        let com = integrate_com(
+            &[a.t, t],
+            &[a.dcm, dcm_linear],
+            &[a.omega, omega_linear],
+            a.com,
+        )[1];
+        TrajectoryNode {
+            t,
+            dcm,
+            dcm_ref: self.reference.position(t),
+            omega,
+            omega_dot: u,
+            vrp: a.vrp,
+            ecmp: a.ecmp,
+            com,
+            com_velocity: std::array::from_fn(|i| omega * (dcm[i] - com[i])),
+            contacts: a.contacts.clone(),
+        }
+    }
+
     /// The plausibility figures of the trajectory.
     pub fn plausibility(&self) -> Plausibility {
         let fold = |values: &mut dyn Iterator<Item = f64>| {
@@ -224,6 +293,11 @@ impl Trajectory {
                 }
             })
             .collect();
-        Self { nodes, report }
+        Self {
+            nodes,
+            report,
+            integrator: plan.integrator,
+            reference: t.reference.clone(),
+        }
     }
 }
