@@ -14,6 +14,7 @@
 //! - [`ipopt`]: the safe, generic Ipopt layer.
 //! - [`linear_solver`]: our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
+//! - [`Replanner`]: the plan held, replanned from measured states (spec §8).
 #![warn(missing_docs)]
 
 pub mod geometry;
@@ -24,6 +25,7 @@ pub mod plan;
 pub mod plan_file;
 mod planner;
 pub mod reference;
+mod replanner;
 pub mod scenarios;
 mod trajectory;
 pub mod transcription;
@@ -32,6 +34,7 @@ pub mod verify;
 pub use planner::{
     FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
 };
+pub use replanner::{Replan, Replanner};
 pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility, SolveReport,
     Trajectory, TrajectoryNode, integrate_com,

@@ -1,15 +1,18 @@
 //! The planner: a plan in, a verified trajectory out.
 
 use crate::geometry::SupportRegion;
-use crate::ipopt::{LinearSolver, MuStrategy, Options, SolveError, Solver, Status};
+use crate::ipopt::{
+    LinearSolver, MuStrategy, Options, Solution, SolveError, Solver, Status, WarmStart,
+};
 use crate::plan::{Plan, TimeGrid, ValidationError};
 use crate::reference::DcmReference;
 use crate::trajectory::{SolveReport, Trajectory};
 use crate::transcription::constraints::{
-    ContactSupport, DynamicsDefect, InitialConditions, PendulumFrequency, TerminalRest,
+    ContactSupport, DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency,
+    TerminalRest,
 };
 use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
-use crate::verify::{Verification, verify};
+use crate::verify::{Verification, verify, verify_replan};
 use std::time::{Duration, Instant};
 
 /// Lower bound on `ω` and on `ω² − ω̇` (spec §1).
@@ -145,6 +148,35 @@ fn diagnose(plan: &Plan, last: &Trajectory) -> Option<String> {
     None
 }
 
+/// How [`Planner::solve`] goes about a transcription.
+pub(crate) struct Solve<'a> {
+    /// When the plan call started (setup time, time limit).
+    pub started: Instant,
+    /// Primal and dual values to start from.
+    pub warm: Option<&'a WarmStart>,
+    /// Ipopt's options instead of the settings' (a warm start's).
+    pub options: Option<&'a Options>,
+    /// The measured start of a replan, checked instead of the plan's initial state.
+    pub measured: Option<([f64; 3], f64)>,
+    /// The CoM at the first node.
+    pub com0: [f64; 3],
+}
+
+/// How a transcribed horizon starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Start {
+    /// Spec §1's start: the plan's initial state, at rest in `ω̇`.
+    Initial,
+    /// A replan (spec §8): `ξ` and `ω` measured at the first node, and the inputs in force
+    /// before it, which the rate terms join.
+    Measured {
+        dcm: [f64; 3],
+        omega: f64,
+        vrp_before: [f64; 3],
+        omega_dot_before: f64,
+    },
+}
+
 /// The NLP of a plan with what it was built from.
 pub struct Transcription {
     /// The NLP.
@@ -194,20 +226,31 @@ impl Planner {
     pub fn transcribe(&self, plan: &Plan) -> Result<Transcription, PlanError> {
         plan.validate_with_max_nodes(self.settings.max_nodes)?;
         let grid = plan.grid().expect("validated");
-        let layout = VariableLayout {
-            intervals: grid.intervals,
-        };
         let reference = DcmReference::for_plan(plan).expect("validated");
-        let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
-            .map(|k| reference.position(grid.time(k)))
-            .collect();
         let regions: Vec<SupportRegion> = (0..grid.intervals)
             .map(|k| {
                 SupportRegion::from_soles(&plan.interval_soles(&grid, k))
                     .expect("validated: every interval has a sole with area")
             })
             .collect();
+        Ok(self.build(plan, grid, regions, reference, Start::Initial))
+    }
 
+    /// The NLP on `grid` with these supports and reference, from `start`.
+    pub(crate) fn build(
+        &self,
+        plan: &Plan,
+        grid: TimeGrid,
+        regions: Vec<SupportRegion>,
+        reference: DcmReference,
+        start_at: Start,
+    ) -> Transcription {
+        let layout = VariableLayout {
+            intervals: grid.intervals,
+        };
+        let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
+            .map(|k| reference.position(grid.time(k)))
+            .collect();
         let omega_init = plan.initial_omega();
         let n = layout.len();
         let mut lower = vec![f64::NEG_INFINITY; n];
@@ -218,11 +261,14 @@ impl Planner {
             .unwrap_or([FREQUENCY_MINIMUM, f64::INFINITY]);
         let mut start = vec![0.0; n];
         let rest_height = plan.gravity / (omega_init * omega_init);
-        let dcm_init = plan.initial_dcm().expect("validated");
+        let (dcm_init, omega_start) = match start_at {
+            Start::Initial => (plan.initial_dcm().expect("validated"), omega_init),
+            Start::Measured { dcm, omega, .. } => (dcm, omega),
+        };
         for k in 0..=grid.intervals {
             lower[layout.omega(k)] = omega_min.max(FREQUENCY_MINIMUM);
             upper[layout.omega(k)] = omega_max;
-            start[layout.omega(k)] = omega_init;
+            start[layout.omega(k)] = if k == 0 { omega_start } else { omega_init };
             let (dcm, vrp) = match self.settings.initial_guess {
                 InitialGuess::Reference => {
                     let c = regions[k.min(grid.intervals - 1)].centre();
@@ -237,19 +283,23 @@ impl Planner {
         }
 
         let w = &plan.weights;
-        let constraints: Vec<Box<dyn ConstraintSet>> = vec![
-            Box::new(InitialConditions::new(
+        let first: Box<dyn ConstraintSet> = match start_at {
+            Start::Initial => Box::new(InitialConditions::new(
                 layout,
                 dcm_init,
                 omega_init,
                 plan.initial_dcm_velocity(),
             )),
+            Start::Measured { dcm, omega, .. } => Box::new(MeasuredStart::new(layout, dcm, omega)),
+        };
+        let constraints: Vec<Box<dyn ConstraintSet>> = vec![
+            first,
             Box::new(DynamicsDefect::new(layout, grid.step, plan.integrator)),
             Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
             Box::new(ContactSupport::new(layout, plan.gravity, &regions)),
             Box::new(TerminalRest::new(layout, omega_init)),
         ];
-        let cost_terms: Vec<Box<dyn CostTerm>> = vec![
+        let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
             Box::new(costs::dcm_tracking(
                 layout,
                 &reference_at_nodes,
@@ -261,26 +311,69 @@ impl Planner {
             Box::new(costs::vrp_rate(layout, w.vrp_rate)),
             Box::new(costs::omega_dot_rate(layout, w.omega_dot_rate)),
         ];
+        if let Start::Measured {
+            vrp_before,
+            omega_dot_before,
+            ..
+        } = start_at
+        {
+            cost_terms.push(Box::new(costs::input_continuity(
+                layout,
+                vrp_before,
+                omega_dot_before,
+                w.vrp_rate,
+                w.omega_dot_rate,
+            )));
+        }
         let nlp = DcmNlp::new(lower, upper, start, constraints, cost_terms);
-        Ok(Transcription {
+        Transcription {
             nlp,
             layout,
             grid,
             regions,
             reference,
             reference_at_nodes,
-        })
+        }
     }
 
     /// Plans: validates, transcribes, solves, and checks the solution independently.
     pub fn plan(&self, plan: &Plan) -> Result<Trajectory, PlanError> {
         let started = Instant::now();
         let mut t = self.transcribe(plan)?;
+        let com0 = plan.initial_dcm().expect("validated");
+        self.solve(
+            plan,
+            &mut t,
+            Solve {
+                started,
+                warm: None,
+                options: None,
+                measured: None,
+                com0,
+            },
+        )
+        .map(|(trajectory, _)| trajectory)
+    }
+
+    /// Solves a transcription and checks the solution: the part of [`Planner::plan`] that a
+    /// replan shares.
+    pub(crate) fn solve(
+        &self,
+        plan: &Plan,
+        t: &mut Transcription,
+        how: Solve<'_>,
+    ) -> Result<(Trajectory, Solution), PlanError> {
+        let Solve {
+            started,
+            warm,
+            options: base,
+            measured,
+            com0,
+        } = how;
         let setup_time = started.elapsed();
+        let base = base.unwrap_or(&self.settings.ipopt);
         let options = |solver: LinearSolver| {
-            self.settings
-                .ipopt
-                .to_builder()
+            base.to_builder()
                 .linear_solver(solver)
                 .build()
                 .map_err(|e| PlanError::Solver(e.into()))
@@ -291,6 +384,9 @@ impl Planner {
             let mut s = Solver::new(&options);
             if let Some(d) = deadline {
                 s = s.deadline(d);
+            }
+            if let Some(w) = warm {
+                s = s.warm_start(w);
             }
             Ok::<_, PlanError>(s.solve(nlp))
         };
@@ -328,7 +424,8 @@ impl Planner {
                     linear_solver,
                     fallback_from,
                 };
-                let last_iterate = Trajectory::from_solution(plan, &t, &last.x, report);
+                let last_iterate =
+                    Trajectory::from_solution_with_com(plan, t, &last.x, report, com0);
                 return Err(PlanError::NotSolved {
                     status,
                     iterations: last.iterations,
@@ -350,13 +447,16 @@ impl Planner {
             linear_solver,
             fallback_from,
         };
-        let mut trajectory = Trajectory::from_solution(plan, &t, &solution.x, report);
-        let check = verify(plan, &trajectory);
+        let mut trajectory = Trajectory::from_solution_with_com(plan, t, &solution.x, report, com0);
+        let check = match measured {
+            None => verify(plan, &trajectory),
+            Some((dcm, omega)) => verify_replan(plan, &trajectory, dcm, omega),
+        };
         if check.max() > self.settings.verify_tolerance {
             return Err(PlanError::Verification(check));
         }
         trajectory.report.max_violation = check.max();
         trajectory.report.total_time = started.elapsed();
-        Ok(trajectory)
+        Ok((trajectory, solution))
     }
 }

@@ -260,13 +260,25 @@ impl Trajectory {
 
     /// Reads the trajectory out of an NLP solution `x`.
     pub fn from_solution(plan: &Plan, t: &Transcription, x: &[f64], report: SolveReport) -> Self {
+        let com0 = plan.initial_dcm().expect("validated");
+        Self::from_solution_with_com(plan, t, x, report, com0)
+    }
+
+    /// [`Trajectory::from_solution`] with the CoM at the first node given (a replan's).
+    pub fn from_solution_with_com(
+        plan: &Plan,
+        t: &Transcription,
+        x: &[f64],
+        report: SolveReport,
+        com0: [f64; 3],
+    ) -> Self {
         let (l, n) = (t.layout, t.grid.intervals);
         let times: Vec<f64> = (0..=n).map(|k| t.grid.time(k)).collect();
         let dcm: Vec<[f64; 3]> = (0..=n)
             .map(|k| [x[l.dcm(k)], x[l.dcm(k) + 1], x[l.dcm(k) + 2]])
             .collect();
         let omega: Vec<f64> = (0..=n).map(|k| x[l.omega(k)]).collect();
-        let com = integrate_com(&times, &dcm, &omega, plan.initial_dcm().expect("validated"));
+        let com = integrate_com(&times, &dcm, &omega, com0);
         let nodes = (0..=n)
             .map(|k| {
                 let ki = k.min(n - 1);

@@ -170,6 +170,22 @@ fn outside_support(soles: &[Vec<[f64; 3]>], p: [f64; 3]) -> f64 {
 /// Checks the trajectory against the plan: dynamics of the plan's integrator, start and end
 /// conditions, frequency bounds, and the eCMP in the support of the feet active at each node.
 pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
+    check(plan, trajectory, None)
+}
+
+/// [`verify`] for a replan (spec §8): the trajectory covers nodes `k..N` of the plan's grid
+/// and starts at the measured `dcm` and `omega` instead of the plan's initial state (its
+/// first inputs and DCM velocity are free).
+pub fn verify_replan(
+    plan: &Plan,
+    trajectory: &Trajectory,
+    dcm: [f64; 3],
+    omega: f64,
+) -> Verification {
+    check(plan, trajectory, Some((dcm, omega)))
+}
+
+fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>) -> Verification {
     let nodes = &trajectory.nodes;
     let n = nodes.len() - 1;
     let g = plan.gravity;
@@ -251,18 +267,28 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
     }
 
     let first = &nodes[0];
-    let dcm0 = plan.initial_dcm().expect("validated");
-    let vel0 = plan.initial_dcm_velocity();
     let omega0 = plan.initial_omega();
-    v.start = v
-        .start
-        .max((first.omega - omega0).abs())
-        .max(first.omega_dot.abs());
-    for i in 0..3 {
-        v.start = v.start.max((first.dcm[i] - dcm0[i]).abs());
-        let velocity =
-            (first.omega - first.omega_dot / first.omega) * (first.dcm[i] - first.vrp[i]);
-        v.start = v.start.max((velocity - vel0[i]).abs());
+    match measured {
+        None => {
+            let dcm0 = plan.initial_dcm().expect("validated");
+            let vel0 = plan.initial_dcm_velocity();
+            v.start = v
+                .start
+                .max((first.omega - omega0).abs())
+                .max(first.omega_dot.abs());
+            for i in 0..3 {
+                v.start = v.start.max((first.dcm[i] - dcm0[i]).abs());
+                let velocity =
+                    (first.omega - first.omega_dot / first.omega) * (first.dcm[i] - first.vrp[i]);
+                v.start = v.start.max((velocity - vel0[i]).abs());
+            }
+        }
+        Some((dcm, omega)) => {
+            v.start = (first.omega - omega).abs();
+            for (mine, measured) in first.dcm.iter().zip(dcm) {
+                v.start = v.start.max((mine - measured).abs());
+            }
+        }
     }
     let (last, before) = (&nodes[n], &nodes[n - 1]);
     v.end = v

@@ -9,7 +9,8 @@ use dcm_planner::geometry::SupportRegion;
 use dcm_planner::ipopt::NlpProblem;
 use dcm_planner::plan::Integrator;
 use dcm_planner::transcription::constraints::{
-    ContactSupport, DynamicsDefect, InitialConditions, PendulumFrequency, TerminalRest,
+    ContactSupport, DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency,
+    TerminalRest,
 };
 use dcm_planner::transcription::costs::WeightedSquares;
 use dcm_planner::transcription::{ConstraintSet, CostTerm, Scalar, VariableLayout, costs};
@@ -243,6 +244,11 @@ fn start_end_and_frequency_sets_match_dual_numbers() {
         4,
     );
     check_constraint_set(&TerminalRest::new(LAYOUT, 4.3), LAYOUT, 5);
+    check_constraint_set(
+        &MeasuredStart::new(LAYOUT, [0.1, 0.02, 0.55], 4.2),
+        LAYOUT,
+        14,
+    );
     check_constraint_set(&PendulumFrequency::new(LAYOUT, 1e-3), LAYOUT, 6);
 }
 
@@ -276,6 +282,11 @@ fn cost_terms_match_dual_numbers() {
     check_cost_term(&costs::dcm_rate(LAYOUT, [1.0, 0.5, 2.0]), LAYOUT, 10);
     check_cost_term(&costs::vrp_rate(LAYOUT, [100.0, 50.0, 10.0]), LAYOUT, 11);
     check_cost_term(&costs::omega_dot_rate(LAYOUT, 10.0), LAYOUT, 12);
+    check_cost_term(
+        &costs::input_continuity(LAYOUT, [0.1, -0.05, 0.5], 0.2, [100.0, 50.0, 10.0], 10.0),
+        LAYOUT,
+        15,
+    );
     // A zero weight drops its residuals and their Hessian entries.
     let partial = costs::dcm_rate(LAYOUT, [1.0, 0.0, 2.0]);
     assert_eq!(partial.residuals().len(), 2 * LAYOUT.intervals);

@@ -25,6 +25,14 @@ pub struct ContactSupport {
 }
 
 impl ContactSupport {
+    /// The rows a region takes: its edges and the height for one height, its facets else.
+    pub fn rows_for(region: &SupportRegion) -> usize {
+        match region {
+            SupportRegion::Planar { edges, .. } => edges.len() + 1,
+            SupportRegion::Volume { facets, .. } => facets.len(),
+        }
+    }
+
     /// One region per node `k = 0..N−1`.
     pub fn new(layout: VariableLayout, gravity: f64, regions: &[SupportRegion]) -> Self {
         assert_eq!(regions.len(), layout.intervals);

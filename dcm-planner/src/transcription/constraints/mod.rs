@@ -3,11 +3,13 @@
 mod contact_support;
 mod dynamics_defect;
 mod initial_conditions;
+mod measured_start;
 mod pendulum_frequency;
 mod terminal_rest;
 
 pub use contact_support::ContactSupport;
 pub use dynamics_defect::DynamicsDefect;
 pub use initial_conditions::InitialConditions;
+pub use measured_start::MeasuredStart;
 pub use pendulum_frequency::PendulumFrequency;
 pub use terminal_rest::TerminalRest;

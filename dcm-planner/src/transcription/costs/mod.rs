@@ -3,6 +3,7 @@
 
 mod dcm_rate;
 mod dcm_tracking;
+mod input_continuity;
 mod omega_dot_effort;
 mod omega_dot_rate;
 mod vrp_rate;
@@ -10,6 +11,7 @@ mod weighted_squares;
 
 pub use dcm_rate::dcm_rate;
 pub use dcm_tracking::dcm_tracking;
+pub use input_continuity::input_continuity;
 pub use omega_dot_effort::omega_dot_effort;
 pub use omega_dot_rate::omega_dot_rate;
 pub use vrp_rate::vrp_rate;

@@ -1,0 +1,215 @@
+//! Replanning from the measured state (spec §8): the plan's problem on the nodes `k..N` of
+//! its grid, started at the measured DCM and the current `ω`, the rate terms joining the
+//! inputs in force before node `k`, the reference and the end unchanged; warm-started from
+//! the plan in force, primal and dual values shifted by the nodes elapsed.
+//!
+//! What does not change between replans — the supports of every interval, the reference —
+//! is computed once, when the replanner is made.
+
+use crate::geometry::SupportRegion;
+use crate::ipopt::{Options, Solution, WarmStart};
+use crate::plan::{Plan, TimeGrid};
+use crate::planner::{Solve, Start};
+use crate::reference::DcmReference;
+use crate::transcription::constraints::ContactSupport;
+use crate::{PlanError, Planner, Trajectory};
+use nalgebra::Vector3;
+use std::time::{Duration, Instant};
+
+/// A replan's outcome.
+#[derive(Debug, Clone)]
+pub struct Replan {
+    /// The new plan in force, nodes `k..N` at their absolute times.
+    pub trajectory: Trajectory,
+    /// Ipopt's iterations.
+    pub iterations: usize,
+    /// The whole replan call.
+    pub time: Duration,
+    /// Whether it started from the previous plan (else from the plan's own initial guess).
+    pub warm: bool,
+}
+
+/// Holds a plan and the solution in force, and replans from measured states.
+pub struct Replanner {
+    planner: Planner,
+    plan: Plan,
+    grid: TimeGrid,
+    regions: Vec<SupportRegion>,
+    reference: DcmReference,
+    warm_options: Options,
+    /// The first node of the plan in force, its solution and trajectory.
+    first: usize,
+    solution: Solution,
+    trajectory: Trajectory,
+}
+
+impl Replanner {
+    /// Plans `plan` cold, and holds it.
+    pub fn new(planner: Planner, plan: Plan) -> Result<Self, PlanError> {
+        let started = Instant::now();
+        let mut t = planner.transcribe(&plan)?;
+        let com0 = plan.initial_dcm().expect("validated");
+        let how = Solve {
+            started,
+            warm: None,
+            options: None,
+            measured: None,
+            com0,
+        };
+        let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
+        // A warm start sits near the solution: a small barrier and no push off the bounds.
+        let warm_options = planner
+            .settings()
+            .ipopt
+            .to_builder()
+            .mu_init(1e-6)
+            .raw(
+                "warm_start_bound_push",
+                crate::ipopt::OptionValue::Num(1e-9),
+            )
+            .raw(
+                "warm_start_mult_bound_push",
+                crate::ipopt::OptionValue::Num(1e-9),
+            )
+            .build()
+            .map_err(|e| PlanError::Solver(e.into()))?;
+        Ok(Self {
+            grid: t.grid,
+            regions: t.regions,
+            reference: t.reference,
+            planner,
+            plan,
+            warm_options,
+            first: 0,
+            solution,
+            trajectory,
+        })
+    }
+
+    /// The plan in force.
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The node the plan in force starts at.
+    pub fn first_node(&self) -> usize {
+        self.first
+    }
+
+    /// Replans at node `k` (`first < k ≤ N − 2` of the plan in force) from the measured
+    /// `dcm` and the current `omega`, warm-started; the new plan is held only if it is found.
+    pub fn replan(&mut self, k: usize, dcm: Vector3<f64>, omega: f64) -> Result<Replan, PlanError> {
+        self.replan_with(k, dcm, omega, true)
+    }
+
+    /// [`Replanner::replan`], warm or cold (the plan's own initial guess, for comparison).
+    pub fn replan_with(
+        &mut self,
+        k: usize,
+        dcm: Vector3<f64>,
+        omega: f64,
+        warm: bool,
+    ) -> Result<Replan, PlanError> {
+        let started = Instant::now();
+        let n = self.grid.intervals;
+        if k <= self.first || k + 2 > n {
+            return Err(PlanError::Invalid(crate::plan::ValidationError {
+                field: "replan".into(),
+                message: format!(
+                    "a replan needs a node after the plan in force ({}) and at least two intervals left: got node {k} of {n}",
+                    self.first
+                ),
+            }));
+        }
+        let shift = k - self.first;
+        let before = &self.trajectory.nodes[shift - 1];
+        let start = Start::Measured {
+            dcm: dcm.into(),
+            omega,
+            vrp_before: before.vrp,
+            omega_dot_before: before.omega_dot,
+        };
+        let grid = TimeGrid {
+            start: self.grid.time(k),
+            end: self.grid.end,
+            step: self.grid.step,
+            intervals: n - k,
+        };
+        let mut t = self.planner.build(
+            &self.plan,
+            grid,
+            self.regions[k..].to_vec(),
+            self.reference.clone(),
+            start,
+        );
+        let guess = warm.then(|| self.shifted(k));
+        let com0 = self.trajectory.nodes[shift].com;
+        let how = Solve {
+            started,
+            warm: guess.as_ref(),
+            options: warm.then_some(&self.warm_options),
+            measured: Some((dcm.into(), omega)),
+            com0,
+        };
+        let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;
+        let iterations = solution.iterations;
+        self.first = k;
+        self.solution = solution;
+        self.trajectory = trajectory.clone();
+        Ok(Replan {
+            trajectory,
+            iterations,
+            time: started.elapsed(),
+            warm,
+        })
+    }
+
+    /// The solution in force shifted to start at node `k`: variables node by node,
+    /// constraint multipliers set by set (the start's rows have no counterpart and start at
+    /// zero).
+    fn shifted(&self, k: usize) -> WarmStart {
+        let s = &self.solution;
+        let shift = k - self.first;
+        let n_old = self.grid.intervals - self.first;
+        let n_new = self.grid.intervals - k;
+        const STRIDE: usize = 8;
+        let x = s.x[STRIDE * shift..].to_vec();
+        let z_lower = s.z_lower[STRIDE * shift..].to_vec();
+        let z_upper = s.z_upper[STRIDE * shift..].to_vec();
+        // Row blocks in the order the planner composes them: start, dynamics (4 per
+        // interval), frequency (1 per interval), contact support (per interval, as its
+        // region), terminal rest (5).
+        let start_old = if self.first == 0 { 8 } else { 4 };
+        let contact_rows = |from: usize| -> Vec<usize> {
+            self.regions[from..]
+                .iter()
+                .map(ContactSupport::rows_for)
+                .collect()
+        };
+        let (old_contacts, new_contacts) = (contact_rows(self.first), contact_rows(k));
+        let mut lambda = Vec::with_capacity(s.lambda.len());
+        lambda.extend([0.0; 4]);
+        let dynamics_old = start_old;
+        lambda.extend_from_slice(&s.lambda[dynamics_old + 4 * shift..dynamics_old + 4 * n_old]);
+        let frequency_old = dynamics_old + 4 * n_old;
+        lambda.extend_from_slice(&s.lambda[frequency_old + shift..frequency_old + n_old]);
+        let contact_old = frequency_old + n_old;
+        let skipped: usize = old_contacts[..shift].iter().sum();
+        let kept: usize = new_contacts.iter().sum();
+        lambda.extend_from_slice(&s.lambda[contact_old + skipped..contact_old + skipped + kept]);
+        let terminal_old = contact_old + old_contacts.iter().sum::<usize>();
+        lambda.extend_from_slice(&s.lambda[terminal_old..terminal_old + 5]);
+        debug_assert_eq!(x.len(), STRIDE * n_new + 4);
+        WarmStart {
+            x,
+            lambda,
+            z_lower,
+            z_upper,
+        }
+    }
+}

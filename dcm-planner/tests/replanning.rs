@@ -1,0 +1,105 @@
+//! Replanning (spec §8): from the planned state it reproduces the plan's remainder; from a
+//! perturbed one it plans a checked trajectory; warm, it needs fewer iterations than cold.
+
+use dcm_planner::verify::verify_replan;
+use dcm_planner::{Planner, Replanner, scenarios};
+use nalgebra::Vector3;
+
+#[test]
+fn a_replan_from_the_planned_state_reproduces_the_rest_of_the_plan() {
+    let plan = scenarios::paper_stairs();
+    for k in [1, 7, 20, 38] {
+        let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+        let original = r.trajectory().clone();
+        let at = &original.nodes[k];
+        let replan = r.replan(k, Vector3::from(at.dcm), at.omega).unwrap();
+        assert_eq!(replan.trajectory.nodes.len(), original.nodes.len() - k);
+        let mut worst = 0.0f64;
+        for (new, old) in replan.trajectory.nodes.iter().zip(&original.nodes[k..]) {
+            assert!((new.t - old.t).abs() < 1e-12);
+            for (a, b) in new
+                .dcm
+                .iter()
+                .chain(&new.vrp)
+                .chain([&new.omega, &new.omega_dot])
+                .zip(
+                    old.dcm
+                        .iter()
+                        .chain(&old.vrp)
+                        .chain([&old.omega, &old.omega_dot]),
+                )
+            {
+                worst = worst.max((a - b).abs());
+            }
+            assert_eq!(new.contacts, old.contacts);
+        }
+        assert!(worst <= 1e-6, "node {k}: the remainder moved by {worst:e}");
+        // From the planned state a warm replan needs very few iterations.
+        assert!(
+            replan.iterations <= 5,
+            "node {k}: {} iterations",
+            replan.iterations
+        );
+    }
+}
+
+#[test]
+fn a_replan_after_a_push_passes_the_check_and_warm_beats_cold() {
+    let plan = scenarios::paper_stairs();
+    let mut warm_iterations = Vec::new();
+    let mut cold_iterations = Vec::new();
+    for k in [5, 12, 25] {
+        let mut warm = Replanner::new(Planner::default(), plan.clone()).unwrap();
+        let mut cold = Replanner::new(Planner::default(), plan.clone()).unwrap();
+        let at = warm.trajectory().nodes[k].clone();
+        let pushed = Vector3::from(at.dcm) + Vector3::new(0.01, 0.015, 0.0);
+        let w = warm.replan_with(k, pushed, at.omega, true).unwrap();
+        let c = cold.replan_with(k, pushed, at.omega, false).unwrap();
+        for replan in [&w, &c] {
+            let check = verify_replan(&plan, &replan.trajectory, pushed.into(), at.omega);
+            assert!(check.max() <= 1e-6, "node {k}: {check}");
+            assert_eq!(replan.trajectory.nodes[0].dcm, <[f64; 3]>::from(pushed));
+        }
+        assert!(
+            (w.trajectory.report.objective - c.trajectory.report.objective).abs()
+                <= 1e-6 * c.trajectory.report.objective.abs().max(1e-6)
+        );
+        warm_iterations.push(w.iterations);
+        cold_iterations.push(c.iterations);
+        // The check sees a replan that does not start where it was measured.
+        let mut wrong = w.trajectory.clone();
+        wrong.nodes[0].dcm[0] += 1e-3;
+        assert!(verify_replan(&plan, &wrong, pushed.into(), at.omega).start >= 9e-4);
+    }
+    // Warm needs fewer iterations than cold at every push (half of them or fewer from the
+    // planned state, see above).
+    for (w, c) in warm_iterations.iter().zip(&cold_iterations) {
+        assert!(
+            w < c,
+            "warm {warm_iterations:?} vs cold {cold_iterations:?}"
+        );
+    }
+}
+
+#[test]
+fn replans_follow_each_other_and_refuse_going_back() {
+    let plan = scenarios::flat_walk();
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    let n = r.trajectory().nodes.len() - 1;
+    for k in 1..n - 1 {
+        let at = r.trajectory().nodes[k - r.first_node()].clone();
+        let replan = r
+            .replan(
+                k,
+                Vector3::from(at.dcm) + Vector3::new(0.002, 0.0, 0.0),
+                at.omega,
+            )
+            .unwrap();
+        assert_eq!(r.first_node(), k);
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+    }
+    assert!(
+        r.replan(3, Vector3::zeros(), 4.3).is_err(),
+        "node 3 is behind the plan in force"
+    );
+}
