@@ -14,7 +14,8 @@
 //! - [`ipopt`]: the safe, generic Ipopt layer.
 //! - [`linear_solver`]: our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
-//! - [`Replanner`]: the plan held, replanned from measured states (spec §8).
+//! - [`Replanner`]: the plan held, replanned from measured states (spec §8);
+//!   [`simulation`]: the planner in a control loop on a simulated robot.
 #![warn(missing_docs)]
 
 pub mod geometry;
@@ -27,6 +28,7 @@ mod planner;
 pub mod reference;
 mod replanner;
 pub mod scenarios;
+pub mod simulation;
 mod trajectory;
 pub mod transcription;
 pub mod verify;

@@ -1,0 +1,493 @@
+//! The planner in a control loop on a simulated robot (spec §8).
+//!
+//! - **Plant**: a point mass at the CoM `x` with velocity `v`; over each control period the
+//!   controller holds an eCMP `e` and a `λ ≥ 0`, and `ẍ = λ (x − e) − g ẑ`, integrated
+//!   exactly (a hyperbolic solution per axis, or a parabola when `λ = 0`).
+//! - **Controller**: DCM tracking on the plan's dense output: with the plan's `ω`, `ω̇` and
+//!   `ξ_ref` at `t`, the measured DCM `ξ = x + v/ω` is driven by
+//!   `ξ̇ = ξ̇_ref − K (ξ − ξ_ref)` through the VRP `r = ξ − ξ̇/(ω − ω̇/ω)`, so the commanded
+//!   eCMP is `r − (0, 0, g/(ω² − ω̇))` and `λ = ω² − ω̇` (then `ẍ = λ (x − r)`: the plan's
+//!   own model). A commanded eCMP outside the support is moved to its nearest point inside
+//!   (the polygon at the ground, or the 3-D hull across two heights), and `λ` is limited to
+//!   `0 ≤ λ (x_z − e_z) ≤ 3g` (the feet push, never pull, with at most three body weights).
+//! - **Replanning**: at every node time `t_k`, `1 ≤ k ≤ N − 2`, the [`Replanner`] plans again
+//!   from the measured DCM and the controller's `ω`; a failed replan keeps the plan in force.
+
+use crate::geometry::{HalfSpace, SupportRegion};
+use crate::plan::{Plan, TIME_EPSILON};
+use crate::{PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
+use nalgebra::Vector3;
+use std::time::{Duration, Instant};
+
+/// The DCM feedback gain `K` (1/s): the DCM error decays as `e^{−K t}` while the eCMP stays
+/// inside the support.
+pub const DCM_GAIN: f64 = 4.0;
+/// The largest contact force, in body weights.
+pub const FORCE_LIMIT: f64 = 3.0;
+/// The CoM may stray this far (m) horizontally from the support before the robot counts as
+/// fallen.
+pub const FALL_DISTANCE: f64 = 0.5;
+/// At the end the CoM must move slower than this (m/s).
+pub const REST_SPEED: f64 = 0.05;
+
+/// A push: `velocity` added to the CoM's at the first control instant at or after `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// When, s.
+    pub t: f64,
+    /// The velocity change, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+/// How to simulate.
+#[derive(Debug, Clone)]
+pub struct SimulationSettings {
+    /// Control rate, Hz.
+    pub control_rate: f64,
+    /// Time simulated after the plan's end, s.
+    pub settle: f64,
+    /// Replan at every node (else track the first plan to the end).
+    pub replan: bool,
+    /// Pushes.
+    pub pushes: Vec<Push>,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            control_rate: 1000.0,
+            settle: 2.0,
+            replan: true,
+            pushes: Vec::new(),
+        }
+    }
+}
+
+/// One control instant: the state at `t_j` after any push, and what the controller applied
+/// over `[t_j, t_{j+1})`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationRow {
+    /// `t_j`.
+    pub t: f64,
+    /// CoM.
+    pub com: Vector3<f64>,
+    /// CoM velocity.
+    pub com_velocity: Vector3<f64>,
+    /// Measured DCM `x + v/ω`.
+    pub dcm: Vector3<f64>,
+    /// The plan's DCM at `t_j`.
+    pub dcm_ref: Vector3<f64>,
+    /// The controller's `ω`.
+    pub omega: f64,
+    /// The controller's `ω̇`.
+    pub omega_dot: f64,
+    /// The eCMP applied.
+    pub ecmp: Vector3<f64>,
+    /// The eCMP commanded before it was brought into the support.
+    pub ecmp_commanded: Vector3<f64>,
+    /// The `λ` applied.
+    pub lambda: f64,
+    /// The contacts on the ground at `t_j`, sorted.
+    pub contacts: Vec<String>,
+    /// Whether a new plan took over at `t_j`.
+    pub replan: bool,
+}
+
+/// A simulation's outcome.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// One row per control instant.
+    pub rows: Vec<SimulationRow>,
+    /// Whether the robot fell (spec §8's rule).
+    pub fell: bool,
+    /// Replans that took over.
+    pub replans: usize,
+    /// Replans that failed (the plan in force was kept).
+    pub replan_failures: usize,
+    /// Wall time of each replan that took over.
+    pub replan_times: Vec<Duration>,
+    /// Iterations of each replan that took over.
+    pub replan_iterations: Vec<usize>,
+    /// The first plan's solve.
+    pub cold_solve_time: Duration,
+    /// The first plan's iterations.
+    pub cold_iterations: usize,
+    /// Largest `‖ξ − ξ_ref‖`.
+    pub max_dcm_error: f64,
+    /// Largest distance between the commanded and the applied eCMP.
+    pub max_ecmp_correction: f64,
+    /// Simulated time, s.
+    pub sim_time: f64,
+    /// Wall time of the whole simulation.
+    pub wall_time: Duration,
+}
+
+/// The nearest point to `p` inside the region (Dykstra's alternating projections onto its
+/// half-spaces, which converge to the nearest point of their intersection).
+pub fn project_into(region: &SupportRegion, p: [f64; 3]) -> [f64; 3] {
+    let mut planes: Vec<HalfSpace> = Vec::new();
+    let mut height = None;
+    match region {
+        SupportRegion::Planar {
+            height: h, edges, ..
+        } => {
+            planes.extend(edges.iter().copied());
+            height = Some(*h);
+        }
+        SupportRegion::Volume { facets, .. } => planes.extend(facets.iter().copied()),
+    }
+    let mut x = p;
+    if let Some(h) = height {
+        x[2] = h;
+    }
+    if region.violation(x) <= 1e-12 {
+        return x;
+    }
+    let mut corrections = vec![[0.0f64; 3]; planes.len()];
+    for _ in 0..500 {
+        for (plane, c) in planes.iter().zip(corrections.iter_mut()) {
+            let y: [f64; 3] = std::array::from_fn(|i| x[i] + c[i]);
+            let d = plane.distance(y);
+            let projected: [f64; 3] = if d > 0.0 {
+                std::array::from_fn(|i| y[i] - d * plane.normal[i])
+            } else {
+                y
+            };
+            *c = std::array::from_fn(|i| y[i] - projected[i]);
+            x = projected;
+        }
+        if region.violation(x) <= 1e-12 {
+            break;
+        }
+    }
+    x
+}
+
+/// The eCMP and `λ` applied for a commanded eCMP: the commanded ones when the eCMP lies in
+/// the support; else the force keeps its direction `x − e` (so the CoM's acceleration keeps
+/// its direction, the vertical channel included) and the eCMP slides along it into the
+/// support, which changes only the force's magnitude `λ`; when no point of that line lies in
+/// the support, the eCMP goes to its nearest point inside and `λ` keeps the vertical
+/// acceleration.
+fn contact_force(
+    region: &SupportRegion,
+    x: Vector3<f64>,
+    commanded: Vector3<f64>,
+    lambda: f64,
+) -> (Vector3<f64>, f64) {
+    if region.violation(commanded.into()) <= 1e-12 {
+        return (commanded, lambda);
+    }
+    // Points x − s·d, s > 0, with d = x − e_cmd scaled so that s = 1 is the command.
+    let d = x - commanded;
+    let planes: Vec<HalfSpace> = match region {
+        SupportRegion::Planar { height, edges, .. } => {
+            // On one height the line meets the ground at one s.
+            if d.z.abs() > 1e-12 {
+                let s = (x.z - height) / d.z;
+                if s > 0.0 {
+                    let e = x - d * s;
+                    if region.violation(e.into()) <= 1e-9 {
+                        return (e, lambda / s);
+                    }
+                }
+            }
+            debug_assert!(!edges.is_empty());
+            Vec::new()
+        }
+        SupportRegion::Volume { facets, .. } => facets.clone(),
+    };
+    if !planes.is_empty() {
+        // The interval of s inside every facet: n·(x − s d) ≤ b.
+        let (mut lo, mut hi) = (1e-9, f64::INFINITY);
+        for p in &planes {
+            let nx = p.normal[0] * x.x + p.normal[1] * x.y + p.normal[2] * x.z;
+            let nd = p.normal[0] * d.x + p.normal[1] * d.y + p.normal[2] * d.z;
+            // nx − s nd ≤ b
+            if nd.abs() < 1e-15 {
+                if nx > p.offset {
+                    lo = f64::INFINITY;
+                }
+            } else if nd > 0.0 {
+                lo = lo.max((nx - p.offset) / nd);
+            } else {
+                hi = hi.min((nx - p.offset) / nd);
+            }
+        }
+        if lo <= hi {
+            let s = 1.0f64.clamp(lo, hi);
+            return (x - d * s, lambda / s);
+        }
+    }
+    let e = Vector3::from(project_into(region, commanded.into()));
+    // Keep the commanded vertical acceleration λ (x_z − e_z,cmd) − g with the new height.
+    let wanted = lambda * (x.z - commanded.z);
+    let height = x.z - e.z;
+    let lambda = if height > 1e-9 { wanted / height } else { 0.0 };
+    (e, lambda)
+}
+
+/// The exact state after `dt` of `ẍ = λ (x − e) − g ẑ`.
+fn step(
+    x: Vector3<f64>,
+    v: Vector3<f64>,
+    e: Vector3<f64>,
+    lambda: f64,
+    g: f64,
+    dt: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let gravity = Vector3::new(0.0, 0.0, -g);
+    if lambda <= 0.0 {
+        return (x + v * dt + gravity * (0.5 * dt * dt), v + gravity * dt);
+    }
+    // y = x − e with ÿ = λ y + gravity: y = p + (y₀ − p) cosh(s t) + ẏ₀ sinh(s t)/s, p = −gravity/λ.
+    let s = lambda.sqrt();
+    let p = -gravity / lambda;
+    let y0 = x - e;
+    let (c, sh) = ((s * dt).cosh(), (s * dt).sinh());
+    let y = p + (y0 - p) * c + v * (sh / s);
+    let vy = (y0 - p) * (s * sh) + v * c;
+    (y + e, vy)
+}
+
+/// The contacts on the ground at `t` (spec §8), or those of the last interval after `T`.
+fn contacts_at(plan: &Plan, t: f64) -> Vec<(&crate::plan::Foot, &crate::plan::Contact)> {
+    let grid = plan.grid().expect("validated");
+    if t >= grid.end - TIME_EPSILON {
+        return plan.interval_contacts(&grid, grid.intervals - 1);
+    }
+    let mut on: Vec<_> = plan
+        .feet
+        .iter()
+        .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+        .filter(|(_, c)| c.activation <= t + TIME_EPSILON && t < c.deactivation - TIME_EPSILON)
+        .collect();
+    on.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+    on
+}
+
+fn support_at(plan: &Plan, t: f64) -> Option<SupportRegion> {
+    let soles: Vec<Vec<[f64; 3]>> = contacts_at(plan, t)
+        .iter()
+        .filter_map(|(f, c)| plan.support_sole(f).map(|s| c.sole_corners(&s)))
+        .collect();
+    SupportRegion::from_soles(&soles)
+}
+
+/// Horizontal distance of `p` outside the polygon of the soles at `t` (0 inside).
+fn horizontal_distance_outside(plan: &Plan, t: f64, p: Vector3<f64>) -> f64 {
+    let points: Vec<[f64; 2]> = contacts_at(plan, t)
+        .iter()
+        .flat_map(|(f, c)| c.sole_corners(f.sole.as_ref().unwrap_or(&plan.sole)))
+        .map(|q| [q[0], q[1]])
+        .collect();
+    let hull = crate::geometry::convex_hull_2d(&points);
+    let inside_depth = (0..hull.len())
+        .map(|i| {
+            let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            (ex * (p.y - a[1]) - ey * (p.x - a[0])) / ex.hypot(ey)
+        })
+        .fold(f64::INFINITY, f64::min);
+    (-inside_depth).max(0.0)
+}
+
+fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| a.partial_cmp(b).expect("comparable"));
+    v.get(v.len() / 2).copied()
+}
+
+impl Simulation {
+    /// The median wall time of the replans that took over.
+    pub fn replan_time_median(&self) -> Option<Duration> {
+        median(&self.replan_times)
+    }
+    /// The median iterations of the replans that took over.
+    pub fn replan_iterations_median(&self) -> Option<usize> {
+        median(&self.replan_iterations)
+    }
+}
+
+/// Simulates a walk of `plan` with the planner in the loop. Fails only when there is no
+/// first plan.
+pub fn simulate(
+    planner: Planner,
+    plan: &Plan,
+    settings: &SimulationSettings,
+) -> Result<Simulation, PlanError> {
+    let wall = Instant::now();
+    let mut replanner = Replanner::new(planner, plan.clone())?;
+    let first: Trajectory = replanner.trajectory().clone();
+    let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
+    let grid = plan.grid().expect("validated");
+    let g = plan.gravity;
+    let dt = 1.0 / settings.control_rate;
+    let steps = (((grid.end - grid.start) + settings.settle) * settings.control_rate + 1e-9).floor()
+        as usize;
+    let mut x = Vector3::from(plan.initial_dcm().expect("validated"));
+    let mut v = Vector3::zeros();
+    let mut pushes = settings.pushes.clone();
+    pushes.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut next_push = 0;
+    let mut next_node = 1;
+    let mut sim = Simulation {
+        rows: Vec::with_capacity(steps + 1),
+        fell: false,
+        replans: 0,
+        replan_failures: 0,
+        replan_times: Vec::new(),
+        replan_iterations: Vec::new(),
+        cold_solve_time,
+        cold_iterations,
+        max_dcm_error: 0.0,
+        max_ecmp_correction: 0.0,
+        sim_time: 0.0,
+        wall_time: Duration::ZERO,
+    };
+    let mut strayed = 0.0f64;
+    for j in 0..=steps {
+        let t = grid.start + j as f64 * dt;
+        while next_push < pushes.len() && pushes[next_push].t <= t + TIME_EPSILON {
+            v += pushes[next_push].velocity;
+            next_push += 1;
+        }
+        let reference: TrajectoryNode = replanner.trajectory().sample(t);
+        let (omega, u) = (reference.omega, reference.omega_dot);
+        let dcm = x + v / omega;
+        // Replan at node times 1..N−2, from the measured DCM and the controller's ω.
+        let mut replanned = false;
+        if next_node + 2 <= grid.intervals && t >= grid.time(next_node) - TIME_EPSILON {
+            if settings.replan {
+                match replanner.replan(next_node, dcm, omega) {
+                    Ok(r) => {
+                        replanned = true;
+                        sim.replans += 1;
+                        sim.replan_times.push(r.time);
+                        sim.replan_iterations.push(r.iterations);
+                    }
+                    Err(_) => sim.replan_failures += 1,
+                }
+            }
+            next_node += 1;
+        }
+        let reference = if replanned {
+            replanner.trajectory().sample(t)
+        } else {
+            reference
+        };
+        let (omega, u) = if replanned {
+            (reference.omega, reference.omega_dot)
+        } else {
+            (omega, u)
+        };
+        let xi_ref = Vector3::from(reference.dcm);
+        let vrp_ref = Vector3::from(reference.vrp);
+        let gain = omega - u / omega;
+        let xi_ref_rate = (xi_ref - vrp_ref) * gain;
+        let xi_rate = xi_ref_rate - (dcm - xi_ref) * DCM_GAIN;
+        let vrp = dcm - xi_rate / gain;
+        let lambda_plan = omega * omega - u;
+        let commanded = vrp - Vector3::new(0.0, 0.0, g / lambda_plan);
+        let (applied, lambda) = match support_at(plan, t) {
+            Some(region) => contact_force(&region, x, commanded, lambda_plan),
+            None => (commanded, lambda_plan),
+        };
+        let height = x.z - applied.z;
+        let lambda = if height > 0.0 {
+            lambda.clamp(0.0, FORCE_LIMIT * g / height)
+        } else {
+            0.0
+        };
+        sim.max_dcm_error = sim.max_dcm_error.max((dcm - xi_ref).norm());
+        sim.max_ecmp_correction = sim.max_ecmp_correction.max((commanded - applied).norm());
+        strayed = strayed.max(horizontal_distance_outside(plan, t, x));
+        sim.rows.push(SimulationRow {
+            t,
+            com: x,
+            com_velocity: v,
+            dcm,
+            dcm_ref: xi_ref,
+            omega,
+            omega_dot: u,
+            ecmp: applied,
+            ecmp_commanded: commanded,
+            lambda,
+            contacts: contacts_at(plan, t)
+                .iter()
+                .map(|(f, _)| f.name.clone())
+                .collect(),
+            replan: replanned,
+        });
+        if j < steps {
+            (x, v) = step(x, v, applied, lambda, g, dt);
+        }
+    }
+    let end = sim.rows.last().expect("at least one row");
+    sim.fell = strayed > FALL_DISTANCE
+        || horizontal_distance_outside(plan, end.t, end.com) > 0.0
+        || end.com_velocity.norm() > REST_SPEED;
+    sim.sim_time = end.t - grid.start;
+    sim.wall_time = wall.elapsed();
+    Ok(sim)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plant_step_is_exact() {
+        // Against a fine RK4 of ẍ = λ (x − e) − g ẑ.
+        let (x0, v0, e) = (
+            Vector3::new(0.1, -0.05, 0.55),
+            Vector3::new(0.3, 0.1, -0.2),
+            Vector3::new(0.02, 0.0, 0.0),
+        );
+        let (lambda, g, dt) = (18.0, 9.81, 0.01);
+        let (x1, v1) = step(x0, v0, e, lambda, g, dt);
+        let f = |x: Vector3<f64>| (x - e) * lambda - Vector3::new(0.0, 0.0, g);
+        let (mut x, mut v) = (x0, v0);
+        let h = dt / 1000.0;
+        for _ in 0..1000 {
+            let (k1x, k1v) = (v, f(x));
+            let (k2x, k2v) = (v + k1v * (h / 2.0), f(x + k1x * (h / 2.0)));
+            let (k3x, k3v) = (v + k2v * (h / 2.0), f(x + k2x * (h / 2.0)));
+            let (k4x, k4v) = (v + k3v * h, f(x + k3x * h));
+            x += (k1x + k2x * 2.0 + k3x * 2.0 + k4x) * (h / 6.0);
+            v += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
+        }
+        assert!(
+            (x1 - x).norm() < 1e-12 && (v1 - v).norm() < 1e-10,
+            "{x1} vs {x}"
+        );
+        // Free fall with λ = 0.
+        let (x2, v2) = step(x0, v0, e, 0.0, g, dt);
+        assert!(
+            (x2.z - (x0.z + v0.z * dt - 0.5 * g * dt * dt)).abs() < 1e-15
+                && (v2.z - (v0.z - g * dt)).abs() < 1e-15
+        );
+    }
+
+    #[test]
+    fn projection_lands_on_the_nearest_point_inside() {
+        let sole = |x: f64, z: f64| {
+            vec![
+                [x + 0.1, 0.04, z],
+                [x - 0.1, 0.04, z],
+                [x - 0.1, -0.04, z],
+                [x + 0.1, -0.04, z],
+            ]
+        };
+        let flat = SupportRegion::from_soles(&[sole(0.0, 0.0)]).unwrap();
+        assert_eq!(project_into(&flat, [0.3, 0.0, 0.2]), [0.1, 0.0, 0.0]);
+        assert_eq!(project_into(&flat, [0.05, 0.01, 0.0]), [0.05, 0.01, 0.0]);
+        let step_up = SupportRegion::from_soles(&[sole(0.0, 0.0), sole(0.3, 0.1)]).unwrap();
+        let p = project_into(&step_up, [0.15, 0.3, 0.05]);
+        assert!(step_up.violation(p) <= 1e-9, "{p:?}");
+        assert!(
+            (p[1] - 0.04).abs() < 1e-6,
+            "the nearest point is on the side face: {p:?}"
+        );
+    }
+}

@@ -1,0 +1,81 @@
+//! The planner in a control loop (spec §8): every bundled scenario walks upright with and
+//! without replanning; the applied eCMP stays in the support and the force in its limits;
+//! the rows re-integrate to themselves.
+
+use dcm_planner::geometry::SupportRegion;
+use dcm_planner::simulation::{FORCE_LIMIT, SimulationSettings, simulate};
+use dcm_planner::{Planner, scenarios};
+
+#[test]
+fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
+    for (name, plan) in scenarios::all_feasible() {
+        if name == "long walk" {
+            continue; // 30 s of simulation: the benchmark's, not the test suite's.
+        }
+        for replan in [true, false] {
+            let settings = SimulationSettings {
+                replan,
+                ..SimulationSettings::default()
+            };
+            let sim = simulate(Planner::default(), &plan, &settings).unwrap();
+            assert!(!sim.fell, "{name}, replan {replan}");
+            assert!(
+                sim.max_dcm_error < 0.02,
+                "{name}, replan {replan}: DCM error {}",
+                sim.max_dcm_error
+            );
+            assert_eq!(sim.replans > 0, replan, "{name}");
+            let g = plan.gravity;
+            for (j, row) in sim.rows.iter().enumerate() {
+                // The applied eCMP in the support of the contacts on the ground at t_j.
+                let grid = plan.grid().unwrap();
+                let soles: Vec<Vec<[f64; 3]>> = plan
+                    .feet
+                    .iter()
+                    .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+                    .filter(|(f, _)| row.contacts.contains(&f.name))
+                    .filter(|(_, c)| {
+                        (c.activation <= row.t + 1e-9 && row.t < c.deactivation - 1e-9)
+                            || (row.t >= grid.end - 1e-9 && c.deactivation >= grid.end - 1e-9)
+                    })
+                    .map(|(f, c)| c.sole_corners(f.sole.as_ref().unwrap_or(&plan.sole)))
+                    .collect();
+                let region = SupportRegion::from_soles(&soles).unwrap();
+                assert!(
+                    region.violation(row.ecmp.into()) <= 1e-7,
+                    "{name} row {j}: {:?}",
+                    row.ecmp
+                );
+                let push = row.lambda * (row.com.z - row.ecmp.z);
+                assert!(
+                    (-1e-9..=FORCE_LIMIT * g + 1e-9).contains(&push),
+                    "{name} row {j}: {push}"
+                );
+            }
+            // Row j + 1 is the exact solution of ẍ = λ_j (x − e_j) − g ẑ from row j (no pushes).
+            for w in sim.rows.windows(2).step_by(97) {
+                let (a, b) = (&w[0], &w[1]);
+                let dt = b.t - a.t;
+                let s = a.lambda.sqrt();
+                for i in 0..3 {
+                    let c = if i == 2 { -g } else { 0.0 };
+                    let (y0, v0) = (a.com[i] - a.ecmp[i], a.com_velocity[i]);
+                    let (y, v) = if a.lambda > 0.0 {
+                        let p = -c / a.lambda;
+                        (
+                            p + (y0 - p) * (s * dt).cosh() + v0 * (s * dt).sinh() / s,
+                            (y0 - p) * s * (s * dt).sinh() + v0 * (s * dt).cosh(),
+                        )
+                    } else {
+                        (y0 + v0 * dt + 0.5 * c * dt * dt, v0 + c * dt)
+                    };
+                    assert!(
+                        (b.com[i] - a.ecmp[i] - y).abs() <= 1e-6
+                            && (b.com_velocity[i] - v).abs() <= 1e-6,
+                        "{name}"
+                    );
+                }
+            }
+        }
+    }
+}
