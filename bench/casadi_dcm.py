@@ -1,4 +1,4 @@
-"""The planner's NLP (shared/SPEC.md section 1) written with CasADi + IPOPT, as the paper did.
+"""The planner's NLP (the README's "What it solves") written with CasADi + IPOPT, as the paper did.
 
 Reads the JSON that `examples/export_nlp.rs` writes for a plan (grid, initial state, the DCM
 reference at the nodes, the support rows of each node, the weights and the initial guess),

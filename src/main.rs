@@ -1,5 +1,5 @@
-//! `dcm-plan`: footstep plan (YAML) in, DCM trajectory (CSV) out. See `../shared/SPEC.md`
-//! §2–4 and the README.
+//! `dcm-plan`: footstep plan (YAML) in, DCM trajectory (CSV) out; the README tells the
+//! plan file, the CSV, the summary and the exit codes.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use dcm_plan::{files, output, plan_file, plot};
