@@ -28,6 +28,69 @@ struct Cli {
 enum Command {
     /// Plans the trajectory of a footstep plan and writes it as CSV.
     Plan(PlanArgs),
+    /// Simulates a walk of the plan on a point-mass robot with the planner in the loop.
+    Simulate(SimulateArgs),
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// The footstep plan (YAML); `-` reads it from standard input.
+    plan: PathBuf,
+    /// Where to write the simulation CSV; `-` or absent: standard output.
+    #[arg(short, long, value_name = "SIM.csv")]
+    output: Option<PathBuf>,
+    /// Also write a JSON summary of the run.
+    #[arg(long, value_name = "SUMMARY.json")]
+    summary: Option<PathBuf>,
+    /// Also draw the run as SVG.
+    #[arg(long, value_name = "PLOT.svg")]
+    plot: Option<PathBuf>,
+    /// A push `T:VX,VY,VZ`: adds (VX, VY, VZ) m/s to the CoM velocity at the first control
+    /// instant at or after T s. Repeatable.
+    #[arg(long, value_name = "T:VX,VY,VZ", value_parser = parse_push)]
+    push: Vec<dcm_planner::simulation::Push>,
+    /// Track the first plan to the end instead of replanning at every node.
+    #[arg(long)]
+    no_replan: bool,
+    /// Control rate, Hz.
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ", value_parser = parse_rate)]
+    control_rate: f64,
+    /// Time simulated after the plan's end, s.
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS", value_parser = parse_settle)]
+    settle: f64,
+    /// The sparse linear solver under Ipopt.
+    #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
+    linear_solver: LinearSolverArg,
+    /// No result line on standard error.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn parse_push(text: &str) -> Result<dcm_planner::simulation::Push, String> {
+    let bad = || format!("expected T:VX,VY,VZ (seconds, then m/s), got `{text}`");
+    let (t, v) = text.split_once(':').ok_or_else(bad)?;
+    let t: f64 = t.trim().parse().map_err(|_| bad())?;
+    let v: Vec<f64> = v
+        .split(',')
+        .map(|c| c.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    if v.len() != 3 || !t.is_finite() || v.iter().any(|c| !c.is_finite()) {
+        return Err(bad());
+    }
+    Ok(dcm_planner::simulation::Push {
+        t,
+        velocity: nalgebra::Vector3::new(v[0], v[1], v[2]),
+    })
+}
+
+fn parse_settle(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=600.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "expected a time in seconds from 0 to 600, got `{text}`"
+        )),
+    }
 }
 
 #[derive(clap::Args)]
@@ -111,8 +174,11 @@ fn usage(message: String) -> Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let Command::Plan(args) = cli.command;
-    match run(&args) {
+    let result = match cli.command {
+        Command::Plan(args) => run(&args),
+        Command::Simulate(args) => simulate(&args),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("dcm-plan: {}", f.message);
@@ -322,6 +388,123 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
                 .map(|s| format!(" (the native one ended with {s})"))
                 .unwrap_or_default()
         );
+    }
+    Ok(())
+}
+
+/// Reads the plan from a file or standard input; `Err` is exit 2.
+fn read_plan(
+    path: &std::path::Path,
+    max_nodes: usize,
+) -> Result<(dcm_planner::plan::Plan, String), Failure> {
+    if path.as_os_str() == "-" {
+        let mut text = String::new();
+        std::io::stdin()
+            .read_to_string(&mut text)
+            .map_err(|e| usage(format!("<stdin>: cannot read the plan: {e}")))?;
+        let plan =
+            plan_file::parse(&text, "<stdin>", max_nodes).map_err(|e| usage(e.to_string()))?;
+        Ok((plan, "<stdin>".into()))
+    } else {
+        let plan = plan_file::load(path, max_nodes).map_err(|e| usage(e.to_string()))?;
+        Ok((plan, path.display().to_string()))
+    }
+}
+
+/// `dcm-plan simulate` (spec §8): exit 0 upright, 3 fell, 1 no first plan, 2 bad input.
+fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
+    let mut outputs = Vec::new();
+    if !is_stdout(&args.output) {
+        outputs.push(
+            files::Output::check("output", args.output.as_deref().expect("a path"))
+                .map_err(usage)?,
+        );
+    }
+    for (path, what) in [(&args.summary, "summary"), (&args.plot, "plot")] {
+        if let Some(p) = path {
+            outputs.push(files::Output::check(what, p).map_err(usage)?);
+        }
+    }
+    let plan_id = (args.plan.as_os_str() != "-")
+        .then(|| files::plan_identity(&args.plan))
+        .flatten();
+    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    let (plan, plan_name) = read_plan(&args.plan, DEFAULT_MAX_NODES)?;
+    let settings = PlannerSettings {
+        linear_solver: match args.linear_solver {
+            LinearSolverArg::Native => LinearSolver::Native,
+            LinearSolverArg::Mumps => LinearSolver::Mumps,
+        },
+        ..PlannerSettings::default()
+    };
+    let sim_settings = dcm_planner::simulation::SimulationSettings {
+        control_rate: args.control_rate,
+        settle: args.settle,
+        replan: !args.no_replan,
+        pushes: args.push.clone(),
+    };
+    let sim = dcm_planner::simulation::simulate(Planner::new(settings), &plan, &sim_settings)
+        .map_err(|e| match e {
+            PlanError::Invalid(v) => {
+                usage(format!("{plan_name}: field `{}`: {}", v.field, v.message))
+            }
+            other => Failure {
+                code: 1,
+                message: format!("{plan_name}: no first plan: {other}"),
+            },
+        })?;
+    let csv = output::simulation_csv(&sim).map_err(|e| Failure {
+        code: 1,
+        message: format!("{plan_name}: {e}"),
+    })?;
+    let mut commit = files::Commit::default();
+    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+    if let Some(o) = find("summary") {
+        commit
+            .stage(o, output::simulation_summary(&sim, &plan_name))
+            .map_err(usage)?;
+    }
+    if let Some(o) = find("plot") {
+        let svg = plot::simulation_svg(&plan, &sim).map_err(|e| Failure {
+            code: 1,
+            message: format!("drawing the plot: {e}"),
+        })?;
+        commit.stage(o, svg.into_bytes()).map_err(usage)?;
+    }
+    match find("output") {
+        Some(o) => commit.stage(o, csv).map_err(usage)?,
+        None => {
+            let mut out = std::io::stdout().lock();
+            if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
+                return Err(Failure {
+                    code: 1,
+                    message: format!(
+                        "standard output: {e}; the CSV was not written, nor {}",
+                        commit.names().join(", ")
+                    ),
+                });
+            }
+        }
+    }
+    commit
+        .commit()
+        .map_err(|message| Failure { code: 1, message })?;
+    if !args.quiet {
+        eprintln!(
+            "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {:.4} m, {:.1} s simulated in {:.2} s",
+            if sim.fell { "fell" } else { "upright" },
+            sim.replans,
+            sim.replan_failures,
+            sim.max_dcm_error,
+            sim.sim_time,
+            sim.wall_time.as_secs_f64()
+        );
+    }
+    if sim.fell {
+        return Err(Failure {
+            code: 3,
+            message: format!("{plan_name}: the robot fell"),
+        });
     }
     Ok(())
 }

@@ -129,3 +129,85 @@ pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Ve
     text.push(b'\n');
     text
 }
+
+/// The simulation CSV's columns (spec §8).
+pub const SIMULATION_COLUMNS: [&str; 21] = [
+    "t",
+    "com_x",
+    "com_y",
+    "com_z",
+    "com_vel_x",
+    "com_vel_y",
+    "com_vel_z",
+    "dcm_x",
+    "dcm_y",
+    "dcm_z",
+    "dcm_ref_x",
+    "dcm_ref_y",
+    "dcm_ref_z",
+    "omega",
+    "omega_dot",
+    "ecmp_x",
+    "ecmp_y",
+    "ecmp_z",
+    "lambda",
+    "contacts",
+    "replan",
+];
+
+/// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
+pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(SIMULATION_COLUMNS)?;
+    for r in &sim.rows {
+        let numbers: Vec<f64> = std::iter::once(r.t)
+            .chain(r.com.iter().copied())
+            .chain(r.com_velocity.iter().copied())
+            .chain(r.dcm.iter().copied())
+            .chain(r.dcm_ref.iter().copied())
+            .chain([r.omega, r.omega_dot])
+            .chain(r.ecmp.iter().copied())
+            .chain([r.lambda])
+            .collect();
+        if let Some((column, value)) = SIMULATION_COLUMNS
+            .iter()
+            .zip(&numbers)
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(CsvError::NotFinite {
+                column,
+                t: r.t,
+                value: *value,
+            });
+        }
+        let mut row: Vec<String> = numbers.into_iter().map(number).collect();
+        row.push(r.contacts.join("+"));
+        row.push(if r.replan { "1" } else { "0" }.into());
+        w.write_record(&row)?;
+    }
+    w.into_inner()
+        .map_err(|e| CsvError::Csv(e.into_error().into()))
+}
+
+/// The simulation summary (spec §8's keys).
+pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: &str) -> Vec<u8> {
+    let secs = |d: Option<std::time::Duration>| d.map(|d| d.as_secs_f64());
+    let value = serde_json::json!({
+        "fell": sim.fell,
+        "replans": sim.replans,
+        "replan_failures": sim.replan_failures,
+        "replan_time_median_s": secs(sim.replan_time_median()),
+        "replan_time_max_s": secs(sim.replan_times.iter().max().copied()),
+        "replan_iterations_median": sim.replan_iterations_median(),
+        "cold_solve_time_s": sim.cold_solve_time.as_secs_f64(),
+        "cold_iterations": sim.cold_iterations,
+        "max_dcm_error": sim.max_dcm_error,
+        "max_ecmp_correction": sim.max_ecmp_correction,
+        "sim_time_s": sim.sim_time,
+        "wall_time_s": sim.wall_time.as_secs_f64(),
+        "plan": plan_file,
+    });
+    let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");
+    text.push(b'\n');
+    text
+}

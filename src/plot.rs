@@ -326,3 +326,194 @@ fn over_time(
     }
     legend(area, &entries)
 }
+
+/// Renders a simulation (`dcm-plan simulate`): the top view with the footprints, the CoM and
+/// the measured DCM, the applied eCMP and, where it had to move into the support, the
+/// commanded one; beneath it, over time, the DCM error and `λ`, with the replans as vertical
+/// lines.
+pub fn simulation_svg(
+    plan: &Plan,
+    sim: &dcm_planner::simulation::Simulation,
+) -> Result<String, String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (WIDTH, HEIGHTS[0] + 2 * HEIGHTS[1]))
+            .into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (top, rest) = root.split_vertically(HEIGHTS[0]);
+        let (middle, bottom) = rest.split_vertically(HEIGHTS[1]);
+        let draw = || -> DrawResult {
+            simulation_top(&top, plan, sim)?;
+            let replans: Vec<f64> = sim.rows.iter().filter(|r| r.replan).map(|r| r.t).collect();
+            simulation_chart(
+                &middle,
+                sim,
+                "DCM error ‖ξ − ξ_ref‖",
+                "m",
+                |r| (r.dcm - r.dcm_ref).norm(),
+                &replans,
+            )?;
+            simulation_chart(
+                &bottom,
+                sim,
+                "Force per unit mass and length λ",
+                "λ [1/s²]",
+                |r| r.lambda,
+                &replans,
+            )?;
+            Ok(())
+        };
+        draw().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+fn simulation_top(
+    area: &Area,
+    plan: &Plan,
+    sim: &dcm_planner::simulation::Simulation,
+) -> DrawResult {
+    let prints: Vec<(usize, Vec<[f64; 3]>)> = plan
+        .feet
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| {
+            let sole = f.sole.as_ref().unwrap_or(&plan.sole);
+            f.contacts.iter().map(move |c| (i, c.sole_corners(sole)))
+        })
+        .collect();
+    let xs = prints
+        .iter()
+        .flat_map(|(_, c)| c.iter().map(|p| p[0]))
+        .chain(sim.rows.iter().map(|r| r.com.x));
+    let ys = prints
+        .iter()
+        .flat_map(|(_, c)| c.iter().map(|p| p[1]))
+        .chain(sim.rows.iter().map(|r| r.com.y));
+    let (mut xr, mut yr) = (range(xs, 0.08), range(ys, 0.15));
+    let plot_w = f64::from(WIDTH - LEGEND_WIDTH - 90);
+    let plot_h = f64::from(HEIGHTS[0] - 90);
+    let per_px = ((xr.end - xr.start) / plot_w).max((yr.end - yr.start) / plot_h);
+    let (cx, cy) = ((xr.start + xr.end) / 2.0, (yr.start + yr.end) / 2.0);
+    xr = (cx - per_px * plot_w / 2.0)..(cx + per_px * plot_w / 2.0);
+    yr = (cy - per_px * plot_h / 2.0)..(cy + per_px * plot_h / 2.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            "Simulation, top view: CoM, measured DCM, applied and commanded eCMP",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    let mut entries: Vec<(String, RGBColor, Mark)> = plan
+        .feet
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.name.clone(), FEET[i % FEET.len()], Mark::Patch))
+        .collect();
+    for (foot, corners) in &prints {
+        let color = FEET[foot % FEET.len()];
+        let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
+        poly.push(poly[0]);
+        chart.draw_series(std::iter::once(Polygon::new(
+            poly.clone(),
+            color.mix(0.15).filled(),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            poly,
+            color.stroke_width(1),
+        )))?;
+    }
+    let (orange, blue, magenta, red) = (
+        RGBColor(230, 140, 0),
+        RGBColor(0, 0, 255),
+        RGBColor(255, 0, 255),
+        RGBColor(220, 0, 0),
+    );
+    chart.draw_series(LineSeries::new(
+        sim.rows.iter().map(|r| (r.com.x, r.com.y)),
+        orange.stroke_width(2),
+    ))?;
+    chart.draw_series(LineSeries::new(
+        sim.rows.iter().map(|r| (r.dcm.x, r.dcm.y)),
+        blue.stroke_width(1),
+    ))?;
+    chart.draw_series(
+        sim.rows
+            .iter()
+            .step_by(10)
+            .map(|r| Circle::new((r.ecmp.x, r.ecmp.y), 2, magenta.filled())),
+    )?;
+    chart.draw_series(
+        sim.rows
+            .iter()
+            .step_by(10)
+            .filter(|r| (r.ecmp_commanded - r.ecmp).norm() > 1e-4)
+            .map(|r| {
+                Cross::new(
+                    (r.ecmp_commanded.x, r.ecmp_commanded.y),
+                    3,
+                    red.stroke_width(1),
+                )
+            }),
+    )?;
+    entries.extend([
+        ("CoM".to_string(), orange, Mark::Line(2)),
+        ("DCM (measured)".to_string(), blue, Mark::Line(1)),
+        ("eCMP applied".to_string(), magenta, Mark::Dot),
+        ("eCMP commanded (moved)".to_string(), red, Mark::Line(1)),
+    ]);
+    legend(area, &entries)
+}
+
+fn simulation_chart(
+    area: &Area,
+    sim: &dcm_planner::simulation::Simulation,
+    caption: &str,
+    y_label: &str,
+    f: impl Fn(&dcm_planner::simulation::SimulationRow) -> f64,
+    replans: &[f64],
+) -> DrawResult {
+    let times = range(sim.rows.iter().map(|r| r.t), 0.0);
+    let y = range(sim.rows.iter().map(&f), 0.08);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 17))
+        .margin(10)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(32)
+        .y_label_area_size(90)
+        .build_cartesian_2d(times, y.clone())?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_label)
+        .draw()?;
+    let grey = RGBColor(170, 170, 170);
+    for &t in replans {
+        chart.draw_series(LineSeries::new(
+            [(t, y.start), (t, y.end)],
+            grey.mix(0.5).stroke_width(1),
+        ))?;
+    }
+    let blue = RGBColor(0, 0, 255);
+    chart.draw_series(LineSeries::new(
+        sim.rows.iter().map(|r| (r.t, f(r))),
+        blue.stroke_width(2),
+    ))?;
+    legend(
+        area,
+        &[
+            (caption.to_string(), blue, Mark::Line(2)),
+            ("replans".to_string(), grey, Mark::Line(1)),
+        ],
+    )
+}

@@ -983,3 +983,104 @@ fn rate_writes_the_libraries_samples_at_that_rate() {
         assert!(String::from_utf8_lossy(&out.stderr).contains("--rate"));
     }
 }
+
+#[test]
+fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, json_path, svg_path) = (
+        dir.path().join("sim.csv"),
+        dir.path().join("s.json"),
+        dir.path().join("p.svg"),
+    );
+    let plan = example("lateral_step.yaml");
+    let out = run(&[
+        "simulate",
+        plan.to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "--plot",
+        svg_path.to_str().unwrap(),
+        "--control-rate",
+        "500",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    assert_eq!(
+        header.join(","),
+        "t,com_x,com_y,com_z,com_vel_x,com_vel_y,com_vel_z,dcm_x,dcm_y,dcm_z,dcm_ref_x,dcm_ref_y,dcm_ref_z,omega,omega_dot,ecmp_x,ecmp_y,ecmp_z,lambda,contacts,replan"
+    );
+    let horizon = dcm_plan::plan_file::load(&plan, 20_001)
+        .unwrap()
+        .grid()
+        .unwrap();
+    assert_eq!(
+        rows.len(),
+        ((horizon.end - horizon.start + 2.0) * 500.0 + 1e-9).floor() as usize + 1
+    );
+    assert!(rows.iter().any(|r| r[20] == "1") && rows.iter().all(|r| r[20] == "0" || r[20] == "1"));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    for key in [
+        "fell",
+        "replans",
+        "replan_failures",
+        "replan_time_median_s",
+        "replan_time_max_s",
+        "replan_iterations_median",
+        "cold_solve_time_s",
+        "cold_iterations",
+        "max_dcm_error",
+        "max_ecmp_correction",
+        "sim_time_s",
+        "wall_time_s",
+    ] {
+        assert!(s.get(key).is_some(), "summary key {key}");
+    }
+    assert_eq!(s["fell"], false);
+    assert_eq!(
+        s["replans"].as_u64().unwrap() as usize,
+        rows.iter().filter(|r| r[20] == "1").count()
+    );
+    assert!(
+        std::fs::read_to_string(&svg_path)
+            .unwrap()
+            .starts_with("<svg")
+    );
+    // A push too strong to recover: exit 3, the CSV still written.
+    let fell = run(&[
+        "simulate",
+        plan.to_str().unwrap(),
+        "--push",
+        "0.5:0,1.5,0",
+        "--no-replan",
+        "-q",
+    ]);
+    assert_eq!(
+        fell.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&fell.stderr)
+    );
+    assert!(fell.stdout.starts_with(b"t,com_x"));
+    // A malformed push names the flag; a plan with no first plan exits 1.
+    for bad in ["0.5:0,1", "soon:0,0,0", "0.5:0,x,0", "0.5"] {
+        let out = run(&["simulate", plan.to_str().unwrap(), "--push", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("--push"),
+            "{bad}"
+        );
+    }
+    let impossible = run(&[
+        "simulate",
+        example("unstoppable_push.yaml").to_str().unwrap(),
+    ]);
+    assert_eq!(impossible.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&impossible.stderr).contains("no first plan"));
+}
