@@ -193,48 +193,17 @@ fn is_stdout(path: &Option<PathBuf>) -> bool {
 }
 
 fn run(args: &PlanArgs) -> Result<(), Failure> {
-    let from_stdin = args.plan.as_os_str() == "-";
-    let plan_name = if from_stdin {
-        "<stdin>".to_string()
-    } else {
-        args.plan.display().to_string()
-    };
-    // Every output is checked before the plan is even read: folders exist, no two outputs
-    // and no output and the plan are one file.
-    let mut outputs = Vec::new();
-    if !is_stdout(&args.output) {
-        outputs.push(
-            files::Output::check("output", args.output.as_deref().expect("a path"))
-                .map_err(usage)?,
-        );
-    }
-    for (path, what) in [
-        (&args.summary, "summary"),
-        (&args.plot, "plot"),
-        (&args.ipopt_log, "Ipopt log"),
-    ] {
-        if let Some(p) = path {
-            outputs.push(files::Output::check(what, p).map_err(usage)?);
-        }
-    }
-    let plan_id = if from_stdin {
-        None
-    } else {
-        files::plan_identity(&args.plan)
-    };
-    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    let outputs = check_outputs(
+        &args.plan,
+        &args.output,
+        &[
+            (&args.summary, "summary"),
+            (&args.plot, "plot"),
+            (&args.ipopt_log, "Ipopt log"),
+        ],
+    )?;
     let find = |what: &str| outputs.iter().find(|o| o.what == what);
-
-    let mut plan = if from_stdin {
-        let mut text = String::new();
-        std::io::stdin()
-            .read_to_string(&mut text)
-            .map_err(|e| usage(format!("<stdin>: cannot read the plan: {e}")))?;
-        plan_file::parse(&text, &plan_name, args.max_nodes)
-    } else {
-        plan_file::load(&args.plan, args.max_nodes)
-    }
-    .map_err(|e| usage(e.to_string()))?;
+    let (mut plan, plan_name) = read_plan(&args.plan, args.max_nodes)?;
     if let (Some(hz), Some(grid)) = (args.rate, plan.grid()) {
         let rows = (grid.end - grid.start) * hz;
         if rows > MAX_RATE_ROWS {
@@ -351,24 +320,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         })?;
         commit.stage(o, svg.into_bytes()).map_err(usage)?;
     }
-    match find("output") {
-        Some(o) => commit.stage(o, csv).map_err(usage)?,
-        // Standard output first: if it fails, nothing else is committed.
-        None => {
-            let mut out = std::io::stdout().lock();
-            if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
-                let staged = commit.names();
-                let mut message = format!("standard output: {e}; the CSV was not written");
-                if !staged.is_empty() {
-                    message.push_str(&format!(", nor {}", staged.join(", ")));
-                }
-                return Err(Failure { code: 1, message });
-            }
-        }
-    }
-    commit
-        .commit()
-        .map_err(|message| Failure { code: 1, message })?;
+    deliver(commit, find("output"), csv)?;
     // Implausible figures are named even with -q: the trajectory may not be followable.
     for warning in trajectory.plausibility().warnings() {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
@@ -392,6 +344,57 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Checks every output before the plan is even read (spec §6): folders exist, no two outputs
+/// and no output and the plan are one file. `-` or no `output` is standard output.
+fn check_outputs(
+    plan: &std::path::Path,
+    output: &Option<PathBuf>,
+    others: &[(&Option<PathBuf>, &'static str)],
+) -> Result<Vec<files::Output>, Failure> {
+    let mut outputs = Vec::new();
+    if !is_stdout(output) {
+        outputs.push(
+            files::Output::check("output", output.as_deref().expect("a path")).map_err(usage)?,
+        );
+    }
+    for (path, what) in others {
+        if let Some(p) = path {
+            outputs.push(files::Output::check(what, p).map_err(usage)?);
+        }
+    }
+    let plan_id = (plan.as_os_str() != "-")
+        .then(|| files::plan_identity(plan))
+        .flatten();
+    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    Ok(outputs)
+}
+
+/// Writes the CSV to its file (with the staged outputs) or to standard output first: if
+/// standard output fails, nothing else is committed, and the message says so.
+fn deliver(
+    mut commit: files::Commit,
+    output: Option<&files::Output>,
+    csv: Vec<u8>,
+) -> Result<(), Failure> {
+    match output {
+        Some(o) => commit.stage(o, csv).map_err(usage)?,
+        None => {
+            let mut out = std::io::stdout().lock();
+            if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
+                let staged = commit.names();
+                let mut message = format!("standard output: {e}; the CSV was not written");
+                if !staged.is_empty() {
+                    message.push_str(&format!(", nor {}", staged.join(", ")));
+                }
+                return Err(Failure { code: 1, message });
+            }
+        }
+    }
+    commit
+        .commit()
+        .map_err(|message| Failure { code: 1, message })
+}
+
 /// Reads the plan from a file or standard input; `Err` is exit 2.
 fn read_plan(
     path: &std::path::Path,
@@ -413,22 +416,11 @@ fn read_plan(
 
 /// `dcm-plan simulate` (spec §8): exit 0 upright, 3 fell, 1 no first plan, 2 bad input.
 fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
-    let mut outputs = Vec::new();
-    if !is_stdout(&args.output) {
-        outputs.push(
-            files::Output::check("output", args.output.as_deref().expect("a path"))
-                .map_err(usage)?,
-        );
-    }
-    for (path, what) in [(&args.summary, "summary"), (&args.plot, "plot")] {
-        if let Some(p) = path {
-            outputs.push(files::Output::check(what, p).map_err(usage)?);
-        }
-    }
-    let plan_id = (args.plan.as_os_str() != "-")
-        .then(|| files::plan_identity(&args.plan))
-        .flatten();
-    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    let outputs = check_outputs(
+        &args.plan,
+        &args.output,
+        &[(&args.summary, "summary"), (&args.plot, "plot")],
+    )?;
     let (plan, plan_name) = read_plan(&args.plan, DEFAULT_MAX_NODES)?;
     let settings = PlannerSettings {
         linear_solver: match args.linear_solver {
@@ -471,24 +463,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         })?;
         commit.stage(o, svg.into_bytes()).map_err(usage)?;
     }
-    match find("output") {
-        Some(o) => commit.stage(o, csv).map_err(usage)?,
-        None => {
-            let mut out = std::io::stdout().lock();
-            if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
-                return Err(Failure {
-                    code: 1,
-                    message: format!(
-                        "standard output: {e}; the CSV was not written, nor {}",
-                        commit.names().join(", ")
-                    ),
-                });
-            }
-        }
-    }
-    commit
-        .commit()
-        .map_err(|message| Failure { code: 1, message })?;
+    deliver(commit, find("output"), csv)?;
     if !args.quiet {
         eprintln!(
             "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {:.4} m, {:.1} s simulated in {:.2} s",
