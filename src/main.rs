@@ -52,6 +52,9 @@ struct SimulateArgs {
     /// Track the first plan to the end instead of replanning at every node.
     #[arg(long)]
     no_replan: bool,
+    /// Overrides the plan's integrator (the plans the robot tracks).
+    #[arg(long, value_enum)]
+    integrator: Option<IntegratorArg>,
     /// Control rate, Hz.
     #[arg(long, default_value_t = 1000.0, value_name = "HZ", value_parser = parse_rate)]
     control_rate: f64,
@@ -421,7 +424,13 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         &args.output,
         &[(&args.summary, "summary"), (&args.plot, "plot")],
     )?;
-    let (plan, plan_name) = read_plan(&args.plan, DEFAULT_MAX_NODES)?;
+    let (mut plan, plan_name) = read_plan(&args.plan, DEFAULT_MAX_NODES)?;
+    if let Some(i) = args.integrator {
+        plan.integrator = match i {
+            IntegratorArg::Euler => Integrator::Euler,
+            IntegratorArg::Exact => Integrator::Exact,
+        };
+    }
     let settings = PlannerSettings {
         linear_solver: match args.linear_solver {
             LinearSolverArg::Native => LinearSolver::Native,

@@ -79,3 +79,34 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
         }
     }
 }
+
+#[test]
+fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
+    // The paper's stairs with the exact step (the Euler one's plans after a push are not
+    // followable by the continuous robot: see the README), pushed forward at mid single
+    // support; same controller and gains, only the replanning differs.
+    let mut plan = scenarios::paper_stairs();
+    plan.integrator = dcm_planner::plan::Integrator::Exact;
+    let largest = |replan: bool| -> f64 {
+        let mut best = 0.0;
+        for v in [0.18, 0.22, 0.26, 0.30] {
+            let settings = SimulationSettings {
+                replan,
+                pushes: vec![dcm_planner::simulation::Push {
+                    t: 0.9,
+                    velocity: nalgebra::Vector3::new(v, 0.0, 0.0),
+                }],
+                ..SimulationSettings::default()
+            };
+            if !simulate(Planner::default(), &plan, &settings).unwrap().fell {
+                best = v;
+            }
+        }
+        best
+    };
+    let (with, without) = (largest(true), largest(false));
+    assert!(
+        with > without,
+        "recovered with replanning {with} m/s, without {without} m/s"
+    );
+}
