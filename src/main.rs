@@ -466,7 +466,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             .map_err(usage)?;
     }
     if let Some(o) = find("plot") {
-        let svg = plot::simulation_svg(&plan, &sim).map_err(|e| Failure {
+        let svg = plot::simulation_svg(&plan, &sim, &args.push).map_err(|e| Failure {
             code: 1,
             message: format!("drawing the plot: {e}"),
         })?;

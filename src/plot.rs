@@ -334,6 +334,7 @@ fn over_time(
 pub fn simulation_svg(
     plan: &Plan,
     sim: &dcm_planner::simulation::Simulation,
+    pushes: &[dcm_planner::simulation::Push],
 ) -> Result<String, String> {
     let mut out = String::new();
     {
@@ -343,15 +344,17 @@ pub fn simulation_svg(
         let (top, rest) = root.split_vertically(HEIGHTS[0]);
         let (middle, bottom) = rest.split_vertically(HEIGHTS[1]);
         let draw = || -> DrawResult {
-            simulation_top(&top, plan, sim)?;
+            simulation_top(&top, plan, sim, pushes)?;
             let replans: Vec<f64> = sim.rows.iter().filter(|r| r.replan).map(|r| r.t).collect();
+            let push_times: Vec<f64> = pushes.iter().map(|p| p.t).collect();
             simulation_chart(
                 &middle,
                 sim,
                 "DCM error ‖ξ − ξ_ref‖",
-                "m",
+                "error [m]",
                 |r| (r.dcm - r.dcm_ref).norm(),
                 &replans,
+                &push_times,
             )?;
             simulation_chart(
                 &bottom,
@@ -360,6 +363,7 @@ pub fn simulation_svg(
                 "λ [1/s²]",
                 |r| r.lambda,
                 &replans,
+                &push_times,
             )?;
             Ok(())
         };
@@ -373,6 +377,7 @@ fn simulation_top(
     area: &Area,
     plan: &Plan,
     sim: &dcm_planner::simulation::Simulation,
+    pushes: &[dcm_planner::simulation::Push],
 ) -> DrawResult {
     let prints: Vec<(usize, Vec<[f64; 3]>)> = plan
         .feet
@@ -466,11 +471,27 @@ fn simulation_top(
                 )
             }),
     )?;
+    // Each push as an arrow from the CoM where it struck, 0.2 s of its velocity long.
+    let black = RGBColor(0, 0, 0);
+    for p in pushes {
+        if let Some(r) = sim.rows.iter().find(|r| r.t >= p.t - 1e-9) {
+            let (a, b) = (
+                (r.com.x, r.com.y),
+                (r.com.x + 0.2 * p.velocity.x, r.com.y + 0.2 * p.velocity.y),
+            );
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![a, b],
+                black.stroke_width(3),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(b, 4, black.filled())))?;
+        }
+    }
     entries.extend([
         ("CoM".to_string(), orange, Mark::Line(2)),
         ("DCM (measured)".to_string(), blue, Mark::Line(1)),
         ("eCMP applied".to_string(), magenta, Mark::Dot),
-        ("eCMP commanded (moved)".to_string(), red, Mark::Line(1)),
+        ("eCMP commanded".to_string(), red, Mark::Line(1)),
+        ("push (0.2 s)".to_string(), black, Mark::Line(3)),
     ]);
     legend(area, &entries)
 }
@@ -482,6 +503,7 @@ fn simulation_chart(
     y_label: &str,
     f: impl Fn(&dcm_planner::simulation::SimulationRow) -> f64,
     replans: &[f64],
+    pushes: &[f64],
 ) -> DrawResult {
     let times = range(sim.rows.iter().map(|r| r.t), 0.0);
     let y = range(sim.rows.iter().map(&f), 0.08);
@@ -504,6 +526,13 @@ fn simulation_chart(
             grey.mix(0.5).stroke_width(1),
         ))?;
     }
+    let black = RGBColor(0, 0, 0);
+    for &t in pushes {
+        chart.draw_series(LineSeries::new(
+            [(t, y.start), (t, y.end)],
+            black.stroke_width(2),
+        ))?;
+    }
     let blue = RGBColor(0, 0, 255);
     chart.draw_series(LineSeries::new(
         sim.rows.iter().map(|r| (r.t, f(r))),
@@ -512,8 +541,9 @@ fn simulation_chart(
     legend(
         area,
         &[
-            (caption.to_string(), blue, Mark::Line(2)),
+            (y_label.to_string(), blue, Mark::Line(2)),
             ("replans".to_string(), grey, Mark::Line(1)),
+            ("pushes".to_string(), black, Mark::Line(2)),
         ],
     )
 }
