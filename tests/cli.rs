@@ -1084,3 +1084,83 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
     assert_eq!(impossible.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&impossible.stderr).contains("no first plan"));
 }
+
+/// Spec §8's fall rule applied to a simulation CSV, with its own geometry.
+fn fell_by_the_rule(plan: &dcm_planner::plan::Plan, rows: &[Vec<String>]) -> bool {
+    let v = |r: &Vec<String>, i: usize| -> f64 { r[i].parse().unwrap() };
+    let end_of_plan = plan.grid().unwrap().end;
+    let outside = |r: &Vec<String>| -> f64 {
+        let t = v(r, 0);
+        let mut corners: Vec<[f64; 2]> = Vec::new();
+        for name in r[19].split('+') {
+            let foot = plan.feet.iter().find(|f| f.name == name).unwrap();
+            let contact = foot
+                .contacts
+                .iter()
+                .find(|c| {
+                    (c.activation <= t + 1e-9 && t < c.deactivation - 1e-9)
+                        || (t >= end_of_plan - 1e-9 && c.deactivation >= end_of_plan - 1e-9)
+                })
+                .unwrap();
+            let sole = foot.sole.as_ref().unwrap_or(&plan.sole);
+            corners.extend(contact.sole_corners(sole).iter().map(|p| [p[0], p[1]]));
+        }
+        let hull = dcm_planner::geometry::convex_hull_2d(&corners);
+        let (x, y) = (v(r, 1), v(r, 2));
+        -(0..hull.len())
+            .map(|i| {
+                let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+                ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]))
+                    / (b[0] - a[0]).hypot(b[1] - a[1])
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let last = rows.last().unwrap();
+    let speed = (v(last, 4).powi(2) + v(last, 5).powi(2) + v(last, 6).powi(2)).sqrt();
+    rows.iter().any(|r| outside(r) > 0.5) || outside(last) > 0.0 || speed > 0.05
+}
+
+#[test]
+fn the_summary_says_fell_exactly_when_the_csv_shows_a_fall() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan_path = example("paper_stairs.yaml");
+    let plan = dcm_plan::plan_file::load(&plan_path, 20_001).unwrap();
+    for (push, replan, fell) in [
+        ("0.9:0.1,0,0", true, false),
+        ("0.9:0.24,0,0", false, true),
+        ("0.9:0.24,0,0", true, false),
+    ] {
+        let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+        let mut args = vec![
+            "simulate",
+            plan_path.to_str().unwrap(),
+            "--integrator",
+            "exact",
+            "--push",
+            push,
+            "-o",
+            csv_path.to_str().unwrap(),
+            "--summary",
+            json_path.to_str().unwrap(),
+            "-q",
+        ];
+        if !replan {
+            args.push("--no-replan");
+        }
+        let out = run(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(if fell { 3 } else { 0 }),
+            "{push} {replan}"
+        );
+        let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+        assert_eq!(s["fell"], fell, "{push} {replan}");
+        assert_eq!(
+            fell_by_the_rule(&plan, &rows),
+            fell,
+            "{push} {replan}: the rule on the CSV"
+        );
+    }
+}

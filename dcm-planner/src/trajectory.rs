@@ -33,6 +33,42 @@ pub struct TrajectoryNode {
     pub contacts: Vec<String>,
 }
 
+/// The node's 3-vectors as nalgebra vectors, for controllers that do vector maths.
+///
+/// ```
+/// # use dcm_planner::{Planner, scenarios};
+/// let t = Planner::default().plan(&scenarios::standing_still()).unwrap();
+/// let n = &t.nodes[3];
+/// let lever = n.com_vector() - n.ecmp_vector();
+/// assert!(lever.z > 0.5);
+/// ```
+impl TrajectoryNode {
+    /// `ξ_k`.
+    pub fn dcm_vector(&self) -> nalgebra::Vector3<f64> {
+        self.dcm.into()
+    }
+    /// `ξ*(t_k)`.
+    pub fn dcm_ref_vector(&self) -> nalgebra::Vector3<f64> {
+        self.dcm_ref.into()
+    }
+    /// `r_k`.
+    pub fn vrp_vector(&self) -> nalgebra::Vector3<f64> {
+        self.vrp.into()
+    }
+    /// `e_k`.
+    pub fn ecmp_vector(&self) -> nalgebra::Vector3<f64> {
+        self.ecmp.into()
+    }
+    /// The CoM.
+    pub fn com_vector(&self) -> nalgebra::Vector3<f64> {
+        self.com.into()
+    }
+    /// The CoM's velocity.
+    pub fn com_velocity_vector(&self) -> nalgebra::Vector3<f64> {
+        self.com_velocity.into()
+    }
+}
+
 /// How the solve went.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveReport {

@@ -42,6 +42,11 @@ impl Contact {
         self.activation <= t + TIME_EPSILON && t < self.deactivation - TIME_EPSILON
     }
 
+    /// The position as a nalgebra vector.
+    pub fn position_vector(&self) -> nalgebra::Vector3<f64> {
+        self.position.into()
+    }
+
     /// The sole's corners in the world frame.
     pub fn sole_corners(&self, sole: &Sole) -> Vec<[f64; 3]> {
         let (s, c) = self.yaw.sin_cos();
