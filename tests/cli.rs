@@ -1025,6 +1025,33 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         ((horizon.end - horizon.start + 2.0) * 500.0 + 1e-9).floor() as usize + 1
     );
     assert!(rows.iter().any(|r| r[20] == "1") && rows.iter().all(|r| r[20] == "0" || r[20] == "1"));
+    // Every row follows from the one before by the plant's exact solution with its e and λ.
+    let v = |r: &Vec<String>, i: usize| -> f64 { r[i].parse().unwrap() };
+    let g = 9.81;
+    for w in rows.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let (dt, lambda) = (v(b, 0) - v(a, 0), v(a, 18));
+        let s = lambda.sqrt();
+        for i in 0..3 {
+            let c = if i == 2 { -g } else { 0.0 };
+            let (y0, v0) = (v(a, 1 + i) - v(a, 15 + i), v(a, 4 + i));
+            let (y, vel) = if lambda > 0.0 {
+                let p = -c / lambda;
+                (
+                    p + (y0 - p) * (s * dt).cosh() + v0 * (s * dt).sinh() / s,
+                    (y0 - p) * s * (s * dt).sinh() + v0 * (s * dt).cosh(),
+                )
+            } else {
+                (y0 + v0 * dt + 0.5 * c * dt * dt, v0 + c * dt)
+            };
+            assert!(
+                (v(b, 1 + i) - v(a, 15 + i) - y).abs() <= 1e-6,
+                "CoM at {}",
+                v(b, 0)
+            );
+            assert!((v(b, 4 + i) - vel).abs() <= 1e-6, "velocity at {}", v(b, 0));
+        }
+    }
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
     for key in [
         "fell",

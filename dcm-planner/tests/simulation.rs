@@ -8,13 +8,20 @@ use dcm_planner::{Planner, scenarios};
 
 #[test]
 fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
-    for (name, plan) in scenarios::all_feasible() {
-        if name == "long walk" {
-            continue; // 30 s of simulation: the benchmark's, not the test suite's.
-        }
+    let mut plans = scenarios::all_feasible();
+    let trot = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/plans/quadruped_trot.yaml");
+    plans.push((
+        "quadruped trot",
+        dcm_planner::plan_file::load(&trot, 20_001).unwrap(),
+    ));
+    for (name, plan) in plans {
         for replan in [true, false] {
+            // The 30-step walk at a lower control rate, to keep the suite short.
+            let control_rate = if name == "long walk" { 200.0 } else { 1000.0 };
             let settings = SimulationSettings {
                 replan,
+                control_rate,
                 ..SimulationSettings::default()
             };
             let sim = simulate(Planner::default(), &plan, &settings).unwrap();
