@@ -36,6 +36,22 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// Ranges for a top view with equal scales on both axes, so that footprints keep their shape.
+fn equal_scales(
+    xs: impl Iterator<Item = f64>,
+    ys: impl Iterator<Item = f64>,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let (xr, yr) = (range(xs, 0.08), range(ys, 0.15));
+    let plot_w = f64::from(WIDTH - LEGEND_WIDTH - 90);
+    let plot_h = f64::from(HEIGHTS[0] - 90);
+    let per_px = ((xr.end - xr.start) / plot_w).max((yr.end - yr.start) / plot_h);
+    let (cx, cy) = ((xr.start + xr.end) / 2.0, (yr.start + yr.end) / 2.0);
+    (
+        (cx - per_px * plot_w / 2.0)..(cx + per_px * plot_w / 2.0),
+        (cy - per_px * plot_h / 2.0)..(cy + per_px * plot_h / 2.0),
+    )
+}
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Renders the plot of `trajectory` planned for `plan` as SVG text.
@@ -137,14 +153,7 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
         .iter()
         .flat_map(|(_, _, c)| c.iter().map(|p| p[1]))
         .chain(t.nodes.iter().flat_map(|n| [n.dcm[1], n.ecmp[1]]));
-    let (mut xr, mut yr) = (range(xs, 0.08), range(ys, 0.15));
-    // Equal scales on both axes so the footprints keep their shape.
-    let plot_w = f64::from(WIDTH - LEGEND_WIDTH - 90);
-    let plot_h = f64::from(HEIGHTS[0] - 90);
-    let per_px = ((xr.end - xr.start) / plot_w).max((yr.end - yr.start) / plot_h);
-    let (cx, cy) = ((xr.start + xr.end) / 2.0, (yr.start + yr.end) / 2.0);
-    xr = (cx - per_px * plot_w / 2.0)..(cx + per_px * plot_w / 2.0);
-    yr = (cy - per_px * plot_h / 2.0)..(cy + per_px * plot_h / 2.0);
+    let (xr, yr) = equal_scales(xs, ys);
 
     let mut chart = ChartBuilder::on(area)
         .caption(
@@ -396,13 +405,7 @@ fn simulation_top(
         .iter()
         .flat_map(|(_, c)| c.iter().map(|p| p[1]))
         .chain(sim.rows.iter().map(|r| r.com.y));
-    let (mut xr, mut yr) = (range(xs, 0.08), range(ys, 0.15));
-    let plot_w = f64::from(WIDTH - LEGEND_WIDTH - 90);
-    let plot_h = f64::from(HEIGHTS[0] - 90);
-    let per_px = ((xr.end - xr.start) / plot_w).max((yr.end - yr.start) / plot_h);
-    let (cx, cy) = ((xr.start + xr.end) / 2.0, (yr.start + yr.end) / 2.0);
-    xr = (cx - per_px * plot_w / 2.0)..(cx + per_px * plot_w / 2.0);
-    yr = (cy - per_px * plot_h / 2.0)..(cy + per_px * plot_h / 2.0);
+    let (xr, yr) = equal_scales(xs, ys);
     let mut chart = ChartBuilder::on(area)
         .caption(
             "Simulation, top view: CoM, measured DCM, applied and commanded eCMP",
