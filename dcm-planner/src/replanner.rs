@@ -11,7 +11,7 @@ use crate::ipopt::{Options, Solution, WarmStart};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
-use crate::transcription::constraints::ContactSupport;
+use crate::transcription::{DcmNlp, VariableLayout};
 use crate::{PlanError, Planner, Trajectory};
 use nalgebra::Vector3;
 use std::time::{Duration, Instant};
@@ -37,8 +37,9 @@ pub struct Replanner {
     regions: Vec<SupportRegion>,
     reference: DcmReference,
     warm_options: Options,
-    /// The first node of the plan in force, its solution and trajectory.
+    /// The first node of the plan in force, its NLP, solution and trajectory.
     first: usize,
+    nlp: DcmNlp,
     solution: Solution,
     trajectory: Trajectory,
 }
@@ -81,6 +82,7 @@ impl Replanner {
             plan,
             warm_options,
             first: 0,
+            nlp: t.nlp,
             solution,
             trajectory,
         })
@@ -147,19 +149,22 @@ impl Replanner {
             self.reference.clone(),
             start,
         );
-        let guess = warm.then(|| self.shifted(k));
+        // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
+        let guess = if warm { self.shifted(k, &t.nlp) } else { None };
         let com0 = self.trajectory.nodes[shift].com;
         let how = Solve {
             started,
             warm: guess.as_ref(),
-            options: warm.then_some(&self.warm_options),
+            options: guess.is_some().then_some(&self.warm_options),
             measured: Some((dcm.into(), omega)),
             com0,
         };
+        let warm = guess.is_some();
         let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;
         let iterations = solution.iterations;
         self.first = k;
         self.solution = solution;
+        self.nlp = t.nlp;
         self.trajectory = trajectory.clone();
         Ok(Replan {
             trajectory,
@@ -169,47 +174,21 @@ impl Replanner {
         })
     }
 
-    /// The solution in force shifted to start at node `k`: variables node by node,
-    /// constraint multipliers set by set (the start's rows have no counterpart and start at
-    /// zero).
-    fn shifted(&self, k: usize) -> WarmStart {
+    /// The solution in force shifted to start at node `k` of the grid, for the NLP `next`:
+    /// variables node by node, constraint multipliers as each set lays out its rows.
+    fn shifted(&self, k: usize, next: &DcmNlp) -> Option<WarmStart> {
         let s = &self.solution;
-        let shift = k - self.first;
-        let n_old = self.grid.intervals - self.first;
-        let n_new = self.grid.intervals - k;
-        const STRIDE: usize = 8;
-        let x = s.x[STRIDE * shift..].to_vec();
-        let z_lower = s.z_lower[STRIDE * shift..].to_vec();
-        let z_upper = s.z_upper[STRIDE * shift..].to_vec();
-        // Row blocks in the order the planner composes them: start, dynamics (4 per
-        // interval), frequency (1 per interval), contact support (per interval, as its
-        // region), terminal rest (5).
-        let start_old = if self.first == 0 { 8 } else { 4 };
-        let contact_rows = |from: usize| -> Vec<usize> {
-            self.regions[from..]
-                .iter()
-                .map(ContactSupport::rows_for)
-                .collect()
-        };
-        let (old_contacts, new_contacts) = (contact_rows(self.first), contact_rows(k));
-        let mut lambda = Vec::with_capacity(s.lambda.len());
-        lambda.extend([0.0; 4]);
-        let dynamics_old = start_old;
-        lambda.extend_from_slice(&s.lambda[dynamics_old + 4 * shift..dynamics_old + 4 * n_old]);
-        let frequency_old = dynamics_old + 4 * n_old;
-        lambda.extend_from_slice(&s.lambda[frequency_old + shift..frequency_old + n_old]);
-        let contact_old = frequency_old + n_old;
-        let skipped: usize = old_contacts[..shift].iter().sum();
-        let kept: usize = new_contacts.iter().sum();
-        lambda.extend_from_slice(&s.lambda[contact_old + skipped..contact_old + skipped + kept]);
-        let terminal_old = contact_old + old_contacts.iter().sum::<usize>();
-        lambda.extend_from_slice(&s.lambda[terminal_old..terminal_old + 5]);
-        debug_assert_eq!(x.len(), STRIDE * n_new + 4);
-        WarmStart {
-            x,
-            lambda,
-            z_lower,
-            z_upper,
+        // Node `k − first` of the plan in force starts the new variables (node-major layout).
+        let offset = VariableLayout {
+            intervals: self.grid.intervals - self.first,
         }
+        .dcm(k - self.first);
+        let lambda = next.shifted_multipliers(&self.nlp, &s.lambda, k - self.first)?;
+        Some(WarmStart {
+            x: s.x[offset..].to_vec(),
+            lambda,
+            z_lower: s.z_lower[offset..].to_vec(),
+            z_upper: s.z_upper[offset..].to_vec(),
+        })
     }
 }

@@ -103,3 +103,37 @@ fn replans_follow_each_other_and_refuse_going_back() {
         "node 3 is behind the plan in force"
     );
 }
+
+#[test]
+fn multipliers_follow_their_sets_rows() {
+    use dcm_planner::ipopt::NlpProblem;
+    let planner = Planner::default();
+    let paper = planner.transcribe(&scenarios::paper_stairs()).unwrap();
+    let again = planner.transcribe(&scenarios::paper_stairs()).unwrap();
+    let m = paper.nlp.num_constraints();
+    let lambda: Vec<f64> = (0..m).map(|i| 1.0 + i as f64).collect();
+    let moved = again
+        .nlp
+        .shifted_multipliers(&paper.nlp, &lambda, 0)
+        .unwrap();
+    // The start's 8 rows have no counterpart; every other row keeps its multiplier.
+    assert!(moved[..8].iter().all(|v| *v == 0.0));
+    assert_eq!(moved[8..], lambda[8..]);
+    // A shift the interval rows cannot follow, or other sets, are refused.
+    assert!(
+        again
+            .nlp
+            .shifted_multipliers(&paper.nlp, &lambda, 1)
+            .is_none()
+    );
+    let flat = planner.transcribe(&scenarios::flat_walk()).unwrap();
+    assert!(
+        flat.nlp
+            .shifted_multipliers(&paper.nlp, &lambda, 0)
+            .is_none()
+    );
+    // And a replan does start warm.
+    let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    let at = r.trajectory().nodes[4].clone();
+    assert!(r.replan(4, Vector3::from(at.dcm), at.omega).unwrap().warm);
+}

@@ -23,12 +23,26 @@ use num_dual::DualNum;
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
+/// How a constraint set's rows belong to the horizon, so that a warm start can follow them
+/// when the horizon's start moves forward (a replan).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RowLayout {
+    /// Rows tied to the horizon's first node: a later horizon's have no counterpart.
+    Start,
+    /// Rows tied to its last node: the same in every horizon.
+    End,
+    /// Interval-major rows, `counts[k]` of them for interval `k`.
+    Intervals(Vec<usize>),
+}
+
 /// A block of constraint rows `lower ≤ g(x) ≤ upper`.
 pub trait ConstraintSet: Send {
     /// A short name for diagnostics.
     fn name(&self) -> &'static str;
     /// Number of rows.
     fn rows(&self) -> usize;
+    /// How the rows belong to the horizon.
+    fn row_layout(&self) -> RowLayout;
     /// The rows' bounds.
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]);
     /// The rows' values, generic over the number type (the model itself).

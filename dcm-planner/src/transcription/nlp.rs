@@ -1,6 +1,6 @@
 //! The NLP as the composition of its sets, for the Ipopt layer.
 
-use super::{ConstraintSet, CostTerm};
+use super::{ConstraintSet, CostTerm, RowLayout};
 use crate::ipopt::{EvalError, NlpProblem};
 use std::collections::HashMap;
 
@@ -77,6 +77,51 @@ impl DcmNlp {
             hessian_maps,
             scratch: vec![0.0; longest],
         }
+    }
+}
+
+impl DcmNlp {
+    /// Constraint multipliers `lambda` of `earlier` (the same sets over a horizon that
+    /// started `shift` intervals before this one) moved onto this NLP's rows, set by set:
+    /// interval rows follow their interval, end rows stay, start rows start at zero. `None`
+    /// if the two NLPs are not made of the same kinds of sets.
+    pub fn shifted_multipliers(
+        &self,
+        earlier: &DcmNlp,
+        lambda: &[f64],
+        shift: usize,
+    ) -> Option<Vec<f64>> {
+        if earlier.constraints.len() != self.constraints.len() {
+            return None;
+        }
+        let mut out = vec![0.0; self.num_constraints()];
+        for (i, (new, old)) in self
+            .constraints
+            .iter()
+            .zip(&earlier.constraints)
+            .enumerate()
+        {
+            let (to, from) = (self.row_offsets[i], earlier.row_offsets[i]);
+            match (new.row_layout(), old.row_layout()) {
+                (RowLayout::Start, RowLayout::Start) => {}
+                (RowLayout::End, RowLayout::End) if new.rows() == old.rows() => {
+                    out[to..to + new.rows()].copy_from_slice(&lambda[from..from + old.rows()]);
+                }
+                (RowLayout::Intervals(new_counts), RowLayout::Intervals(old_counts)) => {
+                    if old_counts.len() != new_counts.len() + shift
+                        || old_counts[shift..] != new_counts[..]
+                    {
+                        return None;
+                    }
+                    let skipped: usize = old_counts[..shift].iter().sum();
+                    let kept: usize = new_counts.iter().sum();
+                    out[to..to + kept]
+                        .copy_from_slice(&lambda[from + skipped..from + skipped + kept]);
+                }
+                _ => return None,
+            }
+        }
+        Some(out)
     }
 }
 

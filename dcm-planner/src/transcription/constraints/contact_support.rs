@@ -2,7 +2,7 @@
 //! region of the feet active at `t_k`, as rows `a·e_k ≤ b` (and `e_z = h` on one height).
 
 use crate::geometry::SupportRegion;
-use crate::transcription::{ConstraintSet, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
 
 #[derive(Debug, Clone, Copy)]
 struct Row {
@@ -25,14 +25,6 @@ pub struct ContactSupport {
 }
 
 impl ContactSupport {
-    /// The rows a region takes: its edges and the height for one height, its facets else.
-    pub fn rows_for(region: &SupportRegion) -> usize {
-        match region {
-            SupportRegion::Planar { edges, .. } => edges.len() + 1,
-            SupportRegion::Volume { facets, .. } => facets.len(),
-        }
-    }
-
     /// One region per node `k = 0..N−1`.
     pub fn new(layout: VariableLayout, gravity: f64, regions: &[SupportRegion]) -> Self {
         assert_eq!(regions.len(), layout.intervals);
@@ -130,6 +122,13 @@ impl ConstraintSet for ContactSupport {
     }
     fn rows(&self) -> usize {
         self.rows.len()
+    }
+    fn row_layout(&self) -> RowLayout {
+        let mut counts = vec![0; self.layout.intervals];
+        for row in &self.rows {
+            counts[row.node] += 1;
+        }
+        RowLayout::Intervals(counts)
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         for (i, r) in self.rows.iter().enumerate() {

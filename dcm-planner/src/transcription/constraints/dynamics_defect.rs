@@ -2,7 +2,7 @@
 //! `ω_{k+1} − ω_k − δt u_k = 0`.
 
 use crate::plan::Integrator;
-use crate::transcription::{ConstraintSet, Propagation, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, Propagation, RowLayout, Scalar, VariableLayout};
 
 /// The dynamics defects of all intervals, four rows each.
 #[derive(Debug, Clone)]
@@ -29,6 +29,9 @@ impl ConstraintSet for DynamicsDefect {
     }
     fn rows(&self) -> usize {
         4 * self.layout.intervals
+    }
+    fn row_layout(&self) -> RowLayout {
+        RowLayout::Intervals(vec![4; self.layout.intervals])
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         lower.fill(0.0);

@@ -1,6 +1,6 @@
 //! The start: `ξ₀ = ξ_init`, `ω₀ = ω_init`, `u₀ = 0`, `(ω₀ − u₀/ω₀)(ξ₀ − r₀) = ξ̇_init`.
 
-use crate::transcription::{ConstraintSet, DcmGain, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, DcmGain, RowLayout, Scalar, VariableLayout};
 
 /// Eight rows fixing the initial state and the initial DCM velocity.
 #[derive(Debug, Clone)]
@@ -29,6 +29,9 @@ impl ConstraintSet for InitialConditions {
     }
     fn rows(&self) -> usize {
         8
+    }
+    fn row_layout(&self) -> RowLayout {
+        RowLayout::Start
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         let target = [

@@ -1,7 +1,7 @@
 //! A replan's start (spec §8): `ξ₀ = ξ` and `ω₀ = ω` as measured, nothing more (the inputs
 //! and the DCM velocity are free, unlike the plan's own start).
 
-use crate::transcription::{ConstraintSet, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
 
 /// Four rows fixing the first node's DCM and frequency.
 #[derive(Debug, Clone)]
@@ -24,6 +24,9 @@ impl ConstraintSet for MeasuredStart {
     }
     fn rows(&self) -> usize {
         4
+    }
+    fn row_layout(&self) -> RowLayout {
+        RowLayout::Start
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         let target = [self.dcm[0], self.dcm[1], self.dcm[2], self.omega];

@@ -1,7 +1,7 @@
 //! `ω_k² − u_k ≥ ε` at every `k = 0..N−1`, so eqs. (3)–(5) stay defined (`ω_k ≥ ε` is a
 //! variable bound).
 
-use crate::transcription::{ConstraintSet, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
 
 /// The lower bound on `ω² − ω̇`, one row per node with inputs.
 #[derive(Debug, Clone)]
@@ -23,6 +23,9 @@ impl ConstraintSet for PendulumFrequency {
     }
     fn rows(&self) -> usize {
         self.layout.intervals
+    }
+    fn row_layout(&self) -> RowLayout {
+        RowLayout::Intervals(vec![1; self.layout.intervals])
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         lower.fill(self.minimum);

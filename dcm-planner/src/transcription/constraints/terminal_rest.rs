@@ -1,6 +1,6 @@
 //! The end at rest: `ω_N = ω_init`, `u_{N−1} = 0`, `ξ_N = r_{N−1}`.
 
-use crate::transcription::{ConstraintSet, Scalar, VariableLayout};
+use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
 
 /// Five linear rows bringing the walk to rest.
 #[derive(Debug, Clone)]
@@ -22,6 +22,9 @@ impl ConstraintSet for TerminalRest {
     }
     fn rows(&self) -> usize {
         5
+    }
+    fn row_layout(&self) -> RowLayout {
+        RowLayout::End
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         let target = [self.omega, 0.0, 0.0, 0.0, 0.0];
