@@ -260,36 +260,50 @@ fn contacts_at(plan: &Plan, t: f64) -> Vec<(&crate::plan::Foot, &crate::plan::Co
         .feet
         .iter()
         .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
-        .filter(|(_, c)| c.activation <= t + TIME_EPSILON && t < c.deactivation - TIME_EPSILON)
+        .filter(|(_, c)| c.is_active_at(t))
         .collect();
     on.sort_by(|a, b| a.0.name.cmp(&b.0.name));
     on
 }
 
-fn support_at(plan: &Plan, t: f64) -> Option<SupportRegion> {
-    let soles: Vec<Vec<[f64; 3]>> = contacts_at(plan, t)
-        .iter()
-        .filter_map(|(f, c)| plan.support_sole(f).map(|s| c.sole_corners(&s)))
-        .collect();
-    SupportRegion::from_soles(&soles)
+/// What the controller and the fall rule need of the contacts on the ground: their names, the
+/// support the eCMP must stay in, and the soles' own polygon (without the margin).
+struct Ground {
+    names: Vec<String>,
+    support: Option<SupportRegion>,
+    polygon: Vec<[f64; 2]>,
 }
 
-/// Horizontal distance of `p` outside the polygon of the soles at `t` (0 inside).
-fn horizontal_distance_outside(plan: &Plan, t: f64, p: Vector3<f64>) -> f64 {
-    let points: Vec<[f64; 2]> = contacts_at(plan, t)
-        .iter()
-        .flat_map(|(f, c)| c.sole_corners(f.sole.as_ref().unwrap_or(&plan.sole)))
-        .map(|q| [q[0], q[1]])
-        .collect();
-    let hull = crate::geometry::convex_hull_2d(&points);
-    let inside_depth = (0..hull.len())
-        .map(|i| {
-            let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-            (ex * (p.y - a[1]) - ey * (p.x - a[0])) / ex.hypot(ey)
-        })
-        .fold(f64::INFINITY, f64::min);
-    (-inside_depth).max(0.0)
+impl Ground {
+    fn of(plan: &Plan, contacts: &[(&crate::plan::Foot, &crate::plan::Contact)]) -> Self {
+        let soles: Vec<Vec<[f64; 3]>> = contacts
+            .iter()
+            .filter_map(|(f, c)| plan.support_sole(f).map(|s| c.sole_corners(&s)))
+            .collect();
+        let points: Vec<[f64; 2]> = contacts
+            .iter()
+            .flat_map(|(f, c)| c.sole_corners(f.sole.as_ref().unwrap_or(&plan.sole)))
+            .map(|q| [q[0], q[1]])
+            .collect();
+        Self {
+            names: contacts.iter().map(|(f, _)| f.name.clone()).collect(),
+            support: SupportRegion::from_soles(&soles),
+            polygon: crate::geometry::convex_hull_2d(&points),
+        }
+    }
+
+    /// Horizontal distance of `p` outside the soles' polygon (0 inside).
+    fn distance_outside(&self, p: Vector3<f64>) -> f64 {
+        let hull = &self.polygon;
+        let inside_depth = (0..hull.len())
+            .map(|i| {
+                let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+                let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+                (ex * (p.y - a[1]) - ey * (p.x - a[0])) / ex.hypot(ey)
+            })
+            .fold(f64::INFINITY, f64::min);
+        (-inside_depth).max(0.0)
+    }
 }
 
 fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
@@ -346,6 +360,8 @@ pub fn simulate(
         wall_time: Duration::ZERO,
     };
     let mut strayed = 0.0f64;
+    let mut ground_key: Vec<(usize, usize)> = vec![(usize::MAX, usize::MAX)];
+    let mut ground = Ground::of(plan, &[]);
     for j in 0..=steps {
         let t = grid.start + j as f64 * dt;
         while next_push < pushes.len() && pushes[next_push].t <= t + TIME_EPSILON {
@@ -389,8 +405,31 @@ pub fn simulate(
         let vrp = dcm - xi_rate / gain;
         let lambda_plan = omega * omega - u;
         let commanded = vrp - Vector3::new(0.0, 0.0, g / lambda_plan);
-        let (applied, lambda) = match support_at(plan, t) {
-            Some(region) => contact_force(&region, x, commanded, lambda_plan),
+        // The hulls change only when a contact does: made once per set of contacts, told
+        // apart by their positions in the plan.
+        let on = contacts_at(plan, t);
+        let key: Vec<(usize, usize)> = on
+            .iter()
+            .map(|(f, c)| {
+                let foot = plan
+                    .feet
+                    .iter()
+                    .position(|g| std::ptr::eq(g, *f))
+                    .expect("the plan's");
+                let contact = f
+                    .contacts
+                    .iter()
+                    .position(|d| std::ptr::eq(d, *c))
+                    .expect("the foot's");
+                (foot, contact)
+            })
+            .collect();
+        if key != ground_key {
+            ground = Ground::of(plan, &on);
+            ground_key = key;
+        }
+        let (applied, lambda) = match &ground.support {
+            Some(region) => contact_force(region, x, commanded, lambda_plan),
             None => (commanded, lambda_plan),
         };
         let height = x.z - applied.z;
@@ -401,7 +440,7 @@ pub fn simulate(
         };
         sim.max_dcm_error = sim.max_dcm_error.max((dcm - xi_ref).norm());
         sim.max_ecmp_correction = sim.max_ecmp_correction.max((commanded - applied).norm());
-        strayed = strayed.max(horizontal_distance_outside(plan, t, x));
+        strayed = strayed.max(ground.distance_outside(x));
         sim.rows.push(SimulationRow {
             t,
             com: x,
@@ -413,10 +452,7 @@ pub fn simulate(
             ecmp: applied,
             ecmp_commanded: commanded,
             lambda,
-            contacts: contacts_at(plan, t)
-                .iter()
-                .map(|(f, _)| f.name.clone())
-                .collect(),
+            contacts: ground.names.clone(),
             replan: replanned,
         });
         if j < steps {
@@ -425,7 +461,7 @@ pub fn simulate(
     }
     let end = sim.rows.last().expect("at least one row");
     sim.fell = strayed > FALL_DISTANCE
-        || horizontal_distance_outside(plan, end.t, end.com) > 0.0
+        || ground.distance_outside(end.com) > 0.0
         || end.com_velocity.norm() > REST_SPEED;
     sim.sim_time = end.t - grid.start;
     sim.wall_time = wall.elapsed();
