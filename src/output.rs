@@ -61,38 +61,40 @@ pub fn csv(trajectory: &Trajectory) -> Result<Vec<u8>, CsvError> {
 /// CSV text with a row per state (nodes, or [`Trajectory::sample`]s); refuses a NaN or
 /// infinite number.
 pub fn csv_rows(states: &[TrajectoryNode]) -> Result<Vec<u8>, CsvError> {
+    table(
+        &COLUMNS,
+        states.iter().map(|n| {
+            let numbers = std::iter::once(n.t)
+                .chain(n.dcm)
+                .chain(n.dcm_ref)
+                .chain([n.omega, n.omega_dot])
+                .chain(n.vrp)
+                .chain(n.ecmp)
+                .chain(n.com)
+                .chain(n.com_velocity)
+                .collect();
+            (numbers, vec![n.contacts.join("+")])
+        }),
+    )
+}
+
+/// A header, then rows of numbers (the first is the row's time) followed by text cells;
+/// refuses a NaN or infinite number, naming its column.
+fn table(
+    columns: &[&'static str],
+    rows: impl Iterator<Item = (Vec<f64>, Vec<String>)>,
+) -> Result<Vec<u8>, CsvError> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(COLUMNS)?;
-    for n in states {
-        let numbers = std::iter::once(n.t)
-            .chain(n.dcm)
-            .chain(n.dcm_ref)
-            .chain([n.omega, n.omega_dot])
-            .chain(n.vrp)
-            .chain(n.ecmp)
-            .chain(n.com)
-            .chain(n.com_velocity);
-        if let Some((column, value)) = COLUMNS.iter().zip(numbers).find(|(_, v)| !v.is_finite()) {
+    w.write_record(columns)?;
+    for (numbers, texts) in rows {
+        if let Some((column, value)) = columns.iter().zip(&numbers).find(|(_, v)| !v.is_finite()) {
             return Err(CsvError::NotFinite {
                 column,
-                t: n.t,
-                value,
+                t: numbers[0],
+                value: *value,
             });
         }
-        let mut row: Vec<String> = Vec::with_capacity(COLUMNS.len());
-        row.push(number(n.t));
-        row.extend(n.dcm.iter().chain(&n.dcm_ref).map(|v| number(*v)));
-        row.push(number(n.omega));
-        row.push(number(n.omega_dot));
-        row.extend(
-            n.vrp
-                .iter()
-                .chain(&n.ecmp)
-                .chain(&n.com)
-                .chain(&n.com_velocity)
-                .map(|v| number(*v)),
-        );
-        row.push(n.contacts.join("+"));
+        let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
         w.write_record(&row)?;
     }
     w.into_inner()
@@ -157,36 +159,22 @@ pub const SIMULATION_COLUMNS: [&str; 21] = [
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
 pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(SIMULATION_COLUMNS)?;
-    for r in &sim.rows {
-        let numbers: Vec<f64> = std::iter::once(r.t)
-            .chain(r.com.iter().copied())
-            .chain(r.com_velocity.iter().copied())
-            .chain(r.dcm.iter().copied())
-            .chain(r.dcm_ref.iter().copied())
-            .chain([r.omega, r.omega_dot])
-            .chain(r.ecmp.iter().copied())
-            .chain([r.lambda])
-            .collect();
-        if let Some((column, value)) = SIMULATION_COLUMNS
-            .iter()
-            .zip(&numbers)
-            .find(|(_, v)| !v.is_finite())
-        {
-            return Err(CsvError::NotFinite {
-                column,
-                t: r.t,
-                value: *value,
-            });
-        }
-        let mut row: Vec<String> = numbers.into_iter().map(number).collect();
-        row.push(r.contacts.join("+"));
-        row.push(if r.replan { "1" } else { "0" }.into());
-        w.write_record(&row)?;
-    }
-    w.into_inner()
-        .map_err(|e| CsvError::Csv(e.into_error().into()))
+    table(
+        &SIMULATION_COLUMNS,
+        sim.rows.iter().map(|r| {
+            let numbers = std::iter::once(r.t)
+                .chain(r.com.iter().copied())
+                .chain(r.com_velocity.iter().copied())
+                .chain(r.dcm.iter().copied())
+                .chain(r.dcm_ref.iter().copied())
+                .chain([r.omega, r.omega_dot])
+                .chain(r.ecmp.iter().copied())
+                .chain([r.lambda])
+                .collect();
+            let replan = if r.replan { "1" } else { "0" };
+            (numbers, vec![r.contacts.join("+"), replan.to_string()])
+        }),
+    )
 }
 
 /// The simulation summary (spec §8's keys).
