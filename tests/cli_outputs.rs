@@ -2,20 +2,13 @@
 //! before solving; links, FIFOs and devices keep what they are; a failed standard output
 //! commits nothing; the plan can come from standard input.
 
+mod common;
+
+use common::{bin, example};
 use std::io::{Read, Write};
 use std::os::unix::fs::FileTypeExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dcm-plan"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/plans")
-        .join(name)
-}
 
 fn run_in(dir: &Path, args: &[&str]) -> Output {
     bin()
