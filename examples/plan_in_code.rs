@@ -13,22 +13,20 @@ fn main() -> Result<(), PlanError> {
         activation,
         deactivation,
     };
-    let left = Foot {
-        name: "left".into(),
-        contacts: vec![
+    let left = Foot::new(
+        "left",
+        vec![
             contact(0.0, 0.07, 0.0, 0.0, 0.0, 1.6),
             contact(0.36, 0.09, 0.08, 0.1, 2.2, 3.4),
         ],
-        sole: None,
-    };
-    let right = Foot {
-        name: "right".into(),
-        contacts: vec![
+    );
+    let right = Foot::new(
+        "right",
+        vec![
             contact(0.0, -0.07, 0.0, 0.0, 0.0, 0.7),
             contact(0.18, -0.06, 0.04, 0.05, 1.3, 3.4),
         ],
-        sole: None,
-    };
+    );
     let mut plan = Plan::new(0.53, 0.05, Sole::rectangle(0.2, 0.08), vec![left, right]);
     plan.integrator = Integrator::Exact;
     plan.weights.dcm_tracking = [5.0, 5.0, 5.0];

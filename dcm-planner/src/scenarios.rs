@@ -108,18 +108,7 @@ impl Walk {
             self.com_height,
             self.sampling_time,
             Sole::rectangle(0.2, 0.08),
-            vec![
-                Foot {
-                    name: "left".into(),
-                    contacts: left,
-                    sole: None,
-                },
-                Foot {
-                    name: "right".into(),
-                    contacts: right,
-                    sole: None,
-                },
-            ],
+            vec![Foot::new("left", left), Foot::new("right", right)],
         )
     }
 }

@@ -159,21 +159,9 @@ fn three_heights() -> Plan {
         0.1,
         Sole::rectangle(0.2, 0.08),
         vec![
-            Foot {
-                name: "left".into(),
-                contacts: vec![stand([0.0, 0.1, 0.0])],
-                sole: None,
-            },
-            Foot {
-                name: "right".into(),
-                contacts: vec![stand([0.0, -0.1, 0.05])],
-                sole: None,
-            },
-            Foot {
-                name: "hand".into(),
-                contacts: vec![stand([0.25, 0.0, 0.10])],
-                sole: None,
-            },
+            Foot::new("left", vec![stand([0.0, 0.1, 0.0])]),
+            Foot::new("right", vec![stand([0.0, -0.1, 0.05])]),
+            Foot::new("hand", vec![stand([0.25, 0.0, 0.10])]),
         ],
     )
 }

@@ -121,16 +121,11 @@ mod tests {
             0.1,
             Sole::rectangle(0.2, 0.1),
             vec![
-                Foot {
-                    name: "left".into(),
-                    contacts: vec![c(0.0, 0.1, 0.0, 2.0)],
-                    sole: None,
-                },
-                Foot {
-                    name: "right".into(),
-                    contacts: vec![c(0.0, -0.1, 0.0, 0.5), c(0.3, -0.1, 1.0, 2.0)],
-                    sole: None,
-                },
+                Foot::new("left", vec![c(0.0, 0.1, 0.0, 2.0)]),
+                Foot::new(
+                    "right",
+                    vec![c(0.0, -0.1, 0.0, 0.5), c(0.3, -0.1, 1.0, 2.0)],
+                ),
             ],
         );
         let phases = plan.phases();
@@ -155,11 +150,7 @@ mod tests {
             0.5,
             0.1,
             Sole::rectangle(0.2, 0.1),
-            vec![Foot {
-                name: "left".into(),
-                contacts: vec![c(0.0, 0.0, 0.0, 0.7)],
-                sole: None,
-            }],
+            vec![Foot::new("left", vec![c(0.0, 0.0, 0.0, 0.7)])],
         );
         assert_eq!(plan.grid().unwrap().intervals, 7);
         plan.sampling_time = 0.3;

@@ -447,16 +447,8 @@ mod tests {
             0.1,
             Sole::rectangle(0.2, 0.08),
             vec![
-                Foot {
-                    name: "left".into(),
-                    contacts: vec![c(0.07)],
-                    sole: None,
-                },
-                Foot {
-                    name: "right".into(),
-                    contacts: vec![c(-0.07)],
-                    sole: None,
-                },
+                Foot::new("left", vec![c(0.07)]),
+                Foot::new("right", vec![c(-0.07)]),
             ],
         )
     }
