@@ -157,27 +157,6 @@ fn factorize(
     let mut ordering = read_ordering(ikeep, n);
     let result =
         super::factorize_within(&matrix, &mut ordering, pivot_tolerance, (iw.len(), a.len()));
-    if let Some(dir) = std::env::var_os("DCM_LDL_DUMP") {
-        use std::io::Write;
-        static COUNT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let c = COUNT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-        if c < 60 {
-            let mut f =
-                std::fs::File::create(std::path::Path::new(&dir).join(format!("m{c:03}.txt")))
-                    .unwrap();
-            let neg = match &result {
-                Ok(fa) => fa.view().negative_eigenvalues() as i64,
-                Err(_) => -1,
-            };
-            writeln!(f, "{n} {neg}").unwrap();
-            for (i, d) in matrix.diagonal().iter().enumerate() {
-                writeln!(f, "{i} {i} {d:e}").unwrap();
-            }
-            for (i, j, v) in matrix.entries() {
-                writeln!(f, "{i} {j} {v:e}").unwrap();
-            }
-        }
-    }
     write_ordering(&ordering, ikeep);
     match result {
         Ok(factor) => {
