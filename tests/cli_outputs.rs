@@ -41,12 +41,13 @@ fn names_in(dir: &Path) -> Vec<String> {
 
 #[test]
 fn an_output_that_is_the_plan_or_another_output_is_refused_before_solving() {
+    // Cases 0–7 plan, 8–11 simulate.
     let (dir, text) = workspace();
     let d = dir.path();
     std::os::unix::fs::symlink("plan.yaml", d.join("alias.csv")).unwrap();
     std::fs::hard_link(d.join("plan.yaml"), d.join("hard.csv")).unwrap();
     std::fs::write(d.join("o.csv"), b"keep").unwrap();
-    let cases: [&[&str]; 8] = [
+    let cases: [&[&str]; 12] = [
         &["plan", "plan.yaml", "-o", "plan.yaml"],
         &["plan", "plan.yaml", "-o", "./plan.yaml"],
         &["plan", "plan.yaml", "--ipopt-log", "plan.yaml"],
@@ -62,6 +63,11 @@ fn an_output_that_is_the_plan_or_another_output_is_refused_before_solving() {
             "--ipopt-log",
             "../*/o.csv",
         ],
+        // The simulation's outputs are held to the same rule.
+        &["simulate", "plan.yaml", "-o", "plan.yaml"],
+        &["simulate", "plan.yaml", "--summary", "alias.csv"],
+        &["simulate", "plan.yaml", "--plot", "hard.csv"],
+        &["simulate", "plan.yaml", "-o", "o.csv", "--plot", "./o.csv"],
     ];
     for (i, args) in cases.iter().enumerate() {
         let mut args = args.to_vec();
@@ -237,7 +243,7 @@ fn a_failed_standard_output_commits_nothing_and_says_so() {
 }
 
 #[test]
-fn an_ipopt_log_in_a_missing_folder_is_refused_before_solving() {
+fn an_output_in_a_missing_folder_is_refused_before_solving() {
     let (dir, _) = workspace();
     let out = run_in(
         dir.path(),
@@ -254,6 +260,25 @@ fn an_ipopt_log_in_a_missing_folder_is_refused_before_solving() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
         err.contains("Ipopt log nowhere/ipopt.log") && err.contains("does not exist"),
+        "{err}"
+    );
+    assert_eq!(names_in(dir.path()), ["plan.yaml"]);
+    // The simulation's outputs likewise: refused before simulating, nothing written.
+    let out = run_in(
+        dir.path(),
+        &[
+            "simulate",
+            "plan.yaml",
+            "-o",
+            "o.csv",
+            "--plot",
+            "nowhere/p.svg",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("nowhere/p.svg") && err.contains("does not exist"),
         "{err}"
     );
     assert_eq!(names_in(dir.path()), ["plan.yaml"]);
