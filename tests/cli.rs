@@ -1131,16 +1131,15 @@ fn the_summary_says_fell_exactly_when_the_csv_shows_a_fall() {
     let plan_path = example("paper_stairs.yaml");
     let plan = dcm_plan::plan_file::load(&plan_path, 20_001).unwrap();
     for (push, replan, fell) in [
-        ("0.9:0.1,0,0", true, false),
-        ("0.9:0.24,0,0", false, true),
-        ("0.9:0.24,0,0", true, false),
+        // The README's push: recovered with the planner in the loop, not without.
+        ("1.0:0.1,0,0", true, false),
+        ("1.0:0.28,0,0", false, true),
+        ("1.0:0.28,0,0", true, false),
     ] {
         let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
         let mut args = vec![
             "simulate",
             plan_path.to_str().unwrap(),
-            "--integrator",
-            "exact",
             "--push",
             push,
             "-o",

@@ -3,13 +3,15 @@
 //! - **Plant**: a point mass at the CoM `x` with velocity `v`; over each control period the
 //!   controller holds an eCMP `e` and a `λ ≥ 0`, and `ẍ = λ (x − e) − g ẑ`, integrated
 //!   exactly (a hyperbolic solution per axis, or a parabola when `λ = 0`).
-//! - **Controller**: DCM tracking on the plan's dense output: with the plan's `ω`, `ω̇` and
-//!   `ξ_ref` at `t`, the measured DCM `ξ = x + v/ω` is driven by
-//!   `ξ̇ = ξ̇_ref − K (ξ − ξ_ref)` through the VRP `r = ξ − ξ̇/(ω − ω̇/ω)`, so the commanded
-//!   eCMP is `r − (0, 0, g/(ω² − ω̇))` and `λ = ω² − ω̇` (then `ẍ = λ (x − r)`: the plan's
-//!   own model). A commanded eCMP outside the support is moved to its nearest point inside
-//!   (the polygon at the ground, or the 3-D hull across two heights), and `λ` is limited to
-//!   `0 ≤ λ (x_z − e_z) ≤ 3g` (the feet push, never pull, with at most three body weights).
+//! - **Controller**: DCM tracking on the plan's dense output: with the plan's `ω`, `ω̇`,
+//!   `ξ_ref` and its time derivative `ξ̇_ref` ([`Trajectory::dcm_rate`]) at `t`, the measured
+//!   DCM `ξ = x + v/ω` is driven by `ξ̇ = ξ̇_ref − K (ξ − ξ_ref)` through the VRP
+//!   `r = ξ − ξ̇/(ω − ω̇/ω)`, so the commanded eCMP is `r − (0, 0, g/(ω² − ω̇))` and
+//!   `λ = ω² − ω̇` (then `ẍ = λ (x − r)`: the plan's own model). A commanded eCMP outside the
+//!   support slides along the force's direction `x − e` into it, or, when that line misses
+//!   it, goes to its nearest point inside (the polygon at the ground, or the 3-D hull across
+//!   two heights); `λ` is limited to `0 ≤ λ (x_z − e_z) ≤ 3g` (the feet push, never pull,
+//!   with at most three body weights).
 //! - **Replanning**: at every node time `t_k`, `1 ≤ k ≤ N − 2`, the [`Replanner`] plans again
 //!   from the measured DCM and the controller's `ω`; a failed replan keeps the plan in force.
 
@@ -20,8 +22,10 @@ use nalgebra::Vector3;
 use std::time::{Duration, Instant};
 
 /// The DCM feedback gain `K` (1/s): the DCM error decays as `e^{−K t}` while the eCMP stays
-/// inside the support.
-pub const DCM_GAIN: f64 = 4.0;
+/// inside the support. Chosen from a sweep of the paper's stairs under pushes (4, 6, 8, 10,
+/// 15): 8 recovers the largest pushes with the planner in the loop; tracking the first plan
+/// only does best with softer gains (a stiffer law reaches the support's edge sooner).
+pub const DCM_GAIN: f64 = 8.0;
 /// The largest contact force, in body weights.
 pub const FORCE_LIMIT: f64 = 3.0;
 /// The CoM may stray this far (m) horizontally from the support before the robot counts as
@@ -398,9 +402,11 @@ pub fn simulate(
             (omega, u)
         };
         let xi_ref = Vector3::from(reference.dcm);
-        let vrp_ref = Vector3::from(reference.vrp);
         let gain = omega - u / omega;
-        let xi_ref_rate = (xi_ref - vrp_ref) * gain;
+        // The dense output's own slope, so that an unclipped robot passes through the plan's
+        // nodes whichever integrator made them (an Euler plan's nodes are not where the
+        // continuous model would take the plan's VRP).
+        let xi_ref_rate = Vector3::from(replanner.trajectory().dcm_rate(t));
         let xi_rate = xi_ref_rate - (dcm - xi_ref) * DCM_GAIN;
         let vrp = dcm - xi_rate / gain;
         let lambda_plan = omega * omega - u;

@@ -268,6 +268,31 @@ impl Trajectory {
         }
     }
 
+    /// The time derivative of the dense output's DCM at `t` (spec §7): the slope
+    /// `(ξ_{k+1} − ξ_k)/δt` of the line between nodes (Euler), or
+    /// `(ω(t) − u_k/ω(t))(ξ(t) − r_k)` (exact), on the interval that starts at or before `t`;
+    /// zero after `t_N`, where the output holds node `N`. A controller that feeds it forward
+    /// steers the robot through the plan's own nodes whichever integrator made them.
+    pub fn dcm_rate(&self, t: f64) -> [f64; 3] {
+        let nodes = &self.nodes;
+        let last = nodes.len() - 1;
+        if last == 0 || t >= nodes[last].t - 1e-9 {
+            return [0.0; 3];
+        }
+        // The interval starting at the node at or before `t` (within the same round-off
+        // `sample` snaps by), interval 0 before `t₀`.
+        let k = (nodes.partition_point(|n| n.t <= t + 1e-9).max(1) - 1).min(last - 1);
+        let (a, b) = (&nodes[k], &nodes[k + 1]);
+        match self.integrator {
+            Integrator::Euler => std::array::from_fn(|i| (b.dcm[i] - a.dcm[i]) / (b.t - a.t)),
+            Integrator::Exact => {
+                let here = self.sample(t.max(a.t));
+                let w = here.omega;
+                std::array::from_fn(|i| (w - a.omega_dot / w) * (here.dcm[i] - a.vrp[i]))
+            }
+        }
+    }
+
     /// The plausibility figures of the trajectory.
     pub fn plausibility(&self) -> Plausibility {
         let fold = |values: &mut dyn Iterator<Item = f64>| {

@@ -103,3 +103,38 @@ fn the_euler_integrator_between_nodes_interpolates_the_dcm() {
         assert!((near.com[0] - b.com[0]).abs() < 1e-7);
     }
 }
+
+#[test]
+fn the_dcm_rate_is_the_dense_outputs_own_derivative() {
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let t = planned(integrator);
+        let mut worst = 0.0f64;
+        for time in inside(&t) {
+            let rate = t.dcm_rate(time);
+            let (p, m) = (t.sample(time + 1e-5).dcm, t.sample(time - 1e-5).dcm);
+            for i in 0..3 {
+                // Central differences: exact for the Euler line, O(h²) for the exact curve.
+                worst = worst.max((rate[i] - (p[i] - m[i]) / 2e-5).abs());
+            }
+        }
+        assert!(worst <= 1e-6, "{integrator:?}: {worst:e}");
+        // At a node, the interval that starts there (within the round-off `sample` snaps
+        // by): for Euler the slope to the next node, which differs from the last interval's.
+        for k in [0, 7, t.nodes.len() - 2] {
+            let (a, b) = (&t.nodes[k], &t.nodes[k + 1]);
+            let rate = t.dcm_rate(a.t - 1e-10);
+            let slope = (b.dcm[0] - a.dcm[0]) / (b.t - a.t);
+            match integrator {
+                Integrator::Euler => assert!((rate[0] - slope).abs() <= 1e-12),
+                Integrator::Exact => {
+                    let model = (a.omega - a.omega_dot / a.omega) * (a.dcm[0] - a.vrp[0]);
+                    assert!((rate[0] - model).abs() <= 1e-9);
+                }
+            }
+        }
+        // After the end the output holds node N.
+        let last = t.nodes.last().unwrap();
+        assert_eq!(t.dcm_rate(last.t), [0.0; 3]);
+        assert_eq!(t.dcm_rate(last.t + 1.0), [0.0; 3]);
+    }
+}

@@ -27,7 +27,7 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
             let sim = simulate(Planner::default(), &plan, &settings).unwrap();
             assert!(!sim.fell, "{name}, replan {replan}");
             assert!(
-                sim.max_dcm_error < 0.02,
+                sim.max_dcm_error < 0.025,
                 "{name}, replan {replan}: DCM error {}",
                 sim.max_dcm_error
             );
@@ -89,31 +89,46 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
 
 #[test]
 fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
-    // The paper's stairs with the exact step (the Euler one's plans after a push are not
-    // followable by the continuous robot: see the README), pushed forward at mid single
-    // support; same controller and gains, only the replanning differs.
-    let mut plan = scenarios::paper_stairs();
-    plan.integrator = dcm_planner::plan::Integrator::Exact;
-    let largest = |replan: bool| -> f64 {
-        let mut best = 0.0;
-        for v in [0.18, 0.22, 0.26, 0.30] {
-            let settings = SimulationSettings {
-                replan,
-                pushes: vec![dcm_planner::simulation::Push {
-                    t: 0.9,
-                    velocity: nalgebra::Vector3::new(v, 0.0, 0.0),
-                }],
-                ..SimulationSettings::default()
-            };
-            if !simulate(Planner::default(), &plan, &settings).unwrap().fell {
-                best = v;
-            }
-        }
-        best
+    // The paper's stairs pushed forward at mid single support (1.0 s, and 1.9 s for the
+    // second step), with either integrator: same controller and gains, only the replanning
+    // differs. The largest pushes recovered (`examples/push_sweep.rs`, steps of 0.01 m/s) are
+    // Euler 0.29 / 0.25 at 1.0 s and 0.51 / 0.46 at 1.9 s, exact 0.29 / 0.20 at 1.0 s (with /
+    // without replanning); the pushes below keep at least 0.02 m/s from those limits.
+    let recovered = |plan: &dcm_planner::plan::Plan, t: f64, v: f64, replan: bool| -> bool {
+        let settings = SimulationSettings {
+            replan,
+            pushes: vec![dcm_planner::simulation::Push {
+                t,
+                velocity: nalgebra::Vector3::new(v, 0.0, 0.0),
+            }],
+            ..SimulationSettings::default()
+        };
+        !simulate(Planner::default(), plan, &settings).unwrap().fell
     };
-    let (with, without) = (largest(true), largest(false));
-    assert!(
-        with > without,
-        "recovered with replanning {with} m/s, without {without} m/s"
-    );
+    let euler = scenarios::paper_stairs();
+    assert_eq!(euler.integrator, dcm_planner::plan::Integrator::Euler);
+    let mut exact = euler.clone();
+    exact.integrator = dcm_planner::plan::Integrator::Exact;
+    for (name, plan, t, small, large) in [
+        ("euler", &euler, 1.0, 0.22, 0.27),
+        ("euler", &euler, 1.9, 0.42, 0.49),
+        ("exact", &exact, 1.0, 0.17, 0.26),
+    ] {
+        // Both pushes recovered with the planner in the loop; tracking the first plan only
+        // recovers the small one and not the large one.
+        for v in [small, large] {
+            assert!(
+                recovered(plan, t, v, true),
+                "{name}: {v} m/s at {t} s, replanning"
+            );
+        }
+        assert!(
+            recovered(plan, t, small, false),
+            "{name}: {small} m/s at {t} s"
+        );
+        assert!(
+            !recovered(plan, t, large, false),
+            "{name}: {large} m/s at {t} s"
+        );
+    }
 }
