@@ -58,20 +58,24 @@ impl Replanner {
             com0,
         };
         let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
-        // A warm start sits near the solution: a small barrier and no push off the bounds.
-        let warm_options = planner
-            .settings()
-            .ipopt
-            .to_builder()
-            .mu_init(1e-6)
-            .raw(
-                "warm_start_bound_push",
-                crate::ipopt::OptionValue::Num(1e-9),
-            )
-            .raw(
-                "warm_start_mult_bound_push",
-                crate::ipopt::OptionValue::Num(1e-9),
-            )
+        // A warm start sits near the solution: the barrier at its final size (Ipopt stops at
+        // `tol` = 1e-8, so μ = 1e-9 needs no decrease), no push off the bounds for the
+        // variables and the multipliers, and a small one for the slacks (1e-4: a slack left
+        // at its bound makes a replan after a push change its active set in many short
+        // steps). Measured on `replan_bench` (1–3 mm offsets, median iterations): μ₀ = 1e-6
+        // and the variables' pushes only, 6; μ₀ = 1e-9, 5; and the slacks' pushes at 1e-4,
+        // 4 (at 1e-9, 3, but 10 against a cold 8 after a 1.8 cm push).
+        let mut warm_options = planner.settings().ipopt.to_builder().mu_init(1e-9);
+        for (push, value) in [
+            ("warm_start_bound_push", 1e-9),
+            ("warm_start_bound_frac", 1e-9),
+            ("warm_start_mult_bound_push", 1e-9),
+            ("warm_start_slack_bound_push", 1e-4),
+            ("warm_start_slack_bound_frac", 1e-4),
+        ] {
+            warm_options = warm_options.raw(push, crate::ipopt::OptionValue::Num(value));
+        }
+        let warm_options = warm_options
             .build()
             .map_err(|e| PlanError::Solver(e.into()))?;
         Ok(Self {
