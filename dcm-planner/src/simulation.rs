@@ -22,9 +22,11 @@ use nalgebra::Vector3;
 use std::time::{Duration, Instant};
 
 /// The DCM feedback gain `K` (1/s): the DCM error decays as `e^{−K t}` while the eCMP stays
-/// inside the support. Chosen from a sweep of the paper's stairs under pushes (4, 6, 8, 10,
-/// 15): 8 recovers the largest pushes with the planner in the loop; tracking the first plan
-/// only does best with softer gains (a stiffer law reaches the support's edge sooner).
+/// inside the support. Swept on the paper's stairs pushed at 1.0 s (K = 2, 4, 6, 8, 10, 15):
+/// with the planner in the loop the largest recovered push is 0.28–0.29 m/s for every K;
+/// tracking the first plan only recovers 0.28 at K = 2, 0.27 at 4, 0.25 at 8 and 0.24 at 15
+/// (a stiff law chasing a plan the push has left behind reaches the support's edge sooner).
+/// 8 is a usual stiffness for DCM tracking (an error time constant of 125 ms).
 pub const DCM_GAIN: f64 = 8.0;
 /// The largest contact force, in body weights.
 pub const FORCE_LIMIT: f64 = 3.0;
