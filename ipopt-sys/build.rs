@@ -57,8 +57,22 @@ fn main() {
         println!("cargo::rustc-link-search=native={}", dir.display());
     }
     println!("cargo::rustc-link-lib=dylib=ipopt");
-    // Exported to dependents as DEP_IPOPT_VERSION.
+    // Exported to dependents as DEP_IPOPT_VERSION, DEP_IPOPT_INCLUDE (the header folders,
+    // joined as PATH is) and DEP_IPOPT_DEFINES (`NAME` or `NAME=VALUE`, comma-separated):
+    // what a dependent needs to compile against Ipopt's C++ headers.
     println!("cargo::metadata=version={}", lib.version);
+    if let Ok(include) = env::join_paths(&lib.include_paths) {
+        println!("cargo::metadata=include={}", include.to_string_lossy());
+    }
+    let defines: Vec<String> = lib
+        .defines
+        .iter()
+        .map(|(name, value)| match value {
+            Some(v) => format!("{name}={v}"),
+            None => name.clone(),
+        })
+        .collect();
+    println!("cargo::metadata=defines={}", defines.join(","));
     println!("cargo::rustc-env=IPOPT_SYS_VERSION={}", lib.version);
 
     // bindgen panics when it cannot load libclang: ask once, quietly, to fail with our

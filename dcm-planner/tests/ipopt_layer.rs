@@ -405,3 +405,52 @@ fn a_failing_native_factorization_ends_the_solve_with_a_linear_solver_status() {
             .is_ok()
     );
 }
+
+#[test]
+fn a_solves_options_do_not_reach_the_next_on_the_same_thread() {
+    // The registry of Ipopt's options is kept per thread; the options set on one problem must
+    // still die with it. A capped, warm-started, logged solve with options the plain one does
+    // not set first, then a plain one: it must equal a plain solve on a fresh thread, bit for
+    // bit (sharing one options list between problems fails this).
+    let dir = std::env::temp_dir().join(format!("ipopt-layer-reach-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for ls in SOLVERS {
+        let log = dir.join(format!("capped-{ls:?}.log"));
+        let capped = Options::builder()
+            .linear_solver(ls)
+            .max_iter(2)
+            .mu_init(1e-9)
+            .raw("bound_push", OptionValue::Num(0.5))
+            .raw("nlp_scaling_method", OptionValue::Str("none".into()))
+            .log_file(&log, 5)
+            .build()
+            .unwrap();
+        let plain = with(ls);
+        let reference = std::thread::spawn(move || Solver::new(&with(ls)).solve(&mut Hs071))
+            .join()
+            .unwrap()
+            .unwrap();
+        let first = Solver::new(&capped)
+            .warm_start(&reference.warm_start())
+            .solve(&mut Hs071);
+        assert!(
+            matches!(
+                first,
+                Err(SolveError::NotSolved {
+                    status: Status::MaximumIterationsExceeded,
+                    ..
+                })
+            ),
+            "{first:?}"
+        );
+        let after = Solver::new(&plain).solve(&mut Hs071).unwrap();
+        assert_eq!(after.status, Status::SolveSucceeded);
+        assert_eq!(after.iterations, reference.iterations);
+        assert_eq!(after.x, reference.x);
+        assert_eq!(after.lambda, reference.lambda);
+        // Nor does the first one's log file go on receiving the second's iterations.
+        let text = std::fs::read_to_string(&log).unwrap();
+        assert_eq!(text.matches("This is Ipopt").count(), 1, "{text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

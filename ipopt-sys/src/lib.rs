@@ -4,8 +4,9 @@
 //! MA27 slot.
 //!
 //! Raw bindings only: the safe layer lives in `dcm-planner`'s `ipopt` module. The Ipopt
-//! version this crate was built against is [`IPOPT_VERSION`], and dependents' build scripts
-//! see it as `DEP_IPOPT_VERSION`.
+//! version this crate was built against is [`IPOPT_VERSION`]; dependents' build scripts see
+//! it as `DEP_IPOPT_VERSION`, and Ipopt's header folders and defines as `DEP_IPOPT_INCLUDE`
+//! and `DEP_IPOPT_DEFINES`.
 #![allow(
     non_upper_case_globals,
     non_camel_case_types,

@@ -1,5 +1,10 @@
 //! A safe, generic layer over Ipopt's C interface. It knows nothing of walking.
 //!
+//! The C interface is our own `application.cpp`, with the contracts of Ipopt 3.11's
+//! `IpStdCInterface` and one change: the registry of Ipopt's option definitions is made once
+//! per thread and shared by that thread's problems (each problem still has its own
+//! application, options and journals), which saves ~0.17 ms per solve.
+//!
 //! - [`NlpProblem`]: what a problem supplies (sizes, bounds, start, values and sparse
 //!   first and second derivatives).
 //! - [`Options`]: typed, validated solver settings with quiet defaults.
@@ -18,6 +23,7 @@
 //! A panic in a problem callback is caught at the C boundary; the solve is stopped and the
 //! panic comes back as [`SolveError::CallbackPanicked`]. Nothing unwinds into C.
 
+mod application;
 mod options;
 mod problem;
 mod solver;

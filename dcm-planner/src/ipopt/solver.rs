@@ -1,5 +1,6 @@
 //! One Ipopt solve: the only place, with `ipopt-sys`, where `unsafe` code lives.
 
+use super::application as app;
 use super::options::{LinearSolver, OptionError, OptionValue, Options};
 use super::problem::{EvalError, NlpProblem};
 use super::status::Status;
@@ -351,21 +352,21 @@ impl<'a> Solver<'a> {
         // SAFETY: the bound arrays have lengths n and m as declared; Ipopt copies them. The
         // callbacks are `extern "C"` functions with the exact signatures of the typedefs.
         let handle = unsafe {
-            sys::CreateIpoptProblem(
+            app::dcm_ipopt_create(
                 n_i,
-                x_l.as_mut_ptr(),
-                x_u.as_mut_ptr(),
+                x_l.as_ptr(),
+                x_u.as_ptr(),
                 m_i,
-                g_l.as_mut_ptr(),
-                g_u.as_mut_ptr(),
+                g_l.as_ptr(),
+                g_u.as_ptr(),
                 nele_jac,
                 nele_hess,
-                0,
                 Some(eval_f::<P>),
                 Some(eval_g::<P>),
                 Some(eval_grad_f::<P>),
                 Some(eval_jac_g::<P>),
                 Some(eval_h::<P>),
+                Some(intermediate::<P>),
             )
         };
         if handle.is_null() {
@@ -378,7 +379,7 @@ impl<'a> Solver<'a> {
 
         for (name, c_name, value) in &c_options {
             // SAFETY: the handle is live; the strings are NUL-terminated and outlive the
-            // call (Ipopt copies them). Ipopt's C API takes `char*` but does not write.
+            // call (Ipopt copies them).
             let accepted = unsafe {
                 match value {
                     OptionValue::Str(s) => {
@@ -387,17 +388,17 @@ impl<'a> Solver<'a> {
                                 name: name.clone(),
                                 value: value.to_string(),
                             })?;
-                        sys::AddIpoptStrOption(
+                        app::dcm_ipopt_add_str_option(
                             problem_handle.0,
-                            c_name.as_ptr().cast_mut(),
-                            c_value.as_ptr().cast_mut(),
+                            c_name.as_ptr(),
+                            c_value.as_ptr(),
                         )
                     }
                     OptionValue::Num(v) => {
-                        sys::AddIpoptNumOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v)
+                        app::dcm_ipopt_add_num_option(problem_handle.0, c_name.as_ptr(), *v)
                     }
                     OptionValue::Int(v) => {
-                        sys::AddIpoptIntOption(problem_handle.0, c_name.as_ptr().cast_mut(), *v)
+                        app::dcm_ipopt_add_int_option(problem_handle.0, c_name.as_ptr(), *v)
                     }
                 }
             };
@@ -411,9 +412,8 @@ impl<'a> Solver<'a> {
         }
         if let Some((path, level)) = &log_file {
             // SAFETY: live handle; NUL-terminated path that Ipopt copies.
-            let opened = unsafe {
-                sys::OpenIpoptOutputFile(problem_handle.0, path.as_ptr().cast_mut(), *level)
-            };
+            let opened =
+                unsafe { app::dcm_ipopt_open_output_file(problem_handle.0, path.as_ptr(), *level) };
             if opened == 0 {
                 return Err(OptionError::OptionsFile {
                     path: path.to_string_lossy().into_owned().into(),
@@ -422,15 +422,12 @@ impl<'a> Solver<'a> {
                 .into());
             }
         }
-        // SAFETY: live handle; the callback has the typedef's signature.
-        unsafe { sys::SetIntermediateCallback(problem_handle.0, Some(intermediate::<P>)) };
-
         let started = Instant::now();
         // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
         // g, lambda: m). `state` outlives the call and is only touched through the
         // user-data pointer while Ipopt runs, one callback at a time.
         let code = unsafe {
-            sys::IpoptSolve(
+            app::dcm_ipopt_solve(
                 problem_handle.0,
                 x.as_mut_ptr(),
                 g.as_mut_ptr(),
@@ -497,12 +494,12 @@ impl<'a> Solver<'a> {
 }
 
 /// Frees the Ipopt problem on every path out of `solve`, while the lock is still held.
-struct ProblemHandle(sys::IpoptProblem);
+struct ProblemHandle(*mut app::Problem);
 
 impl Drop for ProblemHandle {
     fn drop(&mut self) {
-        // SAFETY: the pointer came from CreateIpoptProblem, is non-null and is freed once.
-        unsafe { sys::FreeIpoptProblem(self.0) }
+        // SAFETY: the pointer came from dcm_ipopt_create, is non-null and is freed once.
+        unsafe { app::dcm_ipopt_free(self.0) }
     }
 }
 
