@@ -13,6 +13,9 @@ pub(crate) struct Problem {
     _private: [u8; 0],
 }
 
+// Declared by hand: the functions are ours (application.cpp), not the system's. Callers
+// uphold the C interface's contracts: a live problem pointer from `dcm_ipopt_create`, freed
+// once; arrays of the lengths the problem declares; NUL-terminated strings.
 unsafe extern "C" {
     /// `CreateIpoptProblem` (C indexing) with the intermediate callback given here; null for
     /// arguments that are not a problem. The bounds are copied.

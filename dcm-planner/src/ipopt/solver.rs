@@ -349,8 +349,8 @@ impl<'a> Solver<'a> {
                 None
             }
         };
-        // SAFETY: the bound arrays have lengths n and m as declared; Ipopt copies them. The
-        // callbacks are `extern "C"` functions with the exact signatures of the typedefs.
+        // SAFETY: the bound arrays have lengths n and m as declared; the problem copies them.
+        // The callbacks are `extern "C"` functions with the exact signatures of the typedefs.
         let handle = unsafe {
             app::dcm_ipopt_create(
                 n_i,
