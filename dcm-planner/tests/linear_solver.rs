@@ -391,3 +391,68 @@ fn the_ma27_calling_convention_holds() {
     // N < 1 and NZ < 0 are MA27's -1 and -2.
     assert_eq!(ma27_run(0, &[], &[], &[], &[], 5.0, 5.0).info_ad[0], -1);
 }
+
+/// `blocks` copies of `[[1, 1, 0], [1, 1 + 1e-10, 1], [0, 1, 1]]` on the diagonal: in the
+/// natural order each middle pivot is 1e-10, so the entry of `L` below it is 1e10.
+fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
+    (0..blocks)
+        .flat_map(|b| {
+            let o = 3 * b;
+            [
+                (o, o, 1.0),
+                (o + 1, o, 1.0),
+                (o + 1, o + 1, 1.0 + 1e-10),
+                (o + 2, o + 1, 1.0),
+                (o + 2, o + 2, 1.0),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_for_more() {
+    let natural = |n: usize| Ordering {
+        perm: (0..n).collect(),
+        pair_start: vec![false; n],
+        forced: vec![false; n],
+        delayed: vec![false; n],
+    };
+    for (blocks, tolerance, delays) in [
+        // 40 grown rows at Ipopt's first threshold: the factor as it is, nothing delayed.
+        (40, 1e-8, false),
+        // The same matrix once Ipopt has raised the threshold: the rows are delayed.
+        (40, 1e-6, true),
+        // Few grown rows: delayed even at the first threshold (cheap, and more accurate).
+        (4, 1e-8, true),
+    ] {
+        let triplets = growing_blocks(blocks);
+        let n = 3 * blocks;
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        let mut ordering = natural(n);
+        let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance).unwrap();
+        let delayed = ordering.delayed.iter().filter(|d| **d).count();
+        assert_eq!(
+            delayed > 0,
+            delays,
+            "{blocks} blocks at {tolerance:e}: {delayed} delayed"
+        );
+        assert_eq!(
+            factor.grown.is_empty(),
+            delays,
+            "{blocks} blocks at {tolerance:e}"
+        );
+        // Exact inertia either way; the kept factor loses digits to its growth (1e10 here),
+        // which Ipopt's iterative refinement recovers or answers by raising the threshold.
+        let a = dense(n, &triplets);
+        assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut x = b.clone();
+        factor.view().solve(&mut x, &mut vec![0.0; n]);
+        let r = residual(&a, &x, &b);
+        let bound = if delays { 1e-14 } else { 1e-9 };
+        assert!(
+            r < bound,
+            "{blocks} blocks at {tolerance:e}: residual {r:e}"
+        );
+    }
+}

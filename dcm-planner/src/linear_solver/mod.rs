@@ -16,7 +16,10 @@
 //! A pivot that the values show to be bad in its place (round-off only, or one whose column
 //! of `L` grows past `1/CNTL(1)`) gets a partner if it has none (a slack whose `Σ` has become
 //! tiny, with its constraint), and is delayed otherwise: its block moves after all others,
-//! and the factorization is repeated (at most a few times). The pairing and the delays are kept in `IKEEP` for the
+//! and the factorization is repeated (at most a few times). Rows whose column of `L` merely
+//! grew are delayed only when few, or once Ipopt has asked for a stricter threshold: at its
+//! first one a factor with many such rows is returned as it is (see
+//! `MAX_GROWN_ACCEPTED_DELAYS`). The pairing and the delays are kept in `IKEEP` for the
 //! next matrix, which is almost always alike. A pivot that is still zero once delayed means
 //! the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
@@ -38,6 +41,16 @@ const ATTEMPTS: usize = 8;
 /// Delays kept for the next matrix before they are forgotten (or `n/50`, if larger): each
 /// delayed row adds a row of fill at the end.
 const MAX_DELAYED: usize = 16;
+/// At Ipopt's first threshold (`CNTL(1)` ≤ [`FIRST_PIVOT_TOLERANCE`]) a factor whose `L`
+/// grew past `1/CNTL(1)` in more rows than this (or `n/1000`, if larger) is returned as it is
+/// rather than redone with those rows delayed. It is exact in exact arithmetic; delaying
+/// hundreds of rows to the end makes a dense trailing block (on the 1280-interval walk, 286
+/// rows made the factor 5× larger and 20× slower, 300 of a 515 ms solve, for the same
+/// iterations and optimum). Ipopt's iterative refinement judges the solves, and when they
+/// are not accurate enough it raises `CNTL(1)`, and then the rows are delayed.
+const MAX_GROWN_ACCEPTED_DELAYS: usize = 16;
+/// Ipopt's `ma27_pivtol` default, the threshold of its first try at every matrix.
+const FIRST_PIVOT_TOLERANCE: f64 = 1e-8;
 
 /// An order with no pairs, from the pattern alone (what MA27's analysis can know).
 pub fn pattern_ordering(matrix: &SymmetricMatrix) -> Ordering {
@@ -97,6 +110,12 @@ pub fn factorize_within(
         }
         let rows = match analysis.factorize(ordering, pivot_tolerance, &scales) {
             Ok(f) if f.grown.is_empty() => return Ok(f),
+            Ok(f)
+                if pivot_tolerance <= FIRST_PIVOT_TOLERANCE
+                    && f.grown.len() > MAX_GROWN_ACCEPTED_DELAYS.max(n / 1000) =>
+            {
+                return Ok(f);
+            }
             // Usable, with growth: kept in case delaying its rows does not do better.
             Ok(f) => {
                 let rows = f.grown.clone();
