@@ -63,10 +63,6 @@ const ZERO_PIVOT: f64 = 1e-13;
 /// 567-node walk 205 ms instead of 116 ms in extra delays.
 const GROWTH_TOLERANCE_FLOOR: f64 = 1e-10;
 
-fn to_i32(v: usize) -> Result<i32, FactorError> {
-    i32::try_from(v).map_err(|_| FactorError::TooLarge)
-}
-
 /// The permuted matrix by blocks and the structure of its factor: what
 /// [`Analysis::factorize`] fills in.
 #[derive(Debug, Clone)]
@@ -203,15 +199,45 @@ impl Analysis {
         )
     }
 
-    /// Factorizes. `pivot_tolerance` bounds the growth of `L`'s entries by
-    /// `1/pivot_tolerance` (MA27's `CNTL(1)`); `scales` are the matrix's
-    /// [`SymmetricMatrix::row_scales`].
+    /// Factorizes into owned arrays of exactly [`Analysis::factor_len`].
     pub fn factorize(
         &self,
         ordering: &Ordering,
         pivot_tolerance: f64,
         scales: &[f64],
     ) -> Result<Factor, FactorError> {
+        let (n_ints, n_reals) = self.factor_len();
+        let (mut ints, mut reals) = (vec![0i32; n_ints], vec![0.0f64; n_reals]);
+        let grown =
+            self.factorize_into(ordering, pivot_tolerance, scales, &mut ints, &mut reals)?;
+        Ok(Factor { ints, reals, grown })
+    }
+
+    /// Factorizes into the front of `ints` and `reals` (at least [`Analysis::factor_len`]
+    /// long, else [`FactorError::TooSmall`] before any numeric work): the factor is built in
+    /// place, so Ipopt's `IW` and `A` receive it without a copy or a fresh allocation per
+    /// matrix (fresh pages were 17 % of a paper's plan solve). Returns the rows whose column
+    /// of `L` grew past the limit. `pivot_tolerance` bounds the growth of `L`'s entries by
+    /// `1/pivot_tolerance` (MA27's `CNTL(1)`); `scales` are the matrix's
+    /// [`SymmetricMatrix::row_scales`]. On an error the arrays hold nothing usable.
+    pub fn factorize_into(
+        &self,
+        ordering: &Ordering,
+        pivot_tolerance: f64,
+        scales: &[f64],
+        ints: &mut [i32],
+        reals: &mut [f64],
+    ) -> Result<Vec<usize>, FactorError> {
+        let (n_ints, n_reals) = self.factor_len();
+        if ints.len() < n_ints || reals.len() < n_reals {
+            return Err(FactorError::TooSmall {
+                ints: n_ints,
+                reals: n_reals,
+            });
+        }
+        if i32::try_from(n_ints.max(n_reals)).is_err() {
+            return Err(FactorError::TooLarge);
+        }
         let Self {
             n,
             ns,
@@ -230,11 +256,15 @@ impl Analysis {
         let bsize: Vec<usize> = (0..ns).map(size).collect();
         let (nnzb, nval) = (l_ptr[ns], l_off[ns]);
         let mut flag = vec![NONE; ns];
+        // The integer layout: header, block starts, permutation, column pointers, row
+        // blocks, value offsets; the reals: D⁻¹ blocks, then L. Every entry of `l_rows`,
+        // `l_val` and `dinv` is written before it is read (a column's row blocks as they are
+        // found, each block whole), so nothing needs clearing.
+        let rows_at = HEADER + (ns + 1) + n + (ns + 1);
+        let l_rows = &mut ints[rows_at..rows_at + nnzb];
+        let (dinv, l_val) = reals[..3 * ns + nval].split_at_mut(3 * ns);
         // Numeric, one block row at a time.
-        let mut l_rows = vec![0usize; nnzb];
-        let mut l_val = vec![0.0f64; nval];
         let mut fill = vec![0usize; ns]; // row blocks appended to each column so far
-        let mut dinv = vec![[0.0f64; 3]; ns];
         let mut y = vec![0.0f64; 2 * n];
         let mut pattern = vec![0usize; ns];
         let mut stack = vec![0usize; ns];
@@ -296,6 +326,7 @@ impl Analysis {
                 let [[y00, y01], [y10, y11]] = ys;
                 let mut off = l_off[s];
                 for &t in &l_rows[l_ptr[s]..l_ptr[s] + fill[s]] {
+                    let t = t as usize;
                     let (bt, pt) = (bsize[t], block_start[t]);
                     for r in 0..bt {
                         let l0 = l_val[off + r * bs];
@@ -311,7 +342,7 @@ impl Analysis {
                     off += bt * bs;
                 }
                 // L_ks = ysᵀ D_s⁻¹ (bk × bs), and D_k -= L_ks · ys.
-                let di = dinv[s];
+                let di = &dinv[3 * s..3 * s + 3];
                 let dm = [[di[0], di[1]], [di[1], di[2]]];
                 let mut lks = [[0.0f64; 2]; 2];
                 for c in 0..bk {
@@ -344,7 +375,7 @@ impl Analysis {
                     magnitude[2] += upd[1][1].abs();
                 }
                 let slot = l_ptr[s] + fill[s];
-                l_rows[slot] = k;
+                l_rows[slot] = k as i32;
                 let start = off;
                 for c in 0..bk {
                     for m in 0..bs {
@@ -365,10 +396,14 @@ impl Analysis {
                     // Go on with a stand-in pivot to find every bad pivot in one pass; this
                     // factor is discarded.
                     bad.push(row);
-                    dinv[k] = [1.0 / magnitude[0].max(1.0), 0.0, 0.0];
+                    dinv[3 * k..3 * k + 3].copy_from_slice(&[
+                        1.0 / magnitude[0].max(1.0),
+                        0.0,
+                        0.0,
+                    ]);
                     continue;
                 }
-                dinv[k] = [1.0 / pivot, 0.0, 0.0];
+                dinv[3 * k..3 * k + 3].copy_from_slice(&[1.0 / pivot, 0.0, 0.0]);
                 negative += usize::from(pivot < 0.0);
             } else {
                 let (a, b, c) = (d[0], d[1], d[2]);
@@ -379,10 +414,10 @@ impl Analysis {
                     }
                     bad.extend([perm[pk], perm[pk + 1]]);
                     let stand_in = 1.0 / magnitude[0].max(magnitude[2]).max(1.0);
-                    dinv[k] = [stand_in, 0.0, stand_in];
+                    dinv[3 * k..3 * k + 3].copy_from_slice(&[stand_in, 0.0, stand_in]);
                     continue;
                 }
-                dinv[k] = [c / det, -b / det, a / det];
+                dinv[3 * k..3 * k + 3].copy_from_slice(&[c / det, -b / det, a / det]);
                 negative += if det < 0.0 {
                     1
                 } else if a < 0.0 {
@@ -396,32 +431,32 @@ impl Analysis {
         if !bad.is_empty() {
             return Err(FactorError::Delay(bad));
         }
-        let mut ints = Vec::with_capacity(HEADER + 3 * (ns + 1) + n + nnzb);
-        ints.extend([
+        // Sizes checked against i32 above.
+        let header = [
             MAGIC,
-            to_i32(n)?,
-            to_i32(ns)?,
-            to_i32(nnzb)?,
-            to_i32(nval)?,
-            to_i32(negative)?,
+            n as i32,
+            ns as i32,
+            nnzb as i32,
+            nval as i32,
+            negative as i32,
             0,
             0,
-        ]);
-        for v in block_start
-            .iter()
-            .chain(perm.iter())
-            .chain(l_ptr.iter())
-            .chain(&l_rows)
-            .chain(l_off.iter())
-        {
-            ints.push(to_i32(*v)?);
+        ];
+        ints[..HEADER].copy_from_slice(&header);
+        let mut at = HEADER;
+        for part in [&block_start[..], &perm[..], &l_ptr[..]] {
+            for (slot, &v) in ints[at..at + part.len()].iter_mut().zip(part) {
+                *slot = v as i32;
+            }
+            at += part.len();
         }
-        let mut reals = Vec::with_capacity(3 * ns + nval);
-        reals.extend(dinv.iter().flatten());
-        reals.extend(l_val);
+        at += nnzb; // the row blocks, written in place
+        for (slot, &v) in ints[at..at + ns + 1].iter_mut().zip(l_off.iter()) {
+            *slot = v as i32;
+        }
         grown.sort_unstable();
         grown.dedup();
-        Ok(Factor { ints, reals, grown })
+        Ok(grown)
     }
 }
 

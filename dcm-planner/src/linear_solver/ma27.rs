@@ -155,24 +155,22 @@ fn factorize(
             .filter_map(|(e, &v)| e.map(|(r, c)| (r, c, v))),
     );
     let mut ordering = read_ordering(ikeep, n);
-    let result =
-        super::factorize_within(&matrix, &mut ordering, pivot_tolerance, (iw.len(), a.len()));
+    // The factor is written straight into IW and A (the matrix's values were copied out
+    // above; Ipopt gives them again after a −3/−4, into fresh arrays).
+    let mut storage = super::FixedStorage {
+        ints: &mut *iw,
+        reals: &mut *a,
+    };
+    let result = super::factorize_within(&matrix, &mut ordering, pivot_tolerance, &mut storage);
     write_ordering(&ordering, ikeep);
     match result {
-        Ok(factor) => {
-            if factor.ints.len() > iw.len() {
-                info[0] = -3;
-                info[1] = i32::try_from(factor.ints.len()).unwrap_or(i32::MAX);
-            } else if factor.reals.len() > a.len() {
-                info[0] = -4;
-                info[1] = i32::try_from(factor.reals.len()).unwrap_or(i32::MAX);
-            } else {
-                iw[..factor.ints.len()].copy_from_slice(&factor.ints);
-                a[..factor.reals.len()].copy_from_slice(&factor.reals);
-                info[14] = i32::try_from(factor.view().negative_eigenvalues()).unwrap_or(i32::MAX);
+        Ok(_) => match super::FactorView::parse(iw, a) {
+            Some(factor) => {
+                info[14] = i32::try_from(factor.negative_eigenvalues()).unwrap_or(i32::MAX);
                 return Some(i32::try_from(n).unwrap_or(i32::MAX));
             }
-        }
+            None => info[0] = INTERNAL_ERROR,
+        },
         // Checked before any numeric work: Ipopt gives more memory and calls again.
         Err(FactorError::TooSmall { ints, .. }) if ints > iw.len() => {
             info[0] = -3;

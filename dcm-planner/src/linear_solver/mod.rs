@@ -65,17 +65,63 @@ pub fn factorize(
     ordering: &mut Ordering,
     pivot_tolerance: f64,
 ) -> Result<Factor, FactorError> {
-    factorize_within(matrix, ordering, pivot_tolerance, (usize::MAX, usize::MAX))
+    let mut storage = OwnedStorage::default();
+    let grown = factorize_within(matrix, ordering, pivot_tolerance, &mut storage)?;
+    Ok(Factor {
+        ints: storage.ints,
+        reals: storage.reals,
+        grown,
+    })
 }
 
-/// [`factorize`] into at most `capacity = (integers, reals)`: a factor that would not fit is
-/// not computed ([`FactorError::TooSmall`]).
+/// Where a factorization writes its factor.
+pub trait FactorStorage {
+    /// Room for `ints` integers and `reals` reals, or `None` when there is not that much.
+    fn room(&mut self, ints: usize, reals: usize) -> Option<(&mut [i32], &mut [f64])>;
+}
+
+/// Arrays sized to each factor.
+#[derive(Debug, Default)]
+pub struct OwnedStorage {
+    /// The integers of the last factor.
+    pub ints: Vec<i32>,
+    /// Its reals.
+    pub reals: Vec<f64>,
+}
+
+impl FactorStorage for OwnedStorage {
+    fn room(&mut self, ints: usize, reals: usize) -> Option<(&mut [i32], &mut [f64])> {
+        self.ints.resize(ints, 0);
+        self.reals.resize(reals, 0.0);
+        Some((&mut self.ints, &mut self.reals))
+    }
+}
+
+/// Arrays of fixed length (Ipopt's `IW` and `A`): the factor at their front, if it fits.
+#[derive(Debug)]
+pub struct FixedStorage<'a> {
+    /// The integers.
+    pub ints: &'a mut [i32],
+    /// The reals.
+    pub reals: &'a mut [f64],
+}
+
+impl FactorStorage for FixedStorage<'_> {
+    fn room(&mut self, ints: usize, reals: usize) -> Option<(&mut [i32], &mut [f64])> {
+        (ints <= self.ints.len() && reals <= self.reals.len())
+            .then(|| (&mut self.ints[..ints], &mut self.reals[..reals]))
+    }
+}
+
+/// [`factorize`] into `storage`: a factor that would not fit is not computed
+/// ([`FactorError::TooSmall`], with the sizes it needs). Returns the rows whose column of `L`
+/// grew past `1/pivot_tolerance` in the factor written.
 pub fn factorize_within(
     matrix: &SymmetricMatrix,
     ordering: &mut Ordering,
     pivot_tolerance: f64,
-    capacity: (usize, usize),
-) -> Result<Factor, FactorError> {
+    storage: &mut impl FactorStorage,
+) -> Result<Vec<usize>, FactorError> {
     let n = matrix.n();
     let scales = matrix.row_scales();
     let small: Vec<usize> = (0..n)
@@ -101,26 +147,30 @@ pub fn factorize_within(
         };
         *ordering = ordering::order(matrix, &partner, forced, delayed);
     }
-    let mut kept: Option<(Factor, Ordering)> = None;
+    // A usable factor with growth, by its ordering: factorized again into `storage` if no
+    // later attempt does better (the arrays are shared by the attempts; the factorization is
+    // deterministic).
+    let mut kept: Option<Ordering> = None;
     for _ in 0..ATTEMPTS {
         let analysis = factor::Analysis::new(matrix, ordering);
         let (ints, reals) = analysis.factor_len();
-        if ints > capacity.0 || reals > capacity.1 {
+        let Some((int_room, real_room)) = storage.room(ints, reals) else {
             return Err(FactorError::TooSmall { ints, reals });
-        }
-        let rows = match analysis.factorize(ordering, pivot_tolerance, &scales) {
-            Ok(f) if f.grown.is_empty() => return Ok(f),
-            Ok(f)
+        };
+        let result =
+            analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room);
+        let rows = match result {
+            Ok(grown) if grown.is_empty() => return Ok(grown),
+            Ok(grown)
                 if pivot_tolerance <= FIRST_PIVOT_TOLERANCE
-                    && f.grown.len() > MAX_GROWN_ACCEPTED_DELAYS.max(n / 1000) =>
+                    && grown.len() > MAX_GROWN_ACCEPTED_DELAYS.max(n / 1000) =>
             {
-                return Ok(f);
+                return Ok(grown);
             }
             // Usable, with growth: kept in case delaying its rows does not do better.
-            Ok(f) => {
-                let rows = f.grown.clone();
-                kept = Some((f, ordering.clone()));
-                rows
+            Ok(grown) => {
+                kept = Some(ordering.clone());
+                grown
             }
             Err(FactorError::Delay(rows)) => rows,
             Err(e) => return Err(e),
@@ -143,9 +193,14 @@ pub fn factorize_within(
         }
     }
     match kept {
-        Some((f, o)) => {
+        Some(o) => {
             *ordering = o;
-            Ok(f)
+            let analysis = factor::Analysis::new(matrix, ordering);
+            let (ints, reals) = analysis.factor_len();
+            let Some((int_room, real_room)) = storage.room(ints, reals) else {
+                return Err(FactorError::TooSmall { ints, reals });
+            };
+            analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room)
         }
         None => Err(FactorError::Singular { rank: 0 }),
     }
