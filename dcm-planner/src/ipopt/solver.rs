@@ -1,4 +1,4 @@
-//! One Ipopt solve: the only place, with `ipopt-sys`, where `unsafe` code lives.
+//! One Ipopt solve: with `ipopt-sys` and the declarations of `application.cpp`'s entry points, the only place where `unsafe` code of the Ipopt layer lives.
 
 use super::application as app;
 use super::options::{LinearSolver, OptionError, OptionValue, Options};

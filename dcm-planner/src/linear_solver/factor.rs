@@ -238,6 +238,9 @@ impl Analysis {
         if i32::try_from(n_ints.max(n_reals)).is_err() {
             return Err(FactorError::TooLarge);
         }
+        // No factor until this one is complete: the header is written last, and a failed
+        // attempt must not leave an earlier factor's header over half-overwritten arrays.
+        ints[0] = 0;
         let Self {
             n,
             ns,
