@@ -1,4 +1,5 @@
-//! One Ipopt solve: with `ipopt-sys` and the declarations of `application.cpp`'s entry points, the only place where `unsafe` code of the Ipopt layer lives.
+//! One Ipopt solve: with `ipopt-sys` and the declarations of `application.cpp`'s entry
+//! points, the only place where the Ipopt layer's `unsafe` code lives.
 
 use super::application as app;
 use super::options::{LinearSolver, OptionError, OptionValue, Options};
