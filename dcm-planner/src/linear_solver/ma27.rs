@@ -6,11 +6,12 @@
 //! in the analysis). All state lives in the arrays the caller owns, as Ipopt's
 //! `Ma27TSolverInterface` keeps them:
 //!
-//! - `MA27AD` (analysis) writes the pattern-only order into `IKEEP` (`3n` integers: the
-//!   permutation, where 2×2 blocks start, which rows were matched or delayed) and the factor's sizes
-//!   into `INFO(5)`/`INFO(6)`. Ipopt then reallocates `IW`, so nothing else survives.
+//! - `MA27AD` (analysis) checks the pattern, leaves `IKEEP` (`3n` integers: the permutation,
+//!   where 2×2 blocks start, which rows were matched or delayed) without an order for the
+//!   first factorization to make, and estimates the factor's sizes into `INFO(5)`/`INFO(6)`.
+//!   Ipopt then reallocates `IW`, so nothing else survives.
 //! - `MA27BD` (factorization) reads `IKEEP` and the values at the start of `A`, factorizes
-//!   (pairing rows as the values demand, the pairing written back to `IKEEP`), and stores the
+//!   (ordering and pairing rows as the values demand, written back to `IKEEP`), and stores the
 //!   factor in `IW` and `A`: `INFO(1) = −3`/`−4` with the size needed in `INFO(2)` when they
 //!   are too small, `3` for a singular matrix, the negative eigenvalues in `INFO(15)`.
 //! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT = n` reals) as its work.
@@ -108,18 +109,23 @@ fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
     }
 }
 
-/// MA27AD's work on safe slices: the order into `IKEEP`, the sizes into `INFO(5)`/`INFO(6)`.
+/// MA27AD's work on safe slices: no order yet in `IKEEP`, size estimates in
+/// `INFO(5)`/`INFO(6)`.
+///
+/// The order is left to the first factorization: a KKT matrix's constraint rows have a zero
+/// diagonal, so the first values always ask for pairs and a new order on the paired graph,
+/// and an order from the pattern alone would be made only to be replaced (an AMD run per
+/// solve, ~4 % of a warm replan). The sizes are estimates for Ipopt to allocate from (it
+/// multiplies them by its `ma27_*_init_factor`s, 5 by default; the factors of our KKT
+/// matrices take 3–4 nonzeros per entry): a factor that needs more gets −3/−4 with its exact
+/// size before any numeric work, and Ipopt calls again with more memory.
 fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]) {
     let n = n as usize;
     let (entries, bad) = pattern(n, irn, icn);
-    let matrix =
-        SymmetricMatrix::from_triplets(n, entries.into_iter().flatten().map(|(r, c)| (r, c, 1.0)));
-    let ordering = super::pattern_ordering(&matrix);
-    write_ordering(&ordering, ikeep);
-    let (ints, reals) = super::factor::Analysis::new(&matrix, &ordering).factor_len();
-    // Exact for the pattern's order; Ipopt multiplies by its `ma27_*_init_factor`s, and the
-    // pairs and delays the values may ask for are met by −3/−4 and more memory.
-    let (ints, reals) = (ints + n, reals + n);
+    let nnz = entries.iter().flatten().count();
+    // No order: the permutation all zeros is not one (for n > 1), so MA27BD makes its own.
+    ikeep[..3 * n].fill(0);
+    let (ints, reals) = (nnz + 4 * n + 8, 2 * nnz + 3 * n);
     match (i32::try_from(reals), i32::try_from(ints)) {
         (Ok(r), Ok(i)) => {
             info[4] = r;
@@ -146,13 +152,15 @@ fn factorize(
     info: &mut [i32],
 ) -> Option<i32> {
     let n = n as usize;
-    let (entries, _) = pattern(n, irn, icn);
+    // Out-of-range entries were flagged by the analysis and are ignored here, as MA27 does.
+    let in_range = |v: i32| (1..=n as i64).contains(&i64::from(v));
     let matrix = SymmetricMatrix::from_triplets(
         n,
-        entries
-            .iter()
+        irn.iter()
+            .zip(icn)
             .zip(a.iter())
-            .filter_map(|(e, &v)| e.map(|(r, c)| (r, c, v))),
+            .filter(|((r, c), _)| in_range(**r) && in_range(**c))
+            .map(|((&r, &c), &v)| (r as usize - 1, c as usize - 1, v)),
     );
     let mut ordering = read_ordering(ikeep, n);
     // The factor is written straight into IW and A (the matrix's values were copied out

@@ -15,7 +15,10 @@ impl SymmetricMatrix {
     /// checked that every index is below `n`.
     pub fn from_triplets(n: usize, triplets: impl Iterator<Item = (usize, usize, f64)>) -> Self {
         let mut diagonal = vec![0.0; n];
-        let mut upper: Vec<(usize, usize, f64)> = Vec::new();
+        // Sized once from the iterator's bound: growing by doubling copied the triplets
+        // several times over and touched fresh pages at every step.
+        let (low, high) = triplets.size_hint();
+        let mut upper: Vec<(usize, usize, f64)> = Vec::with_capacity(high.unwrap_or(low));
         for (r, c, v) in triplets {
             debug_assert!(r < n && c < n);
             match r.cmp(&c) {

@@ -128,7 +128,18 @@ pub fn factorize_within(
         .filter(|&i| matrix.diagonal()[i].abs() <= SMALL_DIAGONAL * scales[i])
         .collect();
     if !ordering.is_valid(n) {
-        *ordering = pattern_ordering(matrix);
+        // No order yet: from the pattern, unless rows are about to be paired, which makes a
+        // new order on the paired graph anyway.
+        *ordering = if small.is_empty() {
+            pattern_ordering(matrix)
+        } else {
+            Ordering {
+                perm: (0..n).collect(),
+                pair_start: vec![false; n],
+                forced: vec![false; n],
+                delayed: vec![false; n],
+            }
+        };
     }
     let wanting: Vec<usize> = small.into_iter().filter(|&i| !ordering.forced[i]).collect();
     let too_many_delays = ordering.delayed.iter().filter(|d| **d).count() > MAX_DELAYED.max(n / 50);
