@@ -114,10 +114,6 @@ class CallbackNlp : public Ipopt::TNLP {
   std::vector<::Number> lambda_;
 };
 
-}  // namespace
-
-namespace {
-
 CallbackNlp::CallbackNlp(const DcmIpoptProblem& p, Arrays a, ::UserDataPtr user_data)
     : p_(p), a_(a), user_data_(user_data), x_(p.n), lambda_(p.m) {}
 
