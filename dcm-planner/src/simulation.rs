@@ -22,12 +22,13 @@ use nalgebra::Vector3;
 use std::time::{Duration, Instant};
 
 /// The DCM feedback gain `K` (1/s): the DCM error decays as `e^{−K t}` while the eCMP stays
-/// inside the support. Swept on the paper's stairs pushed at 1.0 s (K = 2, 4, 6, 8, 10, 15):
-/// with the planner in the loop the largest recovered push is 0.28–0.29 m/s for every K;
-/// tracking the first plan only recovers 0.28 at K = 2, 0.27 at 4, 0.25 at 8 and 0.24 at 15
-/// (a stiff law chasing a plan the push has left behind reaches the support's edge sooner).
-/// 8 is a usual stiffness for DCM tracking (an error time constant of 125 ms).
-pub const DCM_GAIN: f64 = 8.0;
+/// inside the support; at 12 it falls by 70 % within one node interval of the paper's plans
+/// (an 83 ms time constant). Swept on the paper's stairs pushed at 1.0 s (K = 2 to 20): with
+/// the planner in the loop the largest recovered push is 0.28–0.29 m/s for every K; tracking
+/// the first plan only recovers 0.28 at K = 2, 0.27 at 4, 0.26 at 6, 0.25 at 8 and 10, 0.24
+/// at 12 and 15, 0.23 at 20 (a stiff law chasing a plan the push has left behind reaches the
+/// support's edge sooner): stiff tracking needs a fresh plan.
+pub const DCM_GAIN: f64 = 12.0;
 /// The largest contact force, in body weights.
 pub const FORCE_LIMIT: f64 = 3.0;
 /// The CoM may stray this far (m) horizontally from the support before the robot counts as

@@ -92,7 +92,7 @@ fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
     // The paper's stairs pushed forward at mid single support (1.0 s, and 1.9 s for the
     // second step), with either integrator: same controller and gains, only the replanning
     // differs. The largest pushes recovered (`examples/push_sweep.rs`, steps of 0.01 m/s) are
-    // Euler 0.29 / 0.25 at 1.0 s and 0.51 / 0.46 at 1.9 s, exact 0.29 / 0.20 at 1.0 s (with /
+    // Euler 0.29 / 0.24 at 1.0 s and 0.51 / 0.47 at 1.9 s, exact 0.29 / 0.20 at 1.0 s (with /
     // without replanning); the pushes below keep at least 0.02 m/s from those limits.
     let recovered = |plan: &dcm_planner::plan::Plan, t: f64, v: f64, replan: bool| -> bool {
         let settings = SimulationSettings {
