@@ -132,17 +132,12 @@ pub struct Simulation {
 /// The nearest point to `p` inside the region (Dykstra's alternating projections onto its
 /// half-spaces, which converge to the nearest point of their intersection).
 pub fn project_into(region: &SupportRegion, p: [f64; 3]) -> [f64; 3] {
-    let mut planes: Vec<HalfSpace> = Vec::new();
-    let mut height = None;
-    match region {
+    let (planes, height): (&[HalfSpace], Option<f64>) = match region {
         SupportRegion::Planar {
             height: h, edges, ..
-        } => {
-            planes.extend(edges.iter().copied());
-            height = Some(*h);
-        }
-        SupportRegion::Volume { facets, .. } => planes.extend(facets.iter().copied()),
-    }
+        } => (edges, Some(*h)),
+        SupportRegion::Volume { facets, .. } => (facets, None),
+    };
     let mut x = p;
     if let Some(h) = height {
         x[2] = h;
@@ -187,7 +182,7 @@ fn contact_force(
     }
     // Points x − s·d, s > 0, with d = x − e_cmd scaled so that s = 1 is the command.
     let d = x - commanded;
-    let planes: Vec<HalfSpace> = match region {
+    let planes: &[HalfSpace] = match region {
         SupportRegion::Planar { height, edges, .. } => {
             // On one height the line meets the ground at one s.
             if d.z.abs() > 1e-12 {
@@ -200,14 +195,14 @@ fn contact_force(
                 }
             }
             debug_assert!(!edges.is_empty());
-            Vec::new()
+            &[]
         }
-        SupportRegion::Volume { facets, .. } => facets.clone(),
+        SupportRegion::Volume { facets, .. } => facets,
     };
     if !planes.is_empty() {
         // The interval of s inside every facet: n·(x − s d) ≤ b.
         let (mut lo, mut hi) = (1e-9, f64::INFINITY);
-        for p in &planes {
+        for p in planes {
             let nx = p.normal[0] * x.x + p.normal[1] * x.y + p.normal[2] * x.z;
             let nd = p.normal[0] * d.x + p.normal[1] * d.y + p.normal[2] * d.z;
             // nx − s nd ≤ b
@@ -367,7 +362,7 @@ pub fn simulate(
         wall_time: Duration::ZERO,
     };
     let mut strayed = 0.0f64;
-    let mut ground_key: Vec<(usize, usize)> = vec![(usize::MAX, usize::MAX)];
+    let mut ground_key: Option<Vec<*const crate::plan::Contact>> = None;
     let mut ground = Ground::of(plan, &[]);
     for j in 0..=steps {
         let t = grid.start + j as f64 * dt;
@@ -415,27 +410,13 @@ pub fn simulate(
         let lambda_plan = omega * omega - u;
         let commanded = vrp - Vector3::new(0.0, 0.0, g / lambda_plan);
         // The hulls change only when a contact does: made once per set of contacts, told
-        // apart by their positions in the plan.
+        // apart by the identity of the plan's contacts (the plan is borrowed throughout).
         let on = contacts_at(plan, t);
-        let key: Vec<(usize, usize)> = on
-            .iter()
-            .map(|(f, c)| {
-                let foot = plan
-                    .feet
-                    .iter()
-                    .position(|g| std::ptr::eq(g, *f))
-                    .expect("the plan's");
-                let contact = f
-                    .contacts
-                    .iter()
-                    .position(|d| std::ptr::eq(d, *c))
-                    .expect("the foot's");
-                (foot, contact)
-            })
-            .collect();
-        if key != ground_key {
+        let key: Vec<*const crate::plan::Contact> =
+            on.iter().map(|(_, c)| *c as *const _).collect();
+        if ground_key.as_ref() != Some(&key) {
             ground = Ground::of(plan, &on);
-            ground_key = key;
+            ground_key = Some(key);
         }
         let (applied, lambda) = match &ground.support {
             Some(region) => contact_force(region, x, commanded, lambda_plan),

@@ -233,16 +233,7 @@ impl Trajectory {
         }
         let u = a.omega_dot;
         let omega = a.omega + tau * u;
-        let dcm: [f64; 3] = match self.integrator {
-            Integrator::Euler => {
-                let s = tau / (b.t - a.t);
-                std::array::from_fn(|i| a.dcm[i] + s * (b.dcm[i] - a.dcm[i]))
-            }
-            Integrator::Exact => {
-                let growth = (a.omega / omega) * (a.omega * tau + 0.5 * u * tau * tau).exp();
-                std::array::from_fn(|i| a.vrp[i] + (a.dcm[i] - a.vrp[i]) * growth)
-            }
-        };
+        let dcm = self.dcm_between(k, tau);
         // The CoM from node k to t, with ξ and ω linear between nodes k and k + 1 as the
         // nodes' own CoM: the same integrator over the part of the interval.
         let s = tau / (b.t - a.t);
@@ -268,6 +259,23 @@ impl Trajectory {
         }
     }
 
+    /// The DCM `τ` after node `k` (`0 ≤ τ < δt`), by the transcription's own model.
+    fn dcm_between(&self, k: usize, tau: f64) -> [f64; 3] {
+        let (a, b) = (&self.nodes[k], &self.nodes[k + 1]);
+        match self.integrator {
+            Integrator::Euler => {
+                let s = tau / (b.t - a.t);
+                std::array::from_fn(|i| a.dcm[i] + s * (b.dcm[i] - a.dcm[i]))
+            }
+            Integrator::Exact => {
+                let omega = a.omega + tau * a.omega_dot;
+                let growth =
+                    (a.omega / omega) * (a.omega * tau + 0.5 * a.omega_dot * tau * tau).exp();
+                std::array::from_fn(|i| a.vrp[i] + (a.dcm[i] - a.vrp[i]) * growth)
+            }
+        }
+    }
+
     /// The time derivative of the dense output's DCM at `t` (spec §7): the slope
     /// `(ξ_{k+1} − ξ_k)/δt` of the line between nodes (Euler), or
     /// `(ω(t) − u_k/ω(t))(ξ(t) − r_k)` (exact), on the interval that starts at or before `t`;
@@ -286,9 +294,10 @@ impl Trajectory {
         match self.integrator {
             Integrator::Euler => std::array::from_fn(|i| (b.dcm[i] - a.dcm[i]) / (b.t - a.t)),
             Integrator::Exact => {
-                let here = self.sample(t.max(a.t));
-                let w = here.omega;
-                std::array::from_fn(|i| (w - a.omega_dot / w) * (here.dcm[i] - a.vrp[i]))
+                let tau = (t - a.t).max(0.0);
+                let dcm = self.dcm_between(k, tau);
+                let w = a.omega + tau * a.omega_dot;
+                std::array::from_fn(|i| (w - a.omega_dot / w) * (dcm[i] - a.vrp[i]))
             }
         }
     }
