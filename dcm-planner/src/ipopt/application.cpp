@@ -6,7 +6,8 @@
 // about half that again to free it), a tenth of a warm replan. Ipopt's C++ API lets an
 // application share a registry, which its C API does not expose. Everything else behaves as
 // the C interface does: the same callbacks (IpStdCInterface.h's types), the same options file
-// and journals, the same status codes. The registry is per thread because Ipopt's SmartPtr
+// and journals, the same status codes; but the callbacks get Ipopt's own x and λ, not copies,
+// so they must not write to them (the Rust layer's do not). The registry is per thread because Ipopt's SmartPtr
 // counts references without atomics; nothing else is shared, so solves on different threads
 // stay independent.
 //
@@ -103,19 +104,18 @@ class CallbackNlp : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
  private:
-  // The callbacks take `Number*`, Ipopt hands `const Number*`: copies, made when x or λ
-  // change.
-  ::Number* mutable_x(bool new_x, const Ipopt::Number* x);
+  // The callbacks' typedefs take `Number*` where Ipopt hands `const Number*`. The stock C
+  // interface copies x and λ at every call in case a callback writes to them; ours (the
+  // Rust layer's) only read them, so they get Ipopt's arrays as they are.
+  static ::Number* in(const Ipopt::Number* values) { return const_cast<::Number*>(values); }
 
   const ::DcmIpoptProblem& p_;
   Arrays a_;
   ::UserDataPtr user_data_;
-  std::vector<::Number> x_;
-  std::vector<::Number> lambda_;
 };
 
 CallbackNlp::CallbackNlp(const DcmIpoptProblem& p, Arrays a, ::UserDataPtr user_data)
-    : p_(p), a_(a), user_data_(user_data), x_(p.n), lambda_(p.m) {}
+    : p_(p), a_(a), user_data_(user_data) {}
 
 bool CallbackNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                                Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) {
@@ -160,41 +160,33 @@ bool CallbackNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number*
   return given;
 }
 
-::Number* CallbackNlp::mutable_x(bool new_x, const Ipopt::Number* x) {
-  if (new_x) std::copy(x, x + p_.n, x_.begin());
-  return x_.data();
-}
-
 bool CallbackNlp::eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
                          Ipopt::Number& obj_value) {
-  return p_.eval_f(n, mutable_x(new_x, x), new_x, &obj_value, user_data_) != 0;
+  return p_.eval_f(n, in(x), new_x, &obj_value, user_data_) != 0;
 }
 
 bool CallbackNlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
                               Ipopt::Number* grad_f) {
-  return p_.eval_grad_f(n, mutable_x(new_x, x), new_x, grad_f, user_data_) != 0;
+  return p_.eval_grad_f(n, in(x), new_x, grad_f, user_data_) != 0;
 }
 
 bool CallbackNlp::eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m,
                          Ipopt::Number* g) {
-  return p_.eval_g(n, mutable_x(new_x, x), new_x, m, g, user_data_) != 0;
+  return p_.eval_g(n, in(x), new_x, m, g, user_data_) != 0;
 }
 
 bool CallbackNlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
                              Ipopt::Index m, Ipopt::Index nele_jac, Ipopt::Index* iRow,
                              Ipopt::Index* jCol, Ipopt::Number* values) {
-  // Structure (x may be null) or values, never both.
-  ::Number* xs = x ? mutable_x(new_x, x) : x_.data();
-  return p_.eval_jac_g(n, xs, new_x, m, nele_jac, iRow, jCol, values, user_data_) != 0;
+  // Structure (x may be null, and is not read) or values, never both.
+  return p_.eval_jac_g(n, in(x), new_x, m, nele_jac, iRow, jCol, values, user_data_) != 0;
 }
 
 bool CallbackNlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
                          Ipopt::Number obj_factor, Ipopt::Index m, const Ipopt::Number* lambda,
                          bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
                          Ipopt::Index* jCol, Ipopt::Number* values) {
-  ::Number* xs = x ? mutable_x(new_x, x) : x_.data();
-  if (lambda) std::copy(lambda, lambda + m, lambda_.begin());
-  return p_.eval_h(n, xs, new_x, obj_factor, m, lambda_.data(), new_lambda, nele_hess, iRow,
+  return p_.eval_h(n, in(x), new_x, obj_factor, m, in(lambda), new_lambda, nele_hess, iRow,
                    jCol, values, user_data_) != 0;
 }
 

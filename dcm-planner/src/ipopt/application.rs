@@ -15,7 +15,8 @@ pub(crate) struct Problem {
 
 // Declared by hand: the functions are ours (application.cpp), not the system's. Callers
 // uphold the C interface's contracts: a live problem pointer from `dcm_ipopt_create`, freed
-// once; arrays of the lengths the problem declares; NUL-terminated strings.
+// once; arrays of the lengths the problem declares; NUL-terminated strings; callbacks that
+// only read the x and λ they are given (they are Ipopt's own arrays, not copies).
 unsafe extern "C" {
     /// `CreateIpoptProblem` (C indexing) with the intermediate callback given here; null for
     /// arguments that are not a problem. The bounds are copied.
