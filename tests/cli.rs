@@ -982,6 +982,8 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         svg_path.to_str().unwrap(),
         "--control-rate",
         "500",
+        "--push",
+        "0.55:0.02,0.01,0",
     ]);
     assert_eq!(
         out.status.code(),
@@ -1003,11 +1005,20 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         ((horizon.end - horizon.start + 2.0) * 500.0 + 1e-9).floor() as usize + 1
     );
     assert!(rows.iter().any(|r| r[20] == "1") && rows.iter().all(|r| r[20] == "0" || r[20] == "1"));
-    // Every row follows from the one before by the plant's exact solution with its e and λ.
+    // Every row follows from the one before by the plant's exact solution with its e and λ,
+    // and the push adds its velocity at the first instant at or after 0.55 s (spec §8: the
+    // state after any push).
     let v = |r: &Vec<String>, i: usize| -> f64 { r[i].parse().unwrap() };
     let g = 9.81;
+    let mut pushed = 0;
     for w in rows.windows(2) {
         let (a, b) = (&w[0], &w[1]);
+        let push = if v(a, 0) < 0.55 - 1e-9 && v(b, 0) >= 0.55 - 1e-9 {
+            pushed += 1;
+            [0.02, 0.01, 0.0]
+        } else {
+            [0.0; 3]
+        };
         let (dt, lambda) = (v(b, 0) - v(a, 0), v(a, 18));
         let s = lambda.sqrt();
         for i in 0..3 {
@@ -1027,7 +1038,19 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
                 "CoM at {}",
                 v(b, 0)
             );
-            assert!((v(b, 4 + i) - vel).abs() <= 1e-6, "velocity at {}", v(b, 0));
+            assert!(
+                (v(b, 4 + i) - vel - push[i]).abs() <= 1e-6,
+                "velocity at {}",
+                v(b, 0)
+            );
+        }
+    }
+    assert_eq!(pushed, 1);
+    // The measured DCM is x + v/ω with the controller's ω.
+    for r in &rows {
+        for i in 0..3 {
+            let dcm = v(r, 1 + i) + v(r, 4 + i) / v(r, 13);
+            assert!((v(r, 7 + i) - dcm).abs() <= 1e-12, "DCM at {}", v(r, 0));
         }
     }
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
@@ -1052,6 +1075,30 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         s["replans"].as_u64().unwrap() as usize,
         rows.iter().filter(|r| r[20] == "1").count()
     );
+    // A replan (taken or failed) at every node time t_k, 1 ≤ k ≤ N − 2.
+    assert_eq!(
+        s["replans"].as_u64().unwrap() + s["replan_failures"].as_u64().unwrap(),
+        horizon.intervals as u64 - 2
+    );
+    // The summary's figures are the CSV's: the largest ‖ξ − ξ_ref‖ and the time simulated.
+    let largest = rows
+        .iter()
+        .map(|r| {
+            (0..3)
+                .map(|i| (v(r, 7 + i) - v(r, 10 + i)).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0f64, f64::max);
+    let reported = s["max_dcm_error"].as_f64().unwrap();
+    assert!(
+        (reported - largest).abs() <= 1e-12,
+        "{reported} vs {largest}"
+    );
+    assert!(largest > 1e-3, "the push shows in the DCM error: {largest}");
+    let simulated = v(rows.last().unwrap(), 0) - v(&rows[0], 0);
+    assert!((s["sim_time_s"].as_f64().unwrap() - simulated).abs() <= 1e-9);
+    assert!((simulated - (horizon.end - horizon.start + 2.0)).abs() <= 1e-9);
     assert!(
         std::fs::read_to_string(&svg_path)
             .unwrap()
