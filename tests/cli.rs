@@ -1021,7 +1021,7 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         };
         let (dt, lambda) = (v(b, 0) - v(a, 0), v(a, 18));
         let s = lambda.sqrt();
-        for i in 0..3 {
+        for (i, kick) in push.iter().enumerate() {
             let c = if i == 2 { -g } else { 0.0 };
             let (y0, v0) = (v(a, 1 + i) - v(a, 15 + i), v(a, 4 + i));
             let (y, vel) = if lambda > 0.0 {
@@ -1039,7 +1039,7 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
                 v(b, 0)
             );
             assert!(
-                (v(b, 4 + i) - vel - push[i]).abs() <= 1e-6,
+                (v(b, 4 + i) - vel - kick).abs() <= 1e-6,
                 "velocity at {}",
                 v(b, 0)
             );
