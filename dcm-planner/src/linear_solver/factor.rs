@@ -15,7 +15,7 @@
 use super::matrix::SymmetricMatrix;
 use super::ordering::Ordering;
 
-/// Marks an integer array written by [`Analysis::factorize`].
+/// Marks an integer array written by [`Analysis::factorize_into`].
 pub const MAGIC: i32 = 0x4C44_4C32;
 const HEADER: usize = 8;
 
@@ -64,7 +64,7 @@ const ZERO_PIVOT: f64 = 1e-13;
 const GROWTH_TOLERANCE_FLOOR: f64 = 1e-10;
 
 /// The permuted matrix by blocks and the structure of its factor: what
-/// [`Analysis::factorize`] fills in.
+/// [`Analysis::factorize_into`] fills in.
 #[derive(Debug, Clone)]
 pub struct Analysis {
     n: usize,
@@ -197,20 +197,6 @@ impl Analysis {
             HEADER + 3 * (self.ns + 1) + self.n + nnzb,
             3 * self.ns + self.l_off[self.ns],
         )
-    }
-
-    /// Factorizes into owned arrays of exactly [`Analysis::factor_len`].
-    pub fn factorize(
-        &self,
-        ordering: &Ordering,
-        pivot_tolerance: f64,
-        scales: &[f64],
-    ) -> Result<Factor, FactorError> {
-        let (n_ints, n_reals) = self.factor_len();
-        let (mut ints, mut reals) = (vec![0i32; n_ints], vec![0.0f64; n_reals]);
-        let grown =
-            self.factorize_into(ordering, pivot_tolerance, scales, &mut ints, &mut reals)?;
-        Ok(Factor { ints, reals, grown })
     }
 
     /// Factorizes into the front of `ints` and `reals` (at least [`Analysis::factor_len`]
