@@ -15,6 +15,11 @@ fn with(solver: LinearSolver) -> Options {
     Options::builder().linear_solver(solver).build().unwrap()
 }
 
+/// `solver` with a tolerance tight enough to compare against published digits.
+fn tight(solver: LinearSolver) -> dcm_planner::ipopt::OptionsBuilder {
+    Options::builder().linear_solver(solver).tol(1e-10)
+}
+
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
 }
@@ -22,11 +27,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 #[test]
 fn hs071_matches_the_documented_solution() {
     for ls in SOLVERS {
-        let options = Options::builder()
-            .linear_solver(ls)
-            .tol(1e-10)
-            .build()
-            .unwrap();
+        let options = tight(ls).build().unwrap();
         let s = Solver::new(&options).solve(&mut Hs071).unwrap();
         assert_eq!(s.status, Status::SolveSucceeded);
         assert!(
@@ -137,18 +138,9 @@ fn an_evaluation_error_is_reported_not_solved() {
 #[test]
 fn warm_start_from_the_optimum_needs_fewer_iterations() {
     for ls in SOLVERS {
-        let options = Options::builder()
-            .linear_solver(ls)
-            .tol(1e-10)
-            .build()
-            .unwrap();
+        let options = tight(ls).build().unwrap();
         let cold = Solver::new(&options).solve(&mut Hs071).unwrap();
-        let warm_options = Options::builder()
-            .linear_solver(ls)
-            .tol(1e-10)
-            .mu_init(1e-9)
-            .build()
-            .unwrap();
+        let warm_options = tight(ls).mu_init(1e-9).build().unwrap();
         let start = cold.warm_start();
         let warm = Solver::new(&warm_options)
             .warm_start(&start)
