@@ -7,7 +7,8 @@ use std::env;
 use std::path::PathBuf;
 use std::process::exit;
 
-const APT_HINT: &str = "apt-get install coinor-libipopt-dev pkg-config libclang-dev";
+const APT_HINT: &str =
+    "apt-get install coinor-libipopt-dev pkg-config libclang-dev  (Debian 12: Ipopt 3.11)";
 
 fn fail(what: &str) -> ! {
     eprintln!(
@@ -33,16 +34,25 @@ fn main() {
     // Link only libipopt itself: the shared library already carries its own dependencies
     // (MUMPS, LAPACK, BLAS), and linking those by name would need their -dev symlinks too.
     let lib = match pkg_config::Config::new()
-        .atleast_version("3.11")
         .cargo_metadata(false)
         .probe("ipopt")
     {
         Ok(lib) => lib,
         Err(e) => {
             eprintln!("pkg-config said: {e}");
-            fail("Ipopt (>= 3.11) was not found by pkg-config")
+            fail("Ipopt 3.11 was not found by pkg-config")
         }
     };
+    // Only Ipopt 3.11.x has the interfaces used here: HSLLoader.h's MA27 slot and the C++
+    // internals that dcm-planner's own C interface is written against (3.14 removed
+    // HSLLoader.h and changed the C API; 3.12 and 3.13 are untested).
+    if !lib.version.starts_with("3.11.") && lib.version != "3.11" {
+        fail(&format!(
+            "Ipopt {} was found, but only Ipopt 3.11.x is supported (the version Debian 12 \
+             ships: its MA27 slot in HSLLoader.h and its C interface; 3.14 has neither)",
+            lib.version
+        ));
+    }
     // Search only where libipopt itself is (the .pc file also lists the compiler's folders).
     let ipopt_dirs: Vec<_> = lib
         .link_paths

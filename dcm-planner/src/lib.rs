@@ -20,7 +20,7 @@
 
 pub mod geometry;
 pub mod ipopt;
-pub mod linear_solver;
+mod linear_solver;
 pub mod plan;
 #[cfg(feature = "yaml")]
 pub mod plan_file;
@@ -41,3 +41,5 @@ pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility, SolveReport,
     Trajectory, TrajectoryNode, integrate_com,
 };
+#[cfg(test)]
+mod fault_injection_tests;

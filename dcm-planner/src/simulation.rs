@@ -131,7 +131,7 @@ pub struct Simulation {
 
 /// The nearest point to `p` inside the region (Dykstra's alternating projections onto its
 /// half-spaces, which converge to the nearest point of their intersection).
-pub fn project_into(region: &SupportRegion, p: [f64; 3]) -> [f64; 3] {
+pub(crate) fn project_into(region: &SupportRegion, p: [f64; 3]) -> [f64; 3] {
     let (planes, height): (&[HalfSpace], Option<f64>) = match region {
         SupportRegion::Planar {
             height: h, edges, ..

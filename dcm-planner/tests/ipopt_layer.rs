@@ -373,32 +373,6 @@ fn native_solves_run_at_once_while_mumps_solves_take_turns() {
 }
 
 #[test]
-fn a_failing_native_factorization_ends_the_solve_with_a_linear_solver_status() {
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
-    let result = Solver::new(&with(LinearSolver::Native)).solve(&mut Hs071);
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
-    match result {
-        Err(SolveError::NotSolved { status, .. }) => {
-            assert!(status.is_linear_solver_failure(), "{status}")
-        }
-        other => panic!("expected a failed solve, got {other:?}"),
-    }
-    // MUMPS is not affected, and native works again once the fault is gone.
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
-    assert!(
-        Solver::new(&with(LinearSolver::Mumps))
-            .solve(&mut Hs071)
-            .is_ok()
-    );
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
-    assert!(
-        Solver::new(&with(LinearSolver::Native))
-            .solve(&mut Hs071)
-            .is_ok()
-    );
-}
-
-#[test]
 fn a_solves_options_do_not_reach_the_next_on_the_same_thread() {
     // The registry of Ipopt's options is kept per thread; the options set on one problem must
     // still die with it. A capped, warm-started, logged solve with options the plain one does
@@ -445,4 +419,124 @@ fn a_solves_options_do_not_reach_the_next_on_the_same_thread() {
         assert_eq!(text.matches("This is Ipopt").count(), 1, "{text}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Delegates to `P`, counting the output buffers that did not come zeroed.
+struct ZeroChecked<P> {
+    inner: P,
+    dirty: usize,
+    seen: usize,
+}
+
+impl<P> ZeroChecked<P> {
+    fn check(&mut self, out: &[f64]) {
+        self.seen += 1;
+        self.dirty += usize::from(out.iter().any(|v| v.to_bits() != 0));
+    }
+}
+
+impl<P: NlpProblem> NlpProblem for ZeroChecked<P> {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.variable_bounds(l, u)
+    }
+    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.constraint_bounds(l, u)
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        self.inner.initial_point(x)
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.inner.objective(x)
+    }
+    fn objective_gradient(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.check(g);
+        self.inner.objective_gradient(x, g)
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.check(g);
+        self.inner.constraints(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.jacobian_structure()
+    }
+    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> Result<(), EvalError> {
+        self.check(v);
+        self.inner.jacobian_values(x, v)
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.hessian_structure()
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        s: f64,
+        l: &[f64],
+        v: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.check(v);
+        self.inner.hessian_values(x, s, l, v)
+    }
+}
+
+#[test]
+fn every_output_buffer_reaches_the_problem_zeroed() {
+    // Ipopt reuses its arrays from one evaluation to the next, so without the clearing the
+    // second evaluation already sees the first one's values.
+    let mut problem = ZeroChecked {
+        inner: Hs071,
+        dirty: 0,
+        seen: 0,
+    };
+    Solver::new(&Options::default())
+        .solve(&mut problem)
+        .unwrap();
+    assert!(problem.seen > 20, "{} evaluations", problem.seen);
+    assert_eq!(problem.dirty, 0, "of {} buffers", problem.seen);
+}
+
+#[test]
+fn options_that_would_break_thread_safety_are_refused() {
+    for name in [
+        "linear_solver",
+        "Linear_Solver",
+        "dependency_detector",
+        "linear_system_scaling",
+        "option_file_name",
+    ] {
+        match Options::builder()
+            .raw(name, OptionValue::Str("mumps".into()))
+            .build()
+        {
+            Err(OptionError::Forbidden { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: expected a refusal, got {other:?}"),
+        }
+    }
+    // The same names in an options file, whenever it is read: also after `build`.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ipopt.opt");
+    std::fs::write(
+        &path,
+        "# linear_solver mumps is only a comment here\nmax_iter 100\n",
+    )
+    .unwrap();
+    let options = Options::builder().options_file(&path).build().unwrap();
+    assert!(Solver::new(&options).solve(&mut Hs071).is_ok());
+    std::fs::write(
+        &path,
+        "max_iter 100\n  linear_solver   mumps # now it is not\n",
+    )
+    .unwrap();
+    match Solver::new(&options).solve(&mut Hs071) {
+        Err(SolveError::Option(OptionError::Forbidden { name, place, .. })) => {
+            assert_eq!(name, "linear_solver");
+            assert!(place.contains("ipopt.opt"), "{place}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
 }

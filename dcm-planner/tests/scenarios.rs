@@ -294,25 +294,6 @@ fn native_and_mumps_reach_the_same_optimum_on_every_scenario() {
 }
 
 #[test]
-fn a_failing_native_solver_falls_back_to_mumps_and_says_so() {
-    let plan = scenarios::paper_stairs();
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(usize::MAX);
-    let t = Planner::default().plan(&plan);
-    dcm_planner::linear_solver::ma27::fail_next_factorizations(0);
-    let t = t.expect("MUMPS plans it");
-    assert_eq!(t.report.linear_solver, LinearSolver::Mumps);
-    assert!(
-        t.report
-            .fallback_from
-            .is_some_and(|s| s.is_linear_solver_failure()),
-        "{:?}",
-        t.report.fallback_from
-    );
-    let direct = with_solver(LinearSolver::Mumps).plan(&plan).unwrap();
-    assert_eq!(t.nodes, direct.nodes);
-}
-
-#[test]
 fn the_optimum_does_not_depend_on_the_initial_guess() {
     use dcm_planner::{InitialGuess, PlannerSettings};
     let plan = scenarios::paper_stairs();

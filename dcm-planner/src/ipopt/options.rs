@@ -23,6 +23,19 @@ pub enum OptionError {
         /// The value as given.
         value: String,
     },
+    /// An option that would break the solver's thread-safety contract: the linear solver is
+    /// chosen by [`OptionsBuilder::linear_solver`] alone (MUMPS runs under its lock, the
+    /// native solver without one), and no option may make Ipopt load another library into
+    /// the slots our solver occupies.
+    #[error("option `{name}`{place} is not allowed: {reason}")]
+    Forbidden {
+        /// The option's name as given.
+        name: String,
+        /// Where it was given: empty for [`OptionsBuilder::raw`], else " (options file F)".
+        place: String,
+        /// Why, and what to use instead.
+        reason: &'static str,
+    },
     /// An options file was asked for but cannot be read.
     #[error("options file {path}: {reason}")]
     OptionsFile {
@@ -52,6 +65,34 @@ impl std::fmt::Display for OptionValue {
             Self::Int(v) => write!(f, "{v}"),
         }
     }
+}
+
+/// Why an Ipopt option name may not be passed through ([`OptionsBuilder::raw`] or an options
+/// file), or `None` if it may. Ipopt's option names are case-insensitive.
+fn forbidden(name: &str) -> Option<&'static str> {
+    match name.to_ascii_lowercase().as_str() {
+        "linear_solver" => Some(
+            "the linear solver is chosen with OptionsBuilder::linear_solver, which also \
+             serialises MUMPS (not thread-safe)",
+        ),
+        "linear_system_scaling" | "dependency_detector" => Some(
+            "its non-default values load HSL or MUMPS code outside the solver's thread-safety \
+             contract",
+        ),
+        "option_file_name" => Some("use OptionsBuilder::options_file, whose file is checked"),
+        n if n.starts_with("hsllib") || n.starts_with("pardisolib") => {
+            Some("no other linear-solver library may be loaded into the process")
+        }
+        _ => None,
+    }
+}
+
+/// The option names in an Ipopt options file: whitespace-separated `name value` pairs, `#`
+/// to the end of a line a comment (how Ipopt 3.11 reads it).
+fn options_file_names(text: &str) -> impl Iterator<Item = &str> {
+    text.lines()
+        .flat_map(|line| line.split('#').next().unwrap_or("").split_whitespace())
+        .step_by(2)
 }
 
 /// Ipopt's barrier-parameter update strategy (`mu_strategy`).
@@ -233,6 +274,13 @@ impl Options {
             }
         }
         for (name, value) in &self.raw {
+            if let Some(reason) = forbidden(name) {
+                return Err(OptionError::Forbidden {
+                    name: name.clone(),
+                    place: String::new(),
+                    reason,
+                });
+            }
             let bad_text = name.is_empty()
                 || name.contains('\0')
                 || matches!(value, OptionValue::Str(s) if s.contains('\0'));
@@ -246,8 +294,39 @@ impl Options {
         Ok(())
     }
 
-    /// The options as Ipopt will receive them, in order (later entries win).
-    pub(crate) fn to_ipopt(&self) -> Vec<(String, OptionValue)> {
+    /// The options file's text, checked like [`OptionsBuilder::raw`]'s names. Read at every
+    /// solve and handed to Ipopt as read (see `to_ipopt`), so a file changed after
+    /// [`OptionsBuilder::build`] is checked too.
+    pub(crate) fn checked_options_file(&self) -> Result<Option<String>, OptionError> {
+        let Some(path) = &self.options_file else {
+            return Ok(None);
+        };
+        let unreadable = |reason: String| OptionError::OptionsFile {
+            path: path.clone(),
+            reason,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
+        if text.contains('\0') {
+            return Err(unreadable("it contains a NUL byte".into()));
+        }
+        for name in options_file_names(&text) {
+            if let Some(reason) = forbidden(name) {
+                return Err(OptionError::Forbidden {
+                    name: name.to_string(),
+                    place: format!(" (options file {})", path.display()),
+                    reason,
+                });
+            }
+        }
+        Ok(Some(text))
+    }
+
+    /// The options as Ipopt will receive them, in order (later entries win), with the path
+    /// of the checked copy of the options file, if any.
+    pub(crate) fn to_ipopt(
+        &self,
+        options_file: Option<&std::path::Path>,
+    ) -> Vec<(String, OptionValue)> {
         use OptionValue::*;
         let mut out = vec![
             ("print_level".to_string(), Int(self.print_level)),
@@ -282,10 +361,10 @@ impl Options {
         }
         // Ipopt 3.11 silently reads `ipopt.opt` from the working directory unless told
         // otherwise; point it at the caller's file or at none (an empty name).
-        let file = match &self.options_file {
-            Some(path) => path.to_str().unwrap_or_default().to_string(),
-            None => String::new(),
-        };
+        let file = options_file
+            .and_then(|path| path.to_str())
+            .unwrap_or_default()
+            .to_string();
         out.push(("option_file_name".to_string(), Str(file)));
         match self.linear_solver {
             LinearSolver::Native => {
@@ -378,8 +457,10 @@ impl OptionsBuilder {
         self
     }
     /// Reads an Ipopt options file. Without this, no options file is read, not even an
-    /// `ipopt.opt` in the working directory. Ipopt announces the file it reads on
-    /// standard output.
+    /// `ipopt.opt` in the working directory. The file is read at every solve and its names
+    /// are checked as [`OptionsBuilder::raw`]'s are ([`OptionError::Forbidden`]); Ipopt reads
+    /// a private copy of what was checked. Ipopt announces the file it reads on standard
+    /// output.
     pub fn options_file(mut self, path: impl Into<PathBuf>) -> Self {
         self.options.options_file = Some(path.into());
         self
@@ -388,7 +469,10 @@ impl OptionsBuilder {
     /// unknown name or an invalid value makes the solve fail with
     /// [`OptionError::Rejected`]. Ipopt 3.11 also prints its explanation of a rejected
     /// option on standard output, which its C interface cannot silence: prefer the typed
-    /// setters where they exist.
+    /// setters where they exist. Options that would break the thread-safety contract
+    /// (`linear_solver`, `linear_system_scaling`, `dependency_detector`,
+    /// `option_file_name`, HSL or Pardiso libraries) are refused by
+    /// [`OptionsBuilder::build`] with [`OptionError::Forbidden`].
     pub fn raw(mut self, name: impl Into<String>, value: OptionValue) -> Self {
         self.options.raw.push((name.into(), value));
         self

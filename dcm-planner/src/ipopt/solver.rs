@@ -287,7 +287,21 @@ impl<'a> Solver<'a> {
         }
         let start = x.clone();
 
-        let mut options = self.options.to_ipopt();
+        // Ipopt reads a private copy of the options file as it was checked, so a file changed
+        // between the check and Ipopt's read cannot bring in a refused option.
+        let options_copy = match self.options.checked_options_file()? {
+            Some(text) => {
+                let unwritable = |e: std::io::Error| OptionError::OptionsFile {
+                    path: std::env::temp_dir(),
+                    reason: format!("cannot copy the options file: {e}"),
+                };
+                let mut file = tempfile::NamedTempFile::new().map_err(unwritable)?;
+                std::io::Write::write_all(&mut file, text.as_bytes()).map_err(unwritable)?;
+                Some(file.into_temp_path())
+            }
+            None => None,
+        };
+        let mut options = self.options.to_ipopt(options_copy.as_deref());
         if self.warm_start.is_some() {
             options.push((
                 "warm_start_init_point".into(),
@@ -606,16 +620,23 @@ unsafe fn slice<'s>(ptr: *const f64, len: usize) -> &'s [f64] {
     }
 }
 
-/// Mutable variant of [`slice`].
+/// An output array of Ipopt's as a slice of zeros: Ipopt allocates these with `new Number[]`
+/// and never initialises them, so they are cleared before any reference to them exists (a
+/// callback that adds into its buffer must not read garbage, and a reference to
+/// uninitialised memory is undefined behaviour even unread).
 ///
 /// # Safety
 /// `ptr` must point to `len` writable values for the callback's duration, aliased by nothing.
-unsafe fn slice_mut<'s>(ptr: *mut f64, len: usize) -> &'s mut [f64] {
+unsafe fn zeroed_mut<'s>(ptr: *mut f64, len: usize) -> &'s mut [f64] {
     if len == 0 || ptr.is_null() {
         &mut []
     } else {
-        // SAFETY: guaranteed by the caller.
-        unsafe { std::slice::from_raw_parts_mut(ptr, len) }
+        // SAFETY: guaranteed by the caller; the raw write initialises every value (0.0 is
+        // all zero bits) before the slice is made.
+        unsafe {
+            ptr.write_bytes(0, len);
+            std::slice::from_raw_parts_mut(ptr, len)
+        }
     }
 }
 
@@ -645,7 +666,7 @@ extern "C" fn eval_grad_f<P: NlpProblem>(
 ) -> sys::Bool {
     guarded::<P>(user_data, true, |s| {
         // SAFETY: Ipopt passes x and grad_f of length n, distinct arrays.
-        let (x, grad) = unsafe { (slice(x, s.n), slice_mut(grad_f, s.n)) };
+        let (x, grad) = unsafe { (slice(x, s.n), zeroed_mut(grad_f, s.n)) };
         s.gradient_x.copy_from_slice(x);
         s.problem.objective_gradient(x, grad)
     })
@@ -661,7 +682,7 @@ extern "C" fn eval_g<P: NlpProblem>(
 ) -> sys::Bool {
     guarded::<P>(user_data, true, |s| {
         // SAFETY: Ipopt passes x of length n and g of length m, distinct arrays.
-        let (x, g) = unsafe { (slice(x, s.n), slice_mut(g, s.m)) };
+        let (x, g) = unsafe { (slice(x, s.n), zeroed_mut(g, s.m)) };
         s.problem.constraints(x, g)
     })
 }
@@ -685,7 +706,7 @@ extern "C" fn eval_jac_g<P: NlpProblem>(
             Ok(())
         } else {
             // SAFETY: x has length n and values nele_jac, as declared at creation.
-            let (x, v) = unsafe { (slice(x, s.n), slice_mut(values, s.jac.len())) };
+            let (x, v) = unsafe { (slice(x, s.n), zeroed_mut(values, s.jac.len())) };
             s.problem.jacobian_values(x, v)
         }
     })
@@ -717,7 +738,7 @@ extern "C" fn eval_h<P: NlpProblem>(
                 (
                     slice(x, s.n),
                     slice(lambda, s.m),
-                    slice_mut(values, s.hess.len()),
+                    zeroed_mut(values, s.hess.len()),
                 )
             };
             s.problem.hessian_values(x, obj_factor, l, v)
@@ -728,16 +749,13 @@ extern "C" fn eval_h<P: NlpProblem>(
 /// # Safety
 /// `rows` and `cols` must each point to `entries.len()` writable indices.
 unsafe fn write_structure(entries: &[(i32, i32)], rows: *mut sys::Index, cols: *mut sys::Index) {
-    // SAFETY: guaranteed by the caller.
-    let (rows, cols) = unsafe {
-        (
-            std::slice::from_raw_parts_mut(rows, entries.len()),
-            std::slice::from_raw_parts_mut(cols, entries.len()),
-        )
-    };
-    for ((r, c), &(er, ec)) in rows.iter_mut().zip(cols.iter_mut()).zip(entries) {
-        *r = er;
-        *c = ec;
+    // The index arrays are uninitialised: written through the raw pointers, never read.
+    for (k, &(r, c)) in entries.iter().enumerate() {
+        // SAFETY: guaranteed by the caller: k < entries.len().
+        unsafe {
+            rows.add(k).write(r);
+            cols.add(k).write(c);
+        }
     }
 }
 

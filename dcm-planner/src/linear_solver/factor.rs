@@ -16,10 +16,11 @@ use super::matrix::SymmetricMatrix;
 use super::ordering::Ordering;
 
 /// Marks an integer array written by [`Analysis::factorize_into`].
-pub const MAGIC: i32 = 0x4C44_4C32;
-const HEADER: usize = 8;
+pub(crate) const MAGIC: i32 = 0x4C44_4C32;
+pub(crate) const HEADER: usize = 8;
 
 /// A factor in its flat layout (see the module doc).
+#[cfg(test)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Factor {
     /// Header, block starts, permutation, column pointers, row blocks, value offsets.
@@ -534,6 +535,22 @@ impl<'a> FactorView<'a> {
         })
     }
 
+    /// The lengths of the integer and real arrays of the factor whose header (its first
+    /// [`HEADER`] integers) is `header`, or `None` if it is not one.
+    pub(crate) fn lengths(header: &[i32]) -> Option<(usize, usize)> {
+        if header.len() < HEADER || header[0] != MAGIC {
+            return None;
+        }
+        let get = |i: usize| usize::try_from(header[i]).ok();
+        let (n, ns, nnzb, nval) = (get(1)?, get(2)?, get(3)?, get(4)?);
+        let ints = HEADER
+            .checked_add(ns.checked_add(1)?.checked_mul(3)?)?
+            .checked_add(n)?
+            .checked_add(nnzb)?;
+        let reals = ns.checked_mul(3)?.checked_add(nval)?;
+        Some((ints, reals))
+    }
+
     /// The order of the matrix.
     pub fn n(&self) -> usize {
         self.n
@@ -605,6 +622,7 @@ impl<'a> FactorView<'a> {
     }
 }
 
+#[cfg(test)]
 impl Factor {
     /// This factor's view.
     pub fn view(&self) -> FactorView<'_> {

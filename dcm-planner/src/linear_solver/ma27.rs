@@ -24,39 +24,41 @@ use super::factor::FactorView;
 use super::ordering::Ordering;
 use super::{FactorError, SymmetricMatrix};
 use ipopt_sys as sys;
+use std::mem::MaybeUninit;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// `INFO(1)` for a failure inside this solver (a caught panic, sizes beyond 32-bit).
-pub const INTERNAL_ERROR: i32 = -99;
+pub(crate) const INTERNAL_ERROR: i32 = -99;
 const LEN_ICNTL: usize = 30;
 const LEN_CNTL: usize = 5;
 const LEN_INFO: usize = 20;
 
 /// The Ipopt options that make it call these entry points (after [`register`]):
 /// `linear_solver ma27`, and no scaling, which would ask for HSL's MC19.
-pub const IPOPT_OPTIONS: [(&str, &str); 2] =
+pub(crate) const IPOPT_OPTIONS: [(&str, &str); 2] =
     [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
 
 /// The room Ipopt gives `IW` and `A` beyond what the analysis asks for (its defaults are 5,
 /// which for our exact sizes only costs memory: 81 MiB instead of 45 at 1280 intervals).
-pub const IPOPT_INIT_FACTORS: [(&str, f64); 2] =
+pub(crate) const IPOPT_INIT_FACTORS: [(&str, f64); 2] =
     [("ma27_liw_init_factor", 2.0), ("ma27_la_init_factor", 2.0)];
 
+#[cfg(test)]
 thread_local! {
     static FAIL_NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-/// Fault injection for tests: the next `count` factorizations on this thread report an
-/// internal error (`INFO(1) = −99`), as a broken solver would. Ipopt runs its linear solver
-/// on the thread that called the solve.
-#[doc(hidden)]
-pub fn fail_next_factorizations(count: usize) {
+/// Fault injection for the crate's own tests (it does not exist in a build for users): the
+/// next `count` factorizations on this thread report an internal error (`INFO(1) = −99`), as
+/// a broken solver would. Ipopt runs its linear solver on the thread that called the solve.
+#[cfg(test)]
+pub(crate) fn fail_next_factorizations(count: usize) {
     FAIL_NEXT.with(|f| f.set(count));
 }
 
 /// Puts our entry points in Ipopt's MA27 slot, once per process (Ipopt then never loads
 /// HSL's library for MA27).
-pub fn register() {
+pub(crate) fn register() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // SAFETY: the four functions have exactly the signatures of HSLLoader.h's typedefs;
@@ -109,7 +111,7 @@ fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
     }
 }
 
-/// MA27AD's work on safe slices: no order yet in `IKEEP`, size estimates in
+/// MA27AD's work on safe slices (`IKEEP`, without an order, is zeroed by the caller): size estimates in
 /// `INFO(5)`/`INFO(6)`.
 ///
 /// The order is left to the first factorization: a KKT matrix's constraint rows have a zero
@@ -119,12 +121,10 @@ fn write_ordering(o: &Ordering, ikeep: &mut [i32]) {
 /// multiplies them by its `ma27_*_init_factor`s, 5 by default; the factors of our KKT
 /// matrices take 3–4 nonzeros per entry): a factor that needs more gets −3/−4 with its exact
 /// size before any numeric work, and Ipopt calls again with more memory.
-fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]) {
+fn analyse(n: i32, irn: &[i32], icn: &[i32], info: &mut [i32]) {
     let n = n as usize;
     let (entries, bad) = pattern(n, irn, icn);
     let nnz = entries.iter().flatten().count();
-    // No order: the permutation all zeros is not one (for n > 1), so MA27BD makes its own.
-    ikeep[..3 * n].fill(0);
     let (ints, reals) = (nnz + 4 * n + 8, 2 * nnz + 3 * n);
     match (i32::try_from(reals), i32::try_from(ints)) {
         (Ok(r), Ok(i)) => {
@@ -139,38 +139,41 @@ fn analyse(n: i32, irn: &[i32], icn: &[i32], ikeep: &mut [i32], info: &mut [i32]
     }
 }
 
-/// MA27BD's work on safe slices.
+/// MA27BD's work on safe slices: `a` holds the values in its first `nz` entries and is
+/// uninitialised beyond them, `iw` is uninitialised but for its first entry (0: no factor).
 #[allow(clippy::too_many_arguments)]
 fn factorize(
     n: i32,
     irn: &[i32],
     icn: &[i32],
-    a: &mut [f64],
-    iw: &mut [i32],
+    a: &mut [MaybeUninit<f64>],
+    iw: &mut [MaybeUninit<i32>],
     ikeep: &mut [i32],
     pivot_tolerance: f64,
     info: &mut [i32],
 ) -> Option<i32> {
     let n = n as usize;
+    let nz = irn.len();
     // Out-of-range entries were flagged by the analysis and are ignored here, as MA27 does.
     let in_range = |v: i32| (1..=n as i64).contains(&i64::from(v));
+    // SAFETY: the first NZ entries of A are the matrix's values (MA27BD's contract).
+    let values = unsafe { super::assume_init(&mut a[..nz]) };
     let matrix = SymmetricMatrix::from_triplets(
         n,
         irn.iter()
             .zip(icn)
-            .zip(a.iter())
+            .zip(values.iter())
             .filter(|((r, c), _)| in_range(**r) && in_range(**c))
             .map(|((&r, &c), &v)| (r as usize - 1, c as usize - 1, v)),
     );
     let mut ordering = read_ordering(ikeep, n);
     // The factor is written straight into IW and A (the matrix's values were copied out
     // above; Ipopt gives them again after a −3/−4, into fresh arrays).
-    let mut storage = super::FixedStorage {
-        ints: &mut *iw,
-        reals: &mut *a,
-    };
+    let mut storage = super::FixedStorage::new(iw, a, (1, nz));
     let result = super::factorize_within(&matrix, &mut ordering, pivot_tolerance, &mut storage);
     write_ordering(&ordering, ikeep);
+    let (liw, la) = (storage.capacity().0, storage.capacity().1);
+    let (iw, a) = storage.initialised();
     match result {
         Ok(_) => match super::FactorView::parse(iw, a) {
             Some(factor) => {
@@ -180,11 +183,12 @@ fn factorize(
             None => info[0] = INTERNAL_ERROR,
         },
         // Checked before any numeric work: Ipopt gives more memory and calls again.
-        Err(FactorError::TooSmall { ints, .. }) if ints > iw.len() => {
+        Err(FactorError::TooSmall { ints, .. }) if ints > liw => {
             info[0] = -3;
             info[1] = i32::try_from(ints).unwrap_or(i32::MAX);
         }
         Err(FactorError::TooSmall { reals, .. }) => {
+            debug_assert!(reals > la);
             info[0] = -4;
             info[1] = i32::try_from(reals).unwrap_or(i32::MAX);
         }
@@ -200,7 +204,7 @@ fn factorize(
 /// Reads `len` values behind a pointer Ipopt passed, or none for a zero or negative length.
 ///
 /// # Safety
-/// `ptr` must point to at least `len` valid values for the call's duration.
+/// `ptr` must point to at least `len` initialised values for the call's duration.
 unsafe fn ints<'s>(ptr: *const i32, len: i32) -> &'s [i32] {
     match usize::try_from(len) {
         // SAFETY: guaranteed by the caller.
@@ -212,7 +216,8 @@ unsafe fn ints<'s>(ptr: *const i32, len: i32) -> &'s [i32] {
 /// Mutable [`ints`].
 ///
 /// # Safety
-/// `ptr` must point to at least `len` writable values, aliased by nothing, for the call.
+/// `ptr` must point to at least `len` initialised, writable values, aliased by nothing, for
+/// the call.
 unsafe fn ints_mut<'s>(ptr: *mut i32, len: i32) -> &'s mut [i32] {
     match usize::try_from(len) {
         // SAFETY: guaranteed by the caller.
@@ -221,35 +226,50 @@ unsafe fn ints_mut<'s>(ptr: *mut i32, len: i32) -> &'s mut [i32] {
     }
 }
 
-/// Mutable reals, as [`ints_mut`].
+/// Writable values that may be uninitialised (Ipopt allocates MA27's arrays with `new` and
+/// never clears them), as `MaybeUninit`: nothing reads them before writing.
 ///
 /// # Safety
 /// `ptr` must point to at least `len` writable values, aliased by nothing, for the call.
-unsafe fn reals_mut<'s>(ptr: *mut f64, len: i32) -> &'s mut [f64] {
+unsafe fn uninit_mut<'s, T>(ptr: *mut T, len: i32) -> &'s mut [MaybeUninit<T>] {
     match usize::try_from(len) {
-        // SAFETY: guaranteed by the caller.
-        Ok(len) if len > 0 && !ptr.is_null() => unsafe { std::slice::from_raw_parts_mut(ptr, len) },
+        // SAFETY: guaranteed by the caller; `MaybeUninit<T>` has the layout of `T` and
+        // makes no claim that the values are initialised.
+        Ok(len) if len > 0 && !ptr.is_null() => unsafe {
+            std::slice::from_raw_parts_mut(ptr.cast::<MaybeUninit<T>>(), len)
+        },
         _ => &mut [],
     }
+}
+
+/// Writable values, zeroed first (an output array that may be uninitialised: `INFO`, `W`,
+/// `ICNTL`, `CNTL`).
+///
+/// # Safety
+/// As [`uninit_mut`].
+unsafe fn zeroed_mut<'s, T: Copy + Default>(ptr: *mut T, len: i32) -> &'s mut [T] {
+    // SAFETY: guaranteed by the caller.
+    let values = unsafe { uninit_mut(ptr, len) };
+    values.fill(MaybeUninit::new(T::default()));
+    // SAFETY: every value was just initialised.
+    unsafe { super::assume_init(values) }
 }
 
 /// MA27ID: default controls (`CNTL(1) = 0.1`, the threshold; Ipopt sets its own).
 ///
 /// # Safety
 /// `icntl` and `cntl` point to MA27's 30 integers and 5 reals.
-pub unsafe extern "C" fn ma27id(icntl: *mut sys::ipfint, cntl: *mut f64) {
+pub(crate) unsafe extern "C" fn ma27id(icntl: *mut sys::ipfint, cntl: *mut f64) {
     // SAFETY: MA27's documented array lengths, which Ipopt's interface allocates.
     let (icntl, cntl) = unsafe {
         (
-            ints_mut(icntl, LEN_ICNTL as i32),
-            reals_mut(cntl, LEN_CNTL as i32),
+            zeroed_mut(icntl, LEN_ICNTL as i32),
+            zeroed_mut(cntl, LEN_CNTL as i32),
         )
     };
-    icntl.fill(0);
     if let [out, diag, ..] = icntl {
         (*out, *diag) = (6, 6);
     }
-    cntl.fill(0.0);
     if let [u, frac, ..] = cntl {
         (*u, *frac) = (0.1, 1.0);
     }
@@ -261,7 +281,7 @@ pub unsafe extern "C" fn ma27id(icntl: *mut sys::ipfint, cntl: *mut f64) {
 /// The pointers follow MA27AD's contract: `IRN`, `ICN` of `NZ` entries, `IKEEP` of `3N`,
 /// `INFO` of 20, scalars valid.
 #[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn ma27ad(
+pub(crate) unsafe extern "C" fn ma27ad(
     n: *mut sys::ipfint,
     nz: *mut sys::ipfint,
     irn: *const sys::ipfint,
@@ -278,8 +298,7 @@ pub unsafe extern "C" fn ma27ad(
     ops: *mut f64,
 ) {
     // SAFETY: INFO has 20 entries, N and NZ are valid scalars (MA27AD's contract).
-    let (info, n, nz) = unsafe { (ints_mut(info, LEN_INFO as i32), *n, *nz) };
-    info.fill(0);
+    let (info, n, nz) = unsafe { (zeroed_mut(info, LEN_INFO as i32), *n, *nz) };
     if n < 1 {
         info[0] = -1;
         return;
@@ -292,9 +311,13 @@ pub unsafe extern "C" fn ma27ad(
         info[0] = -1;
         return;
     };
-    // SAFETY: IRN and ICN hold NZ entries and IKEEP 3N, distinct arrays.
-    let (irn, icn, ikeep) = unsafe { (ints(irn, nz), ints(icn, nz), ints_mut(ikeep, len3)) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| analyse(n, irn, icn, ikeep, info)));
+    // SAFETY: IRN and ICN hold NZ entries and IKEEP 3N (written, not read), distinct arrays.
+    let (irn, icn) = unsafe { (ints(irn, nz), ints(icn, nz)) };
+    // No order: IKEEP zeroed, and the permutation all zeros is not one (for n > 1), so MA27BD
+    // makes its own.
+    // SAFETY: IKEEP holds 3N writable values.
+    unsafe { zeroed_mut(ikeep, len3) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| analyse(n, irn, icn, info)));
     if outcome.is_err() {
         info[0] = INTERNAL_ERROR;
     }
@@ -311,7 +334,7 @@ pub unsafe extern "C" fn ma27ad(
 /// MA27BD's contract: `IRN`, `ICN` of `NZ`, `A` of `LA ≥ NZ`, `IW` of `LIW`, `IKEEP` of `3N`
 /// as MA27AD left it (or any values: they are checked), `CNTL` of 5, `INFO` of 20.
 #[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn ma27bd(
+pub(crate) unsafe extern "C" fn ma27bd(
     n: *mut sys::ipfint,
     nz: *mut sys::ipfint,
     irn: *const sys::ipfint,
@@ -330,8 +353,13 @@ pub unsafe extern "C" fn ma27bd(
 ) {
     // SAFETY: INFO has 20 entries, CNTL 5, the scalars are valid (MA27BD's contract).
     let (info, n, nz, la, liw, u) =
-        unsafe { (ints_mut(info, LEN_INFO as i32), *n, *nz, *la, *liw, *cntl) };
-    info.fill(0);
+        unsafe { (zeroed_mut(info, LEN_INFO as i32), *n, *nz, *la, *liw, *cntl) };
+    if liw > 0 && !iw.is_null() {
+        // No factor until one is complete: MA27CD reads this first entry to know.
+        // SAFETY: IW has LIW ≥ 1 writable entries.
+        unsafe { iw.write(0) };
+    }
+    #[cfg(test)]
     if FAIL_NEXT.with(|f| f.replace(f.get().saturating_sub(1))) > 0 {
         info[0] = INTERNAL_ERROR;
         return;
@@ -348,13 +376,15 @@ pub unsafe extern "C" fn ma27bd(
         info[0] = -1;
         return;
     };
-    // SAFETY: the arrays have the lengths of MA27BD's contract and do not overlap.
+    // SAFETY: the arrays have the lengths of MA27BD's contract and do not overlap; A and IW
+    // are taken as uninitialised (but A's first NZ values, which `factorize` reads), IKEEP
+    // as MA27AD (or an earlier MA27BD) wrote it.
     let (irn, icn, a, iw, ikeep) = unsafe {
         (
             ints(irn, nz),
             ints(icn, nz),
-            reals_mut(a, la),
-            ints_mut(iw, liw),
+            uninit_mut(a, la),
+            uninit_mut(iw, liw),
             ints_mut(ikeep, len3),
         )
     };
@@ -375,7 +405,7 @@ pub unsafe extern "C" fn ma27bd(
 /// MA27CD's contract: `A` of `LA`, `IW` of `LIW` as MA27BD left them, `W` of `MAXFRT`,
 /// `RHS` of `N`.
 #[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn ma27cd(
+pub(crate) unsafe extern "C" fn ma27cd(
     n: *mut sys::ipfint,
     a: *mut f64,
     la: *mut sys::ipfint,
@@ -389,29 +419,79 @@ pub unsafe extern "C" fn ma27cd(
     _icntl: *mut sys::ipfint,
     _cntl: *mut f64,
 ) {
-    // SAFETY: valid scalars and arrays of the contract's lengths, distinct.
-    let (rhs, a, iw, w) = unsafe {
+    // SAFETY: valid scalars; RHS holds N initialised values; W (MAXFRT) is work, zeroed.
+    let (n, la, liw, rhs, w) = unsafe {
         let (n, la, liw, maxfrt) = (*n, *la, *liw, *maxfrt);
-        (
-            reals_mut(rhs, n),
-            reals_mut(a, la),
-            ints_mut(iw, liw),
-            reals_mut(w, maxfrt),
-        )
+        (n, la, liw, reals_mut(rhs, n), zeroed_mut(w, maxfrt))
     };
-    let outcome = catch_unwind(AssertUnwindSafe(|| match FactorView::parse(iw, a) {
-        Some(view) if view.n() == rhs.len() => {
-            if w.len() >= rhs.len() {
-                view.solve(rhs, w);
-            } else {
-                view.solve(rhs, &mut vec![0.0; rhs.len()]);
+    // Only the front of IW and A that MA27BD wrote is initialised: its header says how long.
+    // SAFETY: IW and A as MA27BD left them (MA27CD's contract), of lengths LIW and LA.
+    let factor = unsafe { written_factor(iw, liw, a, la) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| match factor {
+        Some((iw, a)) => match FactorView::parse(iw, a) {
+            Some(view) if view.n() == rhs.len() && n > 0 => {
+                if w.len() >= rhs.len() {
+                    view.solve(rhs, w);
+                } else {
+                    view.solve(rhs, &mut vec![0.0; rhs.len()]);
+                }
+                true
             }
-            true
-        }
-        _ => false,
+            _ => false,
+        },
+        None => false,
     }));
     if !matches!(outcome, Ok(true)) {
         // No factor to solve with: a NaN solution makes Ipopt reject the step.
         rhs.fill(f64::NAN);
+    }
+}
+
+/// Mutable reals, as [`ints_mut`].
+///
+/// # Safety
+/// As [`ints_mut`].
+unsafe fn reals_mut<'s>(ptr: *mut f64, len: i32) -> &'s mut [f64] {
+    match usize::try_from(len) {
+        // SAFETY: guaranteed by the caller.
+        Ok(len) if len > 0 && !ptr.is_null() => unsafe { std::slice::from_raw_parts_mut(ptr, len) },
+        _ => &mut [],
+    }
+}
+
+/// The fronts of `IW` and `A` that hold MA27BD's factor, or `None` when `IW` holds none.
+/// MA27BD writes `IW(1)` first (0 until a factor is complete), and the rest of the header
+/// with the factor; nothing beyond the header's lengths is read.
+///
+/// # Safety
+/// `iw` and `a` point to `liw` and `la` values as MA27BD left them, aliased by nothing.
+unsafe fn written_factor<'s>(
+    iw: *const i32,
+    liw: i32,
+    a: *const f64,
+    la: i32,
+) -> Option<(&'s [i32], &'s [f64])> {
+    let (liw, la) = (usize::try_from(liw).ok()?, usize::try_from(la).ok()?);
+    if iw.is_null() || a.is_null() || liw < super::factor::HEADER {
+        return None;
+    }
+    // SAFETY: IW(1) was written by MA27BD; the rest of the header only with a factor, marked
+    // by MAGIC in IW(1).
+    let header = unsafe {
+        if iw.read() != super::factor::MAGIC {
+            return None;
+        }
+        std::slice::from_raw_parts(iw, super::factor::HEADER)
+    };
+    let (ints, reals) = FactorView::lengths(header)?;
+    if ints > liw || reals > la {
+        return None;
+    }
+    // SAFETY: MA27BD initialised these fronts when it wrote the header.
+    unsafe {
+        Some((
+            std::slice::from_raw_parts(iw, ints),
+            std::slice::from_raw_parts(a, reals),
+        ))
     }
 }

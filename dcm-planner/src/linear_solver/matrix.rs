@@ -106,14 +106,4 @@ impl SymmetricMatrix {
         }
         scale
     }
-
-    /// `y = A x` (for residuals in tests and checks).
-    pub fn multiply(&self, x: &[f64]) -> Vec<f64> {
-        let mut y: Vec<f64> = self.diagonal.iter().zip(x).map(|(d, v)| d * v).collect();
-        for &(i, j, v) in &self.entries {
-            y[i] += v * x[j];
-            y[j] += v * x[i];
-        }
-        y
-    }
 }

@@ -27,10 +27,15 @@ pub mod factor;
 pub mod ma27;
 mod matrix;
 pub mod ordering;
+#[cfg(test)]
+mod tests;
 
-pub use factor::{Factor, FactorError, FactorView};
+#[cfg(test)]
+pub use factor::Factor;
+pub use factor::{FactorError, FactorView};
 pub use matrix::SymmetricMatrix;
 pub use ordering::Ordering;
+use std::mem::MaybeUninit;
 
 /// Diagonals below this fraction of their row's largest entry get a partner before any
 /// factorization: the constraint rows of a KKT matrix (zero or `−δ_c`).
@@ -58,8 +63,10 @@ pub fn pattern_ordering(matrix: &SymmetricMatrix) -> Ordering {
     ordering::order(matrix, &vec![None; n], vec![false; n], vec![false; n])
 }
 
-/// Factorizes `matrix`, starting from `ordering` and pairing rows as the values demand;
+/// Factorizes `matrix` into arrays of its own (the tests' entry point; Ipopt's goes through
+/// [`ma27`]), starting from `ordering` and pairing rows as the values demand;
 /// `ordering` is left as the one the factor used, to start the next matrix from.
+#[cfg(test)]
 pub fn factorize(
     matrix: &SymmetricMatrix,
     ordering: &mut Ordering,
@@ -81,6 +88,7 @@ pub trait FactorStorage {
 }
 
 /// Arrays sized to each factor.
+#[cfg(test)]
 #[derive(Debug, Default)]
 pub struct OwnedStorage {
     /// The integers of the last factor.
@@ -89,6 +97,7 @@ pub struct OwnedStorage {
     pub reals: Vec<f64>,
 }
 
+#[cfg(test)]
 impl FactorStorage for OwnedStorage {
     fn room(&mut self, ints: usize, reals: usize) -> Option<(&mut [i32], &mut [f64])> {
         self.ints.resize(ints, 0);
@@ -97,19 +106,77 @@ impl FactorStorage for OwnedStorage {
     }
 }
 
-/// Arrays of fixed length (Ipopt's `IW` and `A`): the factor at their front, if it fits.
+/// Arrays of fixed length (Ipopt's `IW` and `A`), uninitialised as Ipopt allocates them: the
+/// factor at their front, if it fits. The front is zeroed before it is lent out as slices (no
+/// reference to uninitialised memory is ever made), and only as far as no earlier attempt
+/// already did.
 #[derive(Debug)]
-pub struct FixedStorage<'a> {
-    /// The integers.
-    pub ints: &'a mut [i32],
-    /// The reals.
-    pub reals: &'a mut [f64],
+pub(crate) struct FixedStorage<'a> {
+    ints: &'a mut [MaybeUninit<i32>],
+    reals: &'a mut [MaybeUninit<f64>],
+    /// How many values at the front of each array are initialised.
+    init: (usize, usize),
+}
+
+impl<'a> FixedStorage<'a> {
+    /// Storage over `ints` and `reals`, of which the first `init.0` and `init.1` values are
+    /// initialised.
+    pub(crate) fn new(
+        ints: &'a mut [MaybeUninit<i32>],
+        reals: &'a mut [MaybeUninit<f64>],
+        init: (usize, usize),
+    ) -> Self {
+        let init = (init.0.min(ints.len()), init.1.min(reals.len()));
+        Self { ints, reals, init }
+    }
+
+    /// The lengths of the two arrays.
+    pub(crate) fn capacity(&self) -> (usize, usize) {
+        (self.ints.len(), self.reals.len())
+    }
+
+    /// The initialised fronts of the two arrays (where the last factor was written).
+    pub(crate) fn initialised(&mut self) -> (&mut [i32], &mut [f64]) {
+        let (i, r) = self.init;
+        // SAFETY: the fronts up to `init` are initialised (by the caller of `new` or `room`).
+        unsafe {
+            (
+                assume_init(&mut self.ints[..i]),
+                assume_init(&mut self.reals[..r]),
+            )
+        }
+    }
+}
+
+/// The slice as initialised values.
+///
+/// # Safety
+/// Every value of `values` is initialised.
+pub(crate) unsafe fn assume_init<T: Copy>(values: &mut [MaybeUninit<T>]) -> &mut [T] {
+    // SAFETY: initialised (the caller's promise); `MaybeUninit<T>` has the layout of `T`.
+    unsafe { &mut *(std::ptr::from_mut(values) as *mut [T]) }
 }
 
 impl FactorStorage for FixedStorage<'_> {
     fn room(&mut self, ints: usize, reals: usize) -> Option<(&mut [i32], &mut [f64])> {
-        (ints <= self.ints.len() && reals <= self.reals.len())
-            .then(|| (&mut self.ints[..ints], &mut self.reals[..reals]))
+        if ints > self.ints.len() || reals > self.reals.len() {
+            return None;
+        }
+        if ints > self.init.0 {
+            self.ints[self.init.0..ints].fill(MaybeUninit::new(0));
+            self.init.0 = ints;
+        }
+        if reals > self.init.1 {
+            self.reals[self.init.1..reals].fill(MaybeUninit::new(0.0));
+            self.init.1 = reals;
+        }
+        // SAFETY: both fronts were initialised just above or before (`init`).
+        unsafe {
+            Some((
+                assume_init(&mut self.ints[..ints]),
+                assume_init(&mut self.reals[..reals]),
+            ))
+        }
     }
 }
 

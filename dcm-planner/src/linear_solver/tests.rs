@@ -1,8 +1,9 @@
 //! The native sparse `LDLᵀ` alone: residuals and inertia against dense eigenvalues on random
 //! KKT matrices, singular matrices reported singular, zero pivots that only the ordering
-//! causes, and MA27's calling convention through the entry points Ipopt calls.
+//! causes, and MA27's calling convention through the entry points Ipopt calls. In the crate,
+//! since the solver's internals are not public.
 
-use dcm_planner::linear_solver::{self, FactorError, Ordering, SymmetricMatrix, ma27};
+use crate::linear_solver::{self, FactorError, Ordering, SymmetricMatrix, ma27};
 use nalgebra::DMatrix;
 
 /// A small deterministic generator (xorshift64*), so every run sees the same matrices.
@@ -240,6 +241,9 @@ struct Ma27Run {
     solution: Vec<f64>,
 }
 
+/// What Ipopt's uninitialised arrays may hold.
+const GARBAGE_INT: i32 = 0x4C44_4C32; // the factor's own MAGIC, the worst garbage there is
+
 fn ma27_run(
     n: i32,
     irn: &[i32],
@@ -257,12 +261,14 @@ fn ma27_run(
     // SAFETY: the arrays have MA27's documented lengths.
     unsafe { ma27::ma27id(icntl.as_mut_ptr(), cntl.as_mut_ptr()) };
     cntl[0] = 1e-8;
+    // Every array the entry points write comes filled with garbage, as Ipopt's `new` leaves
+    // them: nothing may depend on what they held.
     let mut liw = 2 * (2 * nz + 3 * n + 1);
-    let mut iw = vec![0i32; liw as usize];
-    let mut ikeep = vec![0i32; 3 * n as usize];
-    let mut iw1 = vec![0i32; 2 * n as usize];
+    let mut iw = vec![GARBAGE_INT; liw as usize];
+    let mut ikeep = vec![GARBAGE_INT; 3 * n as usize];
+    let mut iw1 = vec![GARBAGE_INT; 2 * n as usize];
     let (mut nsteps, mut iflag, mut ops) = (0, 0, 0.0);
-    let mut info_ad = [0i32; 20];
+    let mut info_ad = [GARBAGE_INT; 20];
     // SAFETY: as Ipopt calls it, lengths as MA27AD documents.
     unsafe {
         ma27::ma27ad(
@@ -282,14 +288,14 @@ fn ma27_run(
             &mut ops,
         )
     };
-    let mut info_bd = [0i32; 20];
+    let mut info_bd = [GARBAGE_INT; 20];
     let mut liw = ((info_ad[5] as f64) * liw_factor) as i32;
     let mut la = (nz).max(((info_ad[4] as f64) * la_factor) as i32);
     let mut maxfrt = 0;
     let mut a;
     loop {
-        iw = vec![0i32; liw.max(1) as usize];
-        a = vec![0.0f64; la as usize];
+        iw = vec![GARBAGE_INT; liw.max(1) as usize];
+        a = vec![f64::NAN; la as usize];
         a[..values.len()].copy_from_slice(values);
         // SAFETY: as above, lengths LA and LIW.
         unsafe {
@@ -320,7 +326,7 @@ fn ma27_run(
     }
     let mut solution = rhs.to_vec();
     if info_bd[0] == 0 {
-        let mut w = vec![0.0f64; maxfrt as usize];
+        let mut w = vec![f64::NAN; maxfrt as usize];
         let mut iw1 = vec![0i32; nsteps as usize];
         // SAFETY: as MA27CD documents: W of MAXFRT, IW1 of NSTEPS, RHS of N.
         unsafe {
