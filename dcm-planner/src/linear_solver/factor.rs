@@ -13,6 +13,7 @@
 //! neither paired nor delayed. Ipopt needs the exact inertia and an honest "singular".
 
 use super::matrix::SymmetricMatrix;
+use super::dense;
 use super::ordering::Ordering;
 
 /// Marks an integer array written by [`Analysis::factorize_into`].
@@ -53,6 +54,16 @@ pub enum FactorError {
     },
 }
 
+/// The integer and real lengths of a factor: header, block starts, permutation, column
+/// pointers, row blocks, value offsets, then the dense block's permutation and pivot kinds;
+/// `D⁻¹` blocks and `L`'s values, then the dense block's `L` and `D⁻¹`.
+fn layout_len(n: usize, ns: usize, nnzb: usize, nval: usize, m: usize) -> (usize, usize) {
+    (
+        HEADER + 3 * (ns + 1) + n + nnzb + 2 * m,
+        3 * ns + nval + m * m + 3 * m,
+    )
+}
+
 /// A pivot is zero when it is below this fraction of the terms it was summed from (its
 /// original entries and the updates of the rows before it): what is left is round-off.
 /// Judged against its own row and updates, not the matrix's norm, because an interior-point
@@ -67,9 +78,13 @@ const GROWTH_TOLERANCE_FLOOR: f64 = 1e-10;
 /// The permuted matrix by blocks and the structure of its factor: what
 /// [`Analysis::factorize_into`] fills in.
 #[derive(Debug, Clone)]
-pub struct Analysis {
+pub(crate) struct Analysis {
     n: usize,
     ns: usize,
+    /// The first block of the trailing delayed rows (`ns` if none), and its position: these
+    /// rows are factorized as one dense block with pivots chosen by their values.
+    first_dense: usize,
+    dense_start: usize,
     block_start: Vec<usize>,
     block_of: Vec<usize>,
     /// `[a, b, c]` of each diagonal block `[[a, b], [b, c]]` of the permuted matrix.
@@ -108,6 +123,17 @@ impl Analysis {
         }
         let ns = block_start.len();
         block_start.push(n);
+        // The delayed rows are the last ones (pairs are delayed whole).
+        let mut dense_start = n;
+        while dense_start > 0 && ordering.delayed[perm[dense_start - 1]] {
+            dense_start -= 1;
+        }
+        let first_dense = if dense_start < n {
+            block_of[dense_start]
+        } else {
+            ns
+        };
+        debug_assert!(dense_start == n || block_start[first_dense] == dense_start);
         let size = |s: usize| block_start[s + 1] - block_start[s];
 
         // The permuted matrix by block column: entries above the diagonal block go to the
@@ -164,8 +190,11 @@ impl Analysis {
                     if parent[s] == NONE {
                         parent[s] = k;
                     }
-                    count[s] += 1;
-                    values[s] += size(k) * size(s);
+                    // The dense block's columns have no sparse entries.
+                    if s < first_dense {
+                        count[s] += 1;
+                        values[s] += size(k) * size(s);
+                    }
                     flag[s] = k;
                     s = parent[s];
                 }
@@ -180,6 +209,8 @@ impl Analysis {
         Self {
             n,
             ns,
+            first_dense,
+            dense_start,
             block_start,
             block_of,
             d0,
@@ -193,10 +224,12 @@ impl Analysis {
 
     /// The lengths of the factor's integer and real arrays.
     pub fn factor_len(&self) -> (usize, usize) {
-        let nnzb = self.l_ptr[self.ns];
-        (
-            HEADER + 3 * (self.ns + 1) + self.n + nnzb,
-            3 * self.ns + self.l_off[self.ns],
+        layout_len(
+            self.n,
+            self.ns,
+            self.l_ptr[self.ns],
+            self.l_off[self.ns],
+            self.n - self.dense_start,
         )
     }
 
@@ -231,6 +264,8 @@ impl Analysis {
         let Self {
             n,
             ns,
+            first_dense,
+            dense_start,
             block_start,
             block_of,
             d0,
@@ -240,7 +275,8 @@ impl Analysis {
             l_ptr,
             l_off,
         } = self;
-        let (n, ns) = (*n, *ns);
+        let (n, ns, first_dense, dense_start) = (*n, *ns, *first_dense, *dense_start);
+        let m = n - dense_start;
         let perm = &ordering.perm;
         let size = |s: usize| block_start[s + 1] - block_start[s];
         let bsize: Vec<usize> = (0..ns).map(size).collect();
@@ -251,8 +287,15 @@ impl Analysis {
         // `l_val` and `dinv` is written before it is read (a column's row blocks as they are
         // found, each block whole), so nothing needs clearing.
         let rows_at = HEADER + (ns + 1) + n + (ns + 1);
-        let l_rows = &mut ints[rows_at..rows_at + nnzb];
-        let (dinv, l_val) = reals[..3 * ns + nval].split_at_mut(3 * ns);
+        let dense_ints_at = rows_at + nnzb + (ns + 1);
+        let (ints_front, dense_ints) = ints.split_at_mut(dense_ints_at);
+        let l_rows = &mut ints_front[rows_at..rows_at + nnzb];
+        let (sparse_reals, dense_reals) = reals.split_at_mut(3 * ns + nval);
+        let (dinv, l_val) = sparse_reals.split_at_mut(3 * ns);
+        // The Schur complement of the dense block, by rows, and what its diagonal was summed
+        // from.
+        let mut schur = vec![0.0f64; m * m];
+        let mut schur_magnitude = vec![0.0f64; m];
         // Numeric, one block row at a time.
         let mut fill = vec![0usize; ns]; // row blocks appended to each column so far
         let mut y = vec![0.0f64; 2 * n];
@@ -298,6 +341,20 @@ impl Analysis {
             for &s in &pattern[top..ns] {
                 let bs = size(s);
                 let ps = block_start[s];
+                if s >= first_dense {
+                    // A dense row block: what is left of Y[s] is the Schur complement's entry
+                    // (every update to it came from sparse columns, which precede it).
+                    for m_ in 0..bs {
+                        for c in 0..bk {
+                            let v = std::mem::take(&mut y[2 * (ps + m_) + c]);
+                            let (i, j) = (ps + m_ - dense_start, pk + c - dense_start);
+                            schur[i * m + j] = v;
+                            schur[j * m + i] = v;
+                        }
+                        y[2 * (ps + m_) + 1] = 0.0;
+                    }
+                    continue;
+                }
                 // ys = Y[s] (bs × bk), then cleared.
                 let mut ys = [[0.0f64; 2]; 2];
                 for (m, row) in ys.iter_mut().enumerate().take(bs) {
@@ -374,6 +431,19 @@ impl Analysis {
                 }
                 fill[s] += 1;
             }
+            if k >= first_dense {
+                // The dense block's diagonal block, pivoted later with the rest of it.
+                let i = pk - dense_start;
+                schur[i * m + i] = d[0];
+                schur_magnitude[i] = magnitude[0];
+                if bk == 2 {
+                    schur[(i + 1) * m + i + 1] = d[2];
+                    schur[i * m + i + 1] = d[1];
+                    schur[(i + 1) * m + i] = d[1];
+                    schur_magnitude[i + 1] = magnitude[2];
+                }
+                continue;
+            }
             // The pivot.
             if bk == 1 {
                 let pivot = d[0];
@@ -421,6 +491,20 @@ impl Analysis {
         if !bad.is_empty() {
             return Err(FactorError::Delay(bad));
         }
+        if m > 0 {
+            let (perm_d, kind_d) = dense_ints[..2 * m].split_at_mut(m);
+            let (l_d, dinv_d) = dense_reals[..m * m + 3 * m].split_at_mut(m * m);
+            let mut out = dense::DenseFactorMut {
+                perm: perm_d,
+                kind: kind_d,
+                l: l_d,
+                dinv: dinv_d,
+            };
+            negative += dense::factorize(m, &mut schur, &mut schur_magnitude, ZERO_PIVOT, &mut out)
+                .map_err(|e| FactorError::Singular {
+                    rank: dense_start + e.rank,
+                })?;
+        }
         // Sizes checked against i32 above.
         let header = [
             MAGIC,
@@ -429,19 +513,19 @@ impl Analysis {
             nnzb as i32,
             nval as i32,
             negative as i32,
-            0,
-            0,
+            m as i32,
+            first_dense as i32,
         ];
-        ints[..HEADER].copy_from_slice(&header);
+        ints_front[..HEADER].copy_from_slice(&header);
         let mut at = HEADER;
         for part in [&block_start[..], &perm[..], &l_ptr[..]] {
-            for (slot, &v) in ints[at..at + part.len()].iter_mut().zip(part) {
+            for (slot, &v) in ints_front[at..at + part.len()].iter_mut().zip(part) {
                 *slot = v as i32;
             }
             at += part.len();
         }
         at += nnzb; // the row blocks, written in place
-        for (slot, &v) in ints[at..at + ns + 1].iter_mut().zip(l_off.iter()) {
+        for (slot, &v) in ints_front[at..at + ns + 1].iter_mut().zip(l_off.iter()) {
             *slot = v as i32;
         }
         grown.sort_unstable();
@@ -498,6 +582,10 @@ pub struct FactorView<'a> {
     l_off: &'a [i32],
     dinv: &'a [f64],
     l_val: &'a [f64],
+    /// The trailing dense block: its first block and position, and its factor.
+    first_dense: usize,
+    dense_start: usize,
+    dense: dense::DenseFactor<'a>,
 }
 
 impl<'a> FactorView<'a> {
@@ -508,6 +596,8 @@ impl<'a> FactorView<'a> {
         }
         let get = |i: usize| usize::try_from(ints[i]).ok();
         let (n, ns, nnzb, nval, negative) = (get(1)?, get(2)?, get(3)?, get(4)?, get(5)?);
+        let (m, first_dense) = (get(6)?, get(7)?);
+        let dense_start = n.checked_sub(m)?;
         let mut at = HEADER;
         let mut take = |len: usize| -> Option<&'a [i32]> {
             let s = ints.get(at..at.checked_add(len)?)?;
@@ -519,8 +609,23 @@ impl<'a> FactorView<'a> {
         let l_ptr = take(ns + 1)?;
         let l_rows = take(nnzb)?;
         let l_off = take(ns + 1)?;
+        let dense_perm = take(m)?;
+        let dense_kind = take(m)?;
         let dinv = reals.get(..3 * ns)?;
         let l_val = reals.get(3 * ns..3 * ns + nval)?;
+        let dense_at = 3 * ns + nval;
+        let dense = dense::DenseFactor {
+            perm: dense_perm,
+            kind: dense_kind,
+            l: reals.get(dense_at..dense_at.checked_add(m.checked_mul(m)?)?)?,
+            dinv: reals.get(dense_at + m * m..dense_at + m * m + 3 * m)?,
+        };
+        let dense_ok = first_dense <= ns
+            && usize::try_from(*block_start.get(first_dense)?).ok()? == dense_start
+            && dense.perm.iter().all(|&p| usize::try_from(p).is_ok_and(|p| p < m));
+        if !dense_ok {
+            return None;
+        }
         Some(Self {
             n,
             ns,
@@ -532,6 +637,9 @@ impl<'a> FactorView<'a> {
             l_off,
             dinv,
             l_val,
+            first_dense,
+            dense_start,
+            dense,
         })
     }
 
@@ -542,13 +650,14 @@ impl<'a> FactorView<'a> {
             return None;
         }
         let get = |i: usize| usize::try_from(header[i]).ok();
-        let (n, ns, nnzb, nval) = (get(1)?, get(2)?, get(3)?, get(4)?);
-        let ints = HEADER
-            .checked_add(ns.checked_add(1)?.checked_mul(3)?)?
-            .checked_add(n)?
-            .checked_add(nnzb)?;
-        let reals = ns.checked_mul(3)?.checked_add(nval)?;
-        Some((ints, reals))
+        let (n, ns, nnzb, nval, m) = (get(1)?, get(2)?, get(3)?, get(4)?, get(6)?);
+        // Sizes are below i32::MAX each (checked when the factor was written), so the sums
+        // cannot overflow a 64-bit usize; a corrupt header is refused by its size.
+        let big = i32::MAX as usize;
+        if n > big || ns > big || nnzb > big || nval > big || m > n {
+            return None;
+        }
+        Some(layout_len(n, ns, nnzb, nval, m))
     }
 
     /// The order of the matrix.
@@ -586,8 +695,8 @@ impl<'a> FactorView<'a> {
                 off += bt * bs;
             }
         }
-        // Diagonal: z_s = D_s⁻¹ z_s.
-        for s in 0..self.ns {
+        // Diagonal: z_s = D_s⁻¹ z_s, then the dense block solved whole.
+        for s in 0..self.first_dense {
             let ps = u(self.block_start[s]);
             let d = &self.dinv[3 * s..3 * s + 3];
             if size(s) == 1 {
@@ -597,6 +706,10 @@ impl<'a> FactorView<'a> {
                 z[ps] = d[0] * a + d[1] * b;
                 z[ps + 1] = d[1] * a + d[2] * b;
             }
+        }
+        if self.dense_start < n {
+            let mut w = vec![0.0; n - self.dense_start];
+            self.dense.solve(&mut z[self.dense_start..], &mut w);
         }
         // Backward: z_s -= Σ_t L_tsᵀ z_t.
         for s in (0..self.ns).rev() {

@@ -23,6 +23,7 @@
 //! next matrix, which is almost always alike. A pivot that is still zero once delayed means
 //! the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
+mod dense;
 pub mod factor;
 pub mod ma27;
 mod matrix;
@@ -54,6 +55,9 @@ const MAX_DELAYED: usize = 16;
 /// iterations and optimum). Ipopt's iterative refinement judges the solves, and when they
 /// are not accurate enough it raises `CNTL(1)`, and then the rows are delayed.
 const MAX_GROWN_ACCEPTED_DELAYS: usize = 16;
+/// The largest matrix factorized as one dense block when the sparse attempts run out
+/// (2000² reals are 32 MB; a KKT matrix of ours never comes near: at most a few delays).
+const DENSE_FALLBACK: usize = 2000;
 /// Ipopt's `ma27_pivtol` default, the threshold of its first try at every matrix.
 const FIRST_PIVOT_TOLERANCE: f64 = 1e-8;
 
@@ -270,16 +274,17 @@ pub fn factorize_within(
                 ordering::order(matrix, &partner, forced, ordering.delayed.clone()).delay(&paired);
         }
     }
+    // Out of attempts: the factor with growth if there was one, else every row in the
+    // dense block, whose pivots are chosen by their values (singular only if the matrix is).
     match kept {
-        Some(o) => {
-            *ordering = o;
-            let analysis = factor::Analysis::new(matrix, ordering);
-            let (ints, reals) = analysis.factor_len();
-            let Some((int_room, real_room)) = storage.room(ints, reals) else {
-                return Err(FactorError::TooSmall { ints, reals });
-            };
-            analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room)
-        }
-        None => Err(FactorError::Singular { rank: 0 }),
+        Some(o) => *ordering = o,
+        None if n <= DENSE_FALLBACK => *ordering = ordering.delay(&(0..n).collect::<Vec<_>>()),
+        None => return Err(FactorError::Singular { rank: 0 }),
     }
+    let analysis = factor::Analysis::new(matrix, ordering);
+    let (ints, reals) = analysis.factor_len();
+    let Some((int_room, real_room)) = storage.room(ints, reals) else {
+        return Err(FactorError::TooSmall { ints, reals });
+    };
+    analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room)
 }

@@ -92,7 +92,7 @@ fn negatives(a: &DMatrix<f64>) -> (usize, f64) {
 #[test]
 fn random_kkt_matrices_solve_with_the_dense_inertia() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-    let mut checked = 0;
+    let (mut checked, mut near_singular) = (0, 0);
     for (nv, nc) in [
         (3, 1),
         (6, 2),
@@ -108,37 +108,33 @@ fn random_kkt_matrices_solve_with_the_dense_inertia() {
                 let a = dense(n, &triplets);
                 let (neg, smallest) = negatives(&a);
                 let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
-                // Ipopt's first threshold, and the one its first `IncreaseQuality` gives.
-                let mut loose_order = linear_solver::pattern_ordering(&matrix);
-                if let Ok(loose) = linear_solver::factorize(&matrix, &mut loose_order, 1e-8) {
-                    assert_eq!(
-                        loose.view().negative_eigenvalues(),
-                        neg,
-                        "{nv}+{nc}, δ {delta}, 1e-8"
-                    );
+                // Only a matrix singular to working precision may fail; the others must give
+                // their inertia and a small residual at Ipopt's first threshold and at the
+                // one its first `IncreaseQuality` gives.
+                if smallest < 1e-9 * a.amax() {
+                    near_singular += 1;
+                    continue;
                 }
                 let mut ordering = linear_solver::pattern_ordering(&matrix);
-                let factor = match linear_solver::factorize(&matrix, &mut ordering, 1e-6) {
-                    Ok(f) => f,
-                    Err(e) => {
-                        // Only a matrix that is singular to working precision may fail.
-                        assert!(
-                            smallest < 1e-9 * a.amax(),
-                            "{nv}+{nc}, δ {delta}: {e:?}, smallest |λ| {smallest}"
-                        );
-                        continue;
-                    }
-                };
-                assert_eq!(
-                    factor.view().negative_eigenvalues(),
-                    neg,
-                    "{nv}+{nc}, δ {delta}"
-                );
-                let b: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
-                let mut x = b.clone();
-                factor.view().solve(&mut x, &mut vec![0.0; n]);
-                let res = residual(&a, &x, &b);
-                assert!(res <= 1e-10, "{nv}+{nc}, δ {delta}: residual {res:e}");
+                for tolerance in [1e-8, 1e-6] {
+                    let mut order = linear_solver::pattern_ordering(&matrix);
+                    let factor = linear_solver::factorize(&matrix, &mut order, tolerance)
+                        .unwrap_or_else(|e| {
+                            panic!("{nv}+{nc}, δ {delta}, {tolerance}: {e:?}, |λ| ≥ {smallest}")
+                        });
+                    assert_eq!(
+                        factor.view().negative_eigenvalues(),
+                        neg,
+                        "{nv}+{nc}, δ {delta}, {tolerance}"
+                    );
+                    let b: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+                    let mut x = b.clone();
+                    factor.view().solve(&mut x, &mut vec![0.0; n]);
+                    let res = residual(&a, &x, &b);
+                    let bound = if tolerance == 1e-8 { 1e-8 } else { 1e-10 };
+                    assert!(res <= bound, "{nv}+{nc}, δ {delta}, {tolerance}: residual {res:e}");
+                    ordering = order;
+                }
                 if delta == 0.0 {
                     assert!(
                         ordering.pair_start.iter().any(|p| *p),
@@ -150,6 +146,86 @@ fn random_kkt_matrices_solve_with_the_dense_inertia() {
         }
     }
     assert!(checked >= 80, "{checked} matrices checked");
+    assert!(near_singular <= checked / 10, "{near_singular} near-singular");
+}
+
+/// A random symmetric integer matrix of order `n`, entries in `-2..=2`; with `kkt`, its last
+/// `n/3` rows have a zero diagonal block (a KKT matrix's constraint rows, `δ = 0`).
+fn integer_matrix(rng: &mut Rng, n: usize, kkt: bool) -> Vec<(usize, usize, f64)> {
+    let constraints = if kkt { n / 3 } else { 0 };
+    let mut triplets = Vec::new();
+    for i in 0..n {
+        for j in 0..=i {
+            let zero_block = i >= n - constraints && j >= n - constraints;
+            let v = rng.below(5) as f64 - 2.0;
+            if v != 0.0 && !zero_block && rng.below(3) > 0 {
+                triplets.push((i, j, v));
+            }
+        }
+    }
+    triplets
+}
+
+#[test]
+fn nonsingular_integer_matrices_are_never_called_singular() {
+    // Exact cancellation everywhere: integer entries make zero pivots exactly zero, in any
+    // order, in the sparse part and among the delayed rows alike. det ≠ 0 is exact here
+    // (|det| ≥ 1 for a nonsingular integer matrix).
+    let mut rng = Rng(0xD1CE);
+    let mut checked = 0;
+    for n in 2..=9 {
+        for kkt in [false, true] {
+            for _ in 0..800 {
+                let triplets = integer_matrix(&mut rng, n, kkt);
+                let a = dense(n, &triplets);
+                if a.determinant().abs() < 0.5 {
+                    continue;
+                }
+                let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+                for tolerance in [1e-8, 1e-6, 1e-2, 0.5] {
+                    let mut ordering = linear_solver::pattern_ordering(&matrix);
+                    let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance)
+                        .unwrap_or_else(|e| panic!("{e:?} at {tolerance} for {a}"));
+                    assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0, "{a}");
+                    let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+                    let mut x = b.clone();
+                    factor.view().solve(&mut x, &mut vec![0.0; n]);
+                    let res = residual(&a, &x, &b);
+                    assert!(res <= 1e-9, "residual {res:e} at {tolerance} for {a}");
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 8000, "{checked} matrices");
+}
+
+#[test]
+fn a_six_by_six_integer_matrix_once_called_singular_is_solved() {
+    // Found by the test above: the solver before pivoting among its delayed rows called
+    // this one singular at Ipopt's threshold (392 of 10137 such matrices, at some threshold).
+    let triplets = [
+        (1, 1, 2.0),
+        (2, 1, 2.0),
+        (3, 0, 2.0),
+        (3, 3, 2.0),
+        (4, 1, 2.0),
+        (4, 3, -1.0),
+        (5, 0, -1.0),
+        (5, 3, -1.0),
+    ];
+    let a = dense(6, &triplets);
+    assert!(a.determinant().abs() > 0.5, "nonsingular: det {}", a.determinant());
+    let matrix = SymmetricMatrix::from_triplets(6, triplets.iter().copied());
+    for tolerance in [1e-8, 1e-6, 1e-4, 0.5] {
+        let mut ordering = linear_solver::pattern_ordering(&matrix);
+        let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance).unwrap();
+        assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+        let b = [1.0, -2.0, 3.0, -4.0, 5.0, -6.0];
+        let mut x = b;
+        factor.view().solve(&mut x, &mut [0.0; 6]);
+        assert!(residual(&a, &x, &b) < 1e-13, "{x:?}");
+    }
 }
 
 #[test]
