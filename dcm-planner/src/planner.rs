@@ -289,6 +289,7 @@ impl Planner {
                 dcm_init,
                 omega_init,
                 plan.initial_dcm_velocity(),
+                matches!(regions[0], SupportRegion::Planar { .. }),
             )),
             Start::Measured { dcm, omega, .. } => Box::new(MeasuredStart::new(layout, dcm, omega)),
         };

@@ -238,11 +238,19 @@ fn dynamics_defects_match_dual_numbers() {
 
 #[test]
 fn start_end_and_frequency_sets_match_dual_numbers() {
-    check_constraint_set(
-        &InitialConditions::new(LAYOUT, [0.1, 0.0, 0.53], 4.3, [0.1, -0.2, 0.05]),
-        LAYOUT,
-        4,
-    );
+    for planar_start in [false, true] {
+        check_constraint_set(
+            &InitialConditions::new(
+                LAYOUT,
+                [0.1, 0.0, 0.53],
+                4.3,
+                [0.1, -0.2, 0.05],
+                planar_start,
+            ),
+            LAYOUT,
+            4,
+        );
+    }
     check_constraint_set(&TerminalRest::new(LAYOUT, 4.3), LAYOUT, 5);
     check_constraint_set(
         &MeasuredStart::new(LAYOUT, [0.1, 0.02, 0.55], 4.2),
@@ -307,7 +315,13 @@ fn the_assembled_nlp_matches_dual_numbers() {
         let dcm0 = plan.initial_dcm().unwrap();
         let omega0 = plan.initial_omega();
         let sets = (
-            InitialConditions::new(layout, dcm0, omega0, plan.initial_dcm_velocity()),
+            InitialConditions::new(
+                layout,
+                dcm0,
+                omega0,
+                plan.initial_dcm_velocity(),
+                matches!(t.regions[0], SupportRegion::Planar { .. }),
+            ),
             DynamicsDefect::new(layout, t.grid.step, integrator),
             PendulumFrequency::new(layout, 1e-3),
             ContactSupport::new(layout, plan.gravity, &t.regions),

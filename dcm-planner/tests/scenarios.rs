@@ -307,3 +307,50 @@ fn the_optimum_does_not_depend_on_the_initial_guess() {
     assert!((a - b).abs() <= 1e-6 * a.abs(), "{a} vs {b}");
     assert!(from_rest.report.iterations >= from_reference.report.iterations);
 }
+
+/// The smallest and largest pivots of the Cholesky factor of `J Jᵀ`, for the equality rows'
+/// Jacobian `J` at the NLP's starting point (their ratio is about `σ_min/σ_max` of `J`;
+/// `None` when `J Jᵀ` is not even numerically positive definite).
+fn equality_jacobian_pivots(plan: &Plan) -> (Option<(f64, f64)>, usize) {
+    let mut t = Planner::default().transcribe(plan).unwrap();
+    let (n, m) = (t.nlp.num_variables(), t.nlp.num_constraints());
+    let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
+    t.nlp.constraint_bounds(&mut gl, &mut gu);
+    let mut x = vec![0.0; n];
+    t.nlp.initial_point(&mut x);
+    let structure = t.nlp.jacobian_structure();
+    let mut values = vec![0.0; structure.len()];
+    t.nlp.jacobian_values(&x, &mut values).unwrap();
+    let rows: Vec<usize> = (0..m).filter(|&r| gl[r] == gu[r]).collect();
+    let mut row_of = vec![usize::MAX; m];
+    for (i, &r) in rows.iter().enumerate() {
+        row_of[r] = i;
+    }
+    let mut j = nalgebra::DMatrix::<f64>::zeros(rows.len(), n);
+    for (&(r, c), v) in structure.iter().zip(&values) {
+        if row_of[r] != usize::MAX {
+            j[(row_of[r], c)] += v;
+        }
+    }
+    let gram = &j * j.transpose();
+    let pivots = nalgebra::Cholesky::new(gram).map(|c| {
+        let d = c.l_dirty().diagonal();
+        (d.min(), d.max())
+    });
+    (pivots, rows.len())
+}
+
+#[test]
+fn every_bundled_plan_has_equality_constraints_of_full_row_rank() {
+    // §1's start fixes r₀z twice over a planar first support (the initial DCM velocity's z
+    // row and e_z = h); the NLP keeps one, or every KKT matrix of the plan is singular.
+    let mut plans = scenarios::all_feasible();
+    plans.push(("unstoppable_push", scenarios::unstoppable_push()));
+    for (name, plan) in plans {
+        let (pivots, rows) = equality_jacobian_pivots(&plan);
+        assert!(
+            pivots.is_some_and(|(smallest, largest)| smallest > 1e-7 * largest),
+            "{name}: {rows} equality rows, Cholesky pivots of J Jᵀ {pivots:?}"
+        );
+    }
+}

@@ -250,7 +250,10 @@ mod tests {
 
     #[test]
     fn singular_blocks_are_singular() {
-        assert_eq!(run(2, &[1.0, 1.0, 1.0, 1.0]).unwrap_err(), Singular { rank: 1 });
+        assert_eq!(
+            run(2, &[1.0, 1.0, 1.0, 1.0]).unwrap_err(),
+            Singular { rank: 1 }
+        );
         assert_eq!(run(2, &[0.0; 4]).unwrap_err(), Singular { rank: 0 });
     }
 }

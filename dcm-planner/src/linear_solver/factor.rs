@@ -12,8 +12,8 @@
 //! its own analysis forms, so a zero pivot that the ordering puts at a supernode boundary is
 //! neither paired nor delayed. Ipopt needs the exact inertia and an honest "singular".
 
-use super::matrix::SymmetricMatrix;
 use super::dense;
+use super::matrix::SymmetricMatrix;
 use super::ordering::Ordering;
 
 /// Marks an integer array written by [`Analysis::factorize_into`].
@@ -622,7 +622,10 @@ impl<'a> FactorView<'a> {
         };
         let dense_ok = first_dense <= ns
             && usize::try_from(*block_start.get(first_dense)?).ok()? == dense_start
-            && dense.perm.iter().all(|&p| usize::try_from(p).is_ok_and(|p| p < m));
+            && dense
+                .perm
+                .iter()
+                .all(|&p| usize::try_from(p).is_ok_and(|p| p < m));
         if !dense_ok {
             return None;
         }

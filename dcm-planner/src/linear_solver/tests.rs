@@ -132,7 +132,10 @@ fn random_kkt_matrices_solve_with_the_dense_inertia() {
                     factor.view().solve(&mut x, &mut vec![0.0; n]);
                     let res = residual(&a, &x, &b);
                     let bound = if tolerance == 1e-8 { 1e-8 } else { 1e-10 };
-                    assert!(res <= bound, "{nv}+{nc}, δ {delta}, {tolerance}: residual {res:e}");
+                    assert!(
+                        res <= bound,
+                        "{nv}+{nc}, δ {delta}, {tolerance}: residual {res:e}"
+                    );
                     ordering = order;
                 }
                 if delta == 0.0 {
@@ -146,7 +149,10 @@ fn random_kkt_matrices_solve_with_the_dense_inertia() {
         }
     }
     assert!(checked >= 80, "{checked} matrices checked");
-    assert!(near_singular <= checked / 10, "{near_singular} near-singular");
+    assert!(
+        near_singular <= checked / 10,
+        "{near_singular} near-singular"
+    );
 }
 
 /// A random symmetric integer matrix of order `n`, entries in `-2..=2`; with `kkt`, its last
@@ -215,7 +221,11 @@ fn a_six_by_six_integer_matrix_once_called_singular_is_solved() {
         (5, 3, -1.0),
     ];
     let a = dense(6, &triplets);
-    assert!(a.determinant().abs() > 0.5, "nonsingular: det {}", a.determinant());
+    assert!(
+        a.determinant().abs() > 0.5,
+        "nonsingular: det {}",
+        a.determinant()
+    );
     let matrix = SymmetricMatrix::from_triplets(6, triplets.iter().copied());
     for tolerance in [1e-8, 1e-6, 1e-4, 0.5] {
         let mut ordering = linear_solver::pattern_ordering(&matrix);

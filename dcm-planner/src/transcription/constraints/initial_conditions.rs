@@ -1,24 +1,41 @@
 //! The start: `ξ₀ = ξ_init`, `ω₀ = ω_init`, `u₀ = 0`, `(ω₀ − u₀/ω₀)(ξ₀ − r₀) = ξ̇_init`.
+//!
+//! When interval 0's support is planar at height `h`, its `e_z = h` already fixes `r₀z`
+//! (`r₀z = h + g/ω₀²` with `u₀ = 0`), and so does the z row of the initial DCM velocity: two
+//! rows for one unknown make the equality Jacobian rank-deficient (every KKT matrix of the
+//! plan singular until Ipopt perturbs it). The z row is then left out; validation has already
+//! refused a velocity that disagrees with the support (spec §8, amendments).
 
 use crate::transcription::{ConstraintSet, DcmGain, RowLayout, Scalar, VariableLayout};
 
-/// Eight rows fixing the initial state and the initial DCM velocity.
+/// Eight rows fixing the initial state and the initial DCM velocity (seven when the start's
+/// support fixes the vertical one, see the module doc).
 #[derive(Debug, Clone)]
 pub struct InitialConditions {
     layout: VariableLayout,
     dcm: [f64; 3],
     omega: f64,
     dcm_velocity: [f64; 3],
+    /// The velocity's rows: 3, or 2 without the vertical one.
+    velocity_rows: usize,
 }
 
 impl InitialConditions {
-    /// The start at `dcm`, `omega`, with DCM velocity `dcm_velocity`.
-    pub fn new(layout: VariableLayout, dcm: [f64; 3], omega: f64, dcm_velocity: [f64; 3]) -> Self {
+    /// The start at `dcm`, `omega`, with DCM velocity `dcm_velocity`; `planar_start` when
+    /// interval 0's support is planar (its `e_z = h` then fixes the vertical velocity).
+    pub fn new(
+        layout: VariableLayout,
+        dcm: [f64; 3],
+        omega: f64,
+        dcm_velocity: [f64; 3],
+        planar_start: bool,
+    ) -> Self {
         Self {
             layout,
             dcm,
             omega,
             dcm_velocity,
+            velocity_rows: if planar_start { 2 } else { 3 },
         }
     }
 }
@@ -28,7 +45,7 @@ impl ConstraintSet for InitialConditions {
         "initial conditions"
     }
     fn rows(&self) -> usize {
-        8
+        5 + self.velocity_rows
     }
     fn row_layout(&self) -> RowLayout {
         RowLayout::Start
@@ -44,8 +61,9 @@ impl ConstraintSet for InitialConditions {
             self.dcm_velocity[1],
             self.dcm_velocity[2],
         ];
-        lower.copy_from_slice(&target);
-        upper.copy_from_slice(&target);
+        let target = &target[..self.rows()];
+        lower.copy_from_slice(target);
+        upper.copy_from_slice(target);
     }
     fn model<D: Scalar>(&self, x: &[D], g: &mut [D]) {
         let l = &self.layout;
@@ -53,6 +71,8 @@ impl ConstraintSet for InitialConditions {
         let a = DcmGain::model(x[w], x[u]);
         for i in 0..3 {
             g[i] = x[xi + i];
+        }
+        for i in 0..self.velocity_rows {
             g[5 + i] = a * (x[xi + i] - x[r + i]);
         }
         g[3] = x[w];
@@ -65,7 +85,7 @@ impl ConstraintSet for InitialConditions {
         let l = &self.layout;
         let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
         let mut s = vec![(0, xi), (1, xi + 1), (2, xi + 2), (3, w), (4, u)];
-        for i in 0..3 {
+        for i in 0..self.velocity_rows {
             s.extend([(5 + i, xi + i), (5 + i, w), (5 + i, r + i), (5 + i, u)]);
         }
         s
@@ -74,7 +94,7 @@ impl ConstraintSet for InitialConditions {
         let l = &self.layout;
         let a = DcmGain::at(x[l.omega(0)], x[l.omega_dot(0)]);
         v[..5].fill(1.0);
-        for i in 0..3 {
+        for i in 0..self.velocity_rows {
             let d = x[l.dcm(0) + i] - x[l.vrp(0) + i];
             v[5 + 4 * i..9 + 4 * i].copy_from_slice(&[a.value, a.d_omega * d, -a.value, a.d_u * d]);
         }
@@ -83,7 +103,7 @@ impl ConstraintSet for InitialConditions {
         let l = &self.layout;
         let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
         let mut s = Vec::new();
-        for i in 0..3 {
+        for i in 0..self.velocity_rows {
             s.extend([(w, xi + i), (u, xi + i), (r + i, w), (u, r + i)]);
         }
         s.extend([(w, w), (u, w)]);
@@ -93,7 +113,7 @@ impl ConstraintSet for InitialConditions {
         let l = &self.layout;
         let a = DcmGain::at(x[l.omega(0)], x[l.omega_dot(0)]);
         let (mut ww, mut wu) = (0.0, 0.0);
-        for i in 0..3 {
+        for i in 0..self.velocity_rows {
             let lam = lambda[5 + i];
             let d = x[l.dcm(0) + i] - x[l.vrp(0) + i];
             v[4 * i..4 * i + 4].copy_from_slice(&[
@@ -105,7 +125,8 @@ impl ConstraintSet for InitialConditions {
             ww += lam * d * a.d_omega_omega;
             wu += lam * d * a.d_omega_u;
         }
-        v[12] = ww;
-        v[13] = wu;
+        let at = 4 * self.velocity_rows;
+        v[at] = ww;
+        v[at + 1] = wu;
     }
 }
