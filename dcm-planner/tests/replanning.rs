@@ -116,9 +116,10 @@ fn multipliers_follow_their_sets_rows() {
         .nlp
         .shifted_multipliers(&paper.nlp, &lambda, 0)
         .unwrap();
-    // The start's 8 rows have no counterpart; every other row keeps its multiplier.
-    assert!(moved[..8].iter().all(|v| *v == 0.0));
-    assert_eq!(moved[8..], lambda[8..]);
+    // The start's 7 rows (a planar first support: no vertical DCM velocity row) have no
+    // counterpart; every other row keeps its multiplier.
+    assert!(moved[..7].iter().all(|v| *v == 0.0));
+    assert_eq!(moved[7..], lambda[7..]);
     // A shift the interval rows cannot follow, or other sets, are refused.
     assert!(
         again
