@@ -230,11 +230,13 @@ impl Commit {
             .collect()
     }
 
-    /// Puts every output in place: renames first (they cannot half-happen), then direct
-    /// writes. On a failure, the message says which outputs were written and which not.
+    /// Puts every output in place: direct writes first (a device or FIFO can refuse bytes:
+    /// a full disk, `/dev/full`, a closed reader), then renames, which in one folder cannot
+    /// half-happen; so a failed write leaves every file output as it was. On a failure, the
+    /// message says which outputs were written and which not.
     pub fn commit(self) -> Result<(), String> {
         let mut ready = self.ready;
-        ready.sort_by_key(|(_, r)| matches!(r, Ready::Direct(_)));
+        ready.sort_by_key(|(_, r)| !matches!(r, Ready::Direct(_)));
         let mut done: Vec<String> = Vec::new();
         let mut iter = ready.into_iter();
         while let Some((output, r)) = iter.next() {

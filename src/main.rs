@@ -47,7 +47,7 @@ struct SimulateArgs {
     plot: Option<PathBuf>,
     /// A push `T:VX,VY,VZ`: adds (VX, VY, VZ) m/s to the CoM velocity at the first control
     /// instant at or after T s. Repeatable.
-    #[arg(long, value_name = "T:VX,VY,VZ", value_parser = parse_push)]
+    #[arg(long, value_name = "T:VX,VY,VZ", value_parser = parse_push, allow_hyphen_values = true)]
     push: Vec<dcm_planner::simulation::Push>,
     /// Track the first plan to the end instead of replanning at every node.
     #[arg(long)]
@@ -55,12 +55,16 @@ struct SimulateArgs {
     /// Overrides the plan's integrator (the plans the robot tracks).
     #[arg(long, value_enum)]
     integrator: Option<IntegratorArg>,
-    /// Control rate, Hz.
-    #[arg(long, default_value_t = 1000.0, value_name = "HZ", value_parser = parse_rate)]
+    /// Control rate, Hz: at least two control instants per interval, at most 10⁷ rows.
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ", value_parser = parse_rate, allow_hyphen_values = true)]
     control_rate: f64,
     /// Time simulated after the plan's end, s.
-    #[arg(long, default_value_t = 2.0, value_name = "SECONDS", value_parser = parse_settle)]
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS", value_parser = parse_settle, allow_hyphen_values = true)]
     settle: f64,
+    /// Wall-time limit of every replan, s (default: the plan's sampling time): a replan past
+    /// it fails, is counted, and the plan in force stays.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
+    replan_time_limit: Option<f64>,
     /// The sparse linear solver under Ipopt.
     #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
     linear_solver: LinearSolverArg,
@@ -123,10 +127,10 @@ struct PlanArgs {
     print_level: i32,
     /// Writes the CSV at this rate (Hz), `t = t₀ + j/HZ`, instead of at the nodes: the
     /// trajectory's own model between nodes, inputs held.
-    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    #[arg(long, value_name = "HZ", value_parser = parse_rate, allow_hyphen_values = true)]
     rate: Option<f64>,
     /// Wall-time limit for the plan, in seconds: a plan not solved by then exits 1.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     time_limit: Option<f64>,
     /// Cap on the number of nodes; longer horizons are rejected as mistakes.
     #[arg(long, default_value_t = DEFAULT_MAX_NODES)]
@@ -154,6 +158,9 @@ fn parse_rate(text: &str) -> Result<f64, String> {
         _ => Err(format!("expected a rate in Hz > 0, got `{text}`")),
     }
 }
+
+/// Rows of a simulation kept for its plot (besides every replan).
+const PLOT_ROWS: f64 = 20_000.0;
 
 /// Rows a `--rate` CSV may have: beyond, the rate (or the horizon) is taken as a mistake.
 const MAX_RATE_ROWS: f64 = 1e7;
@@ -443,23 +450,122 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         settle: args.settle,
         replan: !args.no_replan,
         pushes: args.push.clone(),
+        replan_time_limit: args
+            .replan_time_limit
+            .map(std::time::Duration::from_secs_f64),
     };
-    let sim = dcm_planner::simulation::simulate(Planner::new(settings), &plan, &sim_settings)
-        .map_err(|e| match e {
-            PlanError::Invalid(v) => {
-                usage(format!("{plan_name}: field `{}`: {}", v.field, v.message))
-            }
-            other => Failure {
-                code: 1,
-                message: format!("{plan_name}: no first plan: {other}"),
-            },
-        })?;
-    let csv = output::simulation_csv(&sim).map_err(|e| Failure {
+    // Bad flag values are exit 2 naming the flag, before anything is planned.
+    if plan.grid().is_some()
+        && let Err(e) = sim_settings.validate(&plan)
+    {
+        let flag = match e.field.as_str() {
+            "control_rate" => "--control-rate",
+            "settle" => "--settle",
+            "pushes" => "--push",
+            "replan_time_limit" => "--replan-time-limit",
+            other => other,
+        };
+        return Err(usage(format!("{flag}: {}", e.message)));
+    }
+    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+    let mut commit = files::Commit::default();
+    // The CSV is streamed as the simulation runs: into a staged file committed with the
+    // other outputs, straight into a FIFO or device, or to standard output.
+    let (sink, staged): (Box<dyn Write>, _) = match find("output") {
+        Some(o) => {
+            let (path, staged) = o.staging_path().map_err(usage)?;
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(staged.is_some())
+                .open(&path)
+                .map_err(|e| usage(format!("output {}: {e}", o.given.display())))?;
+            (Box::new(std::io::BufWriter::new(file)), staged)
+        }
+        None => (
+            Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+            None,
+        ),
+    };
+    let mut writer = output::SimulationCsvWriter::new(sink).map_err(|e| Failure {
         code: 1,
         message: format!("{plan_name}: {e}"),
     })?;
-    let mut commit = files::Commit::default();
-    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+    let mut write_error: Option<output::CsvError> = None;
+    // The plot gets every replan and push instant and at most ~20 000 rows in all.
+    let grid = plan.grid();
+    let expected_rows = grid.map_or(1.0, |g| (g.end - g.start + args.settle) * args.control_rate);
+    let stride = (expected_rows / PLOT_ROWS).ceil().max(1.0) as usize;
+    let mut plotted = Vec::new();
+    let mut last_row: Option<dcm_planner::simulation::SimulationRow> = None;
+    let mut index = 0usize;
+    let result = dcm_planner::simulation::simulate_streaming(
+        Planner::new(settings),
+        &plan,
+        &sim_settings,
+        |row| {
+            if args.plot.is_some() {
+                if index % stride == 0 || row.replan {
+                    plotted.push(row.clone());
+                } else {
+                    last_row = Some(row.clone());
+                }
+            }
+            index += 1;
+            match writer.row(row) {
+                Ok(()) => std::ops::ControlFlow::Continue(()),
+                Err(e) => {
+                    write_error = Some(e);
+                    std::ops::ControlFlow::Break(())
+                }
+            }
+        },
+    );
+    let mut sim = result.map_err(|e| match e {
+        PlanError::Invalid(v) => usage(format!("{plan_name}: field `{}`: {}", v.field, v.message)),
+        other => Failure {
+            code: 1,
+            message: format!("{plan_name}: no first plan: {other}"),
+        },
+    })?;
+    let rows = writer.rows;
+    let to = find("output").map_or("standard output".to_string(), |o| {
+        format!("output {}", o.given.display())
+    });
+    let written = match write_error {
+        Some(e) => Err(e),
+        None => writer
+            .finish()
+            .and_then(|mut w| w.flush().map_err(|e| csv::Error::from(e).into())),
+    };
+    if let Err(e) = written {
+        let mut message = format!(
+            "{to}: {e}; the simulation CSV stopped after {rows} of its rows and is incomplete"
+        );
+        if find("output").is_some() {
+            message = format!("{to}: {e}; the simulation CSV was not written");
+        }
+        let others = [find("summary"), find("plot")];
+        let names: Vec<String> = others
+            .iter()
+            .flatten()
+            .map(|o| format!("{} {}", o.what, o.given.display()))
+            .collect();
+        if !names.is_empty() {
+            message.push_str(&format!(", nor {}", names.join(", ")));
+        }
+        return Err(Failure { code: 1, message });
+    }
+    if let Some(o) = find("output") {
+        commit.adopt(o, staged);
+    }
+    // The last row too, where the run ended (a fall), if the stride skipped it.
+    if let Some(last) = last_row
+        && plotted.last().is_none_or(|p| p.t != last.t)
+    {
+        plotted.push(last);
+    }
+    sim.rows = plotted;
     if let Some(o) = find("summary") {
         commit
             .stage(o, output::simulation_summary(&sim, &plan_name))
@@ -472,7 +578,9 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         })?;
         commit.stage(o, svg.into_bytes()).map_err(usage)?;
     }
-    deliver(commit, find("output"), csv)?;
+    commit
+        .commit()
+        .map_err(|message| Failure { code: 1, message })?;
     if !args.quiet {
         eprintln!(
             "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {:.4} m, {:.1} s simulated in {:.2} s",
@@ -484,10 +592,10 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             sim.wall_time.as_secs_f64()
         );
     }
-    if sim.fell {
+    if let Some(at) = sim.fell_at {
         return Err(Failure {
             code: 3,
-            message: format!("{plan_name}: the robot fell"),
+            message: format!("{plan_name}: the robot fell at {at} s"),
         });
     }
     Ok(())

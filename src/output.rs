@@ -1,5 +1,6 @@
 //! The trajectory CSV (spec §3) and the JSON summary.
 
+use dcm_planner::simulation::SimulationRow;
 use dcm_planner::{Trajectory, TrajectoryNode};
 
 /// The CSV's columns, in the spec's order.
@@ -87,13 +88,7 @@ fn table(
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(columns)?;
     for (numbers, texts) in rows {
-        if let Some((column, value)) = columns.iter().zip(&numbers).find(|(_, v)| !v.is_finite()) {
-            return Err(CsvError::NotFinite {
-                column,
-                t: numbers[0],
-                value: *value,
-            });
-        }
+        check_finite(columns, &numbers)?;
         let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
         w.write_record(&row)?;
     }
@@ -157,24 +152,67 @@ pub const SIMULATION_COLUMNS: [&str; 21] = [
     "replan",
 ];
 
+/// A simulation row's numbers and text cells, in [`SIMULATION_COLUMNS`]' order.
+fn simulation_cells(r: &SimulationRow) -> (Vec<f64>, Vec<String>) {
+    let numbers = std::iter::once(r.t)
+        .chain(r.com.iter().copied())
+        .chain(r.com_velocity.iter().copied())
+        .chain(r.dcm.iter().copied())
+        .chain(r.dcm_ref.iter().copied())
+        .chain([r.omega, r.omega_dot])
+        .chain(r.ecmp.iter().copied())
+        .chain([r.lambda])
+        .collect();
+    let replan = if r.replan { "1" } else { "0" };
+    (numbers, vec![r.contacts.join("+"), replan.to_string()])
+}
+
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
 pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
-    table(
-        &SIMULATION_COLUMNS,
-        sim.rows.iter().map(|r| {
-            let numbers = std::iter::once(r.t)
-                .chain(r.com.iter().copied())
-                .chain(r.com_velocity.iter().copied())
-                .chain(r.dcm.iter().copied())
-                .chain(r.dcm_ref.iter().copied())
-                .chain([r.omega, r.omega_dot])
-                .chain(r.ecmp.iter().copied())
-                .chain([r.lambda])
-                .collect();
-            let replan = if r.replan { "1" } else { "0" };
-            (numbers, vec![r.contacts.join("+"), replan.to_string()])
+    table(&SIMULATION_COLUMNS, sim.rows.iter().map(simulation_cells))
+}
+
+/// The simulation CSV written row by row as the simulation runs (its memory does not grow
+/// with the rows).
+pub struct SimulationCsvWriter<W: std::io::Write> {
+    w: csv::Writer<W>,
+    /// Rows written.
+    pub rows: usize,
+}
+
+impl<W: std::io::Write> SimulationCsvWriter<W> {
+    /// Writes the header.
+    pub fn new(out: W) -> Result<Self, CsvError> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(SIMULATION_COLUMNS)?;
+        Ok(Self { w, rows: 0 })
+    }
+    /// Writes one row; refuses a NaN or infinite number.
+    pub fn row(&mut self, r: &SimulationRow) -> Result<(), CsvError> {
+        let (numbers, texts) = simulation_cells(r);
+        check_finite(&SIMULATION_COLUMNS, &numbers)?;
+        let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
+        self.w.write_record(&row)?;
+        self.rows += 1;
+        Ok(())
+    }
+    /// Flushes everything written and returns the writer.
+    pub fn finish(self) -> Result<W, CsvError> {
+        self.w
+            .into_inner()
+            .map_err(|e| CsvError::Csv(e.into_error().into()))
+    }
+}
+
+fn check_finite(columns: &[&'static str], numbers: &[f64]) -> Result<(), CsvError> {
+    match columns.iter().zip(numbers).find(|(_, v)| !v.is_finite()) {
+        Some((column, value)) => Err(CsvError::NotFinite {
+            column,
+            t: numbers[0],
+            value: *value,
         }),
-    )
+        None => Ok(()),
+    }
 }
 
 /// The simulation summary (spec §8's keys).
@@ -182,6 +220,7 @@ pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: 
     let secs = |d: Option<std::time::Duration>| d.map(|d| d.as_secs_f64());
     let value = serde_json::json!({
         "fell": sim.fell,
+        "fell_at_s": sim.fell_at,
         "replans": sim.replans,
         "replan_failures": sim.replan_failures,
         "replan_time_median_s": secs(sim.replan_time_median()),

@@ -190,13 +190,42 @@ impl Locations {
 /// Reads and validates a plan file; `max_nodes` caps the horizon.
 pub fn load(path: &Path, max_nodes: usize) -> Result<Plan, PlanFileError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| PlanFileError {
+    let bytes = std::fs::read(path).map_err(|e| PlanFileError {
         file: file.clone(),
         field: None,
         position: None,
         message: format!("cannot read the plan: {e}"),
     })?;
+    let text = utf8(bytes, &file)?;
     parse(&text, &file, max_nodes)
+}
+
+/// The plan's bytes as text, or an error at the first byte that is not UTF-8 (its offset,
+/// line and column).
+pub fn utf8(bytes: Vec<u8>, file: &str) -> Result<String, PlanFileError> {
+    String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let before = &e.as_bytes()[..offset];
+        let line = before.iter().filter(|&&b| b == b'\n').count() as u64 + 1;
+        let line_start = before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        // Columns count characters, as the YAML positions do.
+        let column = String::from_utf8_lossy(&before[line_start..])
+            .chars()
+            .count() as u64
+            + 1;
+        PlanFileError {
+            file: file.to_string(),
+            field: None,
+            position: Some((line, column)),
+            message: format!(
+                "the plan is not UTF-8 text: byte {offset} (0x{:02x}) is not valid UTF-8",
+                e.as_bytes()[offset]
+            ),
+        }
+    })
 }
 
 /// Parses and validates plan text; `file` names it in errors.

@@ -51,6 +51,15 @@ pub enum PlanError {
     /// The solver layer failed (option, panic, internal inconsistency).
     #[error(transparent)]
     Solver(SolveError),
+    /// A replan was asked for with a state or a time it cannot start from (a node outside
+    /// the plan in force, a non-finite state, `ω ≤ 0`); nothing was solved.
+    #[error("invalid replan: {0}")]
+    InvalidReplan(String),
+    /// The plan file could not be read or parsed (feature `yaml`), so that one error type
+    /// carries a caller from the file to the trajectory with `?`.
+    #[cfg(feature = "yaml")]
+    #[error(transparent)]
+    Load(#[from] crate::plan_file::PlanFileError),
 }
 
 /// Where the solve starts.
@@ -116,7 +125,7 @@ impl Default for PlannerSettings {
 
 /// What the last iterate of a failed solve shows to make the plan impossible: where its eCMP
 /// is farthest outside the support of the feet on the ground, or which end condition fails.
-fn diagnose(plan: &Plan, last: &Trajectory) -> Option<String> {
+fn diagnose(plan: &Plan, last: &Trajectory, first_node: usize) -> Option<String> {
     let check = verify(plan, last);
     const SHOWS: f64 = 1e-3;
     if check.support > SHOWS {
@@ -124,7 +133,7 @@ fn diagnose(plan: &Plan, last: &Trajectory) -> Option<String> {
         return Some(format!(
             "the eCMP cannot stay in the support: at t = {:.3} s (node {}), with {} on the ground, the last iterate has it {:.3} m outside",
             node.t,
-            check.support_node,
+            first_node + check.support_node,
             node.contacts.join("+"),
             check.support
         ));
@@ -140,7 +149,7 @@ fn diagnose(plan: &Plan, last: &Trajectory) -> Option<String> {
         return Some(format!(
             "the DCM cannot be kept over the feet: from t = {:.3} s (node {}), with {} on the ground, the last iterate's DCM misses its step by {:.3} m, diverging from the eCMP the support allows",
             node.t,
-            check.dynamics_node,
+            first_node + check.dynamics_node,
             node.contacts.join("+"),
             check.dynamics
         ));
@@ -160,6 +169,11 @@ pub(crate) struct Solve<'a> {
     pub measured: Option<([f64; 3], f64)>,
     /// The CoM at the first node.
     pub com0: [f64; 3],
+    /// The plan grid's index of the first node (0 for a plan; a replan's node), so that
+    /// messages number nodes as the plan does.
+    pub first_node: usize,
+    /// The wall-time limit of this solve, from `started`.
+    pub time_limit: Option<Duration>,
 }
 
 /// How a transcribed horizon starts.
@@ -351,6 +365,8 @@ impl Planner {
                 options: None,
                 measured: None,
                 com0,
+                first_node: 0,
+                time_limit: self.settings.time_limit,
             },
         )
         .map(|(trajectory, _)| trajectory)
@@ -370,6 +386,8 @@ impl Planner {
             options: base,
             measured,
             com0,
+            first_node,
+            time_limit,
         } = how;
         let setup_time = started.elapsed();
         let base = base.unwrap_or(&self.settings.ipopt);
@@ -379,7 +397,7 @@ impl Planner {
                 .build()
                 .map_err(|e| PlanError::Solver(e.into()))
         };
-        let deadline = self.settings.time_limit.map(|limit| started + limit);
+        let deadline = time_limit.map(|limit| started + limit);
         let solve = |solver: LinearSolver, nlp: &mut DcmNlp| {
             let options = options(solver)?;
             let mut s = Solver::new(&options);
@@ -407,7 +425,7 @@ impl Planner {
             Ok(s) => s,
             Err(SolveError::NotSolved { last, .. }) if last.timed_out => {
                 return Err(PlanError::TimeLimit {
-                    limit: self.settings.time_limit.unwrap_or_default(),
+                    limit: time_limit.unwrap_or_default(),
                     iterations: last.iterations,
                 });
             }
@@ -430,7 +448,7 @@ impl Planner {
                 return Err(PlanError::NotSolved {
                     status,
                     iterations: last.iterations,
-                    diagnosis: diagnose(plan, &last_iterate),
+                    diagnosis: diagnose(plan, &last_iterate, first_node),
                 });
             }
             Err(other) => return Err(PlanError::Solver(other)),

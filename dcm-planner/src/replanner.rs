@@ -37,6 +37,8 @@ pub struct Replanner {
     regions: Vec<SupportRegion>,
     reference: DcmReference,
     warm_options: Options,
+    /// The wall-time limit of every replan (not of the first plan).
+    time_limit: Option<Duration>,
     /// The first node of the plan in force, its NLP, solution and trajectory.
     first: usize,
     nlp: DcmNlp,
@@ -56,6 +58,8 @@ impl Replanner {
             options: None,
             measured: None,
             com0,
+            first_node: 0,
+            time_limit: planner.settings().time_limit,
         };
         let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
         // A warm start sits near the solution: the barrier at its final size (Ipopt stops at
@@ -85,6 +89,7 @@ impl Replanner {
             planner,
             plan,
             warm_options,
+            time_limit: None,
             first: 0,
             nlp: t.nlp,
             solution,
@@ -107,10 +112,35 @@ impl Replanner {
         self.first
     }
 
+    /// The wall-time limit of every replan from now on (`None`: no limit; the first plan is
+    /// not bound by it). A replan past it fails with [`PlanError::TimeLimit`] within one
+    /// Ipopt iteration, and the plan in force stays.
+    pub fn set_time_limit(&mut self, limit: Option<Duration>) {
+        self.time_limit = limit;
+    }
+
     /// Replans at node `k` (`first < k ≤ N − 2` of the plan in force) from the measured
     /// `dcm` and the current `omega`, warm-started; the new plan is held only if it is found.
+    /// The new plan's CoM starts where the plan in force has it at node `k` (with the CoM
+    /// measured, use [`Replanner::replan_from`]).
     pub fn replan(&mut self, k: usize, dcm: Vector3<f64>, omega: f64) -> Result<Replan, PlanError> {
         self.replan_with(k, dcm, omega, true)
+    }
+
+    /// Replans at node `k` from the measured CoM `com` and CoM velocity `com_velocity` and
+    /// the current `omega` (spec §8): the measured DCM is `com + com_velocity/omega`, and the
+    /// new plan's first node carries `com` and `com_velocity` (its CoM is integrated from
+    /// there).
+    pub fn replan_from(
+        &mut self,
+        k: usize,
+        com: Vector3<f64>,
+        com_velocity: Vector3<f64>,
+        omega: f64,
+    ) -> Result<Replan, PlanError> {
+        check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
+        let dcm = com + com_velocity / omega;
+        self.replan_inner(k, dcm, omega, true, Some(com.into()))
     }
 
     /// [`Replanner::replan`], warm or cold (the plan's own initial guess, for comparison).
@@ -121,16 +151,26 @@ impl Replanner {
         omega: f64,
         warm: bool,
     ) -> Result<Replan, PlanError> {
+        check_state(&[("dcm", dcm)], omega)?;
+        self.replan_inner(k, dcm, omega, warm, None)
+    }
+
+    fn replan_inner(
+        &mut self,
+        k: usize,
+        dcm: Vector3<f64>,
+        omega: f64,
+        warm: bool,
+        com: Option<[f64; 3]>,
+    ) -> Result<Replan, PlanError> {
         let started = Instant::now();
         let n = self.grid.intervals;
         if k <= self.first || k + 2 > n {
-            return Err(PlanError::Invalid(crate::plan::ValidationError {
-                field: "replan".into(),
-                message: format!(
-                    "a replan needs a node after the plan in force ({}) and at least two intervals left: got node {k} of {n}",
-                    self.first
-                ),
-            }));
+            return Err(PlanError::InvalidReplan(format!(
+                "a replan starts at a node after the first node of the plan in force ({}) with at least two intervals left (node ≤ {}): got node {k}",
+                self.first,
+                n.saturating_sub(2)
+            )));
         }
         let shift = k - self.first;
         let before = &self.trajectory.nodes[shift - 1];
@@ -155,13 +195,15 @@ impl Replanner {
         );
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
         let guess = if warm { self.shifted(k, &t.nlp) } else { None };
-        let com0 = self.trajectory.nodes[shift].com;
+        let com0 = com.unwrap_or(self.trajectory.nodes[shift].com);
         let how = Solve {
             started,
             warm: guess.as_ref(),
             options: guess.is_some().then_some(&self.warm_options),
             measured: Some((dcm.into(), omega)),
             com0,
+            first_node: k,
+            time_limit: self.time_limit,
         };
         let warm = guess.is_some();
         let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;
@@ -195,4 +237,22 @@ impl Replanner {
             z_upper: s.z_upper[offset..].to_vec(),
         })
     }
+}
+
+/// A replan's measured state must be finite, with `ω > 0`: refused before any solve.
+fn check_state(vectors: &[(&str, Vector3<f64>)], omega: f64) -> Result<(), PlanError> {
+    for (name, v) in vectors {
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(PlanError::InvalidReplan(format!(
+                "the measured {name} must be finite, got [{}, {}, {}]",
+                v.x, v.y, v.z
+            )));
+        }
+    }
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(PlanError::InvalidReplan(format!(
+            "ω must be a finite number > 0 (1/s), got {omega}"
+        )));
+    }
+    Ok(())
 }

@@ -16,9 +16,10 @@
 //!   from the measured DCM and the controller's `ω`; a failed replan keeps the plan in force.
 
 use crate::geometry::{HalfSpace, SupportRegion};
-use crate::plan::{Plan, TIME_EPSILON};
+use crate::plan::{Plan, TIME_EPSILON, ValidationError, round_time};
 use crate::{PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
 use nalgebra::Vector3;
+use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 /// The DCM feedback gain `K` (1/s): the DCM error decays as `e^{−K t}` while the eCMP stays
@@ -57,6 +58,9 @@ pub struct SimulationSettings {
     pub replan: bool,
     /// Pushes.
     pub pushes: Vec<Push>,
+    /// The wall-time limit of every replan; `None`: the plan's sampling time. A replan past
+    /// it fails (counted) and the plan in force stays.
+    pub replan_time_limit: Option<Duration>,
 }
 
 impl Default for SimulationSettings {
@@ -66,7 +70,84 @@ impl Default for SimulationSettings {
             settle: 2.0,
             replan: true,
             pushes: Vec::new(),
+            replan_time_limit: None,
         }
+    }
+}
+
+/// The most control instants a simulation may have (spec §8): rows are streamed, but more
+/// than this is taken as a mistake in the rate or the horizon.
+pub const MAX_ROWS: f64 = 1e7;
+/// Control instants needed per node interval (spec §8: `HZ·δt ≥ 2`).
+pub const MIN_STEPS_PER_INTERVAL: f64 = 2.0;
+
+impl SimulationSettings {
+    /// Checks the settings against the plan (spec §8): a finite control rate with at least
+    /// two instants per interval and at most [`MAX_ROWS`] rows, a settle time from 0 to
+    /// 600 s, finite pushes within the simulated time, a replan time limit > 0. The error
+    /// names the setting (`control_rate`, `settle`, `pushes`, `replan_time_limit`).
+    pub fn validate(&self, plan: &Plan) -> Result<(), ValidationError> {
+        let err = |field: &str, message: String| ValidationError {
+            field: field.into(),
+            message,
+        };
+        let grid = plan
+            .grid()
+            .ok_or_else(|| err("sampling_time", "the plan has no time grid".into()))?;
+        let hz = self.control_rate;
+        if !(hz.is_finite() && hz * plan.sampling_time >= MIN_STEPS_PER_INTERVAL - 1e-9) {
+            return Err(err(
+                "control_rate",
+                format!(
+                    "{hz} Hz gives fewer than {MIN_STEPS_PER_INTERVAL} control instants per interval of {} s: use at least {} Hz",
+                    plan.sampling_time,
+                    MIN_STEPS_PER_INTERVAL / plan.sampling_time
+                ),
+            ));
+        }
+        if !(self.settle.is_finite() && (0.0..=600.0).contains(&self.settle)) {
+            return Err(err(
+                "settle",
+                format!("expected a time from 0 to 600 s, got {}", self.settle),
+            ));
+        }
+        let end = grid.end + self.settle;
+        let rows = (end - grid.start) * hz + 1.0;
+        if rows > MAX_ROWS {
+            return Err(err(
+                "control_rate",
+                format!(
+                    "{hz} Hz over {} s simulated would give {rows:.0} rows, more than {MAX_ROWS:.0}",
+                    round_time(end - grid.start)
+                ),
+            ));
+        }
+        for push in &self.pushes {
+            if !(push.t.is_finite() && push.velocity.iter().all(|v| v.is_finite())) {
+                return Err(err(
+                    "pushes",
+                    format!("a push must be finite, got {push:?}"),
+                ));
+            }
+            if push.t > end + TIME_EPSILON {
+                return Err(err(
+                    "pushes",
+                    format!(
+                        "the push at {} s comes after the simulation's end at {} s (the plan's end {} s + settle {} s)",
+                        push.t,
+                        round_time(end),
+                        round_time(grid.end),
+                        self.settle
+                    ),
+                ));
+            }
+        }
+        if let Some(limit) = self.replan_time_limit
+            && limit.is_zero()
+        {
+            return Err(err("replan_time_limit", "must be more than 0 s".into()));
+        }
+        Ok(())
     }
 }
 
@@ -103,15 +184,21 @@ pub struct SimulationRow {
 /// A simulation's outcome.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    /// One row per control instant.
+    /// One row per control instant ([`simulate`]; empty from [`simulate_streaming`], which
+    /// hands each row over as it is made).
     pub rows: Vec<SimulationRow>,
     /// Whether the robot fell (spec §8's rule).
     pub fell: bool,
+    /// When it fell: the instant the CoM strayed too far or the state stopped being finite
+    /// (the simulation stops there), or the end time when the end rule fails.
+    pub fell_at: Option<f64>,
+    /// The rows handed over.
+    pub row_count: usize,
     /// Replans that took over.
     pub replans: usize,
     /// Replans that failed (the plan in force was kept).
     pub replan_failures: usize,
-    /// Wall time of each replan that took over.
+    /// Wall time of every replan tried, failed ones included.
     pub replan_times: Vec<Duration>,
     /// Iterations of each replan that took over.
     pub replan_iterations: Vec<usize>,
@@ -129,42 +216,6 @@ pub struct Simulation {
     pub wall_time: Duration,
 }
 
-/// The nearest point to `p` inside the region (Dykstra's alternating projections onto its
-/// half-spaces, which converge to the nearest point of their intersection).
-pub(crate) fn project_into(region: &SupportRegion, p: [f64; 3]) -> [f64; 3] {
-    let (planes, height): (&[HalfSpace], Option<f64>) = match region {
-        SupportRegion::Planar {
-            height: h, edges, ..
-        } => (edges, Some(*h)),
-        SupportRegion::Volume { facets, .. } => (facets, None),
-    };
-    let mut x = p;
-    if let Some(h) = height {
-        x[2] = h;
-    }
-    if region.violation(x) <= 1e-12 {
-        return x;
-    }
-    let mut corrections = vec![[0.0f64; 3]; planes.len()];
-    for _ in 0..500 {
-        for (plane, c) in planes.iter().zip(corrections.iter_mut()) {
-            let y: [f64; 3] = std::array::from_fn(|i| x[i] + c[i]);
-            let d = plane.distance(y);
-            let projected: [f64; 3] = if d > 0.0 {
-                std::array::from_fn(|i| y[i] - d * plane.normal[i])
-            } else {
-                y
-            };
-            *c = std::array::from_fn(|i| y[i] - projected[i]);
-            x = projected;
-        }
-        if region.violation(x) <= 1e-12 {
-            break;
-        }
-    }
-    x
-}
-
 /// The eCMP and `λ` applied for a commanded eCMP: the commanded ones when the eCMP lies in
 /// the support; else the force keeps its direction `x − e` (so the CoM's acceleration keeps
 /// its direction, the vertical channel included) and the eCMP slides along it into the
@@ -177,6 +228,11 @@ fn contact_force(
     commanded: Vector3<f64>,
     lambda: f64,
 ) -> (Vector3<f64>, f64) {
+    if !(commanded.iter().all(|c| c.is_finite()) && lambda.is_finite()) {
+        // A controller overwhelmed by its state (a push of 1e300 m/s): no force, the eCMP
+        // under the CoM.
+        return (Vector3::from(region.nearest_point(x.into())), 0.0);
+    }
     if region.violation(commanded.into()) <= 1e-12 {
         return (commanded, lambda);
     }
@@ -221,7 +277,7 @@ fn contact_force(
             return (x - d * s, lambda / s);
         }
     }
-    let e = Vector3::from(project_into(region, commanded.into()));
+    let e = Vector3::from(region.nearest_point(commanded.into()));
     // Keep the commanded vertical acceleration λ (x_z − e_z,cmd) − g with the new height.
     let wanted = lambda * (x.z - commanded.z);
     let height = x.z - e.z;
@@ -315,7 +371,7 @@ fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
 }
 
 impl Simulation {
-    /// The median wall time of the replans that took over.
+    /// The median wall time of the replans tried.
     pub fn replan_time_median(&self) -> Option<Duration> {
         median(&self.replan_times)
     }
@@ -325,16 +381,40 @@ impl Simulation {
     }
 }
 
-/// Simulates a walk of `plan` with the planner in the loop. Fails only when there is no
-/// first plan.
+/// Simulates a walk of `plan` with the planner in the loop, keeping every row. Fails only
+/// when the settings are invalid ([`SimulationSettings::validate`]) or there is no first
+/// plan.
 pub fn simulate(
     planner: Planner,
     plan: &Plan,
     settings: &SimulationSettings,
 ) -> Result<Simulation, PlanError> {
+    let mut rows = Vec::new();
+    let mut sim = simulate_streaming(planner, plan, settings, |row| {
+        rows.push(row.clone());
+        ControlFlow::Continue(())
+    })?;
+    sim.rows = rows;
+    Ok(sim)
+}
+
+/// [`simulate`], handing each row to `on_row` as it is made instead of keeping it (memory
+/// does not grow with the rows); `on_row` may stop the simulation (a closed output).
+pub fn simulate_streaming(
+    planner: Planner,
+    plan: &Plan,
+    settings: &SimulationSettings,
+    mut on_row: impl FnMut(&SimulationRow) -> ControlFlow<()>,
+) -> Result<Simulation, PlanError> {
     let wall = Instant::now();
+    settings.validate(plan)?;
     let mut replanner = Replanner::new(planner, plan.clone())?;
-    let first: Trajectory = replanner.trajectory().clone();
+    replanner.set_time_limit(Some(
+        settings
+            .replan_time_limit
+            .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
+    ));
+    let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
     let grid = plan.grid().expect("validated");
     let g = plan.gravity;
@@ -348,8 +428,10 @@ pub fn simulate(
     let mut next_push = 0;
     let mut next_node = 1;
     let mut sim = Simulation {
-        rows: Vec::with_capacity(steps + 1),
+        rows: Vec::new(),
         fell: false,
+        fell_at: None,
+        row_count: 0,
         replans: 0,
         replan_failures: 0,
         replan_times: Vec::new(),
@@ -361,11 +443,11 @@ pub fn simulate(
         sim_time: 0.0,
         wall_time: Duration::ZERO,
     };
-    let mut strayed = 0.0f64;
     let mut ground_key: Option<Vec<*const crate::plan::Contact>> = None;
     let mut ground = Ground::of(plan, &[]);
+    let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
     for j in 0..=steps {
-        let t = grid.start + j as f64 * dt;
+        let t = round_time(grid.start + j as f64 * dt);
         while next_push < pushes.len() && pushes[next_push].t <= t + TIME_EPSILON {
             v += pushes[next_push].velocity;
             next_push += 1;
@@ -373,15 +455,28 @@ pub fn simulate(
         let reference: TrajectoryNode = replanner.trajectory().sample(t);
         let (omega, u) = (reference.omega, reference.omega_dot);
         let dcm = x + v / omega;
-        // Replan at node times 1..N−2, from the measured DCM and the controller's ω.
+        // A state that is no longer finite ends the simulation as a fall; it cannot be a row.
+        if !(x
+            .iter()
+            .chain(v.iter())
+            .chain(dcm.iter())
+            .all(|c| c.is_finite()))
+        {
+            sim.fell_at = Some(t);
+            break;
+        }
+        // Replan at node times 1..N−2, from the measured CoM, its velocity and the
+        // controller's ω.
         let mut replanned = false;
         if next_node + 2 <= grid.intervals && t >= grid.time(next_node) - TIME_EPSILON {
             if settings.replan {
-                match replanner.replan(next_node, dcm, omega) {
+                let tried = Instant::now();
+                let result = replanner.replan_from(next_node, x, v, omega);
+                sim.replan_times.push(tried.elapsed());
+                match result {
                     Ok(r) => {
                         replanned = true;
                         sim.replans += 1;
-                        sim.replan_times.push(r.time);
                         sim.replan_iterations.push(r.iterations);
                     }
                     Err(_) => sim.replan_failures += 1,
@@ -418,20 +513,19 @@ pub fn simulate(
             ground = Ground::of(plan, &on);
             ground_key = Some(key);
         }
+        // Validation gives every instant a contact whose sole has area; were there none, the
+        // feet could give no force at all.
         let (applied, lambda) = match &ground.support {
             Some(region) => contact_force(region, x, commanded, lambda_plan),
-            None => (commanded, lambda_plan),
+            None => (x, 0.0),
         };
         let height = x.z - applied.z;
-        let lambda = if height > 0.0 {
+        let lambda = if height > 0.0 && lambda.is_finite() {
             lambda.clamp(0.0, FORCE_LIMIT * g / height)
         } else {
             0.0
         };
-        sim.max_dcm_error = sim.max_dcm_error.max((dcm - xi_ref).norm());
-        sim.max_ecmp_correction = sim.max_ecmp_correction.max((commanded - applied).norm());
-        strayed = strayed.max(ground.distance_outside(x));
-        sim.rows.push(SimulationRow {
+        let row = SimulationRow {
             t,
             com: x,
             com_velocity: v,
@@ -444,16 +538,35 @@ pub fn simulate(
             lambda,
             contacts: ground.names.clone(),
             replan: replanned,
-        });
+        };
+        sim.max_dcm_error = sim.max_dcm_error.max((dcm - xi_ref).norm());
+        let correction = (commanded - applied).norm();
+        if correction.is_finite() {
+            sim.max_ecmp_correction = sim.max_ecmp_correction.max(correction);
+        }
+        sim.row_count += 1;
+        last = Some((t, x, v));
+        let stop = on_row(&row).is_break();
+        if ground.distance_outside(x) > FALL_DISTANCE {
+            sim.fell_at = Some(t);
+            break;
+        }
+        if stop {
+            break;
+        }
         if j < steps {
             (x, v) = step(x, v, applied, lambda, g, dt);
         }
     }
-    let end = sim.rows.last().expect("at least one row");
-    sim.fell = strayed > FALL_DISTANCE
-        || ground.distance_outside(end.com) > 0.0
-        || end.com_velocity.norm() > REST_SPEED;
-    sim.sim_time = end.t - grid.start;
+    let end_t = last.map_or(grid.start, |(t, _, _)| t);
+    if sim.fell_at.is_none()
+        && let Some((t, com, velocity)) = last
+        && (ground.distance_outside(com) > 0.0 || velocity.norm() > REST_SPEED)
+    {
+        sim.fell_at = Some(t);
+    }
+    sim.fell = sim.fell_at.is_some();
+    sim.sim_time = end_t - grid.start;
     sim.wall_time = wall.elapsed();
     Ok(sim)
 }
@@ -506,10 +619,10 @@ mod tests {
             ]
         };
         let flat = SupportRegion::from_soles(&[sole(0.0, 0.0)]).unwrap();
-        assert_eq!(project_into(&flat, [0.3, 0.0, 0.2]), [0.1, 0.0, 0.0]);
-        assert_eq!(project_into(&flat, [0.05, 0.01, 0.0]), [0.05, 0.01, 0.0]);
+        assert_eq!(flat.nearest_point([0.3, 0.0, 0.2]), [0.1, 0.0, 0.0]);
+        assert_eq!(flat.nearest_point([0.05, 0.01, 0.0]), [0.05, 0.01, 0.0]);
         let step_up = SupportRegion::from_soles(&[sole(0.0, 0.0), sole(0.3, 0.1)]).unwrap();
-        let p = project_into(&step_up, [0.15, 0.3, 0.05]);
+        let p = step_up.nearest_point([0.15, 0.3, 0.05]);
         assert!(step_up.violation(p) <= 1e-9, "{p:?}");
         assert!(
             (p[1] - 0.04).abs() < 1e-6,

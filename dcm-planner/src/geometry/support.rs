@@ -101,6 +101,50 @@ impl SupportRegion {
         }
     }
 
+    /// The point of the region nearest to `p` (Euclidean), exactly: `p` itself inside; else
+    /// the nearest of the candidates every optimum is among — for a polygon, the nearest
+    /// point of each edge; for a 3-D hull, `p`'s projection on each facet plane where it lies
+    /// in the hull, and the nearest point of each segment between two corners (its edges
+    /// among them) — every candidate a point of the region, so the answer is inside it up to
+    /// round-off, however far `p` is or however thin the hull.
+    pub fn nearest_point(&self, p: [f64; 3]) -> [f64; 3] {
+        match self {
+            Self::Planar {
+                height, corners, ..
+            } => {
+                let q = [p[0], p[1], *height];
+                if self.violation(q) <= 0.0 {
+                    return q;
+                }
+                let n = corners.len();
+                let best = (0..n)
+                    .map(|i| {
+                        let (a, b) = (corners[i], corners[(i + 1) % n]);
+                        nearest_on_segment([a[0], a[1], *height], [b[0], b[1], *height], q)
+                    })
+                    .min_by(|a, b| distance2(*a, q).total_cmp(&distance2(*b, q)));
+                best.unwrap_or(q)
+            }
+            Self::Volume { facets, points } => {
+                if self.violation(p) <= 0.0 {
+                    return p;
+                }
+                let on_facets = facets.iter().filter_map(|f| {
+                    let d = f.distance(p);
+                    let q: [f64; 3] = std::array::from_fn(|i| p[i] - d * f.normal[i]);
+                    (self.violation(q) <= 1e-12).then_some(q)
+                });
+                let on_segments = (0..points.len()).flat_map(|i| {
+                    (i..points.len()).map(move |j| nearest_on_segment(points[i], points[j], p))
+                });
+                on_facets
+                    .chain(on_segments)
+                    .min_by(|a, b| distance2(*a, p).total_cmp(&distance2(*b, p)))
+                    .unwrap_or(p)
+            }
+        }
+    }
+
     /// A point well inside: the centroid of the corners (at the ground height when planar).
     pub fn centre(&self) -> [f64; 3] {
         match self {
@@ -120,6 +164,21 @@ impl SupportRegion {
             }
         }
     }
+}
+
+fn distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]) * (a[i] - b[i])).sum()
+}
+
+/// The point of the segment `[a, b]` nearest to `p`.
+fn nearest_on_segment(a: [f64; 3], b: [f64; 3], p: [f64; 3]) -> [f64; 3] {
+    let ab: [f64; 3] = std::array::from_fn(|i| b[i] - a[i]);
+    let len2: f64 = ab.iter().map(|v| v * v).sum();
+    if len2 == 0.0 {
+        return a;
+    }
+    let t = ((0..3).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0);
+    std::array::from_fn(|i| a[i] + t * ab[i])
 }
 
 #[cfg(test)]

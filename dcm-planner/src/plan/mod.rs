@@ -4,7 +4,7 @@
 mod phases;
 mod validate;
 
-pub use phases::{ContactPhase, TimeGrid};
+pub use phases::{ContactPhase, TimeGrid, round_time};
 pub use validate::{DEFAULT_MAX_NODES, MIN_INTERVALS, ValidationError};
 
 /// Tolerance of the phase test: a node within this of a contact switch counts as after it,

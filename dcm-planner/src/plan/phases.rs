@@ -16,9 +16,20 @@ pub struct TimeGrid {
 }
 
 impl TimeGrid {
-    /// `t_k = t₀ + k·δt`.
+    /// `t_k = t₀ + k·δt`, rounded to 1e-12 s ([`round_time`]).
     pub fn time(&self, k: usize) -> f64 {
-        self.start + k as f64 * self.step
+        round_time(self.start + k as f64 * self.step)
+    }
+}
+
+/// A time rounded to 1e-12 s, so that `t₀ + k·δt` reads as its shortest decimal (3.8, not
+/// 3.8000000000000003) in files and messages; times are validated to be far below the
+/// magnitude where this loses precision.
+pub fn round_time(t: f64) -> f64 {
+    if t.abs() < 1e9 {
+        (t * 1e12).round() / 1e12
+    } else {
+        t
     }
 }
 

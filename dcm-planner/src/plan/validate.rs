@@ -1,6 +1,6 @@
 //! Checks a plan before any solve, each failure naming the field a user must change.
 
-use super::{HEIGHT_EPSILON, Plan};
+use super::{HEIGHT_EPSILON, Plan, round_time};
 use crate::geometry::{SupportRegion, is_convex_polygon};
 
 /// The default cap on the number of nodes `N + 1`: beyond it a horizon is taken as a mistake
@@ -254,7 +254,8 @@ impl Plan {
                     "contacts",
                     format!(
                         "no foot is on the ground from {} s to {} s; flight phases are not supported",
-                        phase.start, phase.end
+                        round_time(phase.start),
+                        round_time(phase.end)
                     ),
                 ));
             }
@@ -281,12 +282,16 @@ impl Plan {
                     if p.end - p.start < self.sampling_time {
                         format!(
                             "the {kind} from {} s to {} s is shorter than an interval ({} s)",
-                            p.start, p.end, self.sampling_time
+                            round_time(p.start),
+                            round_time(p.end),
+                            self.sampling_time
                         )
                     } else {
                         format!(
                             "the {kind} from {} s to {} s is off the grid of {} s",
-                            p.start, p.end, self.sampling_time
+                            round_time(p.start),
+                            round_time(p.end),
+                            self.sampling_time
                         )
                     }
                 }
