@@ -583,11 +583,15 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         .map_err(|message| Failure { code: 1, message })?;
     if !args.quiet {
         eprintln!(
-            "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {:.4} m, {:.1} s simulated in {:.2} s",
+            "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {} m, {:.1} s simulated in {:.2} s",
             if sim.fell { "fell" } else { "upright" },
             sim.replans,
             sim.replan_failures,
-            sim.max_dcm_error,
+            if sim.max_dcm_error < 1e3 {
+                format!("{:.4}", sim.max_dcm_error)
+            } else {
+                format!("{:.3e}", sim.max_dcm_error)
+            },
             sim.sim_time,
             sim.wall_time.as_secs_f64()
         );

@@ -129,6 +129,16 @@ impl SimulationSettings {
                     format!("a push must be finite, got {push:?}"),
                 ));
             }
+            if push.t < grid.start - TIME_EPSILON {
+                return Err(err(
+                    "pushes",
+                    format!(
+                        "the push at {} s comes before the plan's start at {} s",
+                        push.t,
+                        round_time(grid.start)
+                    ),
+                ));
+            }
             if push.t > end + TIME_EPSILON {
                 return Err(err(
                     "pushes",
@@ -364,6 +374,16 @@ impl Ground {
     }
 }
 
+/// `‖v‖` without overflow for any finite `v` (a state after a push of 1e300 m/s).
+fn length(v: Vector3<f64>) -> f64 {
+    let largest = v.amax();
+    if largest == 0.0 || !largest.is_finite() {
+        largest
+    } else {
+        largest * (v / largest).norm()
+    }
+}
+
 fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
     let mut v = values.to_vec();
     v.sort_by(|a, b| a.partial_cmp(b).expect("comparable"));
@@ -539,8 +559,8 @@ pub fn simulate_streaming(
             contacts: ground.names.clone(),
             replan: replanned,
         };
-        sim.max_dcm_error = sim.max_dcm_error.max((dcm - xi_ref).norm());
-        let correction = (commanded - applied).norm();
+        sim.max_dcm_error = sim.max_dcm_error.max(length(dcm - xi_ref));
+        let correction = length(commanded - applied);
         if correction.is_finite() {
             sim.max_ecmp_correction = sim.max_ecmp_correction.max(correction);
         }

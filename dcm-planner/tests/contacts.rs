@@ -1,6 +1,7 @@
 //! Contacts as they are (spec §1, §5): interval-true support, any feet with their own soles,
 //! a support margin.
 
+use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{Contact, Foot, Plan, Sole};
 use dcm_planner::verify::verify;
 use dcm_planner::{Planner, scenarios};
@@ -192,4 +193,115 @@ fn a_sole_too_small_for_the_margin_is_refused() {
     let mut negative = quadruped(0.0);
     negative.support_margin = -0.01;
     assert_eq!(negative.validate().unwrap_err().field, "support_margin");
+}
+
+/// The nearest point of `{q : n_i·q ≤ b_i}` (and `q_z = h` for a planar region) to `p`,
+/// independently of the geometry code: every subset of at most three constraints taken as
+/// equalities, the projection of `p` on their intersection, the nearest one that satisfies
+/// all (the optimum has at most three active constraints with independent normals in 3-D).
+fn nearest_by_active_sets(planes: &[([f64; 3], f64)], p: [f64; 3]) -> [f64; 3] {
+    use nalgebra::{DMatrix, DVector, Vector3};
+    let m = planes.len();
+    let feasible = |q: &Vector3<f64>| {
+        planes
+            .iter()
+            .all(|(n, b)| n[0] * q.x + n[1] * q.y + n[2] * q.z - b <= 1e-9)
+    };
+    let p = Vector3::from(p);
+    let mut best: Option<Vector3<f64>> = feasible(&p).then_some(p);
+    let mut consider = |set: &[usize]| {
+        let a = DMatrix::from_fn(set.len(), 3, |r, c| planes[set[r]].0[c]);
+        let residual = DVector::from_fn(set.len(), |r, _| {
+            let (n, b) = planes[set[r]];
+            n[0] * p.x + n[1] * p.y + n[2] * p.z - b
+        });
+        // The least-norm step through the SVD, not the normal equations: a thin hull's
+        // facets meet at angles of 1e-5, and `A Aᵀ` would square that conditioning.
+        let svd = a.svd(true, true);
+        if svd.singular_values.min() < 1e-12 {
+            return;
+        }
+        let Ok(step) = svd.solve(&residual, 0.0) else {
+            return;
+        };
+        let q = p - Vector3::new(step[0], step[1], step[2]);
+        if feasible(&q) && best.is_none_or(|b| (q - p).norm() < (b - p).norm()) {
+            best = Some(q);
+        }
+    };
+    for i in 0..m {
+        consider(&[i]);
+        for j in i + 1..m {
+            consider(&[i, j]);
+            for k in j + 1..m {
+                consider(&[i, j, k]);
+            }
+        }
+    }
+    best.unwrap_or_else(|| panic!("no feasible active set for {p:?}"))
+        .into()
+}
+
+#[test]
+fn the_nearest_point_of_a_support_is_exact_far_and_near() {
+    let sole = |x: f64, y: f64, z: f64| -> Vec<[f64; 3]> {
+        vec![
+            [x + 0.1, y + 0.04, z],
+            [x - 0.1, y + 0.04, z],
+            [x - 0.1, y - 0.04, z],
+            [x + 0.1, y - 0.04, z],
+        ]
+    };
+    let regions = [
+        ("one sole", vec![sole(0.0, 0.0, 0.0)]),
+        (
+            "double support",
+            vec![sole(0.0, 0.1, 0.0), sole(0.25, -0.1, 0.0)],
+        ),
+        ("a step up", vec![sole(0.0, 0.1, 0.0), sole(0.3, -0.1, 0.1)]),
+        (
+            "a thin hull",
+            vec![sole(0.0, 0.1, 0.0), sole(0.2, -0.1, 5e-6)],
+        ),
+    ];
+    let mut state = 0x1234_5678_u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for (name, soles) in regions {
+        let region = SupportRegion::from_soles(&soles).unwrap();
+        let planes: Vec<([f64; 3], f64)> = match &region {
+            SupportRegion::Planar { height, edges, .. } => edges
+                .iter()
+                .map(|e| (e.normal, e.offset))
+                .chain([([0.0, 0.0, 1.0], *height), ([0.0, 0.0, -1.0], -height)])
+                .collect(),
+            SupportRegion::Volume { facets, .. } => {
+                facets.iter().map(|f| (f.normal, f.offset)).collect()
+            }
+        };
+        let centre = region.centre();
+        for scale in [0.01, 0.3, 10.0] {
+            for _ in 0..200 {
+                let p: [f64; 3] = std::array::from_fn(|i| centre[i] + scale * uniform());
+                let ours = region.nearest_point(p);
+                let reference = nearest_by_active_sets(&planes, p);
+                let d = |q: [f64; 3]| (0..3).map(|i| (q[i] - p[i]).powi(2)).sum::<f64>().sqrt();
+                assert!(
+                    region.violation(ours) <= 1e-9,
+                    "{name}, {p:?}: {ours:?} is outside by {}",
+                    region.violation(ours)
+                );
+                assert!(
+                    (d(ours) - d(reference)).abs() <= 1e-9 * (1.0 + d(reference)),
+                    "{name}, {p:?}: {ours:?} at {} vs {reference:?} at {}",
+                    d(ours),
+                    d(reference)
+                );
+            }
+        }
+    }
 }

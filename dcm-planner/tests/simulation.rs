@@ -3,8 +3,12 @@
 //! the rows re-integrate to themselves.
 
 use dcm_planner::geometry::SupportRegion;
-use dcm_planner::simulation::{FORCE_LIMIT, SimulationSettings, simulate};
-use dcm_planner::{Planner, scenarios};
+use dcm_planner::simulation::{
+    FORCE_LIMIT, Push, SimulationSettings, simulate, simulate_streaming,
+};
+use dcm_planner::{PlanError, Planner, Replanner, scenarios};
+use nalgebra::Vector3;
+use std::time::Duration;
 
 #[test]
 fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
@@ -45,11 +49,11 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
                         (c.activation <= row.t + 1e-9 && row.t < c.deactivation - 1e-9)
                             || (row.t >= grid.end - 1e-9 && c.deactivation >= grid.end - 1e-9)
                     })
-                    .map(|(f, c)| c.sole_corners(f.sole.as_ref().unwrap_or(&plan.sole)))
+                    .map(|(f, c)| c.sole_corners(&plan.support_sole(f).unwrap()))
                     .collect();
                 let region = SupportRegion::from_soles(&soles).unwrap();
                 assert!(
-                    region.violation(row.ecmp.into()) <= 1e-7,
+                    region.violation(row.ecmp.into()) <= 1e-9,
                     "{name} row {j}: {:?}",
                     row.ecmp
                 );
@@ -131,4 +135,153 @@ fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
             "{name}: {large} m/s at {t} s"
         );
     }
+}
+
+fn pushed(t: f64, vx: f64) -> SimulationSettings {
+    SimulationSettings {
+        pushes: vec![Push {
+            t,
+            velocity: Vector3::new(vx, 0.0, 0.0),
+        }],
+        ..SimulationSettings::default()
+    }
+}
+
+#[test]
+fn the_simulation_stops_at_the_fall() {
+    let plan = scenarios::paper_stairs();
+    for vx in [1.5, 1e300] {
+        let sim = simulate(Planner::default(), &plan, &pushed(1.0, vx)).unwrap();
+        assert!(sim.fell, "{vx}");
+        let last = sim.rows.last().unwrap();
+        assert_eq!(sim.fell_at, Some(last.t), "{vx}: the fall is the last row");
+        assert!(last.t < 1.5, "{vx}: stopped at {}", last.t);
+        assert_eq!(sim.row_count, sim.rows.len());
+        // Nothing non-finite anywhere, the summary figures included.
+        for r in &sim.rows {
+            let scalars = [r.lambda, r.omega, r.omega_dot];
+            let numbers = r
+                .com
+                .iter()
+                .chain(r.com_velocity.iter())
+                .chain(r.dcm.iter());
+            let mut numbers = numbers.chain(r.ecmp.iter()).chain(scalars.iter());
+            assert!(numbers.all(|v| v.is_finite()), "{vx}: {r:?}");
+        }
+        assert!(sim.max_dcm_error.is_finite() && sim.max_ecmp_correction.is_finite());
+        // Every row before the last is within the fall distance of its support.
+        let before = &sim.rows[sim.rows.len() - 2];
+        assert!(before.com.x < 1.0, "{vx}: {:?}", before.com);
+    }
+    // Upright runs have no fall time.
+    let upright = simulate(Planner::default(), &plan, &SimulationSettings::default()).unwrap();
+    assert_eq!((upright.fell, upright.fell_at), (false, None));
+}
+
+#[test]
+fn bad_settings_are_refused_naming_the_setting() {
+    let plan = scenarios::paper_stairs();
+    let field = |settings: SimulationSettings| match simulate(Planner::default(), &plan, &settings)
+    {
+        Err(PlanError::Invalid(e)) => e.field,
+        other => panic!("expected a refusal, got {:?}", other.map(|s| s.fell)),
+    };
+    let rate = |control_rate| SimulationSettings {
+        control_rate,
+        ..SimulationSettings::default()
+    };
+    // Fewer than two instants per 0.1 s interval, more than 10⁷ rows, not a rate.
+    for hz in [0.1, 19.9, 2e6, f64::NAN, f64::INFINITY, -1.0] {
+        assert_eq!(field(rate(hz)), "control_rate", "{hz}");
+    }
+    assert!(simulate(Planner::default(), &plan, &rate(20.0)).is_ok());
+    for t in [6.5, -0.5, f64::NAN] {
+        assert_eq!(field(pushed(t, 0.1)), "pushes", "{t}");
+    }
+    assert_eq!(field(pushed(1.0, f64::INFINITY)), "pushes");
+    let settle = SimulationSettings {
+        settle: -1.0,
+        ..SimulationSettings::default()
+    };
+    assert_eq!(field(settle), "settle");
+}
+
+#[test]
+fn a_replan_past_its_deadline_fails_and_the_plan_in_force_stays() {
+    let plan = scenarios::paper_stairs();
+    let hurried = SimulationSettings {
+        replan_time_limit: Some(Duration::from_nanos(1)),
+        ..SimulationSettings::default()
+    };
+    let sim = simulate(Planner::default(), &plan, &hurried).unwrap();
+    let nodes = plan.grid().unwrap().intervals;
+    assert_eq!(sim.replans, 0);
+    assert_eq!(sim.replan_failures, nodes - 2, "one per node 1..N−2");
+    assert_eq!(
+        sim.replan_times.len(),
+        sim.replan_failures,
+        "failed replans are timed"
+    );
+    assert!(!sim.fell, "tracking the first plan");
+    // With the default deadline (the sampling time) every replan takes over.
+    let sim = simulate(Planner::default(), &plan, &SimulationSettings::default()).unwrap();
+    assert_eq!((sim.replans, sim.replan_failures), (nodes - 2, 0));
+    assert_eq!(sim.replan_times.len(), nodes - 2);
+}
+
+#[test]
+fn a_replan_starts_from_the_measured_com_and_its_velocity() {
+    let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    let node = r.trajectory().nodes[5].clone();
+    let com = Vector3::from(node.com) + Vector3::new(0.03, 0.0, 0.0);
+    let velocity = Vector3::from(node.com_velocity) + Vector3::new(0.2, 0.0, 0.0);
+    let replan = r.replan_from(5, com, velocity, node.omega).unwrap();
+    let first = &replan.trajectory.nodes[0];
+    assert!(
+        (Vector3::from(first.com) - com).norm() < 1e-12,
+        "{:?}",
+        first.com
+    );
+    assert!(
+        (Vector3::from(first.com_velocity) - velocity).norm() < 1e-9,
+        "{:?}",
+        first.com_velocity
+    );
+    let dcm = com + velocity / node.omega;
+    assert!((Vector3::from(first.dcm) - dcm).norm() < 1e-9);
+    // The old form keeps the plan's CoM: the measured CoM is what the new one adds.
+    let mut old = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    let from_dcm = old.replan(5, dcm, node.omega).unwrap();
+    assert!((Vector3::from(from_dcm.trajectory.nodes[0].com) - com).norm() > 0.02);
+}
+
+#[test]
+fn streaming_hands_over_every_row_and_keeps_none() {
+    let plan = scenarios::paper_stairs();
+    let settings = SimulationSettings::default();
+    let kept = simulate(Planner::default(), &plan, &settings).unwrap();
+    let mut seen = 0;
+    let streamed = simulate_streaming(Planner::default(), &plan, &settings, |row| {
+        assert_eq!(row.t, kept.rows[seen].t);
+        seen += 1;
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(streamed.rows.is_empty());
+    assert_eq!(
+        (seen, streamed.row_count),
+        (kept.rows.len(), kept.rows.len())
+    );
+    // A sink that stops the run after 10 rows.
+    let mut count = 0;
+    let stopped = simulate_streaming(Planner::default(), &plan, &settings, |_| {
+        count += 1;
+        if count == 10 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(stopped.row_count, 10);
 }
