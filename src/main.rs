@@ -596,6 +596,9 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             sim.wall_time.as_secs_f64()
         );
     }
+    for warning in &sim.first_plan_warnings {
+        eprintln!("dcm-plan: {plan_name}: warning: {warning}");
+    }
     if let Some(at) = sim.fell_at {
         return Err(Failure {
             code: 3,

@@ -221,6 +221,7 @@ pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: 
     let value = serde_json::json!({
         "fell": sim.fell,
         "fell_at_s": sim.fell_at,
+        "implausible": sim.first_plan_warnings,
         "replans": sim.replans,
         "replan_failures": sim.replan_failures,
         "replan_time_median_s": secs(sim.replan_time_median()),

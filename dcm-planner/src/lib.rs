@@ -38,8 +38,8 @@ pub use planner::{
 };
 pub use replanner::{Replan, Replanner};
 pub use trajectory::{
-    PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility, SolveReport,
-    Trajectory, TrajectoryNode, integrate_com,
+    PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,
+    SolveReport, Trajectory, TrajectoryNode, integrate_com,
 };
 #[cfg(test)]
 mod fault_injection_tests;

@@ -216,6 +216,8 @@ pub struct Simulation {
     pub cold_solve_time: Duration,
     /// The first plan's iterations.
     pub cold_iterations: usize,
+    /// What looks implausible in the first plan ([`Trajectory::plausibility`]).
+    pub first_plan_warnings: Vec<String>,
     /// Largest `‖ξ − ξ_ref‖`.
     pub max_dcm_error: f64,
     /// Largest distance between the commanded and the applied eCMP.
@@ -436,6 +438,7 @@ pub fn simulate_streaming(
     ));
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
+    let first_plan_warnings = first.plausibility().warnings();
     let grid = plan.grid().expect("validated");
     let g = plan.gravity;
     let dt = 1.0 / settings.control_rate;
@@ -458,6 +461,7 @@ pub fn simulate_streaming(
         replan_iterations: Vec::new(),
         cold_solve_time,
         cold_iterations,
+        first_plan_warnings,
         max_dcm_error: 0.0,
         max_ecmp_correction: 0.0,
         sim_time: 0.0,

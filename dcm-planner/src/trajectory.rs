@@ -121,6 +121,11 @@ pub struct Plausibility {
     pub friction_ratio_max: f64,
     /// `[min, max]` of the CoM's height above the eCMP, which lies on the support, m.
     pub com_height_above_support: [f64; 2],
+    /// With `integrator: euler`, the largest relative error of one Euler step against the
+    /// continuous model on the planned inputs: `|f − (1 + δt (ω − ω̇/ω))| / f` with
+    /// `f = (ω_k/ω_{k+1}) e^{ω_k δt + ω̇ δt²/2}` the DCM's exact growth over the interval
+    /// (0 for the exact integrator).
+    pub euler_model_error: f64,
 }
 
 /// Friction coefficients above this are beyond rubber soles on most floors.
@@ -130,6 +135,11 @@ pub const PLAUSIBLE_FRICTION: f64 = 1.0;
 pub const PLAUSIBLE_OMEGA: [f64; 2] = [1.0, 20.0];
 /// CoM heights above the support (m) outside this range are not a legged robot's.
 pub const PLAUSIBLE_COM_HEIGHT: [f64; 2] = [0.05, 3.0];
+/// Above this [`Plausibility::euler_model_error`] a robot, whose DCM follows the continuous
+/// model, may not track the Euler plan: in simulation, walks at `sampling_time: 0.2` (an
+/// error of 21 %) fell in 11 of 20 random plans with replanning, and none at 0.15 (14 %) or
+/// below; the paper's 0.1 s is 7 %. With `integrator: exact` none fell.
+pub const PLAUSIBLE_EULER_ERROR: f64 = 0.15;
 
 impl Plausibility {
     /// What looks implausible, and why; empty when nothing does.
@@ -153,6 +163,13 @@ impl Plausibility {
             out.push(format!(
                 "the CoM stands [{hl:.3}, {hh:.3}] m above the support, outside [{}, {}] m",
                 PLAUSIBLE_COM_HEIGHT[0], PLAUSIBLE_COM_HEIGHT[1]
+            ));
+        }
+        if self.euler_model_error > PLAUSIBLE_EULER_ERROR {
+            out.push(format!(
+                "each Euler step misses the continuous model's DCM growth by up to {:.0} % (above {:.0} %): a robot may not follow this plan; use `integrator: exact` or a shorter sampling_time",
+                100.0 * self.euler_model_error,
+                100.0 * PLAUSIBLE_EULER_ERROR
             ));
         }
         out
@@ -321,10 +338,26 @@ impl Trajectory {
                 }
             })
             .fold(0.0, f64::max);
+        let euler_model_error = match self.integrator {
+            Integrator::Exact => 0.0,
+            Integrator::Euler => self
+                .nodes
+                .windows(2)
+                .map(|w| {
+                    let (a, dt) = (&w[0], w[1].t - w[0].t);
+                    let next = a.omega + dt * a.omega_dot;
+                    let exact =
+                        (a.omega / next) * (a.omega * dt + 0.5 * a.omega_dot * dt * dt).exp();
+                    let euler = 1.0 + dt * (a.omega - a.omega_dot / a.omega);
+                    ((exact - euler) / exact).abs()
+                })
+                .fold(0.0, f64::max),
+        };
         Plausibility {
             omega_range: fold(&mut self.nodes.iter().map(|n| n.omega)),
             friction_ratio_max,
             com_height_above_support: fold(&mut inputs.iter().map(|n| n.com[2] - n.ecmp[2])),
+            euler_model_error,
         }
     }
 

@@ -285,3 +285,66 @@ fn streaming_hands_over_every_row_and_keeps_none() {
     .unwrap();
     assert_eq!(stopped.row_count, 10);
 }
+
+/// Random walks at `sampling_time: 0.2` (steps 0.05–0.4 m long, −0.1 to 0.15 m high).
+fn coarse_walks(count: usize) -> Vec<dcm_planner::plan::Plan> {
+    let mut s = 12345u64;
+    let mut u = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut plans = Vec::new();
+    while plans.len() < count {
+        let walk = scenarios::Walk {
+            steps: 4 + (u() * 4.0) as usize,
+            step_length: 0.05 + 0.35 * u(),
+            step_height: -0.1 + 0.25 * u(),
+            lateral_step: 0.0,
+            single_support: 0.4 + 0.6 * u(),
+            double_support: 0.2 + 0.3 * u(),
+            sampling_time: 0.2,
+            ..scenarios::Walk::default()
+        };
+        let plan = walk.plan();
+        if plan.validate().is_ok() {
+            plans.push(plan);
+        }
+    }
+    plans
+}
+
+#[test]
+fn coarse_euler_plans_are_called_implausible_and_walk_with_the_exact_integrator() {
+    use dcm_planner::plan::Integrator;
+    let euler_warning = |plan: &dcm_planner::plan::Plan| {
+        let t = Planner::default().plan(plan).unwrap();
+        t.plausibility()
+            .warnings()
+            .into_iter()
+            .any(|w| w.contains("integrator: exact"))
+    };
+    assert!(
+        !euler_warning(&scenarios::paper_stairs()),
+        "the paper's 0.1 s"
+    );
+    let mut fell_with_euler = 0;
+    for (i, mut plan) in coarse_walks(8).into_iter().enumerate() {
+        plan.integrator = Integrator::Euler;
+        assert!(euler_warning(&plan), "walk {i}");
+        let sim = simulate(Planner::default(), &plan, &SimulationSettings::default()).unwrap();
+        fell_with_euler += usize::from(sim.fell);
+        assert!(sim.first_plan_warnings.iter().any(|w| w.contains("exact")));
+        plan.integrator = Integrator::Exact;
+        assert!(!euler_warning(&plan), "walk {i}, exact");
+        let sim = simulate(Planner::default(), &plan, &SimulationSettings::default()).unwrap();
+        assert!(
+            !sim.fell,
+            "walk {i} with the exact integrator fell at {:?}",
+            sim.fell_at
+        );
+    }
+    // The warning is about something real: some of these Euler plans do fall.
+    assert!(fell_with_euler > 0);
+}

@@ -5,7 +5,10 @@ mod phases;
 mod validate;
 
 pub use phases::{ContactPhase, TimeGrid, round_time};
-pub use validate::{DEFAULT_MAX_NODES, MIN_INTERVALS, ValidationError};
+pub use validate::{
+    DEFAULT_MAX_NODES, MAX_COORDINATE, MAX_SCALAR, MAX_TIME, MAX_WEIGHT, MIN_INTERVALS,
+    ValidationError,
+};
 
 /// Tolerance of the phase test: a node within this of a contact switch counts as after it,
 /// so round-off in `t₀ + k·δt` never moves a node across a phase boundary.

@@ -40,6 +40,30 @@ fn finite(field: &str, values: &[f64]) -> Result<(), ValidationError> {
     }
 }
 
+/// The largest magnitudes a plan may hold (README, "Limits"): far beyond any robot's, and
+/// small enough that every computation past validation stays exact to the tolerances it
+/// uses (a contact at 1e11 m left no sole with area in `f64`).
+pub const MAX_COORDINATE: f64 = 1e4;
+/// The largest magnitude of a time, s.
+pub const MAX_TIME: f64 = 1e5;
+/// The largest `com_height`, `sampling_time`, `gravity`, velocity or `ω`: 1e3 (in m, s,
+/// m/s², m/s, 1/s).
+pub const MAX_SCALAR: f64 = 1e3;
+/// The largest weight.
+pub const MAX_WEIGHT: f64 = 1e12;
+
+/// `finite`, and every value at most `limit` in magnitude.
+fn within(field: &str, values: &[f64], limit: f64, unit: &str) -> Result<(), ValidationError> {
+    finite(field, values)?;
+    match values.iter().find(|v| v.abs() > limit) {
+        Some(v) => Err(err(
+            field,
+            format!("{v} {unit} is out of range: at most {limit:e} {unit} in magnitude"),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn positive(field: &str, v: f64) -> Result<(), ValidationError> {
     finite(field, &[v])?;
     if v > 0.0 {
@@ -50,7 +74,7 @@ fn positive(field: &str, v: f64) -> Result<(), ValidationError> {
 }
 
 fn non_negative(field: &str, values: &[f64]) -> Result<(), ValidationError> {
-    finite(field, values)?;
+    within(field, values, MAX_WEIGHT, "")?;
     if values.iter().all(|v| *v >= 0.0) {
         Ok(())
     } else {
@@ -124,12 +148,15 @@ impl Plan {
         positive("com_height", self.com_height)?;
         positive("sampling_time", self.sampling_time)?;
         positive("gravity", self.gravity)?;
+        within("com_height", &[self.com_height], MAX_SCALAR, "m")?;
+        within("sampling_time", &[self.sampling_time], MAX_SCALAR, "s")?;
+        within("gravity", &[self.gravity], MAX_SCALAR, "m/s²")?;
 
-        if !(self.support_margin.is_finite() && self.support_margin >= 0.0) {
+        if !(self.support_margin.is_finite() && (0.0..=1.0).contains(&self.support_margin)) {
             return Err(err(
                 "support_margin",
                 format!(
-                    "must be a finite distance ≥ 0 m, got {}",
+                    "must be a distance from 0 to 1 m, got {}",
                     self.support_margin
                 ),
             ));
@@ -146,7 +173,7 @@ impl Plan {
         }
         for (field, sole) in soles {
             for (i, c) in sole.corners.iter().enumerate() {
-                finite(&format!("{field}.corners[{i}]"), c)?;
+                within(&format!("{field}.corners[{i}]"), c, MAX_COORDINATE, "m")?;
             }
             if !is_convex_polygon(&sole.corners) {
                 return Err(err(
@@ -193,10 +220,25 @@ impl Plan {
         for foot in &self.feet {
             for (i, c) in foot.contacts.iter().enumerate() {
                 let path = format!("contacts.{}[{i}]", foot.name);
-                finite(&format!("{path}.position"), &c.position)?;
-                finite(&format!("{path}.yaw"), &[c.yaw])?;
-                finite(&format!("{path}.activation"), &[c.activation])?;
-                finite(&format!("{path}.deactivation"), &[c.deactivation])?;
+                within(
+                    &format!("{path}.position"),
+                    &c.position,
+                    MAX_COORDINATE,
+                    "m",
+                )?;
+                within(&format!("{path}.yaw"), &[c.yaw], MAX_SCALAR, "rad")?;
+                within(
+                    &format!("{path}.activation"),
+                    &[c.activation],
+                    MAX_TIME,
+                    "s",
+                )?;
+                within(
+                    &format!("{path}.deactivation"),
+                    &[c.deactivation],
+                    MAX_TIME,
+                    "s",
+                )?;
                 if c.activation >= c.deactivation {
                     return Err(err(
                         format!("{path}.deactivation"),
@@ -313,8 +355,13 @@ impl Plan {
                 ));
             }
             for (i, sample) in samples.iter().enumerate() {
-                finite(&format!("dcm_reference[{i}].t"), &[sample.t])?;
-                finite(&format!("dcm_reference[{i}].dcm"), &sample.dcm)?;
+                within(&format!("dcm_reference[{i}].t"), &[sample.t], MAX_TIME, "s")?;
+                within(
+                    &format!("dcm_reference[{i}].dcm"),
+                    &sample.dcm,
+                    MAX_COORDINATE,
+                    "m",
+                )?;
                 if i > 0 && sample.t <= samples[i - 1].t {
                     return Err(err(
                         format!("dcm_reference[{i}].t"),
@@ -329,6 +376,7 @@ impl Plan {
         }
         if let Some([lo, hi]) = self.limits.omega {
             finite("limits.omega", &[lo, hi])?;
+            within("limits.omega", &[lo], MAX_SCALAR, "1/s")?;
             if lo < crate::FREQUENCY_MINIMUM {
                 return Err(err(
                     "limits.omega",
@@ -344,13 +392,14 @@ impl Plan {
         }
         let st = &self.initial_state;
         if let Some(dcm) = st.dcm {
-            finite("initial_state.dcm", &dcm)?;
+            within("initial_state.dcm", &dcm, MAX_COORDINATE, "m")?;
         }
         if let Some(v) = st.dcm_velocity {
-            finite("initial_state.dcm_velocity", &v)?;
+            within("initial_state.dcm_velocity", &v, MAX_SCALAR, "m/s")?;
         }
         if let Some(omega) = st.omega {
             positive("initial_state.omega", omega)?;
+            within("initial_state.omega", &[omega], MAX_SCALAR, "1/s")?;
         }
         if let Some([lo, hi]) = self.limits.omega {
             let omega = self.initial_omega();
@@ -460,6 +509,49 @@ mod tests {
 
     fn field_of(plan: &Plan) -> String {
         plan.validate().unwrap_err().field
+    }
+
+    #[test]
+    fn values_beyond_the_limits_are_refused_and_those_within_them_plan() {
+        // Before the limits, a contact at 1e11 m panicked in the planner (no sole with area
+        // is left in f64 there).
+        for (x, ok) in [
+            (1e11, false),
+            (1e12, false),
+            (1.0001e4, false),
+            (1e4, true),
+            (-1e4, true),
+        ] {
+            let mut p = standing();
+            for f in &mut p.feet {
+                f.contacts[0].position[0] = x;
+            }
+            p.initial_state.dcm = None;
+            match p.validate() {
+                Ok(()) => {
+                    assert!(ok, "{x}");
+                    let t = crate::Planner::default().plan(&p).expect("plans");
+                    assert!(t.nodes.iter().all(|n| (n.dcm[0] - x).abs() < 0.1));
+                }
+                Err(e) => {
+                    assert!(!ok, "{x}: {e:?}");
+                    assert_eq!(e.field, "contacts.left[0].position");
+                    assert!(e.message.contains("at most 1e4 m"), "{}", e.message);
+                }
+            }
+        }
+        let mut p = standing();
+        p.feet[0].contacts[0].deactivation = 2e5;
+        assert_eq!(field_of(&p), "contacts.left[0].deactivation");
+        let mut p = standing();
+        p.com_height = 2e3;
+        assert_eq!(field_of(&p), "com_height");
+        let mut p = standing();
+        p.weights.vrp_rate = [1e13; 3];
+        assert_eq!(field_of(&p), "weights.vrp_rate");
+        let mut p = standing();
+        p.initial_state.dcm_velocity = Some([1e4, 0.0, 0.0]);
+        assert_eq!(field_of(&p), "initial_state.dcm_velocity");
     }
 
     #[test]
