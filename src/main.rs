@@ -309,7 +309,9 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             let grid = plan.grid().expect("planned");
             let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
             let samples: Vec<_> = (0..=rows)
-                .map(|j| trajectory.sample(grid.start + j as f64 / hz))
+                .map(|j| {
+                    trajectory.sample(dcm_planner::plan::round_time(grid.start + j as f64 / hz))
+                })
                 .collect();
             output::csv_rows(&samples)
         }
@@ -392,7 +394,8 @@ fn deliver(
             let mut out = std::io::stdout().lock();
             if let Err(e) = out.write_all(&csv).and_then(|()| out.flush()) {
                 let staged = commit.names();
-                let mut message = format!("standard output: {e}; the CSV was not written");
+                // Part of it may have gone out before the reader closed (`| head`).
+                let mut message = format!("standard output: {e}; the CSV was not written in full");
                 if !staged.is_empty() {
                     message.push_str(&format!(", nor {}", staged.join(", ")));
                 }
@@ -411,10 +414,11 @@ fn read_plan(
     max_nodes: usize,
 ) -> Result<(dcm_planner::plan::Plan, String), Failure> {
     if path.as_os_str() == "-" {
-        let mut text = String::new();
+        let mut bytes = Vec::new();
         std::io::stdin()
-            .read_to_string(&mut text)
+            .read_to_end(&mut bytes)
             .map_err(|e| usage(format!("<stdin>: cannot read the plan: {e}")))?;
+        let text = plan_file::utf8(bytes, "<stdin>").map_err(|e| usage(e.to_string()))?;
         let plan =
             plan_file::parse(&text, "<stdin>", max_nodes).map_err(|e| usage(e.to_string()))?;
         Ok((plan, "<stdin>".into()))

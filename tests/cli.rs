@@ -1215,3 +1215,189 @@ fn the_summary_says_fell_exactly_when_the_csv_shows_a_fall() {
         );
     }
 }
+
+#[test]
+fn bad_flag_values_exit_2_naming_the_flag_negative_ones_too() {
+    let plan = example("paper_stairs.yaml");
+    let plan = plan.to_str().unwrap();
+    for (args, flag) in [
+        (vec!["plan", plan, "--rate", "-1"], "--rate"),
+        (vec!["plan", plan, "--time-limit", "-1"], "--time-limit"),
+        (vec!["simulate", plan, "--settle", "-1"], "--settle"),
+        (vec!["simulate", plan, "--push", "-5:0.1,0,0"], "--push"),
+        (vec!["simulate", plan, "--push", "100:1,0,0"], "--push"),
+        (
+            vec!["simulate", plan, "--control-rate", "-1"],
+            "--control-rate",
+        ),
+        (
+            vec!["simulate", plan, "--control-rate", "0.1"],
+            "--control-rate",
+        ),
+        (
+            vec!["simulate", plan, "--control-rate", "1e8"],
+            "--control-rate",
+        ),
+        (
+            vec!["simulate", plan, "--replan-time-limit", "-0.5"],
+            "--replan-time-limit",
+        ),
+    ] {
+        let out = run(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+        assert!(
+            !err.contains("use '--"),
+            "clap's hint for a flag-like value: {err}"
+        );
+        assert!(out.stdout.is_empty(), "{args:?}: nothing simulated");
+    }
+}
+
+#[test]
+fn a_huge_push_is_a_fall_stopped_where_it_happens() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+    let out = run(&[
+        "simulate",
+        example("paper_stairs.yaml").to_str().unwrap(),
+        "--push",
+        "1.0:1e300,0,0",
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    let last_t: f64 = rows.last().unwrap()[0].parse().unwrap();
+    assert_eq!(s["fell"], true);
+    assert_eq!(
+        s["fell_at_s"].as_f64(),
+        Some(last_t),
+        "the fall is the last row"
+    );
+    assert!(
+        last_t < 1.1,
+        "stopped at the fall, not at the end: {last_t}"
+    );
+    for key in ["max_dcm_error", "max_ecmp_correction", "replan_time_max_s"] {
+        assert!(
+            s[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            s[key]
+        );
+    }
+    // An upright run's summary says null.
+    let out = run(&[
+        "simulate",
+        example("standing_still.yaml").to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    assert!(s["fell_at_s"].is_null() && s["fell"] == false);
+}
+
+#[test]
+fn a_failed_device_output_commits_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("a.csv");
+    let out = run(&[
+        "plan",
+        example("paper_stairs.yaml").to_str().unwrap(),
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        "/dev/full",
+        "-q",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("/dev/full") && err.contains("not written"),
+        "{err}"
+    );
+    assert!(!csv_path.exists(), "the CSV was committed: {err}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no temporary left"
+    );
+}
+
+#[test]
+fn messages_say_what_is_wrong_in_the_plans_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.yaml");
+    let base = std::fs::read_to_string(example("standing_still.yaml")).unwrap();
+    let check = |bytes: &[u8], expected: &str, not: &str| {
+        std::fs::write(&path, bytes).unwrap();
+        let out = run(&["plan", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(expected), "expected `{expected}`: {err}");
+        assert!(
+            not.is_empty() || !err.contains(not),
+            "`{not}` leaked: {err}"
+        );
+    };
+    let foot = base.replace(
+        "corners: [[0.1, 0.04], [-0.1, 0.04], [-0.1, -0.04], [0.1, -0.04]]",
+        "{length: 0.2}",
+    );
+    assert_ne!(foot, base);
+    check(foot.as_bytes(), "`length` without `width`", "not both");
+    check(
+        base.replace("com_height: 0.53", "com_height: abc")
+            .as_bytes(),
+        "expected a number",
+        "floating",
+    );
+    check(
+        base.replace("com_height: 0.53", "com_height: [1]")
+            .as_bytes(),
+        "expected a number",
+        "scalar",
+    );
+    check(
+        format!("{base}\n---\ncom_height: 1\n").as_bytes(),
+        "more than one YAML document",
+        "from_str",
+    );
+    let huge = format!(
+        "{base}\nweights:\n  dcm_tracking: [{}]\n",
+        vec!["1"; 300_000].join(",")
+    );
+    check(huge.as_bytes(), "too large", "budget");
+    let mut bytes = base.clone().into_bytes();
+    bytes.splice(4..4, [0xff]);
+    check(&bytes, "byte 4 (0xff) is not valid UTF-8", "");
+    check(&bytes, "plan.yaml:1:5:", "");
+}
+
+#[test]
+fn node_times_are_their_shortest_decimals() {
+    let out = run(&["plan", example("paper_stairs.yaml").to_str().unwrap(), "-q"]);
+    let (_, rows) = parse_csv(&out.stdout);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(
+            row[0],
+            format!("{:?}", (k as f64 * 0.1 * 1e12).round() / 1e12),
+            "row {k}"
+        );
+        assert!(row[0].len() <= 4, "{}", row[0]);
+    }
+}

@@ -281,6 +281,15 @@ fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileErro
     if message.contains("untagged enum WeightValue") {
         message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
     }
+    // The parser's own words for what it expected, in the plan's terms.
+    if message.starts_with("invalid floating point") || message == "expected string scalar" {
+        message = "expected a number".into();
+    } else if message.starts_with("budget breached") {
+        message = "the YAML document is too large or too deeply nested to be a footstep plan (a safety limit of the reader)".into();
+    } else if message.contains("from_str_multiple") || message.contains("multiple documents") {
+        message =
+            "the file holds more than one YAML document (`---`): a plan is one document".into();
+    }
     // A `Spanned` list's items come as `value[0]`: the index belongs to the list's name.
     let path = path.replace(".value[", "[");
     let mut field: String = path
@@ -348,10 +357,17 @@ fn sole(sole_file: SoleFile, field: &str, at: &mut Locations) -> Result<Sole, (S
         (None, None, Some(c)) => Ok(Sole {
             corners: at.take(&format!("{field}.corners"), c),
         }),
-        _ => Err((
-            field.to_string(),
-            "give either `length` and `width` (a rectangle) or `corners` (a convex polygon), not both".into(),
-        )),
+        (length, width, corners) => {
+            let how =
+                "give either `length` and `width` (a rectangle) or `corners` (a convex polygon)";
+            let message = match (length.is_some(), width.is_some(), corners.is_some()) {
+                (_, _, true) => format!("{how}, not both"),
+                (true, false, false) => format!("`length` without `width`: {how}"),
+                (false, true, false) => format!("`width` without `length`: {how}"),
+                _ => format!("the sole has no shape: {how}"),
+            };
+            Err((field.to_string(), message))
+        }
     }
 }
 

@@ -165,7 +165,7 @@ impl Replanner {
     ) -> Result<Replan, PlanError> {
         let started = Instant::now();
         let n = self.grid.intervals;
-        if k <= self.first || k + 2 > n {
+        if k <= self.first || k > n.saturating_sub(2) {
             return Err(PlanError::InvalidReplan(format!(
                 "a replan starts at a node after the first node of the plan in force ({}) with at least two intervals left (node ≤ {}): got node {k}",
                 self.first,

@@ -228,10 +228,25 @@ impl Trajectory {
     /// `ξ_{k+1}` (Euler) or `ξ(t) = r_k + (ξ_k − r_k)(ω_k/ω(t)) exp(ω_k τ + u_k τ²/2)`
     /// (exact); the CoM integrated from node `k` as the nodes' is, `ẋ = ω(ξ − x)` with `ξ`
     /// and `ω` linear, and its velocity `ω(t)(ξ(t) − x(t))`; the contacts of interval `k`.
-    /// At a node it is the node; before `t₀` node 0 and after `t_N` node `N`.
+    /// At a node it is the node; before `t₀` node 0 and after `t_N` node `N`. A NaN `t`
+    /// is no time at all: every number of the node is NaN, and it has no contacts.
     pub fn sample(&self, t: f64) -> TrajectoryNode {
         let nodes = &self.nodes;
         let last = nodes.len() - 1;
+        if t.is_nan() {
+            return TrajectoryNode {
+                t,
+                dcm: [f64::NAN; 3],
+                dcm_ref: [f64::NAN; 3],
+                omega: f64::NAN,
+                omega_dot: f64::NAN,
+                vrp: [f64::NAN; 3],
+                ecmp: [f64::NAN; 3],
+                com: [f64::NAN; 3],
+                com_velocity: [f64::NAN; 3],
+                contacts: Vec::new(),
+            };
+        }
         if last == 0 || t <= nodes[0].t {
             return nodes[0].clone();
         }
@@ -301,6 +316,9 @@ impl Trajectory {
     pub fn dcm_rate(&self, t: f64) -> [f64; 3] {
         let nodes = &self.nodes;
         let last = nodes.len() - 1;
+        if t.is_nan() {
+            return [f64::NAN; 3];
+        }
         if last == 0 || t >= nodes[last].t - 1e-9 {
             return [0.0; 3];
         }

@@ -138,3 +138,77 @@ fn multipliers_follow_their_sets_rows() {
     let at = r.trajectory().nodes[4].clone();
     assert!(r.replan(4, Vector3::from(at.dcm), at.omega).unwrap().warm);
 }
+
+#[test]
+fn bad_replans_are_refused_before_solving_and_messages_number_nodes_as_the_plan() {
+    use dcm_planner::PlanError;
+    let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    let at = r.trajectory().nodes[6].clone();
+    let dcm = Vector3::from(at.dcm);
+    for (k, dcm, omega) in [
+        (6, dcm, 0.0),
+        (6, dcm, -4.0),
+        (6, dcm, f64::NAN),
+        (6, Vector3::new(f64::NAN, 0.0, 0.5), 4.3),
+        (0, dcm, 4.3),
+        (39, dcm, 4.3),
+        (usize::MAX, dcm, 4.3),
+    ] {
+        match r.replan(k, dcm, omega) {
+            Err(PlanError::InvalidReplan(message)) => assert!(!message.is_empty()),
+            other => panic!(
+                "node {k}, ω {omega}: expected a refusal, got {:?}",
+                other.map(|r| r.iterations)
+            ),
+        }
+    }
+    let com = Vector3::from(at.com);
+    assert!(matches!(
+        r.replan_from(6, com, Vector3::new(0.0, f64::INFINITY, 0.0), at.omega),
+        Err(PlanError::InvalidReplan(_))
+    ));
+    assert_eq!(r.first_node(), 0, "nothing was replaced");
+    // A replan that cannot succeed (the DCM 0.6 m sideways) names the plan's node numbers.
+    let off = dcm + Vector3::new(0.0, 0.6, 0.0);
+    match r.replan(11, off, at.omega) {
+        Err(PlanError::NotSolved {
+            diagnosis: Some(d), ..
+        }) => {
+            let t: f64 = d
+                .split("t = ")
+                .nth(1)
+                .unwrap()
+                .split(' ')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            let node: usize = d
+                .split("(node ")
+                .nth(1)
+                .unwrap()
+                .split(')')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert_eq!(node, (t / 0.1).round() as usize, "{d}");
+            assert!(node >= 11, "{d}");
+        }
+        other => panic!(
+            "expected no solution, got {:?}",
+            other.map(|r| r.iterations)
+        ),
+    }
+}
+
+#[test]
+fn sampling_at_nan_gives_nan_not_a_panic() {
+    let t = Planner::default().plan(&scenarios::paper_stairs()).unwrap();
+    let s = t.sample(f64::NAN);
+    assert!(s.dcm.iter().chain(&s.com).all(|v| v.is_nan()) && s.omega.is_nan());
+    assert!(s.contacts.is_empty());
+    assert!(t.dcm_rate(f64::NAN).iter().all(|v| v.is_nan()));
+    assert_eq!(t.sample(f64::NEG_INFINITY), t.nodes[0]);
+    assert_eq!(t.sample(f64::INFINITY), *t.nodes.last().unwrap());
+}
