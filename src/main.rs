@@ -509,7 +509,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         &sim_settings,
         |row| {
             if args.plot.is_some() {
-                if index % stride == 0 || row.replan {
+                if index.is_multiple_of(stride) || row.replan {
                     plotted.push(row.clone());
                 } else {
                     last_row = Some(row.clone());

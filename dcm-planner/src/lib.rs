@@ -12,7 +12,7 @@
 //! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
 //! - [`ipopt`]: the safe, generic Ipopt layer.
-//! - [`linear_solver`]: our sparse `LDLᵀ`, in Ipopt's MA27 slot.
+//! - `linear_solver` (internal): our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
 //! - [`Replanner`]: the plan held, replanned from measured states (spec §8);
 //!   [`simulation`]: the planner in a control loop on a simulated robot.

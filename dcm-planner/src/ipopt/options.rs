@@ -108,7 +108,7 @@ pub enum MuStrategy {
 /// The sparse linear solver under Ipopt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
-    /// Our block `LDLᵀ` ([`crate::linear_solver`]) in Ipopt's MA27 slot: no global state,
+    /// Our block `LDLᵀ` (the crate's internal `linear_solver`) in Ipopt's MA27 slot: no global state,
     /// so solves on many threads run in parallel.
     #[default]
     Native,

@@ -58,7 +58,8 @@ pub(crate) fn factorize(
             .map(|i| (i, s[at(i, k)].abs()))
             .fold((k, 0.0), |best, c| if c.1 > best.1 { c } else { best });
         let noise = zero_pivot * magnitude[k].max(f64::MIN_POSITIVE);
-        if !(absakk.max(colmax) > noise) {
+        // Written so that a NaN is singular too.
+        if absakk.max(colmax).is_nan() || absakk.max(colmax) <= noise {
             return Err(Singular { rank: k });
         }
         // Which pivot, and which row to bring to position k (and k + 1 for a pair).
@@ -89,7 +90,7 @@ pub(crate) fn factorize(
         }
         if size == 1 {
             let d = s[at(k, k)];
-            if !(d.abs() > noise) {
+            if d.is_nan() || d.abs() <= noise {
                 return Err(Singular { rank: k });
             }
             negative += usize::from(d < 0.0);
@@ -109,7 +110,7 @@ pub(crate) fn factorize(
             let (a, b, c) = (s[at(k, k)], s[at(k + 1, k)], s[at(k + 1, k + 1)]);
             let det = a * c - b * b;
             // Bunch–Kaufman's choice makes |det| > (1 − α²) b², with |b| the column's largest entry.
-            if !(det.abs() > zero_pivot * b * b) || !det.is_finite() {
+            if !det.is_finite() || det.abs() <= zero_pivot * b * b {
                 return Err(Singular { rank: k });
             }
             negative += if det < 0.0 {

@@ -69,9 +69,7 @@ impl ConstraintSet for InitialConditions {
         let l = &self.layout;
         let (xi, w, r, u) = (l.dcm(0), l.omega(0), l.vrp(0), l.omega_dot(0));
         let a = DcmGain::model(x[w], x[u]);
-        for i in 0..3 {
-            g[i] = x[xi + i];
-        }
+        g[..3].copy_from_slice(&x[xi..xi + 3]);
         for i in 0..self.velocity_rows {
             g[5 + i] = a * (x[xi + i] - x[r + i]);
         }
