@@ -181,13 +181,18 @@ pub(crate) struct Solve<'a> {
 pub(crate) enum Start {
     /// Spec §1's start: the plan's initial state, at rest in `ω̇`.
     Initial,
-    /// A replan (spec §8): `ξ` and `ω` measured at the first node, and the inputs in force
-    /// before it, which the rate terms join.
+    /// A replan (spec §8, §11): `ξ` and `ω` measured at the first node, `first_offset`
+    /// into its interval; the inputs in force before that interval, which the rate terms
+    /// join (none before the plan's first interval); and, between nodes, the DCM at the
+    /// interval's start, which the first DCM rate term joins, and the inputs of the interval
+    /// in progress, which it keeps.
     Measured {
         dcm: [f64; 3],
         omega: f64,
-        vrp_before: [f64; 3],
-        omega_dot_before: f64,
+        before: Option<([f64; 3], f64)>,
+        first_offset: f64,
+        dcm_anchor: Option<[f64; 3]>,
+        held: Option<([f64; 3], f64)>,
     },
 }
 
@@ -205,6 +210,24 @@ pub struct Transcription {
     pub reference: DcmReference,
     /// `ξ*(t_k)`, `k = 0..=N`.
     pub reference_at_nodes: Vec<[f64; 3]>,
+    /// How far into its interval node 0 lies (0 but for a replan between nodes): node 0 is
+    /// at `grid.start + first_offset`, node `k ≥ 1` at `grid.time(k)`.
+    pub first_offset: f64,
+}
+
+impl Transcription {
+    /// The time of node `k`.
+    pub fn node_time(&self, k: usize) -> f64 {
+        node_time(&self.grid, self.first_offset, k)
+    }
+}
+
+fn node_time(grid: &TimeGrid, first_offset: f64, k: usize) -> f64 {
+    if k == 0 {
+        crate::plan::round_time(grid.start + first_offset)
+    } else {
+        grid.time(k)
+    }
 }
 
 /// Plans DCM trajectories.
@@ -262,8 +285,12 @@ impl Planner {
         let layout = VariableLayout {
             intervals: grid.intervals,
         };
+        let first_offset = match start_at {
+            Start::Initial => 0.0,
+            Start::Measured { first_offset, .. } => first_offset,
+        };
         let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
-            .map(|k| reference.position(grid.time(k)))
+            .map(|k| reference.position(node_time(&grid, first_offset, k)))
             .collect();
         let omega_init = plan.initial_omega();
         let n = layout.len();
@@ -295,6 +322,21 @@ impl Planner {
                 start[layout.vrp(k)..layout.vrp(k) + 3].copy_from_slice(&vrp);
             }
         }
+        // Between nodes the interval in progress keeps its inputs (they are held over whole
+        // intervals: freed at a finer time, a replan from the planned state would find
+        // another optimum, not the plan); the replan shapes the inputs from the next node.
+        if let Start::Measured {
+            held: Some((vrp, omega_dot)),
+            ..
+        } = start_at
+        {
+            for (i, v) in vrp.iter().enumerate() {
+                (lower[layout.vrp(0) + i], upper[layout.vrp(0) + i]) = (*v, *v);
+                start[layout.vrp(0) + i] = *v;
+            }
+            let u = layout.omega_dot(0);
+            (lower[u], upper[u], start[u]) = (omega_dot, omega_dot, omega_dot);
+        }
 
         let w = &plan.weights;
         let first: Box<dyn ConstraintSet> = match start_at {
@@ -309,9 +351,19 @@ impl Planner {
         };
         let constraints: Vec<Box<dyn ConstraintSet>> = vec![
             first,
-            Box::new(DynamicsDefect::new(layout, grid.step, plan.integrator)),
+            Box::new(DynamicsDefect::resumed(
+                layout,
+                grid.step,
+                plan.integrator,
+                first_offset,
+            )),
             Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
-            Box::new(ContactSupport::new(layout, plan.gravity, &regions)),
+            Box::new(ContactSupport::resumed(
+                layout,
+                plan.gravity,
+                &regions,
+                first_offset,
+            )),
             Box::new(TerminalRest::new(layout, omega_init)),
         ];
         let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
@@ -322,13 +374,19 @@ impl Planner {
                 w.dcm_terminal,
             )),
             Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
-            Box::new(costs::dcm_rate(layout, w.dcm_rate)),
+            Box::new(costs::dcm_rate_from(
+                layout,
+                w.dcm_rate,
+                match start_at {
+                    Start::Measured { dcm_anchor, .. } => dcm_anchor,
+                    Start::Initial => None,
+                },
+            )),
             Box::new(costs::vrp_rate(layout, w.vrp_rate)),
             Box::new(costs::omega_dot_rate(layout, w.omega_dot_rate)),
         ];
         if let Start::Measured {
-            vrp_before,
-            omega_dot_before,
+            before: Some((vrp_before, omega_dot_before)),
             ..
         } = start_at
         {
@@ -348,6 +406,7 @@ impl Planner {
             regions,
             reference,
             reference_at_nodes,
+            first_offset,
         }
     }
 

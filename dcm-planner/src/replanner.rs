@@ -39,8 +39,13 @@ pub struct Replanner {
     warm_options: Options,
     /// The wall-time limit of every replan (not of the first plan).
     time_limit: Option<Duration>,
-    /// The first node of the plan in force, its NLP, solution and trajectory.
+    /// The plan in force: the grid interval its node 0 lies in, how far into it, the inputs
+    /// in force before that interval (none before the plan's first), the DCM at that
+    /// interval's start node, and its NLP, solution and trajectory.
     first: usize,
+    first_offset: f64,
+    before: Option<([f64; 3], f64)>,
+    anchor: [f64; 3],
     nlp: DcmNlp,
     solution: Solution,
     trajectory: Trajectory,
@@ -91,6 +96,9 @@ impl Replanner {
             warm_options,
             time_limit: None,
             first: 0,
+            first_offset: 0.0,
+            before: None,
+            anchor: trajectory.nodes[0].dcm,
             nlp: t.nlp,
             solution,
             trajectory,
@@ -140,7 +148,48 @@ impl Replanner {
     ) -> Result<Replan, PlanError> {
         check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
         let dcm = com + com_velocity / omega;
-        self.replan_inner(k, dcm, omega, true, Some(com.into()))
+        self.replan_inner(k, 0.0, dcm, omega, true, Some(com.into()))
+    }
+
+    /// Replans at any instant `t` in `[t₀, T)` (spec §11) from the measured CoM `com`, CoM
+    /// velocity `com_velocity` and `omega` (default: the plan in force's `ω` at `t`): the
+    /// measured DCM is `com + com_velocity/ω`. The new plan's nodes are `t` (carrying `com`
+    /// and `com_velocity`), then the plan's grid nodes after `t`; its first interval
+    /// `[t, t_{k+1})` is shorter and keeps interval `k`'s contacts and, with the Euler
+    /// integrator, the rest of that interval's Euler step. A `t` within 1e-9 s of a node
+    /// starts at that node, as [`Replanner::replan_from`]. A replan from the planned state
+    /// reproduces the plan's remainder. `t` must come after the plan in force's start and
+    /// leave at least two grid intervals after the one it is in.
+    pub fn replan_at(
+        &mut self,
+        t: f64,
+        com: Vector3<f64>,
+        com_velocity: Vector3<f64>,
+        omega: Option<f64>,
+    ) -> Result<Replan, PlanError> {
+        let (k, offset) = self.locate(t)?;
+        let omega = omega.unwrap_or_else(|| self.trajectory.sample(t).omega);
+        check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
+        let dcm = com + com_velocity / omega;
+        self.replan_inner(k, offset, dcm, omega, true, Some(com.into()))
+    }
+
+    /// The grid interval `t` lies in and how far into it (0 within 1e-9 s of a node).
+    fn locate(&self, t: f64) -> Result<(usize, f64), PlanError> {
+        let g = &self.grid;
+        if !(t.is_finite() && t >= g.start - 1e-9 && t < g.end - 1e-9) {
+            return Err(PlanError::InvalidReplan(format!(
+                "a replan's time must lie in the plan's horizon [{}, {}) s, got {t}",
+                g.start, g.end
+            )));
+        }
+        let s = ((t - g.start) / g.step).max(0.0);
+        let nearest = s.round() as usize;
+        if (t - g.time(nearest)).abs() <= 1e-9 {
+            return Ok((nearest, 0.0));
+        }
+        let k = (s.floor() as usize).min(g.intervals - 1);
+        Ok((k, t - g.time(k)))
     }
 
     /// [`Replanner::replan`], warm or cold (the plan's own initial guess, for comparison).
@@ -152,12 +201,14 @@ impl Replanner {
         warm: bool,
     ) -> Result<Replan, PlanError> {
         check_state(&[("dcm", dcm)], omega)?;
-        self.replan_inner(k, dcm, omega, warm, None)
+        self.replan_inner(k, 0.0, dcm, omega, warm, None)
     }
 
+    /// A replan whose node 0 lies `offset` into grid interval `k`.
     fn replan_inner(
         &mut self,
         k: usize,
+        offset: f64,
         dcm: Vector3<f64>,
         omega: f64,
         warm: bool,
@@ -165,20 +216,39 @@ impl Replanner {
     ) -> Result<Replan, PlanError> {
         let started = Instant::now();
         let n = self.grid.intervals;
-        if k <= self.first || k > n.saturating_sub(2) {
+        let after_the_plan_in_force =
+            k > self.first || (k == self.first && offset > self.first_offset + 1e-9);
+        if !after_the_plan_in_force || k > n.saturating_sub(2) {
+            let at = crate::plan::round_time(self.grid.time(k) + offset);
+            let start = crate::plan::round_time(self.grid.time(self.first) + self.first_offset);
             return Err(PlanError::InvalidReplan(format!(
-                "a replan starts at a node after the first node of the plan in force ({}) with at least two intervals left (node ≤ {}): got node {k}",
+                "a replan starts after the plan in force (which starts at {start} s, in interval {}) with at least two whole intervals left (by node {} at {} s): got {at} s, in interval {k}",
                 self.first,
-                n.saturating_sub(2)
+                n.saturating_sub(2),
+                self.grid.time(n.saturating_sub(2)),
             )));
         }
         let shift = k - self.first;
-        let before = &self.trajectory.nodes[shift - 1];
+        // The inputs of interval k − 1 and the DCM at node k, as the plan in force has them.
+        let before = if shift > 0 {
+            let node = &self.trajectory.nodes[shift - 1];
+            Some((node.vrp, node.omega_dot))
+        } else {
+            self.before
+        };
+        let anchor = if shift > 0 {
+            self.trajectory.nodes[shift].dcm
+        } else {
+            self.anchor
+        };
+        let in_progress = &self.trajectory.nodes[shift];
         let start = Start::Measured {
             dcm: dcm.into(),
             omega,
-            vrp_before: before.vrp,
-            omega_dot_before: before.omega_dot,
+            before,
+            first_offset: offset,
+            dcm_anchor: (offset > 0.0).then_some(anchor),
+            held: (offset > 0.0).then_some((in_progress.vrp, in_progress.omega_dot)),
         };
         let grid = TimeGrid {
             start: self.grid.time(k),
@@ -195,7 +265,11 @@ impl Replanner {
         );
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
         let guess = if warm { self.shifted(k, &t.nlp) } else { None };
-        let com0 = com.unwrap_or(self.trajectory.nodes[shift].com);
+        let com0 = com.unwrap_or_else(|| {
+            self.trajectory
+                .sample(crate::plan::round_time(self.grid.time(k) + offset))
+                .com
+        });
         let how = Solve {
             started,
             warm: guess.as_ref(),
@@ -209,6 +283,9 @@ impl Replanner {
         let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;
         let iterations = solution.iterations;
         self.first = k;
+        self.first_offset = offset;
+        self.before = before;
+        self.anchor = if offset > 0.0 { anchor } else { dcm.into() };
         self.solution = solution;
         self.nlp = t.nlp;
         self.trajectory = trajectory.clone();

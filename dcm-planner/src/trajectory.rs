@@ -394,7 +394,7 @@ impl Trajectory {
         com0: [f64; 3],
     ) -> Self {
         let (l, n) = (t.layout, t.grid.intervals);
-        let times: Vec<f64> = (0..=n).map(|k| t.grid.time(k)).collect();
+        let times: Vec<f64> = (0..=n).map(|k| t.node_time(k)).collect();
         let dcm: Vec<[f64; 3]> = (0..=n)
             .map(|k| [x[l.dcm(k)], x[l.dcm(k) + 1], x[l.dcm(k) + 2]])
             .collect();
@@ -405,7 +405,13 @@ impl Trajectory {
                 let ki = k.min(n - 1);
                 let u = x[l.omega_dot(ki)];
                 let vrp = [x[l.vrp(ki)], x[l.vrp(ki) + 1], x[l.vrp(ki) + 2]];
-                let w_in = omega[ki];
+                // The eCMP held over the interval is the one at its start (a replan between
+                // nodes has node 0 `first_offset` into it).
+                let w_in = if ki == 0 {
+                    omega[0] - t.first_offset * u
+                } else {
+                    omega[ki]
+                };
                 let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
                 let contacts = plan
                     .interval_contacts(&t.grid, ki)

@@ -201,13 +201,24 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
     for k in 0..n {
         let (a, b) = (&nodes[k], &nodes[k + 1]);
         let (w, u) = (a.omega, a.omega_dot);
-        let w_next = w + dt * u;
+        // A replan between nodes enters its first interval `tau` after the interval's start
+        // (spec §11): the exact step covers what is left, an Euler plan the rest of the same
+        // Euler step (its line through ξ_k, with ω_k = ω − τ u, reaches ξ_{k+1}).
+        let h = b.t - a.t;
+        let tau = if h < dt - 1e-9 { dt - h } else { 0.0 };
+        let w_next = w + h.min(dt) * u;
         for i in 0..3 {
             let predicted = match plan.integrator {
-                Integrator::Euler => a.dcm[i] + dt * (w - u / w) * (a.dcm[i] - a.vrp[i]),
+                Integrator::Euler => {
+                    let w_k = w - tau * u;
+                    let a_k = w_k - u / w_k;
+                    let xi_k = a.vrp[i] + (a.dcm[i] - a.vrp[i]) / (1.0 + tau * a_k);
+                    xi_k + dt * a_k * (xi_k - a.vrp[i])
+                }
                 Integrator::Exact => {
+                    let h = h.min(dt);
                     a.vrp[i]
-                        + (a.dcm[i] - a.vrp[i]) * (w / w_next) * (w * dt + u * dt * dt / 2.0).exp()
+                        + (a.dcm[i] - a.vrp[i]) * (w / w_next) * (w * h + u * h * h / 2.0).exp()
                 }
             };
             let miss = (b.dcm[i] - predicted).abs();
@@ -246,7 +257,8 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
                     .collect()
             })
             .collect();
-        let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w * w - u)];
+        let w_held = w - tau * u;
+        let ecmp = [a.vrp[0], a.vrp[1], a.vrp[2] - g / (w_held * w_held - u)];
         let outside = outside_support(&soles, ecmp);
         if outside > v.support {
             v.support = outside;

@@ -234,6 +234,32 @@ fn dynamics_defects_match_dual_numbers() {
         LAYOUT,
         3,
     );
+    // A replan between nodes: the first interval entered 37 ms after its start.
+    for (seed, integrator) in [(4, Integrator::Euler), (5, Integrator::Exact)] {
+        check_constraint_set(
+            &DynamicsDefect::resumed(LAYOUT, 0.1, integrator, 0.037),
+            LAYOUT,
+            seed,
+        );
+    }
+}
+
+#[test]
+fn a_resumed_euler_step_lands_where_the_whole_step_does() {
+    use dcm_planner::transcription::Propagation;
+    // From ξ(t) on the Euler line at τ into the interval, the rest of the step reaches the
+    // whole step's ξ_{k+1}: φ_resumed (ξ(t) − r) = φ (ξ_k − r).
+    let (dt, tau, omega_k, u) = (0.1, 0.037, 4.3, 0.8);
+    let a = omega_k - u / omega_k;
+    let (xi_k, r) = (0.12, 0.02);
+    let xi_t = xi_k + tau * a * (xi_k - r);
+    let whole = r + (xi_k - r) * Propagation::at(Integrator::Euler, dt, omega_k, u).value;
+    let rest = Propagation::resumed(Integrator::Euler, dt, tau, omega_k + tau * u, u);
+    assert!((r + (xi_t - r) * rest.value - whole).abs() < 1e-15);
+    assert_eq!(
+        Propagation::resumed(Integrator::Euler, dt, 0.0, omega_k, u),
+        Propagation::at(Integrator::Euler, dt, omega_k, u)
+    );
 }
 
 #[test]
@@ -274,6 +300,12 @@ fn contact_support_matches_dual_numbers_on_flat_turned_and_stepped_supports() {
     ];
     assert!(matches!(regions[2], SupportRegion::Volume { .. }));
     check_constraint_set(&ContactSupport::new(LAYOUT, 9.81, &regions), LAYOUT, 7);
+    // Node 0 between nodes: the eCMP at the interval's start frequency ω₀ − τ u₀.
+    check_constraint_set(
+        &ContactSupport::resumed(LAYOUT, 9.81, &regions, 0.037),
+        LAYOUT,
+        17,
+    );
 }
 
 #[test]

@@ -212,3 +212,118 @@ fn sampling_at_nan_gives_nan_not_a_panic() {
     assert_eq!(t.sample(f64::NEG_INFINITY), t.nodes[0]);
     assert_eq!(t.sample(f64::INFINITY), *t.nodes.last().unwrap());
 }
+
+#[test]
+fn a_replan_at_any_instant_from_the_planned_state_reproduces_the_plan() {
+    use dcm_planner::plan::Integrator;
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let mut plan = scenarios::paper_stairs();
+        plan.integrator = integrator;
+        // At nodes, within 1e-9 s of one, and between nodes, in order (each replan holds the
+        // next plan), twice in one interval included.
+        for times in [vec![0.35, 0.7, 0.74, 1.2 + 1e-10, 1.93, 3.61]] {
+            let original = Replanner::new(Planner::default(), plan.clone())
+                .unwrap()
+                .trajectory()
+                .clone();
+            let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+            for t in times {
+                let at = original.sample(t);
+                let replan = r
+                    .replan_at(
+                        t,
+                        Vector3::from(at.com),
+                        Vector3::from(at.com_velocity),
+                        None,
+                    )
+                    .unwrap_or_else(|e| panic!("{integrator:?} at {t}: {e}"));
+                let nodes = &replan.trajectory.nodes;
+                let k = (t / 0.1 - 1e-6).floor() as usize;
+                let on_node = (t / 0.1 - (t / 0.1).round()).abs() < 1e-6;
+                let first_grid = if on_node {
+                    (t / 0.1).round() as usize
+                } else {
+                    k + 1
+                };
+                assert!(
+                    (nodes[0].t - t).abs() < 1e-9,
+                    "{t}: starts at {}",
+                    nodes[0].t
+                );
+                assert_eq!(
+                    nodes.len(),
+                    original.nodes.len() - first_grid + usize::from(!on_node)
+                );
+                // The first node carries the measured CoM state.
+                let com = Vector3::from(nodes[0].com) - Vector3::from(at.com);
+                let vel = Vector3::from(nodes[0].com_velocity) - Vector3::from(at.com_velocity);
+                assert!(com.norm() < 1e-12 && vel.norm() < 1e-9, "{t}: {com} {vel}");
+                // The remainder: every grid node after t, its DCM, ω and inputs.
+                let mut worst = 0.0f64;
+                for (new, old) in nodes[usize::from(!on_node)..]
+                    .iter()
+                    .zip(&original.nodes[first_grid..])
+                {
+                    assert!((new.t - old.t).abs() < 1e-12);
+                    for (a, b) in new
+                        .dcm
+                        .iter()
+                        .chain([&new.omega])
+                        .zip(old.dcm.iter().chain([&old.omega]))
+                    {
+                        worst = worst.max((a - b).abs());
+                    }
+                    assert_eq!(new.contacts, old.contacts, "{t}");
+                }
+                assert!(
+                    worst <= 1e-6,
+                    "{integrator:?} at {t}: the remainder moved by {worst:e}"
+                );
+                // The shortened interval keeps interval k's inputs and contacts.
+                if !on_node {
+                    let (new, old) = (&nodes[0], &original.nodes[k]);
+                    assert_eq!(new.contacts, old.contacts, "{t}");
+                    for (a, b) in new
+                        .vrp
+                        .iter()
+                        .chain(&new.ecmp)
+                        .zip(old.vrp.iter().chain(&old.ecmp))
+                    {
+                        assert!(
+                            (a - b).abs() <= 1e-6,
+                            "{integrator:?} at {t}: {new:?} vs {old:?}"
+                        );
+                    }
+                }
+                // And the dense output agrees between the plans after t.
+                let mid = nodes[0].t + 0.5 * (nodes[1].t - nodes[0].t);
+                let (a, b) = (replan.trajectory.sample(mid), original.sample(mid));
+                for (x, y) in a.dcm.iter().zip(&b.dcm) {
+                    assert!((x - y).abs() <= 1e-6, "{integrator:?} at {t}, sample {mid}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn replans_at_instants_are_refused_outside_the_horizon_or_behind_the_plan_in_force() {
+    use dcm_planner::PlanError;
+    let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    let at = r.trajectory().sample(1.25);
+    let (com, vel) = (Vector3::from(at.com), Vector3::from(at.com_velocity));
+    r.replan_at(1.25, com, vel, None).unwrap();
+    for t in [1.25, 1.21, 0.5, -0.1, 4.0, 3.95, f64::NAN] {
+        assert!(
+            matches!(
+                r.replan_at(t, com, vel, None),
+                Err(PlanError::InvalidReplan(_))
+            ),
+            "{t}"
+        );
+    }
+    assert!(
+        r.replan_at(1.27, com, vel, None).is_ok(),
+        "later in the same interval"
+    );
+}

@@ -106,4 +106,58 @@ impl Propagation {
     pub fn has_u_u(integrator: Integrator) -> bool {
         integrator == Integrator::Exact
     }
+
+    /// `φ` of an interval of length `dt` entered `offset` after its start (a replan at an
+    /// instant between nodes, spec §11): `ξ_{k+1} = r + (ξ(t) − r) φ` from the state at
+    /// `t = t_k + offset`, where `ω` is `ω(t)` and the inputs are held over the interval.
+    ///
+    /// Exact: the exact step over what is left, `dt − offset`. Euler: the rest of the same
+    /// Euler step, so that a replan from the planned state lands on the plan's next node.
+    /// The plan's dense output is the line `ξ(t) = ξ_k + τ a_k (ξ_k − r)`, `a_k = a(ω_k, u)`,
+    /// `ω_k = ω(t) − τ u`; so `ξ(t) − r = (ξ_k − r)(1 + τ a_k)` and
+    /// `φ = (1 + dt a_k) / (1 + τ a_k)`. Its derivatives follow by the chain rule through
+    /// `a_k(ω, u)`: `a_ω = A_ω`, `a_u = A_u − τ A_ω`, `a_ωω = A_ωω`, `a_ωu = A_ωu − τ A_ωω`,
+    /// `a_uu = τ² A_ωω − 2τ A_ωu` (with `A` the gain at `(ω_k, u)`), and through
+    /// `g(a) = (1 + dt a)/(1 + τ a)`: `g' = (dt − τ)/(1 + τ a)²`, `g'' = −2τ g'/(1 + τ a)`.
+    pub fn resumed(integrator: Integrator, dt: f64, offset: f64, omega: f64, u: f64) -> Self {
+        match integrator {
+            Integrator::Exact => Self::at(Integrator::Exact, dt - offset, omega, u),
+            Integrator::Euler => {
+                let tau = offset;
+                let g = DcmGain::at(omega - tau * u, u);
+                let (a_w, a_u) = (g.d_omega, g.d_u - tau * g.d_omega);
+                let a_ww = g.d_omega_omega;
+                let a_wu = g.d_omega_u - tau * g.d_omega_omega;
+                let a_uu = tau * tau * g.d_omega_omega - 2.0 * tau * g.d_omega_u;
+                let den = 1.0 + tau * g.value;
+                let d1 = (dt - tau) / (den * den);
+                let d2 = -2.0 * tau * d1 / den;
+                Self {
+                    value: (1.0 + dt * g.value) / den,
+                    d_omega: d1 * a_w,
+                    d_u: d1 * a_u,
+                    d_omega_omega: d2 * a_w * a_w + d1 * a_ww,
+                    d_omega_u: d2 * a_w * a_u + d1 * a_wu,
+                    d_u_u: d2 * a_u * a_u + d1 * a_uu,
+                }
+            }
+        }
+    }
+
+    /// [`Propagation::resumed`] for any number type.
+    pub fn model_resumed<D: Scalar>(
+        integrator: Integrator,
+        dt: f64,
+        offset: f64,
+        omega: D,
+        u: D,
+    ) -> D {
+        match integrator {
+            Integrator::Exact => Self::model(Integrator::Exact, dt - offset, omega, u),
+            Integrator::Euler => {
+                let a = DcmGain::model(omega - u * offset, u);
+                (a * dt + 1.0) / (a * offset + 1.0)
+            }
+        }
+    }
 }

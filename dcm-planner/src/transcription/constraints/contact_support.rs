@@ -1,5 +1,9 @@
 //! Contact feasibility: the eCMP `e_k = r_k − (0, 0, g/(ω_k² − u_k))` inside the support
 //! region of the feet active at `t_k`, as rows `a·e_k ≤ b` (and `e_z = h` on one height).
+//!
+//! For a replan between nodes (spec §11) node 0 lies `τ` into its interval, at
+//! `ω_0 = ω_k + τ u`: the eCMP held over the interval is still the one at its start,
+//! `ω_k = ω_0 − τ u_0`, as the plan's dense output holds it (spec §7).
 
 use crate::geometry::SupportRegion;
 use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
@@ -19,6 +23,8 @@ struct Row {
 pub struct ContactSupport {
     layout: VariableLayout,
     gravity: f64,
+    /// How far into its interval node 0 lies.
+    first_offset: f64,
     rows: Vec<Row>,
     hessian: Vec<(usize, usize)>,
     jacobian_len: usize,
@@ -27,6 +33,16 @@ pub struct ContactSupport {
 impl ContactSupport {
     /// One region per node `k = 0..N−1`.
     pub fn new(layout: VariableLayout, gravity: f64, regions: &[SupportRegion]) -> Self {
+        Self::resumed(layout, gravity, regions, 0.0)
+    }
+
+    /// [`ContactSupport::new`] with node 0 `first_offset` into its interval.
+    pub fn resumed(
+        layout: VariableLayout,
+        gravity: f64,
+        regions: &[SupportRegion],
+        first_offset: f64,
+    ) -> Self {
         assert_eq!(regions.len(), layout.intervals);
         let mut rows = Vec::new();
         let mut hessian = Vec::new();
@@ -76,23 +92,34 @@ impl ContactSupport {
         Self {
             layout,
             gravity,
+            first_offset,
             rows,
             hessian,
             jacobian_len,
         }
     }
 
-    /// `s = 1/(ω² − u)` and its derivatives `(s, s_ω, s_u, s_ωω, s_ωu, s_uu)`.
-    fn inverse_stiffness(omega: f64, u: f64) -> [f64; 6] {
-        let q = omega * omega - u;
+    fn offset(&self, node: usize) -> f64 {
+        if node == 0 { self.first_offset } else { 0.0 }
+    }
+
+    /// `s = 1/q` with `q = (ω − τu)² − u`, and its derivatives
+    /// `(s, s_ω, s_u, s_ωω, s_ωu, s_uu)`: with `ω₀ = ω − τu`, `q_ω = 2ω₀`,
+    /// `q_u = −2τω₀ − 1`, `q_ωω = 2`, `q_ωu = −2τ`, `q_uu = 2τ²`, and
+    /// `s_a = −q_a/q²`, `s_ab = 2 q_a q_b/q³ − q_ab/q²`.
+    fn inverse_stiffness(omega: f64, u: f64, tau: f64) -> [f64; 6] {
+        let w0 = omega - tau * u;
+        let q = w0 * w0 - u;
         let (q2, q3) = (q * q, q * q * q);
+        let (qw, qu) = (2.0 * w0, -2.0 * tau * w0 - 1.0);
+        let (qww, qwu, quu) = (2.0, -2.0 * tau, 2.0 * tau * tau);
         [
             1.0 / q,
-            -2.0 * omega / q2,
-            1.0 / q2,
-            -2.0 / q2 + 8.0 * omega * omega / q3,
-            -4.0 * omega / q3,
-            2.0 / q3,
+            -qw / q2,
+            -qu / q2,
+            2.0 * qw * qw / q3 - qww / q2,
+            2.0 * qw * qu / q3 - qwu / q2,
+            2.0 * qu * qu / q3 - quu / q2,
         ]
     }
 }
@@ -108,6 +135,7 @@ impl ContactSupport {
                 let s = Self::inverse_stiffness(
                     x[self.layout.omega(node)],
                     x[self.layout.omega_dot(node)],
+                    self.offset(node),
                 );
                 last = Some((node, s));
                 s
@@ -140,7 +168,8 @@ impl ConstraintSet for ContactSupport {
         let l = &self.layout;
         for (gi, row) in g.iter_mut().zip(&self.rows) {
             let (r, w, u) = (l.vrp(row.node), l.omega(row.node), l.omega_dot(row.node));
-            let ecmp_z = x[r + 2] - (x[w] * x[w] - x[u]).recip() * self.gravity;
+            let w0 = x[w] - x[u] * self.offset(row.node);
+            let ecmp_z = x[r + 2] - (w0 * w0 - x[u]).recip() * self.gravity;
             *gi = x[r] * row.normal[0] + x[r + 1] * row.normal[1] + ecmp_z * row.normal[2];
         }
     }

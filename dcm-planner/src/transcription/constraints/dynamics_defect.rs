@@ -10,16 +10,48 @@ pub struct DynamicsDefect {
     layout: VariableLayout,
     dt: f64,
     integrator: Integrator,
+    /// How far into its interval the first node lies (0 but for a replan between nodes).
+    first_offset: f64,
 }
 
 impl DynamicsDefect {
     /// Defects for `layout`'s intervals of length `dt`.
     pub fn new(layout: VariableLayout, dt: f64, integrator: Integrator) -> Self {
+        Self::resumed(layout, dt, integrator, 0.0)
+    }
+
+    /// Defects whose first interval is entered `first_offset` after its start (its node 0
+    /// at `t_k + first_offset`, [`Propagation::resumed`]); the others are whole.
+    pub fn resumed(
+        layout: VariableLayout,
+        dt: f64,
+        integrator: Integrator,
+        first_offset: f64,
+    ) -> Self {
         Self {
             layout,
             dt,
             integrator,
+            first_offset,
         }
+    }
+
+    fn offset(&self, k: usize) -> f64 {
+        if k == 0 { self.first_offset } else { 0.0 }
+    }
+
+    fn propagation(&self, k: usize, omega: f64, u: f64) -> Propagation {
+        Propagation::resumed(self.integrator, self.dt, self.offset(k), omega, u)
+    }
+
+    /// Whether interval `k`'s `∂²φ/∂u²` is structurally non-zero.
+    fn has_u_u(&self, k: usize) -> bool {
+        Propagation::has_u_u(self.integrator) || self.offset(k) > 0.0
+    }
+
+    /// Hessian entries of interval `k`.
+    fn hessian_len(&self, k: usize) -> usize {
+        14 + usize::from(self.has_u_u(k))
     }
 }
 
@@ -42,11 +74,12 @@ impl ConstraintSet for DynamicsDefect {
         for k in 0..l.intervals {
             let (xi, w, r, u, xi_next) =
                 (l.dcm(k), l.omega(k), l.vrp(k), l.omega_dot(k), l.dcm(k + 1));
-            let phi = Propagation::model(self.integrator, self.dt, x[w], x[u]);
+            let phi =
+                Propagation::model_resumed(self.integrator, self.dt, self.offset(k), x[w], x[u]);
             for i in 0..3 {
                 g[4 * k + i] = x[xi_next + i] - (x[r + i] + (x[xi + i] - x[r + i]) * phi);
             }
-            g[4 * k + 3] = x[l.omega(k + 1)] - x[w] - x[u] * self.dt;
+            g[4 * k + 3] = x[l.omega(k + 1)] - x[w] - x[u] * (self.dt - self.offset(k));
         }
     }
     fn values(&self, x: &[f64], g: &mut [f64]) {
@@ -78,7 +111,7 @@ impl ConstraintSet for DynamicsDefect {
         let l = &self.layout;
         for k in 0..l.intervals {
             let (xi, r) = (l.dcm(k), l.vrp(k));
-            let p = Propagation::at(self.integrator, self.dt, x[l.omega(k)], x[l.omega_dot(k)]);
+            let p = self.propagation(k, x[l.omega(k)], x[l.omega_dot(k)]);
             let out = &mut v[18 * k..18 * (k + 1)];
             for i in 0..3 {
                 let d = x[xi + i] - x[r + i];
@@ -90,7 +123,7 @@ impl ConstraintSet for DynamicsDefect {
                     -d * p.d_u,
                 ]);
             }
-            out[15..18].copy_from_slice(&[1.0, -1.0, -self.dt]);
+            out[15..18].copy_from_slice(&[1.0, -1.0, -(self.dt - self.offset(k))]);
         }
     }
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
@@ -102,7 +135,7 @@ impl ConstraintSet for DynamicsDefect {
                 s.extend([(w, xi + i), (u, xi + i), (r + i, w), (u, r + i)]);
             }
             s.extend([(w, w), (u, w)]);
-            if Propagation::has_u_u(self.integrator) {
+            if self.has_u_u(k) {
                 s.push((u, u));
             }
         }
@@ -110,15 +143,13 @@ impl ConstraintSet for DynamicsDefect {
     }
     fn hessian_values(&self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
         let l = &self.layout;
-        let per = if Propagation::has_u_u(self.integrator) {
-            15
-        } else {
-            14
-        };
+        let mut at = 0;
         for k in 0..l.intervals {
             let (xi, r) = (l.dcm(k), l.vrp(k));
-            let p = Propagation::at(self.integrator, self.dt, x[l.omega(k)], x[l.omega_dot(k)]);
-            let out = &mut v[per * k..per * (k + 1)];
+            let p = self.propagation(k, x[l.omega(k)], x[l.omega_dot(k)]);
+            let per = self.hessian_len(k);
+            let out = &mut v[at..at + per];
+            at += per;
             let (mut ww, mut wu, mut uu) = (0.0, 0.0, 0.0);
             for i in 0..3 {
                 let lam = lambda[4 * k + i];

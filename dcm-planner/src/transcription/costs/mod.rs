@@ -9,7 +9,7 @@ mod omega_dot_rate;
 mod vrp_rate;
 mod weighted_squares;
 
-pub use dcm_rate::dcm_rate;
+pub use dcm_rate::{dcm_rate, dcm_rate_from};
 pub use dcm_tracking::dcm_tracking;
 pub use input_continuity::input_continuity;
 pub use omega_dot_effort::omega_dot_effort;
