@@ -65,6 +65,14 @@ struct SimulateArgs {
     /// it fails, is counted, and the plan in force stays.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     replan_time_limit: Option<f64>,
+    /// Each replan plans this many seconds ahead (a receding window, ended by a terminal cost
+    /// when it stops before the plan does); default: the whole rest of the plan.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
+    replan_horizon: Option<f64>,
+    /// Replan every SECONDS at the control instants, between nodes too; default: at every
+    /// node of the plan.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
+    replan_every: Option<f64>,
     /// The sparse linear solver under Ipopt.
     #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
     linear_solver: LinearSolverArg,
@@ -457,6 +465,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         replan_time_limit: args
             .replan_time_limit
             .map(std::time::Duration::from_secs_f64),
+        replan_horizon: args.replan_horizon,
+        replan_every: args.replan_every,
     };
     // Bad flag values are exit 2 naming the flag, before anything is planned.
     if plan.grid().is_some()
@@ -467,6 +477,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             "settle" => "--settle",
             "pushes" => "--push",
             "replan_time_limit" => "--replan-time-limit",
+            "replan_horizon" => "--replan-horizon",
+            "replan_every" => "--replan-every",
             other => other,
         };
         return Err(usage(format!("{flag}: {}", e.message)));

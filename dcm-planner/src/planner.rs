@@ -270,10 +270,12 @@ impl Planner {
                     .expect("validated: every interval has a sole with area")
             })
             .collect();
-        Ok(self.build(plan, grid, regions, reference, Start::Initial))
+        Ok(self.build(plan, grid, regions, reference, Start::Initial, true))
     }
 
-    /// The NLP on `grid` with these supports and reference, from `start`.
+    /// The NLP on `grid` with these supports and reference, from `start`; `end_at_rest`
+    /// unless a receding window ends before the plan does (spec §11: then the terminal cost
+    /// alone ends it, and `ω` is free there).
     pub(crate) fn build(
         &self,
         plan: &Plan,
@@ -281,6 +283,7 @@ impl Planner {
         regions: Vec<SupportRegion>,
         reference: DcmReference,
         start_at: Start,
+        end_at_rest: bool,
     ) -> Transcription {
         let layout = VariableLayout {
             intervals: grid.intervals,
@@ -364,8 +367,11 @@ impl Planner {
                 &regions,
                 first_offset,
             )),
-            Box::new(TerminalRest::new(layout, omega_init)),
         ];
+        let mut constraints = constraints;
+        if end_at_rest {
+            constraints.push(Box::new(TerminalRest::new(layout, omega_init)));
+        }
         let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
             Box::new(costs::dcm_tracking(
                 layout,

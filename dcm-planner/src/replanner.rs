@@ -11,7 +11,7 @@ use crate::ipopt::{Options, Solution, WarmStart};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
-use crate::transcription::{DcmNlp, VariableLayout};
+use crate::transcription::DcmNlp;
 use crate::{PlanError, Planner, Trajectory};
 use nalgebra::Vector3;
 use std::time::{Duration, Instant};
@@ -39,6 +39,10 @@ pub struct Replanner {
     warm_options: Options,
     /// The wall-time limit of every replan (not of the first plan).
     time_limit: Option<Duration>,
+    /// The receding window, s (`None`: the whole rest of the plan).
+    horizon: Option<f64>,
+    /// The latest plan that reaches the plan's end, followed beyond a window's end.
+    tail: Option<Trajectory>,
     /// The plan in force: the grid interval its node 0 lies in, how far into it, the inputs
     /// in force before that interval (none before the plan's first), the DCM at that
     /// interval's start node, and its NLP, solution and trajectory.
@@ -95,6 +99,8 @@ impl Replanner {
             plan,
             warm_options,
             time_limit: None,
+            horizon: None,
+            tail: None,
             first: 0,
             first_offset: 0.0,
             before: None,
@@ -125,6 +131,44 @@ impl Replanner {
     /// Ipopt iteration, and the plan in force stays.
     pub fn set_time_limit(&mut self, limit: Option<Duration>) {
         self.time_limit = limit;
+    }
+
+    /// The receding window of every replan from now on (spec §11): a replan ends at the first
+    /// grid node at or after `t + horizon` s, with the terminal cost in place of the end at
+    /// rest when that is before the plan's end; `None` (the default): the whole rest of the
+    /// plan. With a window the cost of a replan does not grow with the plan's length.
+    pub fn set_horizon(&mut self, horizon: Option<f64>) -> Result<(), PlanError> {
+        if let Some(h) = horizon
+            && !(h.is_finite() && h > 0.0)
+        {
+            return Err(PlanError::InvalidReplan(format!(
+                "the replanning horizon must be a finite time > 0 s, got {h}"
+            )));
+        }
+        self.horizon = horizon;
+        Ok(())
+    }
+
+    /// The state the plan in force asks for at `t`: its dense output within its window and,
+    /// beyond a window's end, the latest plan that reaches the plan's end (spec §11).
+    pub fn sample(&self, t: f64) -> crate::TrajectoryNode {
+        match &self.tail {
+            Some(tail) if t > self.window_end() => tail.sample(t),
+            _ => self.trajectory.sample(t),
+        }
+    }
+
+    /// The time derivative of [`Replanner::sample`]'s DCM ([`Trajectory::dcm_rate`]).
+    pub fn dcm_rate(&self, t: f64) -> [f64; 3] {
+        match &self.tail {
+            Some(tail) if t >= self.window_end() => tail.dcm_rate(t),
+            _ => self.trajectory.dcm_rate(t),
+        }
+    }
+
+    /// Where the plan in force ends: the plan's end or its window's.
+    fn window_end(&self) -> f64 {
+        self.trajectory.nodes.last().map_or(f64::INFINITY, |n| n.t)
     }
 
     /// Replans at node `k` (`first < k ≤ N − 2` of the plan in force) from the measured
@@ -250,18 +294,32 @@ impl Replanner {
             dcm_anchor: (offset > 0.0).then_some(anchor),
             held: (offset > 0.0).then_some((in_progress.vrp, in_progress.omega_dot)),
         };
+        // The window ends at the first grid node at or after t + H (spec §11).
+        let t_start = self.grid.time(k) + offset;
+        let end_node = match self.horizon {
+            Some(h) => (((t_start + h - self.grid.start) / self.grid.step) - 1e-9)
+                .ceil()
+                .clamp((k + 1) as f64, n as f64) as usize,
+            None => n,
+        };
+        let reaches_the_end = end_node == n;
         let grid = TimeGrid {
             start: self.grid.time(k),
-            end: self.grid.end,
+            end: if reaches_the_end {
+                self.grid.end
+            } else {
+                self.grid.time(end_node)
+            },
             step: self.grid.step,
-            intervals: n - k,
+            intervals: end_node - k,
         };
         let mut t = self.planner.build(
             &self.plan,
             grid,
-            self.regions[k..].to_vec(),
+            self.regions[k..end_node].to_vec(),
             self.reference.clone(),
             start,
+            reaches_the_end,
         );
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
         let guess = if warm { self.shifted(k, &t.nlp) } else { None };
@@ -288,7 +346,13 @@ impl Replanner {
         self.anchor = if offset > 0.0 { anchor } else { dcm.into() };
         self.solution = solution;
         self.nlp = t.nlp;
-        self.trajectory = trajectory.clone();
+        // The plan in force that reached the end is what a window leaves to beyond its end.
+        let replaced = std::mem::replace(&mut self.trajectory, trajectory.clone());
+        if reaches_the_end {
+            self.tail = None;
+        } else if self.tail.is_none() {
+            self.tail = Some(replaced);
+        }
         Ok(Replan {
             trajectory,
             iterations,
@@ -300,18 +364,33 @@ impl Replanner {
     /// The solution in force shifted to start at node `k` of the grid, for the NLP `next`:
     /// variables node by node, constraint multipliers as each set lays out its rows.
     fn shifted(&self, k: usize, next: &DcmNlp) -> Option<WarmStart> {
+        use crate::ipopt::NlpProblem;
         let s = &self.solution;
-        // Node `k − first` of the plan in force starts the new variables (node-major layout).
-        let offset = VariableLayout {
-            intervals: self.grid.intervals - self.first,
-        }
-        .dcm(k - self.first);
-        let lambda = next.shifted_multipliers(&self.nlp, &s.lambda, k - self.first)?;
+        let shift = k - self.first;
+        let lambda = next.shifted_multipliers(&self.nlp, &s.lambda, shift)?;
+        // Node `shift` of the plan in force starts the new variables (node-major layout, 8
+        // per node, 4 at the last); a longer window repeats the last node and the last
+        // interval's inputs of the plan in force.
+        let old_intervals = (s.x.len() - 4) / 8;
+        let new_len = next.num_variables();
+        let map = |values: &[f64]| -> Vec<f64> {
+            (0..new_len)
+                .map(|p| {
+                    let (node, q) = (shift + p / 8, p % 8);
+                    let node = if q < 4 {
+                        node.min(old_intervals)
+                    } else {
+                        node.min(old_intervals - 1)
+                    };
+                    values[8 * node + q]
+                })
+                .collect()
+        };
         Some(WarmStart {
-            x: s.x[offset..].to_vec(),
+            x: map(&s.x),
             lambda,
-            z_lower: s.z_lower[offset..].to_vec(),
-            z_upper: s.z_upper[offset..].to_vec(),
+            z_lower: map(&s.z_lower),
+            z_upper: map(&s.z_upper),
         })
     }
 }

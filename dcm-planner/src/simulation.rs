@@ -61,6 +61,11 @@ pub struct SimulationSettings {
     /// The wall-time limit of every replan; `None`: the plan's sampling time. A replan past
     /// it fails (counted) and the plan in force stays.
     pub replan_time_limit: Option<Duration>,
+    /// The replans' receding window, s (spec §11); `None`: the whole rest of the plan.
+    pub replan_horizon: Option<f64>,
+    /// Replan every this many seconds at the control instants (spec §11: at any instant);
+    /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2` (spec §8).
+    pub replan_every: Option<f64>,
 }
 
 impl Default for SimulationSettings {
@@ -71,6 +76,8 @@ impl Default for SimulationSettings {
             replan: true,
             pushes: Vec::new(),
             replan_time_limit: None,
+            replan_horizon: None,
+            replan_every: None,
         }
     }
 }
@@ -156,6 +163,30 @@ impl SimulationSettings {
             && limit.is_zero()
         {
             return Err(err("replan_time_limit", "must be more than 0 s".into()));
+        }
+        for (field, value) in [
+            ("replan_horizon", self.replan_horizon),
+            ("replan_every", self.replan_every),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v > 0.0 && v <= 600.0)
+            {
+                return Err(err(
+                    field,
+                    format!("expected a time from 0 to 600 s, got {v}"),
+                ));
+            }
+        }
+        if let Some(every) = self.replan_every
+            && every * hz < 1.0 - 1e-9
+        {
+            return Err(err(
+                "replan_every",
+                format!(
+                    "{every} s is shorter than a control period ({} s)",
+                    1.0 / hz
+                ),
+            ));
         }
         Ok(())
     }
@@ -436,6 +467,7 @@ pub fn simulate_streaming(
             .replan_time_limit
             .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
     ));
+    replanner.set_horizon(settings.replan_horizon)?;
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
     let first_plan_warnings = first.plausibility().warnings();
@@ -476,7 +508,7 @@ pub fn simulate_streaming(
             v += pushes[next_push].velocity;
             next_push += 1;
         }
-        let reference: TrajectoryNode = replanner.trajectory().sample(t);
+        let reference: TrajectoryNode = replanner.sample(t);
         let (omega, u) = (reference.omega, reference.omega_dot);
         let dcm = x + v / omega;
         // A state that is no longer finite ends the simulation as a fall; it cannot be a row.
@@ -489,13 +521,23 @@ pub fn simulate_streaming(
             sim.fell_at = Some(t);
             break;
         }
-        // Replan at node times 1..N−2, from the measured CoM, its velocity and the
-        // controller's ω.
+        // Replan at node times 1..N−2 (or every `replan_every` s while two whole intervals
+        // are left), from the measured CoM, its velocity and the controller's ω.
+        let due = match settings.replan_every {
+            None => next_node + 2 <= grid.intervals && t >= grid.time(next_node) - TIME_EPSILON,
+            Some(every) => {
+                t >= grid.start + next_node as f64 * every - TIME_EPSILON
+                    && t < grid.time(grid.intervals.saturating_sub(1)) - TIME_EPSILON
+            }
+        };
         let mut replanned = false;
-        if next_node + 2 <= grid.intervals && t >= grid.time(next_node) - TIME_EPSILON {
+        if due {
             if settings.replan {
                 let tried = Instant::now();
-                let result = replanner.replan_from(next_node, x, v, omega);
+                let result = match settings.replan_every {
+                    None => replanner.replan_from(next_node, x, v, omega),
+                    Some(_) => replanner.replan_at(t, x, v, Some(omega)),
+                };
                 sim.replan_times.push(tried.elapsed());
                 match result {
                     Ok(r) => {
@@ -509,7 +551,7 @@ pub fn simulate_streaming(
             next_node += 1;
         }
         let reference = if replanned {
-            replanner.trajectory().sample(t)
+            replanner.sample(t)
         } else {
             reference
         };
@@ -523,7 +565,7 @@ pub fn simulate_streaming(
         // The dense output's own slope, so that an unclipped robot passes through the plan's
         // nodes whichever integrator made them (an Euler plan's nodes are not where the
         // continuous model would take the plan's VRP).
-        let xi_ref_rate = Vector3::from(replanner.trajectory().dcm_rate(t));
+        let xi_ref_rate = Vector3::from(replanner.dcm_rate(t));
         let xi_rate = xi_ref_rate - (dcm - xi_ref) * DCM_GAIN;
         let vrp = dcm - xi_rate / gain;
         let lambda_plan = omega * omega - u;

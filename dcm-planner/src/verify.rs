@@ -303,6 +303,10 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
         }
     }
     let (last, before) = (&nodes[n], &nodes[n - 1]);
+    // A receding window that ends before the plan does is not at rest at its end (spec §11).
+    if last.t < horizon_end - 1e-9 {
+        return v;
+    }
     v.end = v
         .end
         .max((last.omega - omega0).abs())

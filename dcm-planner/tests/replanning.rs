@@ -327,3 +327,58 @@ fn replans_at_instants_are_refused_outside_the_horizon_or_behind_the_plan_in_for
         "later in the same interval"
     );
 }
+
+#[test]
+fn a_receding_window_ends_at_the_first_node_after_t_plus_h_and_the_plan_in_force_goes_on() {
+    let plan = scenarios::paper_stairs();
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    let original = r.trajectory().clone();
+    r.set_horizon(Some(1.0)).unwrap();
+    assert!(r.set_horizon(Some(0.0)).is_err() && r.set_horizon(Some(f64::NAN)).is_err());
+    let at = original.sample(1.25);
+    let (com, vel) = (Vector3::from(at.com), Vector3::from(at.com_velocity));
+    let replan = r.replan_at(1.25, com, vel, None).unwrap();
+    let nodes = &replan.trajectory.nodes;
+    assert!(replan.warm);
+    // 1.25 + 1.0 = 2.25: the window ends at node 23 (2.3 s), not at rest.
+    assert!(
+        (nodes.last().unwrap().t - 2.3).abs() < 1e-9,
+        "{}",
+        nodes.last().unwrap().t
+    );
+    assert_eq!(nodes.len(), 1 + (23 - 12));
+    assert!(replan.trajectory.report.max_violation <= 1e-6);
+    // From the planned state, the window stays near the plan (its end is a terminal cost
+    // now, not the end at rest 1.7 s later).
+    for (new, old) in nodes[1..].iter().zip(&original.nodes[13..]) {
+        let d = (Vector3::from(new.dcm) - Vector3::from(old.dcm)).norm();
+        assert!(d < 0.05, "{}: {d}", new.t);
+    }
+    // Beyond the window the plan in force before it is followed.
+    assert_eq!(r.sample(3.0), original.sample(3.0));
+    assert_eq!(r.sample(2.0), replan.trajectory.sample(2.0));
+    // Windows follow each other, warm; a window that reaches the end ends at rest.
+    let at = r.sample(2.0);
+    let next = r
+        .replan_at(
+            2.0,
+            Vector3::from(at.com),
+            Vector3::from(at.com_velocity),
+            None,
+        )
+        .unwrap();
+    assert!(next.warm && next.trajectory.nodes.last().unwrap().t > 2.99);
+    r.set_horizon(Some(5.0)).unwrap();
+    let at = r.sample(2.5);
+    let last = r
+        .replan_at(
+            2.5,
+            Vector3::from(at.com),
+            Vector3::from(at.com_velocity),
+            None,
+        )
+        .unwrap();
+    let end = last.trajectory.nodes.last().unwrap();
+    assert!((end.t - 4.0).abs() < 1e-9 && (end.omega - original.nodes[40].omega).abs() < 1e-9);
+    assert_eq!(r.sample(3.9), last.trajectory.sample(3.9));
+}

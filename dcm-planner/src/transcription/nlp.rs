@@ -82,41 +82,48 @@ impl DcmNlp {
 
 impl DcmNlp {
     /// Constraint multipliers `lambda` of `earlier` (the same sets over a horizon that
-    /// started `shift` intervals before this one) moved onto this NLP's rows, set by set:
-    /// interval rows follow their interval, end rows stay, start rows start at zero. `None`
-    /// if the two NLPs are not made of the same kinds of sets.
+    /// started `shift` intervals before this one) moved onto this NLP's rows, set by set
+    /// (matched by name): interval rows follow their interval (where the earlier horizon
+    /// has it with the same rows; zero beyond its end, as for a receding window), end rows
+    /// stay, start rows and sets the earlier NLP lacks start at zero. `None` if an interval
+    /// both horizons cover has different rows (the NLPs are not of one plan).
     pub fn shifted_multipliers(
         &self,
         earlier: &DcmNlp,
         lambda: &[f64],
         shift: usize,
     ) -> Option<Vec<f64>> {
-        if earlier.constraints.len() != self.constraints.len() {
-            return None;
-        }
         let mut out = vec![0.0; self.num_constraints()];
-        for (i, (new, old)) in self
-            .constraints
-            .iter()
-            .zip(&earlier.constraints)
-            .enumerate()
-        {
-            let (to, from) = (self.row_offsets[i], earlier.row_offsets[i]);
+        for (i, new) in self.constraints.iter().enumerate() {
+            let Some(o) = earlier
+                .constraints
+                .iter()
+                .position(|old| old.name() == new.name())
+            else {
+                continue;
+            };
+            let old = &earlier.constraints[o];
+            let (to, from) = (self.row_offsets[i], earlier.row_offsets[o]);
             match (new.row_layout(), old.row_layout()) {
                 (RowLayout::Start, RowLayout::Start) => {}
                 (RowLayout::End, RowLayout::End) if new.rows() == old.rows() => {
                     out[to..to + new.rows()].copy_from_slice(&lambda[from..from + old.rows()]);
                 }
                 (RowLayout::Intervals(new_counts), RowLayout::Intervals(old_counts)) => {
-                    if old_counts.len() != new_counts.len() + shift
-                        || old_counts[shift..] != new_counts[..]
-                    {
-                        return None;
+                    let mut old_at = from + old_counts.iter().take(shift).sum::<usize>();
+                    let mut new_at = to;
+                    for (j, &count) in new_counts.iter().enumerate() {
+                        match old_counts.get(j + shift) {
+                            Some(&c) if c == count => {
+                                out[new_at..new_at + count]
+                                    .copy_from_slice(&lambda[old_at..old_at + count]);
+                                old_at += c;
+                            }
+                            Some(_) => return None,
+                            None => {}
+                        }
+                        new_at += count;
                     }
-                    let skipped: usize = old_counts[..shift].iter().sum();
-                    let kept: usize = new_counts.iter().sum();
-                    out[to..to + kept]
-                        .copy_from_slice(&lambda[from + skipped..from + skipped + kept]);
                 }
                 _ => return None,
             }
