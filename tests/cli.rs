@@ -1401,3 +1401,39 @@ fn node_times_are_their_shortest_decimals() {
         assert!(row[0].len() <= 4, "{}", row[0]);
     }
 }
+
+#[test]
+fn simulate_replans_between_nodes_over_a_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+    let out = run(&[
+        "simulate",
+        example("paper_stairs.yaml").to_str().unwrap(),
+        "--replan-every",
+        "0.05",
+        "--replan-horizon",
+        "2",
+        "-o",
+        csv_path.to_str().unwrap(),
+        "--summary",
+        json_path.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    assert_eq!(s["replans"], 77, "every 0.05 s before 3.9 s");
+    assert_eq!(s["replan_failures"], 0);
+    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    let replanned: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[20] == "1")
+        .map(|r| r[0].parse().unwrap())
+        .collect();
+    assert_eq!(replanned.len(), 77);
+    assert!(replanned.contains(&0.05) && replanned.contains(&3.85));
+}

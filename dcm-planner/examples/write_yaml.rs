@@ -1,7 +1,8 @@
 //! Prints a scenario as a YAML plan (spec §2): how the files in `examples/plans/` were made.
 //!
 //! `cargo run -p dcm-planner --example write_yaml -- paper_stairs > examples/plans/paper_stairs.yaml`
-//! (`walk_N` gives a flat walk of N intervals, for the benchmarks).
+//! (`walk_N` gives a flat walk of N intervals, for the benchmarks; `steps_N` a flat walk of N
+//! steps at `sampling_time: 0.05`, for the replanning benchmarks).
 
 use dcm_planner::plan::{Integrator, Plan};
 use dcm_planner::scenarios;
@@ -68,6 +69,14 @@ fn main() {
         "standing_still" => scenarios::standing_still(),
         "long_walk" => scenarios::long_walk(),
         "unstoppable_push" => scenarios::unstoppable_push(),
+        other if other.starts_with("steps_") && other[6..].parse::<usize>().is_ok() => {
+            scenarios::Walk {
+                steps: other[6..].parse().expect("checked"),
+                sampling_time: 0.05,
+                ..scenarios::Walk::default()
+            }
+            .plan()
+        }
         other if other.starts_with("walk_") && other[5..].parse::<usize>().is_ok() => {
             scenarios::walk_with_intervals(other[5..].parse().expect("checked"))
         }

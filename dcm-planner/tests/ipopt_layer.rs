@@ -540,3 +540,22 @@ fn options_that_would_break_thread_safety_are_refused() {
         other => panic!("expected a refusal, got {other:?}"),
     }
 }
+
+#[test]
+fn a_deadline_already_passed_stops_the_solve_at_its_first_evaluation() {
+    // Evaluations fail past the deadline; the structure queries must not (Ipopt 3.11 does
+    // not check them and crashed reading unwritten index arrays).
+    for solver in SOLVERS {
+        let options = with(solver);
+        let result = Solver::new(&options)
+            .deadline(std::time::Instant::now())
+            .solve(&mut Hs071);
+        match result {
+            Err(SolveError::NotSolved { last, .. }) => {
+                assert!(last.timed_out, "{solver:?}");
+                assert_eq!(last.iterations, 0, "{solver:?}");
+            }
+            other => panic!("{solver:?}: expected a stopped solve, got {other:?}"),
+        }
+    }
+}

@@ -348,3 +348,68 @@ fn coarse_euler_plans_are_called_implausible_and_walk_with_the_exact_integrator(
     // The warning is about something real: some of these Euler plans do fall.
     assert!(fell_with_euler > 0);
 }
+
+#[test]
+fn replanning_between_nodes_and_over_a_window_walks_the_stairs() {
+    let plan = scenarios::paper_stairs();
+    let nodes = plan.grid().unwrap().intervals;
+    for (every, horizon) in [
+        (Some(0.02), None),
+        (None, Some(2.0)),
+        (Some(0.01), Some(2.0)),
+    ] {
+        let settings = SimulationSettings {
+            replan_every: every,
+            replan_horizon: horizon,
+            ..SimulationSettings::default()
+        };
+        let sim = simulate(Planner::default(), &plan, &settings).unwrap();
+        assert!(
+            !sim.fell,
+            "{every:?} {horizon:?}: fell at {:?}",
+            sim.fell_at
+        );
+        assert_eq!(sim.replan_failures, 0, "{every:?} {horizon:?}");
+        let expected = match every {
+            // Every `every` s while two whole intervals are left (before t_{N−1} = 3.9 s).
+            Some(e) => ((3.9 - 1e-9) / e).floor() as usize,
+            None => nodes - 2,
+        };
+        assert_eq!(sim.replans, expected, "{every:?} {horizon:?}");
+        assert!(
+            sim.max_dcm_error < 0.005,
+            "{every:?} {horizon:?}: {}",
+            sim.max_dcm_error
+        );
+        // Replans happen at the instants asked for, between nodes too.
+        if let Some(e) = every {
+            let between = sim
+                .rows
+                .iter()
+                .filter(|r| r.replan && ((r.t / 0.1) - (r.t / 0.1).round()).abs() > 1e-6)
+                .count();
+            assert!(between > 0);
+            for r in sim.rows.iter().filter(|r| r.replan) {
+                let j = r.t / e;
+                assert!((j - j.round()).abs() < 1e-6, "a replan at {}", r.t);
+            }
+        }
+    }
+    // Settings out of range are refused by name.
+    for (every, horizon, field) in [
+        (Some(0.0), None, "replan_every"),
+        (Some(0.0005), None, "replan_every"),
+        (None, Some(-1.0), "replan_horizon"),
+        (None, Some(f64::NAN), "replan_horizon"),
+    ] {
+        let settings = SimulationSettings {
+            replan_every: every,
+            replan_horizon: horizon,
+            ..SimulationSettings::default()
+        };
+        match simulate(Planner::default(), &plan, &settings) {
+            Err(PlanError::Invalid(e)) => assert_eq!(e.field, field),
+            other => panic!("{field}: {:?}", other.map(|s| s.fell)),
+        }
+    }
+}

@@ -211,7 +211,8 @@ impl<'a> Solver<'a> {
         self
     }
 
-    /// Stops the solve at the first iteration that ends after `deadline` (wall time, checked
+    /// Stops the solve at the first evaluation or iteration that ends after `deadline` (wall
+    /// time, checked
     /// from Ipopt's intermediate callback); the solve then ends with
     /// [`Status::UserRequestedStop`] and [`Solution::timed_out`] set.
     pub fn deadline(mut self, deadline: Instant) -> Self {
@@ -589,6 +590,13 @@ fn guarded<P: NlpProblem>(
         return 0;
     }
     let started = Instant::now();
+    // Past the deadline every evaluation fails, so that Ipopt stops within the iteration
+    // under way instead of at its end (a deadline of a fraction of a millisecond is less
+    // than one iteration of a long window).
+    if is_evaluation && state.deadline.is_some_and(|d| started >= d) {
+        state.timed_out = true;
+        return 0;
+    }
     let outcome = catch_unwind(AssertUnwindSafe(|| body(state)));
     if is_evaluation {
         state.callback_time += started.elapsed();
@@ -698,17 +706,20 @@ extern "C" fn eval_jac_g<P: NlpProblem>(
     values: *mut f64,
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
+    if values.is_null() {
+        // The structure is always given: Ipopt 3.11 does not check this call's result and
+        // would read the index arrays unwritten (it crashed when a deadline failed it).
+        // SAFETY: `user_data` is the live `CallbackState<P>` (see `guarded`), read only; in
+        // structure mode Ipopt passes index arrays of length nele_jac.
+        let state = unsafe { &*user_data.cast::<CallbackState<'_, '_, P>>() };
+        debug_assert_eq!(nele_jac as usize, state.jac.len());
+        unsafe { write_structure(&state.jac, i_row, j_col) };
+        return 1;
+    }
     guarded::<P>(user_data, true, |s| {
-        debug_assert_eq!(nele_jac as usize, s.jac.len());
-        if values.is_null() {
-            // SAFETY: in structure mode Ipopt passes index arrays of length nele_jac.
-            unsafe { write_structure(&s.jac, i_row, j_col) };
-            Ok(())
-        } else {
-            // SAFETY: x has length n and values nele_jac, as declared at creation.
-            let (x, v) = unsafe { (slice(x, s.n), zeroed_mut(values, s.jac.len())) };
-            s.problem.jacobian_values(x, v)
-        }
+        // SAFETY: x has length n and values nele_jac, as declared at creation.
+        let (x, v) = unsafe { (slice(x, s.n), zeroed_mut(values, s.jac.len())) };
+        s.problem.jacobian_values(x, v)
     })
 }
 
@@ -726,23 +737,25 @@ extern "C" fn eval_h<P: NlpProblem>(
     values: *mut f64,
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
+    if values.is_null() {
+        // Always given, as the Jacobian's (see `eval_jac_g`).
+        // SAFETY: `user_data` is the live `CallbackState<P>`, read only; in structure mode
+        // Ipopt passes index arrays of length nele_hess.
+        let state = unsafe { &*user_data.cast::<CallbackState<'_, '_, P>>() };
+        debug_assert_eq!(nele_hess as usize, state.hess.len());
+        unsafe { write_structure(&state.hess, i_row, j_col) };
+        return 1;
+    }
     guarded::<P>(user_data, true, |s| {
-        debug_assert_eq!(nele_hess as usize, s.hess.len());
-        if values.is_null() {
-            // SAFETY: in structure mode Ipopt passes index arrays of length nele_hess.
-            unsafe { write_structure(&s.hess, i_row, j_col) };
-            Ok(())
-        } else {
-            // SAFETY: x has length n, lambda m and values nele_hess, as declared at creation.
-            let (x, l, v) = unsafe {
-                (
-                    slice(x, s.n),
-                    slice(lambda, s.m),
-                    zeroed_mut(values, s.hess.len()),
-                )
-            };
-            s.problem.hessian_values(x, obj_factor, l, v)
-        }
+        // SAFETY: x has length n, lambda m and values nele_hess, as declared at creation.
+        let (x, l, v) = unsafe {
+            (
+                slice(x, s.n),
+                slice(lambda, s.m),
+                zeroed_mut(values, s.hess.len()),
+            )
+        };
+        s.problem.hessian_values(x, obj_factor, l, v)
     })
 }
 
