@@ -6,7 +6,7 @@ use crate::ipopt::{
 };
 use crate::plan::{Plan, TimeGrid, ValidationError};
 use crate::reference::DcmReference;
-use crate::trajectory::{SolveReport, Trajectory};
+use crate::trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};
 use crate::transcription::constraints::{
     ContactSupport, DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency,
     TerminalRest,
@@ -508,8 +508,7 @@ impl Planner {
                     linear_solver,
                     fallback_from,
                 };
-                let last_iterate =
-                    Trajectory::from_solution_with_com(plan, t, &last.x, report, com0);
+                let last_iterate = trajectory_from_solution(plan, t, &last.x, report, com0);
                 return Err(PlanError::NotSolved {
                     status,
                     iterations: last.iterations,
@@ -531,7 +530,7 @@ impl Planner {
             linear_solver,
             fallback_from,
         };
-        let mut trajectory = Trajectory::from_solution_with_com(plan, t, &solution.x, report, com0);
+        let mut trajectory = trajectory_from_solution(plan, t, &solution.x, report, com0);
         let check = match measured {
             None => verify(plan, &trajectory),
             Some((dcm, omega)) => verify_replan(plan, &trajectory, dcm, omega),
@@ -542,5 +541,62 @@ impl Planner {
         trajectory.report.max_violation = check.max();
         trajectory.report.total_time = started.elapsed();
         Ok((trajectory, solution))
+    }
+}
+
+/// Reads the trajectory out of an NLP solution `x`, with the CoM at the first node given
+/// (the plan's initial DCM, or a replan's measured CoM). Here rather than in `trajectory`,
+/// which knows nothing of the transcription.
+fn trajectory_from_solution(
+    plan: &Plan,
+    t: &Transcription,
+    x: &[f64],
+    report: SolveReport,
+    com0: [f64; 3],
+) -> Trajectory {
+    let (l, n) = (t.layout, t.grid.intervals);
+    let times: Vec<f64> = (0..=n).map(|k| t.node_time(k)).collect();
+    let dcm: Vec<[f64; 3]> = (0..=n)
+        .map(|k| [x[l.dcm(k)], x[l.dcm(k) + 1], x[l.dcm(k) + 2]])
+        .collect();
+    let omega: Vec<f64> = (0..=n).map(|k| x[l.omega(k)]).collect();
+    let com = integrate_com(&times, &dcm, &omega, com0);
+    let nodes = (0..=n)
+        .map(|k| {
+            let ki = k.min(n - 1);
+            let u = x[l.omega_dot(ki)];
+            let vrp = [x[l.vrp(ki)], x[l.vrp(ki) + 1], x[l.vrp(ki) + 2]];
+            // The eCMP held over the interval is the one at its start (a replan between
+            // nodes has node 0 `first_offset` into it).
+            let w_in = if ki == 0 {
+                omega[0] - t.first_offset * u
+            } else {
+                omega[ki]
+            };
+            let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
+            let contacts = plan
+                .interval_contacts(&t.grid, ki)
+                .iter()
+                .map(|(foot, _)| foot.name.clone())
+                .collect();
+            TrajectoryNode {
+                t: times[k],
+                dcm: dcm[k],
+                dcm_ref: t.reference_at_nodes[k],
+                omega: omega[k],
+                omega_dot: u,
+                vrp,
+                ecmp,
+                com: com[k],
+                com_velocity: std::array::from_fn(|i| omega[k] * (dcm[k][i] - com[k][i])),
+                contacts,
+            }
+        })
+        .collect();
+    Trajectory {
+        nodes,
+        report,
+        integrator: plan.integrator,
+        reference: t.reference.clone(),
     }
 }

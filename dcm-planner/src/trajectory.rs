@@ -2,8 +2,6 @@
 
 use crate::ipopt::{LinearSolver, Status};
 use crate::plan::Integrator;
-use crate::plan::Plan;
-use crate::planner::Transcription;
 use crate::reference::DcmReference;
 use std::time::Duration;
 
@@ -376,67 +374,6 @@ impl Trajectory {
             friction_ratio_max,
             com_height_above_support: fold(&mut inputs.iter().map(|n| n.com[2] - n.ecmp[2])),
             euler_model_error,
-        }
-    }
-
-    /// Reads the trajectory out of an NLP solution `x`.
-    pub fn from_solution(plan: &Plan, t: &Transcription, x: &[f64], report: SolveReport) -> Self {
-        let com0 = plan.initial_dcm().expect("validated");
-        Self::from_solution_with_com(plan, t, x, report, com0)
-    }
-
-    /// [`Trajectory::from_solution`] with the CoM at the first node given (a replan's).
-    pub fn from_solution_with_com(
-        plan: &Plan,
-        t: &Transcription,
-        x: &[f64],
-        report: SolveReport,
-        com0: [f64; 3],
-    ) -> Self {
-        let (l, n) = (t.layout, t.grid.intervals);
-        let times: Vec<f64> = (0..=n).map(|k| t.node_time(k)).collect();
-        let dcm: Vec<[f64; 3]> = (0..=n)
-            .map(|k| [x[l.dcm(k)], x[l.dcm(k) + 1], x[l.dcm(k) + 2]])
-            .collect();
-        let omega: Vec<f64> = (0..=n).map(|k| x[l.omega(k)]).collect();
-        let com = integrate_com(&times, &dcm, &omega, com0);
-        let nodes = (0..=n)
-            .map(|k| {
-                let ki = k.min(n - 1);
-                let u = x[l.omega_dot(ki)];
-                let vrp = [x[l.vrp(ki)], x[l.vrp(ki) + 1], x[l.vrp(ki) + 2]];
-                // The eCMP held over the interval is the one at its start (a replan between
-                // nodes has node 0 `first_offset` into it).
-                let w_in = if ki == 0 {
-                    omega[0] - t.first_offset * u
-                } else {
-                    omega[ki]
-                };
-                let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
-                let contacts = plan
-                    .interval_contacts(&t.grid, ki)
-                    .iter()
-                    .map(|(foot, _)| foot.name.clone())
-                    .collect();
-                TrajectoryNode {
-                    t: times[k],
-                    dcm: dcm[k],
-                    dcm_ref: t.reference_at_nodes[k],
-                    omega: omega[k],
-                    omega_dot: u,
-                    vrp,
-                    ecmp,
-                    com: com[k],
-                    com_velocity: std::array::from_fn(|i| omega[k] * (dcm[k][i] - com[k][i])),
-                    contacts,
-                }
-            })
-            .collect();
-        Self {
-            nodes,
-            report,
-            integrator: plan.integrator,
-            reference: t.reference.clone(),
         }
     }
 }
