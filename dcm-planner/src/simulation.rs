@@ -16,7 +16,7 @@
 //!   from the measured DCM and the controller's `ω`; a failed replan keeps the plan in force.
 
 use crate::geometry::{HalfSpace, SupportRegion};
-use crate::plan::{Plan, TIME_EPSILON, ValidationError, round_time};
+use crate::plan::{Plan, TIME_EPSILON, TimeGrid, ValidationError, round_time};
 use crate::{PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
 use nalgebra::Vector3;
 use std::ops::ControlFlow;
@@ -223,7 +223,7 @@ pub struct SimulationRow {
 }
 
 /// A simulation's outcome.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Simulation {
     /// One row per control instant ([`simulate`]; empty from [`simulate_streaming`], which
     /// hands each row over as it is made).
@@ -417,6 +417,28 @@ fn length(v: Vector3<f64>) -> f64 {
     }
 }
 
+/// The ground of the last instant asked for. The hulls change only when a contact does:
+/// made once per set of contacts, told apart by the identity of the plan's contacts (the
+/// plan is borrowed throughout).
+#[derive(Default)]
+struct GroundCache {
+    key: Option<Vec<*const crate::plan::Contact>>,
+    ground: Option<Ground>,
+}
+
+impl GroundCache {
+    fn at(&mut self, plan: &Plan, t: f64) -> &Ground {
+        let on = contacts_at(plan, t);
+        let key: Vec<*const crate::plan::Contact> =
+            on.iter().map(|(_, c)| *c as *const _).collect();
+        if self.key.as_ref() != Some(&key) || self.ground.is_none() {
+            self.ground = Some(Ground::of(plan, &on));
+            self.key = Some(key);
+        }
+        self.ground.as_ref().expect("made above")
+    }
+}
+
 fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
     let mut v = values.to_vec();
     v.sort_by(|a, b| a.partial_cmp(b).expect("comparable"));
@@ -424,6 +446,16 @@ fn median<T: Copy + PartialOrd>(values: &[T]) -> Option<T> {
 }
 
 impl Simulation {
+    /// Counts a row in the figures of the run.
+    fn record(&mut self, row: &SimulationRow) {
+        self.max_dcm_error = self.max_dcm_error.max(length(row.dcm - row.dcm_ref));
+        let correction = length(row.ecmp_commanded - row.ecmp);
+        if correction.is_finite() {
+            self.max_ecmp_correction = self.max_ecmp_correction.max(correction);
+        }
+        self.row_count += 1;
+    }
+
     /// The median wall time of the replans tried.
     pub fn replan_time_median(&self) -> Option<Duration> {
         median(&self.replan_times)
@@ -432,6 +464,89 @@ impl Simulation {
     pub fn replan_iterations_median(&self) -> Option<usize> {
         median(&self.replan_iterations)
     }
+}
+
+/// Whether a replan is due at `t`: at node times `t_k`, `1 ≤ k ≤ N − 2`, or every
+/// `replan_every` s while two whole intervals are left (`next` counts them from 1).
+fn replan_due(settings: &SimulationSettings, grid: &TimeGrid, next: usize, t: f64) -> bool {
+    match settings.replan_every {
+        None => next + 2 <= grid.intervals && t >= grid.time(next) - TIME_EPSILON,
+        Some(every) => {
+            t >= grid.start + next as f64 * every - TIME_EPSILON
+                && t < grid.time(grid.intervals.saturating_sub(1)) - TIME_EPSILON
+        }
+    }
+}
+
+/// Replans from the measured CoM, its velocity and the controller's `ω` (at node `node`, or
+/// at `t`), timing it and counting it in `sim`, failed or not; whether a new plan took over.
+fn replan(
+    replanner: &mut Replanner,
+    sim: &mut Simulation,
+    settings: &SimulationSettings,
+    node: usize,
+    t: f64,
+    (x, v, omega): (Vector3<f64>, Vector3<f64>, f64),
+) -> bool {
+    let tried = Instant::now();
+    let result = match settings.replan_every {
+        None => replanner.replan_from(node, x, v, omega),
+        Some(_) => replanner.replan_at(t, x, v, Some(omega)),
+    };
+    sim.replan_times.push(tried.elapsed());
+    match result {
+        Ok(r) => {
+            sim.replans += 1;
+            sim.replan_iterations.push(r.iterations);
+            true
+        }
+        Err(_) => {
+            sim.replan_failures += 1;
+            false
+        }
+    }
+}
+
+/// The control law: the commanded eCMP and `λ` that drive the measured DCM `ξ` by
+/// `ξ̇ = ξ̇_ref − K (ξ − ξ_ref)` through the VRP `r = ξ − ξ̇/(ω − ω̇/ω)`. `ξ̇_ref` is the
+/// dense output's own slope, so that an unclipped robot passes through the plan's nodes
+/// whichever integrator made them (an Euler plan's nodes are not where the continuous
+/// model would take the plan's VRP).
+fn dcm_tracking(
+    dcm: Vector3<f64>,
+    xi_ref: Vector3<f64>,
+    xi_ref_rate: Vector3<f64>,
+    omega: f64,
+    u: f64,
+    g: f64,
+) -> (Vector3<f64>, f64) {
+    let xi_rate = xi_ref_rate - (dcm - xi_ref) * DCM_GAIN;
+    let vrp = dcm - xi_rate / (omega - u / omega);
+    let lambda = omega * omega - u;
+    (vrp - Vector3::new(0.0, 0.0, g / lambda), lambda)
+}
+
+/// The eCMP and `λ` the feet apply for a commanded pair: in the support, pushing with at
+/// most [`FORCE_LIMIT`] body weights. Validation gives every instant a contact whose sole
+/// has area; were there none, the feet could give no force at all.
+fn applied_force(
+    ground: &Ground,
+    x: Vector3<f64>,
+    commanded: Vector3<f64>,
+    lambda: f64,
+    g: f64,
+) -> (Vector3<f64>, f64) {
+    let (applied, lambda) = match &ground.support {
+        Some(region) => contact_force(region, x, commanded, lambda),
+        None => (x, 0.0),
+    };
+    let height = x.z - applied.z;
+    let lambda = if height > 0.0 && lambda.is_finite() {
+        lambda.clamp(0.0, FORCE_LIMIT * g / height)
+    } else {
+        0.0
+    };
+    (applied, lambda)
 }
 
 /// Simulates a walk of `plan` with the planner in the loop, keeping every row. Fails only
@@ -483,24 +598,12 @@ pub fn simulate_streaming(
     let mut next_push = 0;
     let mut next_node = 1;
     let mut sim = Simulation {
-        rows: Vec::new(),
-        fell: false,
-        fell_at: None,
-        row_count: 0,
-        replans: 0,
-        replan_failures: 0,
-        replan_times: Vec::new(),
-        replan_iterations: Vec::new(),
         cold_solve_time,
         cold_iterations,
         first_plan_warnings,
-        max_dcm_error: 0.0,
-        max_ecmp_correction: 0.0,
-        sim_time: 0.0,
-        wall_time: Duration::ZERO,
+        ..Simulation::default()
     };
-    let mut ground_key: Option<Vec<*const crate::plan::Contact>> = None;
-    let mut ground = Ground::of(plan, &[]);
+    let mut grounds = GroundCache::default();
     let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
     for j in 0..=steps {
         let t = round_time(grid.start + j as f64 * dt);
@@ -521,32 +624,17 @@ pub fn simulate_streaming(
             sim.fell_at = Some(t);
             break;
         }
-        // Replan at node times 1..N−2 (or every `replan_every` s while two whole intervals
-        // are left), from the measured CoM, its velocity and the controller's ω.
-        let due = match settings.replan_every {
-            None => next_node + 2 <= grid.intervals && t >= grid.time(next_node) - TIME_EPSILON,
-            Some(every) => {
-                t >= grid.start + next_node as f64 * every - TIME_EPSILON
-                    && t < grid.time(grid.intervals.saturating_sub(1)) - TIME_EPSILON
-            }
-        };
         let mut replanned = false;
-        if due {
+        if replan_due(settings, &grid, next_node, t) {
             if settings.replan {
-                let tried = Instant::now();
-                let result = match settings.replan_every {
-                    None => replanner.replan_from(next_node, x, v, omega),
-                    Some(_) => replanner.replan_at(t, x, v, Some(omega)),
-                };
-                sim.replan_times.push(tried.elapsed());
-                match result {
-                    Ok(r) => {
-                        replanned = true;
-                        sim.replans += 1;
-                        sim.replan_iterations.push(r.iterations);
-                    }
-                    Err(_) => sim.replan_failures += 1,
-                }
+                replanned = replan(
+                    &mut replanner,
+                    &mut sim,
+                    settings,
+                    next_node,
+                    t,
+                    (x, v, omega),
+                );
             }
             next_node += 1;
         }
@@ -561,36 +649,10 @@ pub fn simulate_streaming(
             (omega, u)
         };
         let xi_ref = Vector3::from(reference.dcm);
-        let gain = omega - u / omega;
-        // The dense output's own slope, so that an unclipped robot passes through the plan's
-        // nodes whichever integrator made them (an Euler plan's nodes are not where the
-        // continuous model would take the plan's VRP).
         let xi_ref_rate = Vector3::from(replanner.dcm_rate(t));
-        let xi_rate = xi_ref_rate - (dcm - xi_ref) * DCM_GAIN;
-        let vrp = dcm - xi_rate / gain;
-        let lambda_plan = omega * omega - u;
-        let commanded = vrp - Vector3::new(0.0, 0.0, g / lambda_plan);
-        // The hulls change only when a contact does: made once per set of contacts, told
-        // apart by the identity of the plan's contacts (the plan is borrowed throughout).
-        let on = contacts_at(plan, t);
-        let key: Vec<*const crate::plan::Contact> =
-            on.iter().map(|(_, c)| *c as *const _).collect();
-        if ground_key.as_ref() != Some(&key) {
-            ground = Ground::of(plan, &on);
-            ground_key = Some(key);
-        }
-        // Validation gives every instant a contact whose sole has area; were there none, the
-        // feet could give no force at all.
-        let (applied, lambda) = match &ground.support {
-            Some(region) => contact_force(region, x, commanded, lambda_plan),
-            None => (x, 0.0),
-        };
-        let height = x.z - applied.z;
-        let lambda = if height > 0.0 && lambda.is_finite() {
-            lambda.clamp(0.0, FORCE_LIMIT * g / height)
-        } else {
-            0.0
-        };
+        let (commanded, lambda_plan) = dcm_tracking(dcm, xi_ref, xi_ref_rate, omega, u, g);
+        let ground = grounds.at(plan, t);
+        let (applied, lambda) = applied_force(ground, x, commanded, lambda_plan, g);
         let row = SimulationRow {
             t,
             com: x,
@@ -605,12 +667,7 @@ pub fn simulate_streaming(
             contacts: ground.names.clone(),
             replan: replanned,
         };
-        sim.max_dcm_error = sim.max_dcm_error.max(length(dcm - xi_ref));
-        let correction = length(commanded - applied);
-        if correction.is_finite() {
-            sim.max_ecmp_correction = sim.max_ecmp_correction.max(correction);
-        }
-        sim.row_count += 1;
+        sim.record(&row);
         last = Some((t, x, v));
         let stop = on_row(&row).is_break();
         if ground.distance_outside(x) > FALL_DISTANCE {
@@ -627,7 +684,7 @@ pub fn simulate_streaming(
     let end_t = last.map_or(grid.start, |(t, _, _)| t);
     if sim.fell_at.is_none()
         && let Some((t, com, velocity)) = last
-        && (ground.distance_outside(com) > 0.0 || velocity.norm() > REST_SPEED)
+        && (grounds.at(plan, t).distance_outside(com) > 0.0 || velocity.norm() > REST_SPEED)
     {
         sim.fell_at = Some(t);
     }
