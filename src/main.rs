@@ -73,6 +73,13 @@ struct SimulateArgs {
     /// node of the plan.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     replan_every: Option<f64>,
+    /// Caps the Ipopt iterations of every replan (a replan that reaches it fails and the plan
+    /// in force stays).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3000))]
+    replan_max_iterations: Option<u32>,
+    /// Re-check every replan with the independent check (the first plan always is).
+    #[arg(long)]
+    check_replans: bool,
     /// The sparse linear solver under Ipopt.
     #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
     linear_solver: LinearSolverArg,
@@ -467,6 +474,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             .map(std::time::Duration::from_secs_f64),
         replan_horizon: args.replan_horizon,
         replan_every: args.replan_every,
+        replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
+        check_replans: args.check_replans,
     };
     // Bad flag values are exit 2 naming the flag, before anything is planned.
     if plan.grid().is_some()

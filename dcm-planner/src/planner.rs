@@ -174,6 +174,9 @@ pub(crate) struct Solve<'a> {
     pub first_node: usize,
     /// The wall-time limit of this solve, from `started`.
     pub time_limit: Option<Duration>,
+    /// Whether the solution is checked by [`verify`] (always for a plan; a replanner in a
+    /// control loop may leave it out, spec §11).
+    pub check: bool,
 }
 
 /// How a transcribed horizon starts.
@@ -432,6 +435,7 @@ impl Planner {
                 com0,
                 first_node: 0,
                 time_limit: self.settings.time_limit,
+                check: true,
             },
         )
         .map(|(trajectory, _)| trajectory)
@@ -453,6 +457,7 @@ impl Planner {
             com0,
             first_node,
             time_limit,
+            check: checked,
         } = how;
         let setup_time = started.elapsed();
         let base = base.unwrap_or(&self.settings.ipopt);
@@ -531,14 +536,17 @@ impl Planner {
             fallback_from,
         };
         let mut trajectory = trajectory_from_solution(plan, t, &solution.x, report, com0);
-        let check = match measured {
-            None => verify(plan, &trajectory),
-            Some((dcm, omega)) => verify_replan(plan, &trajectory, dcm, omega),
-        };
-        if check.max() > self.settings.verify_tolerance {
-            return Err(PlanError::Verification(check));
+        trajectory.report.max_violation = f64::NAN;
+        if checked {
+            let check = match measured {
+                None => verify(plan, &trajectory),
+                Some((dcm, omega)) => verify_replan(plan, &trajectory, dcm, omega),
+            };
+            if check.max() > self.settings.verify_tolerance {
+                return Err(PlanError::Verification(check));
+            }
+            trajectory.report.max_violation = check.max();
         }
-        trajectory.report.max_violation = check.max();
         trajectory.report.total_time = started.elapsed();
         Ok((trajectory, solution))
     }

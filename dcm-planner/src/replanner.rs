@@ -41,6 +41,10 @@ pub struct Replanner {
     time_limit: Option<Duration>,
     /// The receding window, s (`None`: the whole rest of the plan).
     horizon: Option<f64>,
+    /// Whether replans are checked by the independent check.
+    check: bool,
+    /// The iteration cap of replans (warm ones have it in `warm_options`).
+    max_iterations: Option<i32>,
     /// The latest plan that reaches the plan's end, followed beyond a window's end.
     tail: Option<Trajectory>,
     /// The plan in force: the grid interval its node 0 lies in, how far into it, the inputs
@@ -69,6 +73,7 @@ impl Replanner {
             com0,
             first_node: 0,
             time_limit: planner.settings().time_limit,
+            check: true,
         };
         let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
         // A warm start sits near the solution: the barrier at its final size (Ipopt stops at
@@ -100,6 +105,8 @@ impl Replanner {
             warm_options,
             time_limit: None,
             horizon: None,
+            check: true,
+            max_iterations: None,
             tail: None,
             first: 0,
             first_offset: 0.0,
@@ -133,6 +140,28 @@ impl Replanner {
         self.time_limit = limit;
     }
 
+    /// Whether every replan from now on is re-checked by [`crate::verify::verify_replan`]
+    /// (default: yes). A control loop may leave it out (spec §11: the first plan is always
+    /// checked); an unchecked replan's `report.max_violation` is NaN.
+    pub fn set_check(&mut self, check: bool) {
+        self.check = check;
+    }
+
+    /// Caps the Ipopt iterations of every replan from now on (`None`: the planner's own
+    /// `max_iter`); a replan that reaches the cap fails and the plan in force stays.
+    pub fn set_max_iterations(&mut self, cap: Option<usize>) -> Result<(), PlanError> {
+        let cap = cap.map(|c| i32::try_from(c).unwrap_or(i32::MAX));
+        let base = self.planner.settings().ipopt.max_iter();
+        self.warm_options = self
+            .warm_options
+            .to_builder()
+            .max_iter(cap.unwrap_or(base))
+            .build()
+            .map_err(|e| PlanError::Solver(e.into()))?;
+        self.max_iterations = cap;
+        Ok(())
+    }
+
     /// The receding window of every replan from now on (spec §11): a replan ends at the first
     /// grid node at or after `t + horizon` s, with the terminal cost in place of the end at
     /// rest when that is before the plan's end; `None` (the default): the whole rest of the
@@ -155,6 +184,14 @@ impl Replanner {
         match &self.tail {
             Some(tail) if t > self.window_end() => tail.sample(t),
             _ => self.trajectory.sample(t),
+        }
+    }
+
+    /// [`Replanner::sample`] into `out`, reusing its storage ([`Trajectory::sample_into`]).
+    pub fn sample_into(&self, t: f64, out: &mut crate::TrajectoryNode) {
+        match &self.tail {
+            Some(tail) if t > self.window_end() => tail.sample_into(t, out),
+            _ => self.trajectory.sample_into(t, out),
         }
     }
 
@@ -323,6 +360,19 @@ impl Replanner {
         );
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
         let guess = if warm { self.shifted(k, &t.nlp) } else { None };
+        // A cold replan (no shift possible) keeps the iteration cap too.
+        let capped = match (&guess, self.max_iterations) {
+            (None, Some(cap)) => Some(
+                self.planner
+                    .settings()
+                    .ipopt
+                    .to_builder()
+                    .max_iter(cap)
+                    .build()
+                    .map_err(|e| PlanError::Solver(e.into()))?,
+            ),
+            _ => None,
+        };
         let com0 = com.unwrap_or_else(|| {
             self.trajectory
                 .sample(crate::plan::round_time(self.grid.time(k) + offset))
@@ -331,11 +381,16 @@ impl Replanner {
         let how = Solve {
             started,
             warm: guess.as_ref(),
-            options: guess.is_some().then_some(&self.warm_options),
+            options: match (&guess, &capped) {
+                (Some(_), _) => Some(&self.warm_options),
+                (None, Some(options)) => Some(options),
+                (None, None) => None,
+            },
             measured: Some((dcm.into(), omega)),
             com0,
             first_node: k,
             time_limit: self.time_limit,
+            check: self.check,
         };
         let warm = guess.is_some();
         let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;

@@ -66,6 +66,11 @@ pub struct SimulationSettings {
     /// Replan every this many seconds at the control instants (spec §11: at any instant);
     /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2` (spec §8).
     pub replan_every: Option<f64>,
+    /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap).
+    pub replan_max_iterations: Option<usize>,
+    /// Re-check every replan with the independent check (the first plan always is); off by
+    /// default in the control loop (spec §11).
+    pub check_replans: bool,
 }
 
 impl Default for SimulationSettings {
@@ -78,6 +83,8 @@ impl Default for SimulationSettings {
             replan_time_limit: None,
             replan_horizon: None,
             replan_every: None,
+            replan_max_iterations: None,
+            check_replans: false,
         }
     }
 }
@@ -583,6 +590,8 @@ pub fn simulate_streaming(
             .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
     ));
     replanner.set_horizon(settings.replan_horizon)?;
+    replanner.set_max_iterations(settings.replan_max_iterations)?;
+    replanner.set_check(settings.check_replans);
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
     let first_plan_warnings = first.plausibility().warnings();
@@ -604,6 +613,8 @@ pub fn simulate_streaming(
         ..Simulation::default()
     };
     let mut grounds = GroundCache::default();
+    // The plan's state at each instant, sampled into one node (no allocation per instant).
+    let mut reference: TrajectoryNode = replanner.sample(grid.start);
     let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
     for j in 0..=steps {
         let t = round_time(grid.start + j as f64 * dt);
@@ -611,7 +622,7 @@ pub fn simulate_streaming(
             v += pushes[next_push].velocity;
             next_push += 1;
         }
-        let reference: TrajectoryNode = replanner.sample(t);
+        replanner.sample_into(t, &mut reference);
         let (omega, u) = (reference.omega, reference.omega_dot);
         let dcm = x + v / omega;
         // A state that is no longer finite ends the simulation as a fall; it cannot be a row.
@@ -638,11 +649,9 @@ pub fn simulate_streaming(
             }
             next_node += 1;
         }
-        let reference = if replanned {
-            replanner.sample(t)
-        } else {
-            reference
-        };
+        if replanned {
+            replanner.sample_into(t, &mut reference);
+        }
         let (omega, u) = if replanned {
             (reference.omega, reference.omega_dot)
         } else {

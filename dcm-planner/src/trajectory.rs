@@ -199,24 +199,55 @@ pub fn integrate_com(
     let mut x = com0;
     com.push(x);
     for k in 0..times.len().saturating_sub(1) {
-        let dt = times[k + 1] - times[k];
-        let stiffness = omega[k].abs().max(omega[k + 1].abs()) * dt;
-        let steps = ((stiffness / COM_MAX_OMEGA_STEP).ceil() as usize)
-            .clamp(COM_MIN_SUBSTEPS, COM_MAX_SUBSTEPS);
-        let h = dt / steps as f64;
-        let slope: [f64; 3] = std::array::from_fn(|i| (dcm[k + 1][i] - dcm[k][i]) / dt);
-        for j in 0..steps {
-            let s = j as f64 * h;
-            let w = omega[k] + (s + h / 2.0) / dt * (omega[k + 1] - omega[k]);
-            let decayed = -(-w * h).exp_m1(); // 1 − e^{−ωh}, exact for small ωh
-            x = std::array::from_fn(|i| {
-                let a = dcm[k][i] + slope[i] * s;
-                x[i] * (1.0 - decayed) + a * decayed + slope[i] * (h - decayed / w)
-            });
-        }
+        x = com_step(
+            [times[k], times[k + 1]],
+            [dcm[k], dcm[k + 1]],
+            [omega[k], omega[k + 1]],
+            x,
+        );
         com.push(x);
     }
     com
+}
+
+/// `out = node.clone()`, reusing `out`'s contact names (a derived `clone_from` would not).
+fn copy_node(node: &TrajectoryNode, out: &mut TrajectoryNode) {
+    let TrajectoryNode {
+        t,
+        dcm,
+        dcm_ref,
+        omega,
+        omega_dot,
+        vrp,
+        ecmp,
+        com,
+        com_velocity,
+        contacts,
+    } = node;
+    (out.t, out.dcm, out.dcm_ref, out.omega, out.omega_dot) =
+        (*t, *dcm, *dcm_ref, *omega, *omega_dot);
+    (out.vrp, out.ecmp, out.com, out.com_velocity) = (*vrp, *ecmp, *com, *com_velocity);
+    out.contacts.clone_from(contacts);
+}
+
+/// One interval of [`integrate_com`]: the CoM at `times[1]` from `x` at `times[0]`.
+fn com_step(times: [f64; 2], dcm: [[f64; 3]; 2], omega: [f64; 2], mut x: [f64; 3]) -> [f64; 3] {
+    let dt = times[1] - times[0];
+    let stiffness = omega[0].abs().max(omega[1].abs()) * dt;
+    let steps = ((stiffness / COM_MAX_OMEGA_STEP).ceil() as usize)
+        .clamp(COM_MIN_SUBSTEPS, COM_MAX_SUBSTEPS);
+    let h = dt / steps as f64;
+    let slope: [f64; 3] = std::array::from_fn(|i| (dcm[1][i] - dcm[0][i]) / dt);
+    for j in 0..steps {
+        let s = j as f64 * h;
+        let w = omega[0] + (s + h / 2.0) / dt * (omega[1] - omega[0]);
+        let decayed = -(-w * h).exp_m1(); // 1 − e^{−ωh}, exact for small ωh
+        x = std::array::from_fn(|i| {
+            let a = dcm[0][i] + slope[i] * s;
+            x[i] * (1.0 - decayed) + a * decayed + slope[i] * (h - decayed / w)
+        });
+    }
+    x
 }
 
 impl Trajectory {
@@ -229,10 +260,18 @@ impl Trajectory {
     /// At a node it is the node; before `t₀` node 0 and after `t_N` node `N`. A NaN `t`
     /// is no time at all: every number of the node is NaN, and it has no contacts.
     pub fn sample(&self, t: f64) -> TrajectoryNode {
+        let mut node = self.nodes[0].clone();
+        self.sample_into(t, &mut node);
+        node
+    }
+
+    /// [`Trajectory::sample`] into `out`, reusing its storage: no allocation once `out` has
+    /// held a node with as many contacts (a control loop sampling at every tick).
+    pub fn sample_into(&self, t: f64, out: &mut TrajectoryNode) {
         let nodes = &self.nodes;
         let last = nodes.len() - 1;
         if t.is_nan() {
-            return TrajectoryNode {
+            *out = TrajectoryNode {
                 t,
                 dcm: [f64::NAN; 3],
                 dcm_ref: [f64::NAN; 3],
@@ -244,12 +283,15 @@ impl Trajectory {
                 com_velocity: [f64::NAN; 3],
                 contacts: Vec::new(),
             };
+            return;
         }
         if last == 0 || t <= nodes[0].t {
-            return nodes[0].clone();
+            copy_node(&nodes[0], out);
+            return;
         }
         if t >= nodes[last].t {
-            return nodes[last].clone();
+            copy_node(&nodes[last], out);
+            return;
         }
         let k = nodes.partition_point(|n| n.t <= t) - 1;
         let (a, b) = (&nodes[k], &nodes[k + 1]);
@@ -258,7 +300,9 @@ impl Trajectory {
         // its contacts are the ones of the interval that starts there.
         for node in [a, b] {
             if (node.t - t).abs() <= 1e-9 {
-                return TrajectoryNode { t, ..node.clone() };
+                copy_node(node, out);
+                out.t = t;
+                return;
             }
         }
         let u = a.omega_dot;
@@ -269,24 +313,22 @@ impl Trajectory {
         let s = tau / (b.t - a.t);
         let dcm_linear: [f64; 3] = std::array::from_fn(|i| a.dcm[i] + s * (b.dcm[i] - a.dcm[i]));
         let omega_linear = a.omega + s * (b.omega - a.omega);
-        let com = integrate_com(
-            &[a.t, t],
-            &[a.dcm, dcm_linear],
-            &[a.omega, omega_linear],
+        let com = com_step(
+            [a.t, t],
+            [a.dcm, dcm_linear],
+            [a.omega, omega_linear],
             a.com,
-        )[1];
-        TrajectoryNode {
-            t,
-            dcm,
-            dcm_ref: self.reference.position(t),
-            omega,
-            omega_dot: u,
-            vrp: a.vrp,
-            ecmp: a.ecmp,
-            com,
-            com_velocity: std::array::from_fn(|i| omega * (dcm[i] - com[i])),
-            contacts: a.contacts.clone(),
-        }
+        );
+        out.t = t;
+        out.dcm = dcm;
+        out.dcm_ref = self.reference.position(t);
+        out.omega = omega;
+        out.omega_dot = u;
+        out.vrp = a.vrp;
+        out.ecmp = a.ecmp;
+        out.com = com;
+        out.com_velocity = std::array::from_fn(|i| omega * (dcm[i] - com[i]));
+        out.contacts.clone_from(&a.contacts);
     }
 
     /// The DCM `τ` after node `k` (`0 ≤ τ < δt`), by the transcription's own model.

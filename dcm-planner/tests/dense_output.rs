@@ -138,3 +138,25 @@ fn the_dcm_rate_is_the_dense_outputs_own_derivative() {
         assert_eq!(t.dcm_rate(last.t + 1.0), [0.0; 3]);
     }
 }
+
+#[test]
+fn sampling_into_a_node_is_sampling_and_reuses_its_storage() {
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let t = planned(integrator);
+        let mut out = t.sample(0.0);
+        let mut buffers = None;
+        for j in 0..=4500 {
+            let time = -0.2 + j as f64 * 1e-3;
+            t.sample_into(time, &mut out);
+            assert_eq!(out, t.sample(time), "{integrator:?} at {time}");
+            // With as many contacts as before, the same buffers hold them.
+            let now = (out.contacts.len(), out.contacts.as_ptr());
+            if let Some((len, ptr)) = buffers
+                && len == now.0
+            {
+                assert_eq!(ptr, now.1, "{integrator:?} at {time}: reallocated");
+            }
+            buffers = Some(now);
+        }
+    }
+}

@@ -413,3 +413,36 @@ fn replanning_between_nodes_and_over_a_window_walks_the_stairs() {
         }
     }
 }
+
+#[test]
+fn replans_can_be_capped_in_iterations_and_left_unchecked() {
+    let plan = scenarios::paper_stairs();
+    let nodes = plan.grid().unwrap().intervals;
+    // A push needs more than one iteration to replan from: with a cap of 1 those fail.
+    let capped = SimulationSettings {
+        replan_max_iterations: Some(1),
+        ..pushed(1.0, 0.1)
+    };
+    let sim = simulate(Planner::default(), &plan, &capped).unwrap();
+    assert!(sim.replan_failures > 0 && !sim.fell);
+    assert_eq!(sim.replans + sim.replan_failures, nodes - 2);
+    assert!(sim.replan_iterations.iter().all(|&i| i <= 1));
+    // Unchecked replans (the loop's default) and checked ones take the same plans.
+    let checked = SimulationSettings {
+        check_replans: true,
+        ..pushed(1.0, 0.1)
+    };
+    let (a, b) = (
+        simulate(Planner::default(), &plan, &pushed(1.0, 0.1)).unwrap(),
+        simulate(Planner::default(), &plan, &checked).unwrap(),
+    );
+    assert_eq!(a.rows, b.rows);
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    r.set_check(false);
+    let at = r.trajectory().nodes[5].clone();
+    let replan = r.replan(5, Vector3::from(at.dcm), at.omega).unwrap();
+    assert!(
+        replan.trajectory.report.max_violation.is_nan(),
+        "not checked"
+    );
+}
