@@ -1,0 +1,481 @@
+//! The DCM planner's C ABI (`dcm_planner.h`), for C and C++ control stacks.
+//!
+//! A thin layer: it converts types and errors and calls the `dcm-planner` library; no
+//! planning logic of its own.
+//!
+//! Conventions, for every function:
+//! - it returns `DCM_OK` (0), `DCM_NO_SOLUTION` (1: the solver found no trajectory, or an
+//!   internal failure) or `DCM_INVALID` (2: a NULL argument, a `k` or `t` out of range, a
+//!   non-finite number, an invalid plan or option), or a null-safe value;
+//! - on failure `dcm_last_error()` tells why, on the calling thread, until that thread's
+//!   next failure; on success it is left as it was;
+//! - nothing aborts the host process: a panic is caught at the boundary (`DCM_NO_SOLUTION`,
+//!   "internal error");
+//! - objects (`DcmPlan`, `DcmTrajectory`, `DcmReplanner`) are created by this library and
+//!   freed only by their `_free` function (freeing NULL does nothing); they may move between
+//!   threads, one thread at a time per object; different objects solve in parallel (the
+//!   native linear solver takes no lock).
+
+#![warn(missing_docs)]
+#![allow(clippy::missing_safety_doc)] // every function's `# Safety` is its pointer contract.
+
+use nalgebra::Vector3;
+use planner::ipopt::LinearSolver;
+use planner::plan::{DEFAULT_MAX_NODES, Plan};
+use planner::{PlanError, Planner, PlannerSettings, Replanner, Trajectory, TrajectoryNode};
+use std::cell::RefCell;
+use std::ffi::{CStr, CString, c_char, c_int};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+
+/// Success.
+pub const DCM_OK: c_int = 0;
+/// The solver found no feasible or optimal trajectory (or an internal failure).
+pub const DCM_NO_SOLUTION: c_int = 1;
+/// A NULL argument, an index or time out of range, a non-finite number, an invalid plan or
+/// option.
+pub const DCM_INVALID: c_int = 2;
+
+/// A footstep plan, validated.
+pub struct DcmPlan(Plan);
+
+/// A planned trajectory: its nodes and its dense output.
+pub struct DcmTrajectory(Trajectory);
+
+/// A plan held, replanned from measured states.
+pub struct DcmReplanner {
+    replanner: Replanner,
+    /// The plan in force, as `dcm_replanner_trajectory` lends it.
+    trajectory: DcmTrajectory,
+}
+
+/// The state at a node or an instant: the CSV's columns, grouped.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DcmState {
+    /// Time, s.
+    pub t: f64,
+    /// DCM `ξ`, m.
+    pub dcm: [f64; 3],
+    /// DCM reference `ξ*`, m.
+    pub dcm_ref: [f64; 3],
+    /// `ω`, 1/s.
+    pub omega: f64,
+    /// `ω̇`, 1/s².
+    pub omega_dot: f64,
+    /// VRP, m.
+    pub vrp: [f64; 3],
+    /// eCMP, m.
+    pub ecmp: [f64; 3],
+    /// CoM, m.
+    pub com: [f64; 3],
+    /// CoM velocity, m/s.
+    pub com_velocity: [f64; 3],
+}
+
+/// How to solve.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DcmSolveOptions {
+    /// Wall-time limit of the solve (of every replan, for a replanner), s; 0: none.
+    pub time_limit_s: f64,
+    /// 0: the native linear solver (the default), 1: MUMPS (its solves take turns).
+    pub linear_solver: c_int,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+/// A failure: its code and message.
+struct Failure(c_int, String);
+
+fn invalid(message: impl Into<String>) -> Failure {
+    Failure(DCM_INVALID, message.into())
+}
+
+impl From<PlanError> for Failure {
+    fn from(e: PlanError) -> Self {
+        let code = match e {
+            PlanError::Invalid(_) | PlanError::InvalidReplan(_) | PlanError::Load(_) => DCM_INVALID,
+            _ => DCM_NO_SOLUTION,
+        };
+        Failure(code, e.to_string())
+    }
+}
+
+/// Runs `body` at the boundary: its failure becomes the code and this thread's last error,
+/// a panic `DCM_NO_SOLUTION`.
+fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
+    let outcome = catch_unwind(AssertUnwindSafe(body));
+    let Failure(code, message) = match outcome {
+        Ok(Ok(())) => return DCM_OK,
+        Ok(Err(failure)) => failure,
+        Err(_) => Failure(DCM_NO_SOLUTION, "internal error (a panic, caught)".into()),
+    };
+    let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = text);
+    code
+}
+
+/// `ptr` as a reference, or a `DCM_INVALID` naming `what`.
+///
+/// # Safety
+/// `ptr` is NULL or points to a live `T`.
+unsafe fn get<'a, T>(ptr: *const T, what: &str) -> Result<&'a T, Failure> {
+    // SAFETY: guaranteed by the caller.
+    unsafe { ptr.as_ref() }.ok_or_else(|| invalid(format!("`{what}` is NULL")))
+}
+
+/// A C string argument as UTF-8.
+///
+/// # Safety
+/// `ptr` is NULL or a NUL-terminated string.
+unsafe fn text<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Failure> {
+    if ptr.is_null() {
+        return Err(invalid(format!("`{what}` is NULL")));
+    }
+    // SAFETY: a NUL-terminated string (the caller's contract).
+    unsafe { CStr::from_ptr(ptr) }
+        .to_str()
+        .map_err(|_| invalid(format!("`{what}` is not UTF-8")))
+}
+
+/// Writes `value` through an out-pointer.
+///
+/// # Safety
+/// `out` is NULL or valid for writes.
+unsafe fn put<T>(out: *mut T, value: T) -> Result<(), Failure> {
+    if out.is_null() {
+        return Err(invalid("the output pointer is NULL"));
+    }
+    // SAFETY: valid for writes (the caller's contract); `write` drops nothing there.
+    unsafe { out.write(value) };
+    Ok(())
+}
+
+fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failure> {
+    let options = options.copied().unwrap_or_default();
+    let time_limit = match options.time_limit_s {
+        0.0 => None,
+        s if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),
+        s => {
+            return Err(invalid(format!(
+                "time_limit_s must be 0 (none) or > 0 s, got {s}"
+            )));
+        }
+    };
+    let linear_solver = match options.linear_solver {
+        0 => LinearSolver::Native,
+        1 => LinearSolver::Mumps,
+        other => {
+            return Err(invalid(format!(
+                "linear_solver must be 0 (native) or 1 (mumps), got {other}"
+            )));
+        }
+    };
+    Ok(PlannerSettings {
+        time_limit,
+        linear_solver,
+        ..PlannerSettings::default()
+    })
+}
+
+fn state(node: &TrajectoryNode) -> DcmState {
+    DcmState {
+        t: node.t,
+        dcm: node.dcm,
+        dcm_ref: node.dcm_ref,
+        omega: node.omega,
+        omega_dot: node.omega_dot,
+        vrp: node.vrp,
+        ecmp: node.ecmp,
+        com: node.com,
+        com_velocity: node.com_velocity,
+    }
+}
+
+fn finite(values: &[f64], what: &str) -> Result<(), Failure> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(invalid(format!("`{what}` must be finite, got {values:?}")))
+    }
+}
+
+/// The library's version and the Ipopt it was built against, e.g. "0.1.0 (Ipopt 3.11.9)".
+/// A static string: never freed.
+#[unsafe(no_mangle)]
+pub extern "C" fn dcm_version() -> *const c_char {
+    static VERSION: std::sync::OnceLock<CString> = std::sync::OnceLock::new();
+    VERSION
+        .get_or_init(|| {
+            let text = format!(
+                "{} (Ipopt {})",
+                env!("CARGO_PKG_VERSION"),
+                planner::ipopt::ipopt_version()
+            );
+            CString::new(text).unwrap_or_default()
+        })
+        .as_ptr()
+}
+
+/// This thread's last failure, "" if none: valid until this thread's next failing call.
+#[unsafe(no_mangle)]
+pub extern "C" fn dcm_last_error() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// Reads and validates the plan file at `path` (YAML, as the command reads it) into `*out`, to be freed with
+/// `dcm_plan_free`. An invalid plan is `DCM_INVALID` with the command's message (file,
+/// field, line and column).
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string; `out` is NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_plan_load(path: *const c_char, out: *mut *mut DcmPlan) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let path = unsafe { text(path, "path") }?;
+        let plan = planner::plan_file::load(Path::new(path), DEFAULT_MAX_NODES)
+            .map_err(|e| invalid(e.to_string()))?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+    })
+}
+
+/// Parses and validates a plan from YAML text (messages name `<string>`).
+///
+/// # Safety
+/// `yaml` is NULL or a NUL-terminated string; `out` is NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmPlan) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let yaml = unsafe { text(yaml, "yaml") }?;
+        let plan = planner::plan_file::parse(yaml, "<string>", DEFAULT_MAX_NODES)
+            .map_err(|e| invalid(e.to_string()))?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+    })
+}
+
+/// Frees a plan; NULL does nothing.
+///
+/// # Safety
+/// `plan` is NULL or came from `dcm_plan_load`/`dcm_plan_parse` and is not used again.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_plan_free(plan: *mut DcmPlan) {
+    if !plan.is_null() {
+        // SAFETY: made by Box::into_raw here, freed once (the contract).
+        drop(unsafe { Box::from_raw(plan) });
+    }
+}
+
+/// Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
+/// `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status.
+///
+/// # Safety
+/// `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_solve(
+    plan: *const DcmPlan,
+    options: *const DcmSolveOptions,
+    out: *mut *mut DcmTrajectory,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let (plan, options) = unsafe { (get(plan, "plan")?, options.as_ref()) };
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        let trajectory = Planner::new(settings(options)?).plan(&plan.0)?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, Box::into_raw(Box::new(DcmTrajectory(trajectory)))) }
+    })
+}
+
+/// The number of nodes, `N + 1` (0 for NULL).
+///
+/// # Safety
+/// `tr` is NULL or a live trajectory.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_len(tr: *const DcmTrajectory) -> usize {
+    // SAFETY: the function's contract.
+    unsafe { tr.as_ref() }.map_or(0, |t| t.0.nodes.len())
+}
+
+/// Node `k` (`0 ≤ k ≤ N`) into `*out`.
+///
+/// # Safety
+/// `tr` is NULL or a live trajectory; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_node(
+    tr: *const DcmTrajectory,
+    k: usize,
+    out: *mut DcmState,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let tr = unsafe { get(tr, "tr") }?;
+        let node = tr.0.nodes.get(k).ok_or_else(|| {
+            invalid(format!(
+                "node {k} is out of range (0 to {})",
+                tr.0.nodes.len() - 1
+            ))
+        })?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, state(node)) }
+    })
+}
+
+/// The dense output at any finite `t` (before `t₀` node 0, after `t_N` node `N`)
+/// into `*out`.
+///
+/// # Safety
+/// `tr` is NULL or a live trajectory; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_sample(
+    tr: *const DcmTrajectory,
+    t: f64,
+    out: *mut DcmState,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let tr = unsafe { get(tr, "tr") }?;
+        finite(&[t], "t")?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, state(&tr.0.sample(t))) }
+    })
+}
+
+/// Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to `path`, replacing
+/// it atomically (a temporary file beside it, then a rename).
+///
+/// # Safety
+/// `tr` is NULL or a live trajectory; `path` NULL or a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_write_csv(
+    tr: *const DcmTrajectory,
+    path: *const c_char,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let (tr, path) = unsafe { (get(tr, "tr")?, text(path, "path")?) };
+        let bytes =
+            dcm_plan::output::csv(&tr.0).map_err(|e| Failure(DCM_NO_SOLUTION, e.to_string()))?;
+        let path = Path::new(path);
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let fail = |e: std::io::Error| invalid(format!("{}: {e}", path.display()));
+        let mut file = tempfile::NamedTempFile::new_in(folder).map_err(fail)?;
+        std::io::Write::write_all(&mut file, &bytes).map_err(fail)?;
+        file.persist(path).map_err(|e| fail(e.error))?;
+        Ok(())
+    })
+}
+
+/// Frees a trajectory; NULL does nothing. Not one lent by `dcm_replanner_trajectory`.
+///
+/// # Safety
+/// `tr` is NULL or came from `dcm_solve` and is not used again.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_free(tr: *mut DcmTrajectory) {
+    if !tr.is_null() {
+        // SAFETY: made by Box::into_raw here, freed once (the contract).
+        drop(unsafe { Box::from_raw(tr) });
+    }
+}
+
+/// Plans `plan` and holds it for replanning (`options`: the first plan's time limit is also
+/// every replan's), into `*out`, to be freed with `dcm_replanner_free`. The plan is copied:
+/// it may be freed at once.
+///
+/// # Safety
+/// `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_new(
+    plan: *const DcmPlan,
+    options: *const DcmSolveOptions,
+    out: *mut *mut DcmReplanner,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let (plan, options) = unsafe { (get(plan, "plan")?, options.as_ref()) };
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        let settings = settings(options)?;
+        let limit = settings.time_limit;
+        let mut replanner = Replanner::new(Planner::new(settings), plan.0.clone())?;
+        replanner.set_time_limit(limit);
+        let trajectory = DcmTrajectory(replanner.trajectory().clone());
+        let boxed = Box::new(DcmReplanner {
+            replanner,
+            trajectory,
+        });
+        // SAFETY: the function's contract.
+        unsafe { put(out, Box::into_raw(boxed)) }
+    })
+}
+
+/// Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
+/// the plan in force's at `t`). On success the new plan is in force; on failure the plan in
+/// force stays.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_replan_at(
+    r: *mut DcmReplanner,
+    t: f64,
+    com: *const f64,
+    com_velocity: *const f64,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract: a live replanner, used by this thread alone.
+        let r = unsafe { r.as_mut() }.ok_or_else(|| invalid("`r` is NULL"))?;
+        // SAFETY: 3 readable doubles each (the contract).
+        let (com, velocity) = unsafe {
+            (
+                get(com.cast::<[f64; 3]>(), "com")?,
+                get(com_velocity.cast::<[f64; 3]>(), "com_velocity")?,
+            )
+        };
+        finite(&[t], "t")?;
+        finite(com, "com")?;
+        finite(velocity, "com_velocity")?;
+        r.replanner
+            .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), None)?;
+        r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
+        Ok(())
+    })
+}
+
+/// The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
+/// never freed by the caller. NULL for NULL.
+///
+/// # Safety
+/// `r` is NULL or a live replanner.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_trajectory(r: *const DcmReplanner) -> *const DcmTrajectory {
+    // SAFETY: the function's contract.
+    unsafe { r.as_ref() }.map_or(std::ptr::null(), |r| &r.trajectory)
+}
+
+/// Frees a replanner (and the trajectory it lends); NULL does nothing.
+///
+/// # Safety
+/// `r` is NULL or came from `dcm_replanner_new` and is not used again.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_free(r: *mut DcmReplanner) {
+    if !r.is_null() {
+        // SAFETY: made by Box::into_raw here, freed once (the contract).
+        drop(unsafe { Box::from_raw(r) });
+    }
+}
+
+#[cfg(test)]
+mod tests;

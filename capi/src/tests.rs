@@ -1,0 +1,290 @@
+//! The C ABI called as C calls it: against the command's CSV, every failure a code and a
+//! message, two solves on two threads, and the committed header against cbindgen's.
+
+use super::*;
+use std::ptr::{null, null_mut};
+
+fn plans() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/plans")
+}
+
+fn c(text: &str) -> CString {
+    CString::new(text).unwrap()
+}
+
+fn last_error() -> String {
+    // SAFETY: a NUL-terminated string owned by this thread.
+    unsafe { CStr::from_ptr(dcm_last_error()) }
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn load(name: &str) -> *mut DcmPlan {
+    let path = c(plans().join(name).to_str().unwrap());
+    let mut plan = null_mut();
+    // SAFETY: valid string and out-pointer.
+    assert_eq!(
+        unsafe { dcm_plan_load(path.as_ptr(), &mut plan) },
+        DCM_OK,
+        "{}",
+        last_error()
+    );
+    plan
+}
+
+fn solve(plan: *const DcmPlan) -> *mut DcmTrajectory {
+    let mut tr = null_mut();
+    // SAFETY: a live plan, defaults, a valid out-pointer.
+    assert_eq!(
+        unsafe { dcm_solve(plan, null(), &mut tr) },
+        DCM_OK,
+        "{}",
+        last_error()
+    );
+    tr
+}
+
+#[test]
+fn nodes_and_the_csv_are_the_commands() {
+    let plan = load("paper_stairs.yaml");
+    let tr = solve(plan);
+    let dir = tempfile::tempdir().unwrap();
+    let ours = dir.path().join("c.csv");
+    let path = c(ours.to_str().unwrap());
+    // SAFETY: live objects, valid strings.
+    unsafe {
+        assert_eq!(
+            dcm_trajectory_write_csv(tr, path.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+    }
+    // The command writes its CSV with this same writer (`dcm_plan::output::csv`, which
+    // the command's own tests hold to the spec): byte for byte.
+    let ours_bytes = std::fs::read(&ours).unwrap();
+    // SAFETY: a live trajectory.
+    let t = unsafe { &(*tr).0 };
+    assert_eq!(ours_bytes, dcm_plan::output::csv(t).unwrap());
+    // And the same plan through the library gives the same nodes.
+    let direct = Planner::default()
+        .plan(&planner::plan_file::load(&plans().join("paper_stairs.yaml"), 20_001).unwrap())
+        .unwrap();
+    assert_eq!(direct.nodes, t.nodes);
+    // Nodes as the CSV has them (to 1e-12: they read back exactly).
+    let mut reader = csv::Reader::from_reader(&ours_bytes[..]);
+    let rows: Vec<Vec<f64>> = reader
+        .records()
+        .map(|r| {
+            r.unwrap()
+                .iter()
+                .take(21)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    // SAFETY: a live trajectory.
+    assert_eq!(unsafe { dcm_trajectory_len(tr) }, rows.len());
+    for (k, row) in rows.iter().enumerate() {
+        let mut s = DcmState::default();
+        // SAFETY: live trajectory, valid out-pointer.
+        assert_eq!(unsafe { dcm_trajectory_node(tr, k, &mut s) }, DCM_OK);
+        let mine: Vec<f64> = std::iter::once(s.t)
+            .chain(s.dcm)
+            .chain(s.dcm_ref)
+            .chain([s.omega, s.omega_dot])
+            .chain(s.vrp)
+            .chain(s.ecmp)
+            .chain(s.com)
+            .chain(s.com_velocity)
+            .collect();
+        for (a, b) in mine.iter().zip(row) {
+            assert!((a - b).abs() <= 1e-12, "node {k}: {a} vs {b}");
+        }
+    }
+    // SAFETY: freed once each.
+    unsafe {
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn every_bad_argument_is_invalid_with_a_message_and_nothing_aborts() {
+    let plan = load("paper_stairs.yaml");
+    let tr = solve(plan);
+    let mut s = DcmState::default();
+    let mut p = null_mut();
+    let standing = std::fs::read_to_string(plans().join("standing_still.yaml")).unwrap();
+    let bad_yaml = c(&standing.replace("sampling_time: 0.1", "sampling_time: -1"));
+    let not_utf8 = [0xffu8, 0];
+    // SAFETY: every pointer is NULL, valid, or a live object, as each call allows.
+    unsafe {
+        let cases: Vec<(&str, c_int)> = vec![
+            ("null path", dcm_plan_load(null(), &mut p)),
+            ("null out", dcm_plan_parse(bad_yaml.as_ptr(), null_mut())),
+            ("bad plan", dcm_plan_parse(bad_yaml.as_ptr(), &mut p)),
+            (
+                "not UTF-8",
+                dcm_plan_parse(not_utf8.as_ptr().cast(), &mut p),
+            ),
+            ("null plan", dcm_solve(null(), null(), &mut null_mut())),
+            (
+                "bad solver",
+                dcm_solve(
+                    plan,
+                    &DcmSolveOptions {
+                        time_limit_s: 0.0,
+                        linear_solver: 7,
+                    },
+                    &mut null_mut(),
+                ),
+            ),
+            (
+                "NaN limit",
+                dcm_solve(
+                    plan,
+                    &DcmSolveOptions {
+                        time_limit_s: f64::NAN,
+                        linear_solver: 0,
+                    },
+                    &mut null_mut(),
+                ),
+            ),
+            ("k out of range", dcm_trajectory_node(tr, 41, &mut s)),
+            ("null trajectory", dcm_trajectory_node(null(), 0, &mut s)),
+            ("null state", dcm_trajectory_node(tr, 0, null_mut())),
+            ("NaN t", dcm_trajectory_sample(tr, f64::NAN, &mut s)),
+            ("null csv path", dcm_trajectory_write_csv(tr, null())),
+            (
+                "replanner of NULL",
+                dcm_replanner_new(null(), null(), &mut null_mut()),
+            ),
+        ];
+        for (what, code) in cases {
+            assert_eq!(code, DCM_INVALID, "{what}");
+            assert!(!last_error().is_empty(), "{what}");
+        }
+        assert!(last_error().contains("NULL") || last_error().contains("plan"));
+        assert!(p.is_null(), "no plan was made");
+        // A bad plan names its field, as the command does.
+        dcm_plan_parse(bad_yaml.as_ptr(), &mut p);
+        assert!(last_error().contains("sampling_time"), "{}", last_error());
+        // A plan with no trajectory is DCM_NO_SOLUTION with Ipopt's status.
+        let impossible = load("unstoppable_push.yaml");
+        assert_eq!(
+            dcm_solve(impossible, null(), &mut null_mut()),
+            DCM_NO_SOLUTION
+        );
+        assert!(last_error().contains("Ipopt status"), "{}", last_error());
+        // Freeing NULL does nothing; NULL-safe values.
+        dcm_plan_free(null_mut());
+        dcm_trajectory_free(null_mut());
+        dcm_replanner_free(null_mut());
+        assert_eq!(dcm_trajectory_len(null()), 0);
+        assert!(dcm_replanner_trajectory(null()).is_null());
+        assert!(
+            CStr::from_ptr(dcm_version())
+                .to_str()
+                .unwrap()
+                .contains("Ipopt 3.11")
+        );
+        dcm_plan_free(impossible);
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
+    let plan = load("paper_stairs.yaml");
+    let mut r = null_mut();
+    // SAFETY: live plan, valid out-pointer; the replanner is used by this thread only.
+    unsafe {
+        assert_eq!(
+            dcm_replanner_new(plan, null(), &mut r),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        dcm_plan_free(plan); // the replanner holds its own copy
+        let first = dcm_replanner_trajectory(r);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_trajectory_sample(first, 1.25, &mut s), DCM_OK);
+        let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let now = dcm_replanner_trajectory(r);
+        let mut n0 = DcmState::default();
+        assert_eq!(dcm_trajectory_node(now, 0, &mut n0), DCM_OK);
+        assert!((n0.t - 1.25).abs() < 1e-12 && (n0.com[0] - com[0]).abs() < 1e-12);
+        // Out of range and non-finite: invalid, the plan in force stays.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 9.0, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_INVALID
+        );
+        let nan = [f64::NAN; 3];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.3, nan.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_INVALID
+        );
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.3, null(), s.com_velocity.as_ptr()),
+            DCM_INVALID
+        );
+        assert_eq!(
+            dcm_replanner_replan_at(null_mut(), 1.3, com.as_ptr(), com.as_ptr()),
+            DCM_INVALID
+        );
+        assert_eq!(dcm_replanner_trajectory(r), now);
+        dcm_replanner_free(r);
+    }
+}
+
+#[test]
+fn two_threads_solve_at_once_with_the_same_results() {
+    let plan = load("long_walk.yaml") as usize;
+    let solve_here = move || {
+        let tr = solve(plan as *const DcmPlan);
+        // SAFETY: a live trajectory, read then freed by this thread.
+        let nodes = unsafe { (*tr).0.nodes.clone() };
+        unsafe { dcm_trajectory_free(tr) };
+        nodes
+    };
+    let (a, b) = std::thread::scope(|scope| {
+        let a = scope.spawn(solve_here);
+        let b = scope.spawn(solve_here);
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert_eq!(a, b);
+    // SAFETY: freed once.
+    unsafe { dcm_plan_free(plan as *mut DcmPlan) };
+}
+
+#[test]
+fn the_committed_header_is_the_generated_one() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let config = cbindgen::Config::from_file(Path::new(dir).join("cbindgen.toml")).unwrap();
+    let mut generated = Vec::new();
+    cbindgen::Builder::new()
+        .with_crate(dir)
+        .with_config(config)
+        .generate()
+        .expect("cbindgen reads the crate")
+        .write(&mut generated);
+    let committed = std::fs::read(Path::new(dir).join("include/dcm_planner.h")).unwrap_or_default();
+    if std::env::var_os("DCM_WRITE_HEADER").is_some() {
+        std::fs::write(Path::new(dir).join("include/dcm_planner.h"), &generated).unwrap();
+        return;
+    }
+    assert!(
+        committed == generated,
+        "include/dcm_planner.h differs from the Rust: regenerate it with \
+         `DCM_WRITE_HEADER=1 cargo test -p dcm-planner-c the_committed_header`"
+    );
+}

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The C/C++ suite: installs the C ABI to a temporary prefix, builds the C++ example with
+# CMake (find_package) and with pkg-config (shared and static), runs each, moves the prefix
+# and builds again (relocatable packages), and runs the example under valgrind's memcheck
+# (no invalid access, no leak). Ends with one line "C/C++: N passed, M failed".
+set -uo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+plan="$root/examples/plans/paper_stairs.yaml"
+passed=0
+failed=0
+check() {
+  local name="$1"
+  shift
+  if "$@" >"$work/log" 2>&1; then
+    passed=$((passed + 1))
+    echo "C/C++ $name ... ok"
+  else
+    failed=$((failed + 1))
+    echo "C/C++ $name ... FAILED"
+    tail -n 30 "$work/log"
+  fi
+}
+build_cmake() { # PREFIX BUILD
+  cmake -S "$root/examples/cpp" -B "$2" -DCMAKE_PREFIX_PATH="$1" && cmake --build "$2"
+}
+build_pkg_config() { # PREFIX OUTPUT [--static]
+  local pc="$1/lib/pkgconfig"
+  if [ "${3:-}" = "--static" ]; then
+    g++ -std=c++17 -Wall -Wextra -Werror "$root/examples/cpp/replan_loop.cpp" -o "$2" \
+      $(PKG_CONFIG_PATH="$pc" pkg-config --cflags dcm-planner) \
+      -Wl,-Bstatic -ldcm_planner -Wl,-Bdynamic \
+      $(PKG_CONFIG_PATH="$pc" pkg-config --static --libs dcm-planner | sed 's/ -ldcm_planner//')
+    ! ldd "$2" | grep -q libdcm_planner
+  else
+    g++ -std=c++17 -Wall -Wextra -Werror "$root/examples/cpp/replan_loop.cpp" -o "$2" \
+      $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs dcm-planner)
+  fi
+}
+check "install" bash "$root/capi/install.sh" "$work/prefix"
+check "CMake build" build_cmake "$work/prefix" "$work/build"
+check "CMake example runs" "$work/build/replan_loop" "$plan"
+check "pkg-config build" build_pkg_config "$work/prefix" "$work/shared"
+check "pkg-config example runs" "$work/shared" "$plan"
+check "static build" build_pkg_config "$work/prefix" "$work/static" --static
+check "static example runs" "$work/static" "$plan"
+mv "$work/prefix" "$work/moved"
+check "relocated CMake build" build_cmake "$work/moved" "$work/build2"
+check "relocated example runs" "$work/build2/replan_loop" "$plan"
+check "valgrind memcheck" valgrind --error-exitcode=9 --leak-check=full \
+  --errors-for-leak-kinds=definite,indirect "$work/build2/replan_loop" "$plan"
+echo "C/C++: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]

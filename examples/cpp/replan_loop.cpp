@@ -1,0 +1,91 @@
+// Loads a plan, plans it, samples it at 1 kHz and replans in a loop from a perturbed state,
+// printing timings: what a C++ walking controller does with the planner.
+//   replan_loop PLAN.yaml
+#include <dcm_planner.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+namespace {
+
+struct PlanFree { void operator()(DcmPlan *p) const { dcm_plan_free(p); } };
+struct TrajectoryFree { void operator()(DcmTrajectory *t) const { dcm_trajectory_free(t); } };
+struct ReplannerFree { void operator()(DcmReplanner *r) const { dcm_replanner_free(r); } };
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s PLAN.yaml\n", argv[0]);
+    return 2;
+  }
+  std::printf("dcm_planner %s\n", dcm_version());
+  DcmPlan *raw_plan = nullptr;
+  if (dcm_plan_load(argv[1], &raw_plan) != DCM_OK) {
+    std::fprintf(stderr, "%s\n", dcm_last_error());
+    return 2;
+  }
+  std::unique_ptr<DcmPlan, PlanFree> plan(raw_plan);
+
+  auto start = std::chrono::steady_clock::now();
+  DcmTrajectory *raw_trajectory = nullptr;
+  if (dcm_solve(plan.get(), nullptr, &raw_trajectory) != DCM_OK) {
+    std::fprintf(stderr, "%s\n", dcm_last_error());
+    return 1;
+  }
+  std::unique_ptr<DcmTrajectory, TrajectoryFree> trajectory(raw_trajectory);
+  std::printf("planned %zu nodes in %.2f ms\n", dcm_trajectory_len(trajectory.get()), ms_since(start));
+
+  DcmState first{}, last{};
+  dcm_trajectory_node(trajectory.get(), 0, &first);
+  dcm_trajectory_node(trajectory.get(), dcm_trajectory_len(trajectory.get()) - 1, &last);
+
+  // Sample the dense output at 1 kHz.
+  start = std::chrono::steady_clock::now();
+  size_t samples = 0;
+  DcmState s{};
+  for (double t = first.t; t <= last.t; t += 1e-3, ++samples) {
+    if (dcm_trajectory_sample(trajectory.get(), t, &s) != DCM_OK) {
+      std::fprintf(stderr, "%s\n", dcm_last_error());
+      return 1;
+    }
+  }
+  std::printf("sampled %zu instants at 1 kHz in %.3f ms\n", samples, ms_since(start));
+
+  // Replan every 50 ms from the first plan's CoM 3 mm forward (a measured state near the
+  // plan, as a robot's estimator reports it).
+  DcmReplanner *raw_replanner = nullptr;
+  if (dcm_replanner_new(plan.get(), nullptr, &raw_replanner) != DCM_OK) {
+    std::fprintf(stderr, "%s\n", dcm_last_error());
+    return 1;
+  }
+  std::unique_ptr<DcmReplanner, ReplannerFree> replanner(raw_replanner);
+  std::vector<double> times;
+  int failures = 0;
+  for (double t = first.t + 0.05; t < last.t - 0.25; t += 0.05) {
+    dcm_trajectory_sample(trajectory.get(), t, &s);
+    const double com[3] = {s.com[0] + 0.003, s.com[1], s.com[2]};
+    auto replan_start = std::chrono::steady_clock::now();
+    const int code = dcm_replanner_replan_at(replanner.get(), t, com, s.com_velocity);
+    times.push_back(ms_since(replan_start));
+    if (code != DCM_OK) {
+      ++failures;
+      std::fprintf(stderr, "replan at %.3f s: %s\n", t, dcm_last_error());
+    }
+  }
+  std::printf("%zu replans (%d failed), median %.3f ms, max %.3f ms\n", times.size(), failures,
+              median(times), *std::max_element(times.begin(), times.end()));
+  return failures == 0 ? 0 : 1;
+}
