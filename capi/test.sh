@@ -2,7 +2,8 @@
 # The C/C++ suite: installs the C ABI to a temporary prefix, builds the C++ example with
 # CMake (find_package) and with pkg-config (shared and static), runs each, moves the prefix
 # and builds again (relocatable packages), and runs the example under valgrind's memcheck
-# (no invalid access, no leak). Ends with one line "C/C++: N passed, M failed".
+# (no invalid access, no leak); the CSV the C API writes is the command's, byte for byte. Ends
+# with one line "C/C++: N passed, M failed".
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 work="$(mktemp -d)"
@@ -40,7 +41,13 @@ build_pkg_config() { # PREFIX OUTPUT [--static]
 }
 check "install" bash "$root/capi/install.sh" "$work/prefix"
 check "CMake build" build_cmake "$work/prefix" "$work/build"
-check "CMake example runs" "$work/build/replan_loop" "$plan"
+check "CMake example runs" "$work/build/replan_loop" "$plan" "$work/c.csv"
+same_as_the_command() {
+  cargo build --release --locked -q -p dcm-plan --manifest-path "$root/Cargo.toml" &&
+    "${CARGO_TARGET_DIR:-$root/target}/release/dcm-plan" plan "$plan" -o "$work/cli.csv" -q &&
+    cmp "$work/c.csv" "$work/cli.csv"
+}
+check "the C API's CSV is the command's, byte for byte" same_as_the_command
 check "pkg-config build" build_pkg_config "$work/prefix" "$work/shared"
 check "pkg-config example runs" "$work/shared" "$plan"
 check "static build" build_pkg_config "$work/prefix" "$work/static" --static

@@ -1,6 +1,6 @@
 // Loads a plan, plans it, samples it at 1 kHz and replans in a loop from a perturbed state,
 // printing timings: what a C++ walking controller does with the planner.
-//   replan_loop PLAN.yaml
+//   replan_loop PLAN.yaml [OUT.csv]    (OUT.csv: the first plan, as `dcm-plan plan` writes it)
 #include <dcm_planner.h>
 
 #include <algorithm>
@@ -27,8 +27,8 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char **argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s PLAN.yaml\n", argv[0]);
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: %s PLAN.yaml [OUT.csv]\n", argv[0]);
     return 2;
   }
   std::printf("dcm_planner %s\n", dcm_version());
@@ -47,6 +47,10 @@ int main(int argc, char **argv) {
   }
   std::unique_ptr<DcmTrajectory, TrajectoryFree> trajectory(raw_trajectory);
   std::printf("planned %zu nodes in %.2f ms\n", dcm_trajectory_len(trajectory.get()), ms_since(start));
+  if (argc == 3 && dcm_trajectory_write_csv(trajectory.get(), argv[2]) != DCM_OK) {
+    std::fprintf(stderr, "%s\n", dcm_last_error());
+    return 1;
+  }
 
   DcmState first{}, last{};
   dcm_trajectory_node(trajectory.get(), 0, &first);
