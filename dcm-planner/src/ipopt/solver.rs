@@ -238,101 +238,17 @@ impl<'a> Solver<'a> {
             ));
         }
 
-        let mut x_l = vec![0.0; n];
-        let mut x_u = vec![0.0; n];
-        let mut g_l = vec![0.0; m];
-        let mut g_u = vec![0.0; m];
-        problem.variable_bounds(&mut x_l, &mut x_u);
-        problem.constraint_bounds(&mut g_l, &mut g_u);
-        for (i, (l, u)) in x_l.iter().zip(&x_u).enumerate() {
-            if l.is_nan() || u.is_nan() || l > u {
-                return Err(SolveError::InvalidProblem(format!(
-                    "variable {i} has bounds [{l}, {u}]"
-                )));
-            }
-        }
-        for (i, (l, u)) in g_l.iter().zip(&g_u).enumerate() {
-            if l.is_nan() || u.is_nan() || l > u {
-                return Err(SolveError::InvalidProblem(format!(
-                    "constraint {i} has bounds [{l}, {u}]"
-                )));
-            }
-        }
+        let ([x_l, x_u], [g_l, g_u]) = bounds(problem, n, m)?;
 
         let jac = to_c_structure(&problem.jacobian_structure(), m, n, false, "Jacobian")?;
         let hess = to_c_structure(&problem.hessian_structure(), n, n, true, "Hessian")?;
         let nele_jac = to_index(jac.len(), "Jacobian entries")?;
         let nele_hess = to_index(hess.len(), "Hessian entries")?;
 
-        let mut x = vec![0.0; n];
-        let mut lambda = vec![0.0; m];
-        let mut z_lower = vec![0.0; n];
-        let mut z_upper = vec![0.0; n];
-        match self.warm_start {
-            Some(start) => {
-                if start.x.len() != n
-                    || start.lambda.len() != m
-                    || start.z_lower.len() != n
-                    || start.z_upper.len() != n
-                {
-                    return Err(SolveError::InvalidProblem(
-                        "warm start has the wrong sizes".into(),
-                    ));
-                }
-                x.copy_from_slice(&start.x);
-                lambda.copy_from_slice(&start.lambda);
-                z_lower.copy_from_slice(&start.z_lower);
-                z_upper.copy_from_slice(&start.z_upper);
-            }
-            None => problem.initial_point(&mut x),
-        }
+        let (mut x, mut lambda, mut z_lower, mut z_upper) = self.start_point(problem, n, m)?;
         let start = x.clone();
 
-        // Ipopt reads a private copy of the options file as it was checked, so a file changed
-        // between the check and Ipopt's read cannot bring in a refused option.
-        let options_copy = match self.options.checked_options_file()? {
-            Some(text) => {
-                let unwritable = |e: std::io::Error| OptionError::OptionsFile {
-                    path: std::env::temp_dir(),
-                    reason: format!("cannot copy the options file: {e}"),
-                };
-                let mut file = tempfile::NamedTempFile::new().map_err(unwritable)?;
-                std::io::Write::write_all(&mut file, text.as_bytes()).map_err(unwritable)?;
-                Some(file.into_temp_path())
-            }
-            None => None,
-        };
-        let mut options = self.options.to_ipopt(options_copy.as_deref());
-        if self.warm_start.is_some() {
-            options.push((
-                "warm_start_init_point".into(),
-                OptionValue::Str("yes".into()),
-            ));
-        }
-        let c_options = options
-            .into_iter()
-            .map(|(name, value)| {
-                let c_name = CString::new(name.clone()).map_err(|_| OptionError::Rejected {
-                    name: name.clone(),
-                    value: value.to_string(),
-                })?;
-                Ok((name, c_name, value))
-            })
-            .collect::<Result<Vec<_>, OptionError>>()?;
-        let log_file = match &self.options.log_file {
-            Some((path, level)) => {
-                let text = path.to_str().ok_or_else(|| OptionError::OptionsFile {
-                    path: path.clone(),
-                    reason: "log file path is not UTF-8".into(),
-                })?;
-                let c = CString::new(text).map_err(|_| OptionError::OptionsFile {
-                    path: path.clone(),
-                    reason: "log file path contains NUL".into(),
-                })?;
-                Some((c, *level))
-            }
-            None => None,
-        };
+        let (c_options, log_file, _options_copy) = self.ipopt_options()?;
 
         let mut state = CallbackState {
             problem,
@@ -393,51 +309,7 @@ impl<'a> Solver<'a> {
         }
         let problem_handle = ProblemHandle(handle);
 
-        for (name, c_name, value) in &c_options {
-            // SAFETY: the handle is live; the strings are NUL-terminated and outlive the
-            // call (Ipopt copies them).
-            let accepted = unsafe {
-                match value {
-                    OptionValue::Str(s) => {
-                        let c_value =
-                            CString::new(s.as_str()).map_err(|_| OptionError::Rejected {
-                                name: name.clone(),
-                                value: value.to_string(),
-                            })?;
-                        app::dcm_ipopt_add_str_option(
-                            problem_handle.0,
-                            c_name.as_ptr(),
-                            c_value.as_ptr(),
-                        )
-                    }
-                    OptionValue::Num(v) => {
-                        app::dcm_ipopt_add_num_option(problem_handle.0, c_name.as_ptr(), *v)
-                    }
-                    OptionValue::Int(v) => {
-                        app::dcm_ipopt_add_int_option(problem_handle.0, c_name.as_ptr(), *v)
-                    }
-                }
-            };
-            if accepted == 0 {
-                return Err(OptionError::Rejected {
-                    name: name.clone(),
-                    value: value.to_string(),
-                }
-                .into());
-            }
-        }
-        if let Some((path, level)) = &log_file {
-            // SAFETY: live handle; NUL-terminated path that Ipopt copies.
-            let opened =
-                unsafe { app::dcm_ipopt_open_output_file(problem_handle.0, path.as_ptr(), *level) };
-            if opened == 0 {
-                return Err(OptionError::OptionsFile {
-                    path: path.to_string_lossy().into_owned().into(),
-                    reason: "Ipopt could not open the log file".into(),
-                }
-                .into());
-            }
-        }
+        configure(&problem_handle, &c_options, &log_file)?;
         let started = Instant::now();
         // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
         // g, lambda: m). `state` outlives the call and is only touched through the
@@ -464,48 +336,261 @@ impl<'a> Solver<'a> {
             )));
         }
         let status = Status::from_code(code);
-        if !status.is_optimal() {
-            // Ipopt 3.11 hands back the untouched start for some endings (a stopped solve):
-            // report the last accepted iterate instead, with its own values.
-            if x == start
-                && let Some(last) = state.iterate_x.take()
-            {
-                x = last;
-            }
-            let problem = &mut *state.problem;
-            let values = catch_unwind(AssertUnwindSafe(|| {
-                let f = problem.objective(&x)?;
-                problem.constraints(&x, &mut g)?;
-                Ok::<f64, EvalError>(f)
-            }));
-            if let Ok(Ok(f)) = values {
-                objective = f;
-            }
-        }
-        let solution = Solution {
-            status,
+        let values = Iterate {
             x,
             g,
             lambda,
             z_lower,
             z_upper,
             objective,
-            iterations: state.history.last().map_or(0, |s| s.iteration),
-            history: state.history,
-            solve_time,
-            callback_time: state.callback_time,
-            evaluations: state.evaluations,
-            last_eval_error: state.last_eval_error,
-            timed_out: state.timed_out,
         };
-        if status.is_optimal() {
-            Ok(solution)
-        } else {
-            Err(SolveError::NotSolved {
-                status,
-                last: Box::new(solution),
-            })
+        finish(state, status, values, &start, solve_time)
+    }
+}
+
+impl Solver<'_> {
+    /// Ipopt's starting values: the warm start's (checked against the sizes) or the
+    /// problem's initial point with zero multipliers.
+    #[allow(clippy::type_complexity)]
+    fn start_point<P: NlpProblem>(
+        &self,
+        problem: &P,
+        n: usize,
+        m: usize,
+    ) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>), SolveError> {
+        let mut x = vec![0.0; n];
+        let mut lambda = vec![0.0; m];
+        let mut z_lower = vec![0.0; n];
+        let mut z_upper = vec![0.0; n];
+        match self.warm_start {
+            Some(start) => {
+                if start.x.len() != n
+                    || start.lambda.len() != m
+                    || start.z_lower.len() != n
+                    || start.z_upper.len() != n
+                {
+                    return Err(SolveError::InvalidProblem(
+                        "warm start has the wrong sizes".into(),
+                    ));
+                }
+                x.copy_from_slice(&start.x);
+                lambda.copy_from_slice(&start.lambda);
+                z_lower.copy_from_slice(&start.z_lower);
+                z_upper.copy_from_slice(&start.z_upper);
+            }
+            None => problem.initial_point(&mut x),
         }
+        Ok((x, lambda, z_lower, z_upper))
+    }
+
+    /// The options as C strings, the log file to open, and the private copy of the options
+    /// file (kept alive for the solve).
+    #[allow(clippy::type_complexity)]
+    fn ipopt_options(
+        &self,
+    ) -> Result<
+        (
+            Vec<(String, CString, OptionValue)>,
+            Option<(CString, i32)>,
+            Option<tempfile::TempPath>,
+        ),
+        SolveError,
+    > {
+        // Ipopt reads a private copy of the options file as it was checked, so a file changed
+        // between the check and Ipopt's read cannot bring in a refused option.
+        let options_copy = match self.options.checked_options_file()? {
+            Some(text) => {
+                let unwritable = |e: std::io::Error| OptionError::OptionsFile {
+                    path: std::env::temp_dir(),
+                    reason: format!("cannot copy the options file: {e}"),
+                };
+                let mut file = tempfile::NamedTempFile::new().map_err(unwritable)?;
+                std::io::Write::write_all(&mut file, text.as_bytes()).map_err(unwritable)?;
+                Some(file.into_temp_path())
+            }
+            None => None,
+        };
+        let mut options = self.options.to_ipopt(options_copy.as_deref());
+        if self.warm_start.is_some() {
+            options.push((
+                "warm_start_init_point".into(),
+                OptionValue::Str("yes".into()),
+            ));
+        }
+        let c_options = options
+            .into_iter()
+            .map(|(name, value)| {
+                let c_name = CString::new(name.clone()).map_err(|_| OptionError::Rejected {
+                    name: name.clone(),
+                    value: value.to_string(),
+                })?;
+                Ok((name, c_name, value))
+            })
+            .collect::<Result<Vec<_>, OptionError>>()?;
+        let log_file = match &self.options.log_file {
+            Some((path, level)) => {
+                let text = path.to_str().ok_or_else(|| OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "log file path is not UTF-8".into(),
+                })?;
+                let c = CString::new(text).map_err(|_| OptionError::OptionsFile {
+                    path: path.clone(),
+                    reason: "log file path contains NUL".into(),
+                })?;
+                Some((c, *level))
+            }
+            None => None,
+        };
+        Ok((c_options, log_file, options_copy))
+    }
+}
+
+/// The values Ipopt hands back.
+struct Iterate {
+    x: Vec<f64>,
+    g: Vec<f64>,
+    lambda: Vec<f64>,
+    z_lower: Vec<f64>,
+    z_upper: Vec<f64>,
+    objective: f64,
+}
+
+/// The problem's bounds, checked: `([x_L, x_U], [g_L, g_U])`.
+#[allow(clippy::type_complexity)]
+fn bounds<P: NlpProblem>(
+    problem: &P,
+    n: usize,
+    m: usize,
+) -> Result<([Vec<f64>; 2], [Vec<f64>; 2]), SolveError> {
+    let mut x_l = vec![0.0; n];
+    let mut x_u = vec![0.0; n];
+    let mut g_l = vec![0.0; m];
+    let mut g_u = vec![0.0; m];
+    problem.variable_bounds(&mut x_l, &mut x_u);
+    problem.constraint_bounds(&mut g_l, &mut g_u);
+    for (what, lower, upper) in [("variable", &x_l, &x_u), ("constraint", &g_l, &g_u)] {
+        for (i, (l, u)) in lower.iter().zip(upper).enumerate() {
+            if l.is_nan() || u.is_nan() || l > u {
+                return Err(SolveError::InvalidProblem(format!(
+                    "{what} {i} has bounds [{l}, {u}]"
+                )));
+            }
+        }
+    }
+    Ok(([x_l, x_u], [g_l, g_u]))
+}
+
+/// Passes the options to the problem and opens its log file.
+fn configure(
+    problem_handle: &ProblemHandle,
+    c_options: &[(String, CString, OptionValue)],
+    log_file: &Option<(CString, i32)>,
+) -> Result<(), SolveError> {
+    for (name, c_name, value) in c_options {
+        // SAFETY: the handle is live; the strings are NUL-terminated and outlive the
+        // call (Ipopt copies them).
+        let accepted = unsafe {
+            match value {
+                OptionValue::Str(s) => {
+                    let c_value = CString::new(s.as_str()).map_err(|_| OptionError::Rejected {
+                        name: name.clone(),
+                        value: value.to_string(),
+                    })?;
+                    app::dcm_ipopt_add_str_option(
+                        problem_handle.0,
+                        c_name.as_ptr(),
+                        c_value.as_ptr(),
+                    )
+                }
+                OptionValue::Num(v) => {
+                    app::dcm_ipopt_add_num_option(problem_handle.0, c_name.as_ptr(), *v)
+                }
+                OptionValue::Int(v) => {
+                    app::dcm_ipopt_add_int_option(problem_handle.0, c_name.as_ptr(), *v)
+                }
+            }
+        };
+        if accepted == 0 {
+            return Err(OptionError::Rejected {
+                name: name.clone(),
+                value: value.to_string(),
+            }
+            .into());
+        }
+    }
+    if let Some((path, level)) = log_file {
+        // SAFETY: live handle; NUL-terminated path that Ipopt copies.
+        let opened =
+            unsafe { app::dcm_ipopt_open_output_file(problem_handle.0, path.as_ptr(), *level) };
+        if opened == 0 {
+            return Err(OptionError::OptionsFile {
+                path: path.to_string_lossy().into_owned().into(),
+                reason: "Ipopt could not open the log file".into(),
+            }
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// The solution from Ipopt's values: for an ending that is not optimal, the last accepted
+/// iterate with its own objective and constraints.
+fn finish<P: NlpProblem>(
+    mut state: CallbackState<'_, '_, P>,
+    status: Status,
+    values: Iterate,
+    start: &[f64],
+    solve_time: Duration,
+) -> Result<Solution, SolveError> {
+    let Iterate {
+        mut x,
+        mut g,
+        lambda,
+        z_lower,
+        z_upper,
+        mut objective,
+    } = values;
+    if !status.is_optimal() {
+        // Ipopt 3.11 hands back the untouched start for some endings (a stopped solve):
+        // report the last accepted iterate instead, with its own values.
+        if x.as_slice() == start
+            && let Some(last) = state.iterate_x.take()
+        {
+            x = last;
+        }
+        let problem = &mut *state.problem;
+        let values = catch_unwind(AssertUnwindSafe(|| {
+            let f = problem.objective(&x)?;
+            problem.constraints(&x, &mut g)?;
+            Ok::<f64, EvalError>(f)
+        }));
+        if let Ok(Ok(f)) = values {
+            objective = f;
+        }
+    }
+    let solution = Solution {
+        status,
+        x,
+        g,
+        lambda,
+        z_lower,
+        z_upper,
+        objective,
+        iterations: state.history.last().map_or(0, |s| s.iteration),
+        history: state.history,
+        solve_time,
+        callback_time: state.callback_time,
+        evaluations: state.evaluations,
+        last_eval_error: state.last_eval_error,
+        timed_out: state.timed_out,
+    };
+    if status.is_optimal() {
+        Ok(solution)
+    } else {
+        Err(SolveError::NotSolved {
+            status,
+            last: Box::new(solution),
+        })
     }
 }
 
