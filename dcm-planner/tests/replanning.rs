@@ -382,3 +382,33 @@ fn a_receding_window_ends_at_the_first_node_after_t_plus_h_and_the_plan_in_force
     assert!((end.t - 4.0).abs() < 1e-9 && (end.omega - original.nodes[40].omega).abs() < 1e-9);
     assert_eq!(r.sample(3.9), last.trajectory.sample(3.9));
 }
+
+#[test]
+fn a_window_that_gains_intervals_starts_them_from_the_last_one() {
+    use dcm_planner::ipopt::NlpProblem;
+    use dcm_planner::scenarios::Walk;
+    let standing = |seconds: f64| {
+        Walk {
+            steps: 0,
+            initial_double_support: seconds,
+            final_double_support: 0.0,
+            ..Walk::default()
+        }
+        .plan()
+    };
+    let planner = Planner::default();
+    let short = planner.transcribe(&standing(2.0)).unwrap();
+    let long = planner.transcribe(&standing(3.0)).unwrap();
+    let lambda: Vec<f64> = (0..short.nlp.num_constraints())
+        .map(|i| 1.0 + i as f64)
+        .collect();
+    let moved = long
+        .nlp
+        .shifted_multipliers(&short.nlp, &lambda, 0)
+        .unwrap();
+    // Same rows in every interval (one double support): the 10 gained intervals of each
+    // interval set repeat the short horizon's last one, so no active constraint starts at 0.
+    assert!(moved.iter().filter(|v| **v == 0.0).count() < moved.len() / 4);
+    let (n_short, n_long) = (short.grid.intervals, long.grid.intervals);
+    assert_eq!((n_short, n_long), (20, 30));
+}

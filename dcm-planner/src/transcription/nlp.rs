@@ -111,6 +111,11 @@ impl DcmNlp {
                 }
                 (RowLayout::Intervals(new_counts), RowLayout::Intervals(old_counts)) => {
                     let mut old_at = from + old_counts.iter().take(shift).sum::<usize>();
+                    // The earlier horizon's last interval, for intervals a window gains.
+                    let last = old_counts.last().map(|&c| {
+                        let at = from + old_counts.iter().sum::<usize>() - c;
+                        (c, at)
+                    });
                     let mut new_at = to;
                     for (j, &count) in new_counts.iter().enumerate() {
                         match old_counts.get(j + shift) {
@@ -120,7 +125,14 @@ impl DcmNlp {
                                 old_at += c;
                             }
                             Some(_) => return None,
-                            None => {}
+                            None => {
+                                if let Some((c, at)) = last
+                                    && c == count
+                                {
+                                    out[new_at..new_at + count]
+                                        .copy_from_slice(&lambda[at..at + count]);
+                                }
+                            }
                         }
                         new_at += count;
                     }
