@@ -1,7 +1,8 @@
-//! Replanning from the measured state (spec §8): the plan's problem on the nodes `k..N` of
-//! its grid, started at the measured DCM and the current `ω`, the rate terms joining the
-//! inputs in force before node `k`, the reference and the end unchanged; warm-started from
-//! the plan in force, primal and dual values shifted by the nodes elapsed.
+//! Replanning from the measured state (spec §8, §11): the plan's problem on the nodes `k..N`
+//! of its grid (or a receding window of them), started at the measured DCM and the current
+//! `ω` at a node or at any instant between nodes, the rate terms joining the inputs in force
+//! before the interval, the reference and the end unchanged; warm-started from the plan in
+//! force, primal and dual values shifted by the nodes elapsed.
 //!
 //! What does not change between replans — the supports of every interval, the reference —
 //! is computed once, when the replanner is made.
@@ -134,8 +135,9 @@ impl Replanner {
     }
 
     /// The wall-time limit of every replan from now on (`None`: no limit; the first plan is
-    /// not bound by it). A replan past it fails with [`PlanError::TimeLimit`] within one
-    /// Ipopt iteration, and the plan in force stays.
+    /// not bound by it). A replan past it fails with [`PlanError::TimeLimit`] at its first
+    /// evaluation after the limit (building the NLP and Ipopt's set-up before the first
+    /// evaluation cannot be cut short), and the plan in force stays.
     pub fn set_time_limit(&mut self, limit: Option<Duration>) {
         self.time_limit = limit;
     }
