@@ -12,8 +12,12 @@
 //!   it, goes to its nearest point inside (the polygon at the ground, or the 3-D hull across
 //!   two heights); `λ` is limited to `0 ≤ λ (x_z − e_z) ≤ 3g` (the feet push, never pull,
 //!   with at most three body weights).
-//! - **Replanning**: at every node time `t_k`, `1 ≤ k ≤ N − 2`, the [`Replanner`] plans again
-//!   from the measured DCM and the controller's `ω`; a failed replan keeps the plan in force.
+//! - **Replanning**: at every node time `t_k`, `1 ≤ k ≤ N − 2` (or every
+//!   [`SimulationSettings::replan_every`] s, between nodes too), the [`Replanner`] plans
+//!   again from the measured CoM, CoM velocity and the controller's `ω`, over the rest of the
+//!   plan or a receding window, within a deadline; a failed replan keeps the plan in force.
+//! - **Rows** are handed over as they are made ([`simulate_streaming`]); the simulation stops
+//!   at a fall.
 
 use crate::geometry::{HalfSpace, SupportRegion};
 use crate::plan::{Plan, TIME_EPSILON, TimeGrid, ValidationError, round_time};
