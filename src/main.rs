@@ -512,10 +512,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             None,
         ),
     };
-    let mut writer = output::SimulationCsvWriter::new(sink).map_err(|e| Failure {
-        code: 1,
-        message: format!("{plan_name}: {e}"),
-    })?;
+    let mut writer = output::SimulationCsvWriter::new(sink);
     let mut write_error: Option<output::CsvError> = None;
     // The plot gets every replan and push instant and at most ~20 000 rows in all.
     let grid = plan.grid();

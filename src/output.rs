@@ -173,31 +173,44 @@ pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u
 }
 
 /// The simulation CSV written row by row as the simulation runs (its memory does not grow
-/// with the rows).
+/// with the rows). The header goes out with the first row (or at `finish`), so that a run
+/// that never starts (no first plan) writes nothing.
 pub struct SimulationCsvWriter<W: std::io::Write> {
     w: csv::Writer<W>,
     /// Rows written.
     pub rows: usize,
+    header: bool,
 }
 
 impl<W: std::io::Write> SimulationCsvWriter<W> {
-    /// Writes the header.
-    pub fn new(out: W) -> Result<Self, CsvError> {
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(SIMULATION_COLUMNS)?;
-        Ok(Self { w, rows: 0 })
+    /// A writer into `out`; nothing is written yet.
+    pub fn new(out: W) -> Self {
+        Self {
+            w: csv::Writer::from_writer(out),
+            rows: 0,
+            header: false,
+        }
+    }
+    fn header(&mut self) -> Result<(), CsvError> {
+        if !self.header {
+            self.w.write_record(SIMULATION_COLUMNS)?;
+            self.header = true;
+        }
+        Ok(())
     }
     /// Writes one row; refuses a NaN or infinite number.
     pub fn row(&mut self, r: &SimulationRow) -> Result<(), CsvError> {
         let (numbers, texts) = simulation_cells(r);
         check_finite(&SIMULATION_COLUMNS, &numbers)?;
+        self.header()?;
         let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
         self.w.write_record(&row)?;
         self.rows += 1;
         Ok(())
     }
-    /// Flushes everything written and returns the writer.
-    pub fn finish(self) -> Result<W, CsvError> {
+    /// Writes the header if no row did, flushes everything and returns the writer.
+    pub fn finish(mut self) -> Result<W, CsvError> {
+        self.header()?;
         self.w
             .into_inner()
             .map_err(|e| CsvError::Csv(e.into_error().into()))

@@ -1135,6 +1135,7 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
     ]);
     assert_eq!(impossible.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&impossible.stderr).contains("no first plan"));
+    assert!(impossible.stdout.is_empty(), "no CSV, not even a header");
 }
 
 /// Spec §8's fall rule applied to a simulation CSV, with its own geometry.
