@@ -24,24 +24,16 @@ fn load(name: &str) -> *mut DcmPlan {
     let path = c(plans().join(name).to_str().unwrap());
     let mut plan = null_mut();
     // SAFETY: valid string and out-pointer.
-    assert_eq!(
-        unsafe { dcm_plan_load(path.as_ptr(), &mut plan) },
-        DCM_OK,
-        "{}",
-        last_error()
-    );
+    let code = unsafe { dcm_plan_load(path.as_ptr(), &mut plan) };
+    assert_eq!(code, DCM_OK, "{}", last_error());
     plan
 }
 
 fn solve(plan: *const DcmPlan) -> *mut DcmTrajectory {
     let mut tr = null_mut();
     // SAFETY: a live plan, defaults, a valid out-pointer.
-    assert_eq!(
-        unsafe { dcm_solve(plan, null(), &mut tr) },
-        DCM_OK,
-        "{}",
-        last_error()
-    );
+    let code = unsafe { dcm_solve(plan, null(), &mut tr) };
+    assert_eq!(code, DCM_OK, "{}", last_error());
     tr
 }
 
@@ -251,8 +243,9 @@ fn two_threads_solve_at_once_with_the_same_results() {
     let plan = load("long_walk.yaml") as usize;
     let solve_here = move || {
         let tr = solve(plan as *const DcmPlan);
-        // SAFETY: a live trajectory, read then freed by this thread.
+        // SAFETY: a live trajectory, read by this thread alone.
         let nodes = unsafe { (*tr).0.nodes.clone() };
+        // SAFETY: made by `solve` above, freed once.
         unsafe { dcm_trajectory_free(tr) };
         nodes
     };

@@ -519,9 +519,9 @@ fn configure(
         }
     }
     if let Some((path, level)) = log_file {
+        let handle = problem_handle.0;
         // SAFETY: live handle; NUL-terminated path that Ipopt copies.
-        let opened =
-            unsafe { app::dcm_ipopt_open_output_file(problem_handle.0, path.as_ptr(), *level) };
+        let opened = unsafe { app::dcm_ipopt_open_output_file(handle, path.as_ptr(), *level) };
         if opened == 0 {
             return Err(OptionError::OptionsFile {
                 path: path.to_string_lossy().into_owned().into(),
@@ -792,13 +792,8 @@ extern "C" fn eval_jac_g<P: NlpProblem>(
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
     if values.is_null() {
-        // The structure is always given: Ipopt 3.11 does not check this call's result and
-        // would read the index arrays unwritten (it crashed when a deadline failed it).
-        // SAFETY: `user_data` is the live `CallbackState<P>` (see `guarded`), read only; in
-        // structure mode Ipopt passes index arrays of length nele_jac.
-        let state = unsafe { &*user_data.cast::<CallbackState<'_, '_, P>>() };
-        debug_assert_eq!(nele_jac as usize, state.jac.len());
-        unsafe { write_structure(&state.jac, i_row, j_col) };
+        // SAFETY: structure mode: index arrays of length nele_jac, the live callback state.
+        unsafe { give_structure::<P>(user_data, false, nele_jac, i_row, j_col) };
         return 1;
     }
     guarded::<P>(user_data, true, |s| {
@@ -823,12 +818,8 @@ extern "C" fn eval_h<P: NlpProblem>(
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
     if values.is_null() {
-        // Always given, as the Jacobian's (see `eval_jac_g`).
-        // SAFETY: `user_data` is the live `CallbackState<P>`, read only; in structure mode
-        // Ipopt passes index arrays of length nele_hess.
-        let state = unsafe { &*user_data.cast::<CallbackState<'_, '_, P>>() };
-        debug_assert_eq!(nele_hess as usize, state.hess.len());
-        unsafe { write_structure(&state.hess, i_row, j_col) };
+        // SAFETY: structure mode: index arrays of length nele_hess, the live callback state.
+        unsafe { give_structure::<P>(user_data, true, nele_hess, i_row, j_col) };
         return 1;
     }
     guarded::<P>(user_data, true, |s| {
@@ -842,6 +833,28 @@ extern "C" fn eval_h<P: NlpProblem>(
         };
         s.problem.hessian_values(x, obj_factor, l, v)
     })
+}
+
+/// Answers a structure query (the Hessian's, or the Jacobian's) outside `guarded`:
+/// Ipopt 3.11 does not check this call's result and would read the index arrays unwritten
+/// (it crashed when a deadline failed it), so the structure is always given.
+///
+/// # Safety
+/// `user_data` is the live `CallbackState<P>` of the solve (read only here); `rows` and
+/// `cols` each point to `len` writable indices.
+unsafe fn give_structure<P: NlpProblem>(
+    user_data: sys::UserDataPtr,
+    hessian: bool,
+    len: sys::Index,
+    rows: *mut sys::Index,
+    cols: *mut sys::Index,
+) {
+    // SAFETY: guaranteed by the caller; no `&mut` to the state is alive during this call.
+    let state = unsafe { &*user_data.cast::<CallbackState<'_, '_, P>>() };
+    let entries = if hessian { &state.hess } else { &state.jac };
+    debug_assert_eq!(len as usize, entries.len());
+    // SAFETY: `len` = `entries.len()` writable indices each (the caller's contract).
+    unsafe { write_structure(entries, rows, cols) };
 }
 
 /// # Safety

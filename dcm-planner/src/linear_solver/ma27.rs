@@ -352,8 +352,10 @@ pub(crate) unsafe extern "C" fn ma27bd(
     info: *mut sys::ipfint,
 ) {
     // SAFETY: INFO has 20 entries, CNTL 5, the scalars are valid (MA27BD's contract).
-    let (info, n, nz, la, liw, u) =
-        unsafe { (zeroed_mut(info, LEN_INFO as i32), *n, *nz, *la, *liw, *cntl) };
+    let scalars = unsafe { (*n, *nz, *la, *liw, *cntl) };
+    let (n, nz, la, liw, u) = scalars;
+    // SAFETY: as above.
+    let info = unsafe { zeroed_mut(info, LEN_INFO as i32) };
     if liw > 0 && !iw.is_null() {
         // No factor until one is complete: MA27CD reads this first entry to know.
         // SAFETY: IW has LIW ≥ 1 writable entries.
