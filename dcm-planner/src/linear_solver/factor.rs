@@ -134,6 +134,9 @@ impl Analysis {
             ns
         };
         debug_assert!(dense_start == n || block_start[first_dense] == dense_start);
+        // Delayed rows come last (`Ordering::delay` and `ordering::order` put them there), so
+        // every row before the dense block is eliminated sparsely.
+        debug_assert!(perm[..dense_start].iter().all(|&r| !ordering.delayed[r]));
         let size = |s: usize| block_start[s + 1] - block_start[s];
 
         // The permuted matrix by block column: entries above the diagonal block go to the
@@ -399,8 +402,8 @@ impl Analysis {
                             acc += ys[q][c] * dm[q][m];
                         }
                         lks[c][m] = acc;
-                        if (acc.is_nan() || acc.abs() > growth_limit) && !ordering.delayed[perm[ps]]
-                        {
+                        // (Only sparse columns get here: no delayed row's.)
+                        if acc.is_nan() || acc.abs() > growth_limit {
                             grown.extend_from_slice(&perm[ps..ps + bs]);
                         }
                     }
@@ -450,10 +453,8 @@ impl Analysis {
                 let row = perm[pk];
                 if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE)
                 {
-                    if ordering.delayed[row] {
-                        return Err(FactorError::Singular { rank: pk });
-                    }
-                    // Go on with a stand-in pivot to find every bad pivot in one pass; this
+                    // A delayed row never gets here (it is in the dense block), so a bad
+                    // pivot is delayed, not singular. Go on with a stand-in pivot to find every bad pivot in one pass; this
                     // factor is discarded.
                     bad.push(row);
                     dinv[3 * k..3 * k + 3].copy_from_slice(&[
@@ -469,9 +470,6 @@ impl Analysis {
                 let (a, b, c) = (d[0], d[1], d[2]);
                 let det = a * c - b * b;
                 if !smaller_eigenvalue_is_above_round_off(a, b, c, magnitude) {
-                    if ordering.delayed[perm[pk]] {
-                        return Err(FactorError::Singular { rank: pk });
-                    }
                     bad.extend([perm[pk], perm[pk + 1]]);
                     let stand_in = 1.0 / magnitude[0].max(magnitude[2]).max(1.0);
                     dinv[3 * k..3 * k + 3].copy_from_slice(&[stand_in, 0.0, stand_in]);
@@ -673,11 +671,17 @@ impl<'a> FactorView<'a> {
         self.negative
     }
 
-    /// Solves `A x = rhs` in place; `work` has at least `n` entries.
+    /// The work a solve needs: `n` entries, and the dense block's rows again.
+    pub fn work_len(&self) -> usize {
+        2 * self.n - self.dense_start
+    }
+
+    /// Solves `A x = rhs` in place; `work` has at least `n` entries, and no allocation is
+    /// made when it has [`FactorView::work_len`].
     pub fn solve(&self, rhs: &mut [f64], work: &mut [f64]) {
         let u = |v: i32| v as usize;
         let n = self.n;
-        let z = &mut work[..n];
+        let (z, dense_work) = work.split_at_mut(n);
         for (zp, &r) in z.iter_mut().zip(self.perm) {
             *zp = rhs[u(r)];
         }
@@ -710,9 +714,13 @@ impl<'a> FactorView<'a> {
                 z[ps + 1] = d[1] * a + d[2] * b;
             }
         }
-        if self.dense_start < n {
-            let mut w = vec![0.0; n - self.dense_start];
-            self.dense.solve(&mut z[self.dense_start..], &mut w);
+        let m = n - self.dense_start;
+        if m > 0 {
+            let z = &mut z[self.dense_start..];
+            match dense_work.get_mut(..m) {
+                Some(w) => self.dense.solve(z, w),
+                None => self.dense.solve(z, &mut vec![0.0; m]),
+            }
         }
         // Backward: z_s -= Σ_t L_tsᵀ z_t.
         for s in (0..self.ns).rev() {

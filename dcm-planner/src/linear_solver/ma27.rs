@@ -14,7 +14,8 @@
 //!   (ordering and pairing rows as the values demand, written back to `IKEEP`), and stores the
 //!   factor in `IW` and `A`: `INFO(1) = −3`/`−4` with the size needed in `INFO(2)` when they
 //!   are too small, `3` for a singular matrix, the negative eigenvalues in `INFO(15)`.
-//! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT = n` reals) as its work.
+//! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT` reals: `n`, and the
+//!   dense block's rows again) as its work.
 //!
 //! Nothing is static, so solves on many threads share nothing. A panic never crosses into C:
 //! it is caught at each entry and reported as an error flag (`INFO(1) = −99`) or a NaN
@@ -178,7 +179,8 @@ fn factorize(
         Ok(_) => match super::FactorView::parse(iw, a) {
             Some(factor) => {
                 info[14] = i32::try_from(factor.negative_eigenvalues()).unwrap_or(i32::MAX);
-                return Some(i32::try_from(n).unwrap_or(i32::MAX));
+                // MAXFRT: the work MA27CD is given (W), enough for the dense block too.
+                return Some(i32::try_from(factor.work_len()).unwrap_or(i32::MAX));
             }
             None => info[0] = INTERNAL_ERROR,
         },
@@ -432,10 +434,10 @@ pub(crate) unsafe extern "C" fn ma27cd(
     let outcome = catch_unwind(AssertUnwindSafe(|| match factor {
         Some((iw, a)) => match FactorView::parse(iw, a) {
             Some(view) if view.n() == rhs.len() && n > 0 => {
-                if w.len() >= rhs.len() {
+                if w.len() >= view.work_len() {
                     view.solve(rhs, w);
                 } else {
-                    view.solve(rhs, &mut vec![0.0; rhs.len()]);
+                    view.solve(rhs, &mut vec![0.0; view.work_len()]);
                 }
                 true
             }
