@@ -154,6 +154,17 @@ unsafe fn put<T>(out: *mut T, value: T) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Frees what `Box::into_raw` gave out; NULL does nothing.
+///
+/// # Safety
+/// `ptr` is NULL or came from `Box::into_raw` here and is not used again.
+unsafe fn free<T>(ptr: *mut T) {
+    if !ptr.is_null() {
+        // SAFETY: guaranteed by the caller: made by Box::into_raw, freed once.
+        drop(unsafe { Box::from_raw(ptr) });
+    }
+}
+
 fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failure> {
     let options = options.copied().unwrap_or_default();
     let time_limit = match options.time_limit_s {
@@ -266,10 +277,8 @@ pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmP
 /// `plan` is NULL or came from `dcm_plan_load`/`dcm_plan_parse` and is not used again.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_free(plan: *mut DcmPlan) {
-    if !plan.is_null() {
-        // SAFETY: made by Box::into_raw here, freed once (the contract).
-        drop(unsafe { Box::from_raw(plan) });
-    }
+    // SAFETY: the function's contract.
+    unsafe { free(plan) }
 }
 
 /// Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
@@ -383,10 +392,8 @@ pub unsafe extern "C" fn dcm_trajectory_write_csv(
 /// `tr` is NULL or came from `dcm_solve` and is not used again.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_trajectory_free(tr: *mut DcmTrajectory) {
-    if !tr.is_null() {
-        // SAFETY: made by Box::into_raw here, freed once (the contract).
-        drop(unsafe { Box::from_raw(tr) });
-    }
+    // SAFETY: the function's contract.
+    unsafe { free(tr) }
 }
 
 /// Plans `plan` and holds it for replanning (`options`: the first plan's time limit is also
@@ -471,10 +478,8 @@ pub unsafe extern "C" fn dcm_replanner_trajectory(r: *const DcmReplanner) -> *co
 /// `r` is NULL or came from `dcm_replanner_new` and is not used again.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_replanner_free(r: *mut DcmReplanner) {
-    if !r.is_null() {
-        // SAFETY: made by Box::into_raw here, freed once (the contract).
-        drop(unsafe { Box::from_raw(r) });
-    }
+    // SAFETY: the function's contract.
+    unsafe { free(r) }
 }
 
 #[cfg(test)]
