@@ -320,6 +320,9 @@ fn cost_terms_match_dual_numbers() {
     );
     check_cost_term(&costs::omega_dot_effort(LAYOUT, 1.5), LAYOUT, 9);
     check_cost_term(&costs::dcm_rate(LAYOUT, [1.0, 0.5, 2.0]), LAYOUT, 10);
+    // A replan between nodes: the first term joins ξ₁ to the interval's start DCM.
+    let anchored = costs::dcm_rate_from(LAYOUT, [1.0, 0.5, 2.0], Some([0.1, -0.02, 0.53]));
+    check_cost_term(&anchored, LAYOUT, 18);
     check_cost_term(&costs::vrp_rate(LAYOUT, [100.0, 50.0, 10.0]), LAYOUT, 11);
     check_cost_term(&costs::omega_dot_rate(LAYOUT, 10.0), LAYOUT, 12);
     check_cost_term(
