@@ -39,19 +39,7 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
             let g = plan.gravity;
             for (j, row) in sim.rows.iter().enumerate() {
                 // The applied eCMP in the support of the contacts on the ground at t_j.
-                let grid = plan.grid().unwrap();
-                let soles: Vec<Vec<[f64; 3]>> = plan
-                    .feet
-                    .iter()
-                    .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
-                    .filter(|(f, _)| row.contacts.contains(&f.name))
-                    .filter(|(_, c)| {
-                        (c.activation <= row.t + 1e-9 && row.t < c.deactivation - 1e-9)
-                            || (row.t >= grid.end - 1e-9 && c.deactivation >= grid.end - 1e-9)
-                    })
-                    .map(|(f, c)| c.sole_corners(&plan.support_sole(f).unwrap()))
-                    .collect();
-                let region = SupportRegion::from_soles(&soles).unwrap();
+                let region = support_at(&plan, row);
                 assert!(
                     region.violation(row.ecmp.into()) <= 1e-9,
                     "{name} row {j}: {:?}",
@@ -137,6 +125,27 @@ fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
     }
 }
 
+/// The support of the contacts on the ground at a row's instant, from the plan itself (the
+/// soles shrunk by the margin; after `T`, the last interval's).
+fn support_at(
+    plan: &dcm_planner::plan::Plan,
+    row: &dcm_planner::simulation::SimulationRow,
+) -> SupportRegion {
+    let grid = plan.grid().unwrap();
+    let soles: Vec<Vec<[f64; 3]>> = plan
+        .feet
+        .iter()
+        .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+        .filter(|(f, _)| row.contacts.contains(&f.name))
+        .filter(|(_, c)| {
+            (c.activation <= row.t + 1e-9 && row.t < c.deactivation - 1e-9)
+                || (row.t >= grid.end - 1e-9 && c.deactivation >= grid.end - 1e-9)
+        })
+        .map(|(f, c)| c.sole_corners(&plan.support_sole(f).unwrap()))
+        .collect();
+    SupportRegion::from_soles(&soles).unwrap()
+}
+
 fn pushed(t: f64, vx: f64) -> SimulationSettings {
     SimulationSettings {
         pushes: vec![Push {
@@ -169,6 +178,11 @@ fn the_simulation_stops_at_the_fall() {
             assert!(numbers.all(|v| v.is_finite()), "{vx}: {r:?}");
         }
         assert!(sim.max_dcm_error.is_finite() && sim.max_ecmp_correction.is_finite());
+        // The applied eCMP stays in the support wherever the CoM goes (spec §8, amended).
+        for r in &sim.rows {
+            let outside = support_at(&plan, r).violation(r.ecmp.into());
+            assert!(outside <= 1e-9, "{vx} at {}: {outside}", r.t);
+        }
         // Every row before the last is within the fall distance of its support.
         let before = &sim.rows[sim.rows.len() - 2];
         assert!(before.com.x < 1.0, "{vx}: {:?}", before.com);
