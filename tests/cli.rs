@@ -1257,62 +1257,6 @@ fn bad_flag_values_exit_2_naming_the_flag_negative_ones_too() {
 }
 
 #[test]
-fn a_huge_push_is_a_fall_stopped_where_it_happens() {
-    let dir = tempfile::tempdir().unwrap();
-    let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
-    let out = run(&[
-        "simulate",
-        example("paper_stairs.yaml").to_str().unwrap(),
-        "--push",
-        "1.0:1e300,0,0",
-        "-o",
-        csv_path.to_str().unwrap(),
-        "--summary",
-        json_path.to_str().unwrap(),
-        "-q",
-    ]);
-    assert_eq!(
-        out.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
-    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
-    let last_t: f64 = rows.last().unwrap()[0].parse().unwrap();
-    assert_eq!(s["fell"], true);
-    assert_eq!(
-        s["fell_at_s"].as_f64(),
-        Some(last_t),
-        "the fall is the last row"
-    );
-    assert!(
-        last_t < 1.1,
-        "stopped at the fall, not at the end: {last_t}"
-    );
-    for key in ["max_dcm_error", "max_ecmp_correction", "replan_time_max_s"] {
-        assert!(
-            s[key].as_f64().is_some_and(f64::is_finite),
-            "{key}: {}",
-            s[key]
-        );
-    }
-    // An upright run's summary says null.
-    let out = run(&[
-        "simulate",
-        example("standing_still.yaml").to_str().unwrap(),
-        "--summary",
-        json_path.to_str().unwrap(),
-        "-o",
-        csv_path.to_str().unwrap(),
-        "-q",
-    ]);
-    assert_eq!(out.status.code(), Some(0));
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
-    assert!(s["fell_at_s"].is_null() && s["fell"] == false);
-}
-
-#[test]
 fn a_failed_device_output_commits_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let csv_path = dir.path().join("a.csv");
@@ -1403,33 +1347,69 @@ fn node_times_are_their_shortest_decimals() {
     }
 }
 
-#[test]
-fn simulate_replans_between_nodes_over_a_window() {
+/// Runs `dcm-plan simulate PLAN ARGS -o … --summary … -q` in a temporary folder, checks its
+/// exit code, and gives its summary and CSV rows.
+fn simulate_to_files(
+    plan: &str,
+    args: &[&str],
+    code: i32,
+) -> (serde_json::Value, Vec<Vec<String>>) {
     let dir = tempfile::tempdir().unwrap();
     let (csv_path, json_path) = (dir.path().join("s.csv"), dir.path().join("s.json"));
-    let out = run(&[
-        "simulate",
-        example("paper_stairs.yaml").to_str().unwrap(),
-        "--replan-every",
-        "0.05",
-        "--replan-horizon",
-        "2",
+    let plan = example(plan);
+    let mut all = vec!["simulate", plan.to_str().unwrap()];
+    all.extend_from_slice(args);
+    all.extend([
         "-o",
         csv_path.to_str().unwrap(),
         "--summary",
         json_path.to_str().unwrap(),
         "-q",
     ]);
+    let out = run(&all);
     assert_eq!(
         out.status.code(),
-        Some(0),
-        "{}",
+        Some(code),
+        "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    let summary = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
+    (summary, rows)
+}
+
+#[test]
+fn a_huge_push_is_a_fall_stopped_where_it_happens() {
+    let (s, rows) = simulate_to_files("paper_stairs.yaml", &["--push", "1.0:1e300,0,0"], 3);
+    let last_t: f64 = rows.last().unwrap()[0].parse().unwrap();
+    assert_eq!(s["fell"], true);
+    assert_eq!(
+        s["fell_at_s"].as_f64(),
+        Some(last_t),
+        "the fall is the last row"
+    );
+    assert!(
+        last_t < 1.1,
+        "stopped at the fall, not at the end: {last_t}"
+    );
+    for key in ["max_dcm_error", "max_ecmp_correction", "replan_time_max_s"] {
+        assert!(
+            s[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            s[key]
+        );
+    }
+    // An upright run's summary says null.
+    let (s, _) = simulate_to_files("standing_still.yaml", &[], 0);
+    assert!(s["fell_at_s"].is_null() && s["fell"] == false);
+}
+
+#[test]
+fn simulate_replans_between_nodes_over_a_window() {
+    let args = ["--replan-every", "0.05", "--replan-horizon", "2"];
+    let (s, rows) = simulate_to_files("paper_stairs.yaml", &args, 0);
     assert_eq!(s["replans"], 77, "every 0.05 s before 3.9 s");
     assert_eq!(s["replan_failures"], 0);
-    let (_, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
     let replanned: Vec<f64> = rows
         .iter()
         .filter(|r| r[20] == "1")
