@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 pub mod files;
+pub mod messages;
 pub mod output;
 pub mod plot;
 

@@ -2,10 +2,10 @@
 //! plan file, the CSV, the summary and the exit codes.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dcm_plan::{files, output, plan_file, plot};
+use dcm_plan::{files, messages, output, plan_file, plot};
 use dcm_planner::ipopt::LinearSolver;
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
-use dcm_planner::{PlanError, Planner, PlannerSettings};
+use dcm_planner::{Planner, PlannerSettings};
 use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -277,32 +277,9 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     let trajectory = match planned {
         Ok(t) => t,
         Err(e) => {
-            let failure = match e {
-                PlanError::Invalid(v) => {
-                    usage(format!("{plan_name}: field `{}`: {}", v.field, v.message))
-                }
-                PlanError::NotSolved {
-                    status,
-                    iterations,
-                    diagnosis,
-                } => Failure {
-                    code: 1,
-                    message: format!(
-                        "{plan_name}: no feasible or optimal trajectory: Ipopt status {status} after {iterations} iterations{}",
-                        diagnosis.map(|d| format!("; {d}")).unwrap_or_default()
-                    ),
-                },
-                PlanError::TimeLimit { limit, iterations } => Failure {
-                    code: 1,
-                    message: format!(
-                        "{plan_name}: ran out of time: no trajectory within the time limit of {} s (--time-limit); the solve stopped after {iterations} iterations",
-                        limit.as_secs_f64()
-                    ),
-                },
-                other => Failure {
-                    code: 1,
-                    message: format!("{plan_name}: {other}"),
-                },
+            let failure = Failure {
+                code: messages::exit_code(&e),
+                message: messages::plan_failure(&plan_name, &e),
             };
             if failure.code == 1 {
                 commit.commit().map_err(|e| Failure {
@@ -543,12 +520,9 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
             }
         },
     );
-    let mut sim = result.map_err(|e| match e {
-        PlanError::Invalid(v) => usage(format!("{plan_name}: field `{}`: {}", v.field, v.message)),
-        other => Failure {
-            code: 1,
-            message: format!("{plan_name}: no first plan: {other}"),
-        },
+    let mut sim = result.map_err(|e| Failure {
+        code: messages::exit_code(&e),
+        message: messages::simulation_failure(&plan_name, &e),
     })?;
     let rows = writer.rows;
     let to = find("output").map_or("standard output".to_string(), |o| {

@@ -96,11 +96,26 @@ fn table(
         .map_err(|e| CsvError::Csv(e.into_error().into()))
 }
 
-/// The summary object: the spec's fields and a few more.
+/// The summary object: the spec's fields and a few more, as JSON text.
 pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
+    pretty(&summary_value(trajectory, plan_file, integrator))
+}
+
+fn pretty(value: &serde_json::Value) -> Vec<u8> {
+    let mut text = serde_json::to_vec_pretty(value).expect("a JSON value serialises");
+    text.push(b'\n');
+    text
+}
+
+/// [`summary`]'s object.
+pub fn summary_value(
+    trajectory: &Trajectory,
+    plan_file: &str,
+    integrator: &str,
+) -> serde_json::Value {
     let r = &trajectory.report;
     let figures = trajectory.plausibility();
-    let value = serde_json::json!({
+    serde_json::json!({
         "status": r.status.ipopt_name(),
         "objective": r.objective,
         "iterations": r.iterations,
@@ -121,10 +136,7 @@ pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Ve
         "com_height_above_support": figures.com_height_above_support,
         "implausible": figures.warnings(),
         "linear_solver_fallback": r.fallback_from.map(|s| s.ipopt_name()),
-    });
-    let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");
-    text.push(b'\n');
-    text
+    })
 }
 
 /// The simulation CSV's columns (spec §8).
@@ -228,10 +240,18 @@ fn check_finite(columns: &[&'static str], numbers: &[f64]) -> Result<(), CsvErro
     }
 }
 
-/// The simulation summary (spec §8's keys).
+/// The simulation summary (spec §8's keys), as JSON text.
 pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: &str) -> Vec<u8> {
+    pretty(&simulation_summary_value(sim, plan_file))
+}
+
+/// [`simulation_summary`]'s object.
+pub fn simulation_summary_value(
+    sim: &dcm_planner::simulation::Simulation,
+    plan_file: &str,
+) -> serde_json::Value {
     let secs = |d: Option<std::time::Duration>| d.map(|d| d.as_secs_f64());
-    let value = serde_json::json!({
+    serde_json::json!({
         "fell": sim.fell,
         "fell_at_s": sim.fell_at,
         "implausible": sim.first_plan_warnings,
@@ -247,8 +267,5 @@ pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: 
         "sim_time_s": sim.sim_time,
         "wall_time_s": sim.wall_time.as_secs_f64(),
         "plan": plan_file,
-    });
-    let mut text = serde_json::to_vec_pretty(&value).expect("a JSON value serialises");
-    text.push(b'\n');
-    text
+    })
 }

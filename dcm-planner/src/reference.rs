@@ -4,6 +4,7 @@ use crate::plan::Plan;
 
 /// A clamped cubic spline in 3-D: C² through its knots, with given first derivatives at
 /// both ends, holding its last value afterwards (and its first before).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct DcmReference {
     times: Vec<f64>,

@@ -180,6 +180,11 @@ impl Replanner {
         Ok(())
     }
 
+    /// The receding window ([`Replanner::set_horizon`]).
+    pub fn horizon(&self) -> Option<f64> {
+        self.horizon
+    }
+
     /// The state the plan in force asks for at `t`: its dense output within its window and,
     /// beyond a window's end, the latest plan that reaches the plan's end (spec §11).
     pub fn sample(&self, t: f64) -> crate::TrajectoryNode {

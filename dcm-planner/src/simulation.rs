@@ -205,6 +205,7 @@ impl SimulationSettings {
 
 /// One control instant: the state at `t_j` after any push, and what the controller applied
 /// over `[t_j, t_{j+1})`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationRow {
     /// `t_j`.
@@ -234,6 +235,7 @@ pub struct SimulationRow {
 }
 
 /// A simulation's outcome.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Default)]
 pub struct Simulation {
     /// One row per control instant ([`simulate`]; empty from [`simulate_streaming`], which

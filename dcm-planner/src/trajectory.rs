@@ -7,6 +7,7 @@ use std::time::Duration;
 
 /// One node `k` of the trajectory (spec §3). At `k = N` the inputs and contacts repeat
 /// those of `N − 1`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryNode {
     /// `t_k`.
@@ -68,6 +69,7 @@ impl TrajectoryNode {
 }
 
 /// How the solve went.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveReport {
     /// Ipopt's final status.
@@ -96,6 +98,7 @@ pub struct SolveReport {
 }
 
 /// A planned trajectory.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// Nodes `k = 0..=N`.

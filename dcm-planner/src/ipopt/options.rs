@@ -106,6 +106,7 @@ pub enum MuStrategy {
 }
 
 /// The sparse linear solver under Ipopt.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
     /// Our block `LDLᵀ` (the crate's internal `linear_solver`) in Ipopt's MA27 slot: no global state,

@@ -4,6 +4,7 @@ use ipopt_sys::ApplicationReturnStatus as C;
 
 /// How an Ipopt solve ended: every `ApplicationReturnStatus` of Ipopt 3.11, and
 /// [`Status::Unknown`] for a code this crate does not know.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Status {
     /// Converged to the requested tolerances.

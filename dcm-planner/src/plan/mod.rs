@@ -17,6 +17,7 @@ pub const TIME_EPSILON: f64 = 1e-9;
 pub const HEIGHT_EPSILON: f64 = 1e-6;
 
 /// The integrator of the multiple-shooting transcription.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
     /// Explicit Euler, as in the paper.

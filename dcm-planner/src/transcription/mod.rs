@@ -36,7 +36,7 @@ pub enum RowLayout {
 }
 
 /// A block of constraint rows `lower ≤ g(x) ≤ upper`.
-pub trait ConstraintSet: Send {
+pub trait ConstraintSet: Send + Sync {
     /// A short name for diagnostics.
     fn name(&self) -> &'static str;
     /// Number of rows.
@@ -62,7 +62,7 @@ pub trait ConstraintSet: Send {
 }
 
 /// A term of the objective.
-pub trait CostTerm: Send {
+pub trait CostTerm: Send + Sync {
     /// A short name for diagnostics.
     fn name(&self) -> &'static str;
     /// The term's value, generic over the number type (the model itself).

@@ -10,6 +10,9 @@ use serde_saphyr::{Location, Spanned};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+mod document;
+pub use document::{Value, from_value, to_value};
+
 /// A plan file that cannot be used, with where and why.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}", self.render())]

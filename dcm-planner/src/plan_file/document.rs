@@ -1,0 +1,284 @@
+//! The plan file's schema as a tree of plain values, both ways: a [`Plan`] as the tree the
+//! YAML file would hold, and a tree (from Python dicts, JSON, …) read with the file's own
+//! validation and messages.
+
+use super::{PlanFileError, parse};
+use crate::plan::{Integrator, Plan, Sole};
+use std::fmt::Write;
+
+/// A value of the plan file's schema, as a YAML document holds it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// `null`.
+    Null,
+    /// `true` or `false` (the schema has none; the reader says what it expected instead).
+    Bool(bool),
+    /// A number (NaN and the infinities included).
+    Number(f64),
+    /// A string.
+    Text(String),
+    /// A list.
+    List(Vec<Value>),
+    /// A mapping, in order.
+    Map(Vec<(String, Value)>),
+}
+
+impl Value {
+    /// The value as YAML text: one line of flow style, numbers written to round-trip
+    /// exactly.
+    pub fn to_yaml(&self) -> String {
+        let mut out = String::new();
+        self.write(&mut out);
+        out
+    }
+
+    fn write(&self, out: &mut String) {
+        match self {
+            Value::Null => out.push_str("null"),
+            Value::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
+            Value::Number(v) if v.is_nan() => out.push_str(".nan"),
+            Value::Number(v) if v.is_infinite() => {
+                out.push_str(if *v > 0.0 { ".inf" } else { "-.inf" })
+            }
+            // `{:?}` is the shortest text that reads back to the same f64.
+            Value::Number(v) => write!(out, "{v:?}").expect("writing to a String"),
+            Value::Text(s) => quoted(s, out),
+            Value::List(items) => {
+                out.push('[');
+                for (i, item) in items.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    item.write(out);
+                }
+                out.push(']');
+            }
+            Value::Map(entries) => {
+                out.push('{');
+                for (i, (key, value)) in entries.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    quoted(key, out);
+                    out.push_str(": ");
+                    value.write(out);
+                }
+                out.push('}');
+            }
+        }
+    }
+}
+
+/// `s` as a YAML double-quoted scalar.
+fn quoted(s: &str, out: &mut String) {
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => write!(out, "\\U{:08x}", c as u32).expect("writing to a String"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+}
+
+/// Reads a plan from `value` (the YAML schema as a tree), validated as a file is, with the
+/// file's messages; `name` stands for the file in them. Errors name the field, not a line:
+/// the tree has none.
+pub fn from_value(value: &Value, name: &str, max_nodes: usize) -> Result<Plan, PlanFileError> {
+    if !matches!(value, Value::Map(_)) {
+        return Err(PlanFileError {
+            file: name.to_string(),
+            field: None,
+            position: None,
+            message:
+                "a plan is a mapping of its fields (`com_height`, `sampling_time`, `contacts`, …)"
+                    .into(),
+        });
+    }
+    parse(&value.to_yaml(), name, max_nodes).map_err(|e| PlanFileError {
+        position: None,
+        ..e
+    })
+}
+
+fn number(v: f64) -> Value {
+    Value::Number(v)
+}
+
+fn numbers(v: &[f64]) -> Value {
+    Value::List(v.iter().copied().map(number).collect())
+}
+
+fn map(entries: Vec<(&str, Value)>) -> Value {
+    Value::Map(
+        entries
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+    )
+}
+
+fn sole(s: &Sole) -> Value {
+    map(vec![(
+        "corners",
+        Value::List(s.corners.iter().map(|c| numbers(c)).collect()),
+    )])
+}
+
+/// `plan` as the tree of its YAML file: every field written out, so that reading it back
+/// ([`from_value`], or [`parse`] of [`Value::to_yaml`]) gives the same plan.
+pub fn to_value(plan: &Plan) -> Value {
+    let mut entries = vec![
+        ("com_height", number(plan.com_height)),
+        ("sampling_time", number(plan.sampling_time)),
+        ("gravity", number(plan.gravity)),
+        (
+            "integrator",
+            Value::Text(
+                match plan.integrator {
+                    Integrator::Euler => "euler",
+                    Integrator::Exact => "exact",
+                }
+                .into(),
+            ),
+        ),
+        ("foot", sole(&plan.sole)),
+        ("support_margin", number(plan.support_margin)),
+    ];
+    let own: Vec<(String, Value)> = plan
+        .feet
+        .iter()
+        .filter_map(|f| f.sole.as_ref().map(|s| (f.name.clone(), sole(s))))
+        .collect();
+    if !own.is_empty() {
+        entries.push(("soles", Value::Map(own)));
+    }
+    let contacts = plan
+        .feet
+        .iter()
+        .map(|f| {
+            let list = f.contacts.iter().map(|c| {
+                map(vec![
+                    ("position", numbers(&c.position)),
+                    ("yaw", number(c.yaw)),
+                    ("activation", number(c.activation)),
+                    ("deactivation", number(c.deactivation)),
+                ])
+            });
+            (f.name.clone(), Value::List(list.collect()))
+        })
+        .collect();
+    entries.push(("contacts", Value::Map(contacts)));
+    let s = &plan.initial_state;
+    let initial: Vec<(&str, Value)> = [
+        s.dcm.map(|v| ("dcm", numbers(&v))),
+        s.dcm_velocity.map(|v| ("dcm_velocity", numbers(&v))),
+        s.omega.map(|v| ("omega", number(v))),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if !initial.is_empty() {
+        entries.push(("initial_state", map(initial)));
+    }
+    let w = &plan.weights;
+    entries.push((
+        "weights",
+        map(vec![
+            ("dcm_tracking", numbers(&w.dcm_tracking)),
+            ("dcm_terminal", numbers(&w.dcm_terminal)),
+            ("omega_dot", number(w.omega_dot)),
+            ("dcm_rate", numbers(&w.dcm_rate)),
+            ("vrp_rate", numbers(&w.vrp_rate)),
+            ("omega_dot_rate", number(w.omega_dot_rate)),
+        ]),
+    ));
+    if let Some(samples) = &plan.dcm_reference {
+        let list = samples
+            .iter()
+            .map(|r| map(vec![("t", number(r.t)), ("dcm", numbers(&r.dcm))]));
+        entries.push(("dcm_reference", Value::List(list.collect())));
+    }
+    if let Some(omega) = plan.limits.omega {
+        entries.push(("limits", map(vec![("omega", numbers(&omega))])));
+    }
+    map(entries)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::DEFAULT_MAX_NODES;
+
+    fn bundled() -> Vec<(String, Plan)> {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/plans");
+        let mut plans: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+            .map(|p| {
+                let plan = super::super::load(&p, DEFAULT_MAX_NODES).unwrap();
+                (p.display().to_string(), plan)
+            })
+            .collect();
+        plans.sort_by(|a, b| a.0.cmp(&b.0));
+        assert!(plans.len() >= 7);
+        plans
+    }
+
+    #[test]
+    fn every_bundled_plan_reads_back_from_its_tree_unchanged() {
+        for (name, plan) in bundled() {
+            let value = to_value(&plan);
+            let back = from_value(&value, "<tree>", DEFAULT_MAX_NODES).unwrap();
+            assert_eq!(back, plan, "{name}");
+        }
+    }
+
+    #[test]
+    fn numbers_and_names_survive_the_text_exactly() {
+        let mut plan = bundled().remove(0).1;
+        plan.com_height = 0.1 + 0.2; // 0.30000000000000004
+        plan.weights.omega_dot = 1e-300;
+        plan.feet[0].name = "a \"quoted\" \\ foot\twith\u{7f} controls, ünïcode".into();
+        let back = from_value(&to_value(&plan), "<tree>", DEFAULT_MAX_NODES).unwrap();
+        assert_eq!(back, plan);
+    }
+
+    #[test]
+    fn a_wrong_tree_gets_the_file_messages_without_a_line() {
+        let plan = bundled().remove(0).1;
+        let Value::Map(mut entries) = to_value(&plan) else {
+            unreachable!()
+        };
+        let at = entries.iter().position(|(k, _)| k == "com_height").unwrap();
+        for (bad, words) in [
+            (Value::Bool(true), "expected a number"),
+            (Value::Text("high".into()), "expected a number"),
+            (Value::Number(f64::NAN), "finite"),
+            (Value::Number(-1.0), "> 0"),
+        ] {
+            entries[at].1 = bad.clone();
+            let e =
+                from_value(&Value::Map(entries.clone()), "<dict>", DEFAULT_MAX_NODES).unwrap_err();
+            assert_eq!(e.field.as_deref(), Some("com_height"), "{bad:?}: {e}");
+            assert_eq!(e.position, None);
+            assert!(
+                e.to_string().starts_with("<dict>: field `com_height`: "),
+                "{e}"
+            );
+            assert!(e.message.contains(words), "{bad:?}: {e}");
+        }
+        let e = from_value(&Value::List(vec![]), "<dict>", DEFAULT_MAX_NODES).unwrap_err();
+        assert!(e.message.contains("mapping"), "{e}");
+        let e = from_value(
+            &Value::Map(vec![("com_height".into(), Value::Number(0.5))]),
+            "<dict>",
+            DEFAULT_MAX_NODES,
+        )
+        .unwrap_err();
+        assert!(e.message.contains("missing field"), "{e}");
+    }
+}

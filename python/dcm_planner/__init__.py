@@ -1,0 +1,50 @@
+"""Non-linear DCM trajectory optimisation with a variable centre-of-mass height.
+
+Plan the divergent component of motion, the pendulum frequency, the VRP, eCMP and CoM of a
+humanoid walk from its footsteps (the iCub paper's planner, solved natively with Ipopt)::
+
+    import dcm_planner as dp
+    plan = dp.Plan.load("examples/plans/paper_stairs.yaml")
+    trajectory = dp.plan(plan)
+    trajectory.dcm            # (N+1, 3) read-only numpy array
+    trajectory.sample(0.25)   # the state between nodes
+
+See the README's Python section for the whole API.
+"""
+
+from ._native import (
+    Plan,
+    Planner,
+    Replanner,
+    Simulation,
+    Trajectory,
+    __version__,
+    ipopt_version,
+    simulate,
+)
+from .errors import InvalidPlan, InvalidReplan, NoSolution, PlanError, TimeLimitExceeded
+from .plotting import plot
+
+__all__ = [
+    "Plan",
+    "Planner",
+    "Trajectory",
+    "Replanner",
+    "Simulation",
+    "plan",
+    "simulate",
+    "plot",
+    "ipopt_version",
+    "PlanError",
+    "InvalidPlan",
+    "InvalidReplan",
+    "NoSolution",
+    "TimeLimitExceeded",
+    "__version__",
+]
+
+
+def plan(plan: Plan, **settings) -> Trajectory:
+    """Plans ``plan`` in one call: ``Planner(**settings).plan(plan)`` (``integrator``,
+    ``linear_solver``, ``time_limit``)."""
+    return Planner(**settings).plan(plan)

@@ -1,0 +1,228 @@
+//! Plain conversions between Python objects and the library's values.
+
+use numpy::{PyArray1, PyArrayMethods};
+use planner::plan_file::Value;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{
+    PyBool, PyDict, PyFloat, PyInt, PyList, PyMapping, PySequence, PyString, PyTuple,
+};
+
+/// Nesting deeper than this is no footstep plan (and a list that holds itself never ends).
+const MAX_DEPTH: usize = 32;
+
+/// A Python object (dicts, lists, tuples, numbers, strings, None; numpy arrays and scalars)
+/// as a plan-file value; `path` names where it sits, for errors.
+pub fn value(obj: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> {
+    if depth > MAX_DEPTH {
+        return Err(PyValueError::new_err(format!(
+            "{path}: nested more than {MAX_DEPTH} levels deep: not a footstep plan"
+        )));
+    }
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::Text(s.to_cow()?.into_owned()));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        // Beyond f64's range an integer is infinite (and the plan's checks say so).
+        return Ok(Value::Number(obj.extract::<f64>().unwrap_or_else(|_| {
+            let negative = obj.lt(0).unwrap_or(false);
+            if negative {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            }
+        })));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Value::Number(obj.extract::<f64>()?));
+    }
+    if let Ok(d) = obj.cast::<PyMapping>() {
+        let mut entries = Vec::new();
+        for item in d.items()?.iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let Ok(key) = k.cast::<PyString>() else {
+                return Err(PyTypeError::new_err(format!(
+                    "{path}: the keys of a plan's mappings are strings, got {}",
+                    type_name(&k)
+                )));
+            };
+            let key = key.to_cow()?.into_owned();
+            let inner = if path.is_empty() {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            entries.push((key, value(&v, &inner, depth + 1)?));
+        }
+        return Ok(Value::Map(entries));
+    }
+    // numpy arrays and scalars become lists and floats.
+    if obj.hasattr("tolist")? && obj.hasattr("dtype")? {
+        let plain = obj.call_method0("tolist")?;
+        if !plain.hasattr("dtype")? {
+            return value(&plain, path, depth + 1);
+        }
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let seq = obj.cast::<PySequence>()?;
+        let mut items = Vec::with_capacity(seq.len()?);
+        for (i, item) in seq.try_iter()?.enumerate() {
+            items.push(value(&item?, &format!("{path}[{i}]"), depth + 1)?);
+        }
+        return Ok(Value::List(items));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{}: a plan holds mappings, lists, numbers and strings, not {}",
+        if path.is_empty() { "the plan" } else { path },
+        type_name(obj)
+    )))
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "an object".into())
+}
+
+/// A plan-file value as plain Python objects.
+pub fn python<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(x) => PyFloat::new(py, *x).into_any(),
+        Value::Text(s) => PyString::new(py, s).into_any(),
+        Value::List(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(python(py, item)?)?;
+            }
+            list.into_any()
+        }
+        Value::Map(entries) => {
+            let dict = PyDict::new(py);
+            for (k, item) in entries {
+                dict.set_item(k, python(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// A JSON value (a summary) as plain Python objects.
+pub fn json<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as J;
+    Ok(match v {
+        J::Null => py.None().into_bound(py),
+        J::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        J::Number(n) => match (n.as_u64(), n.as_i64()) {
+            (Some(u), _) => u.into_pyobject(py)?.into_any(),
+            (_, Some(i)) => i.into_pyobject(py)?.into_any(),
+            _ => PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any(),
+        },
+        J::String(s) => PyString::new(py, s).into_any(),
+        J::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(json(py, item)?)?;
+            }
+            list.into_any()
+        }
+        J::Object(entries) => {
+            let dict = PyDict::new(py);
+            for (k, item) in entries {
+                dict.set_item(k, json(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// A read-only `(n,)` array.
+pub fn column<'py>(py: Python<'py>, values: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_vec(py, values);
+    read_only(a.into_any())
+}
+
+/// A read-only `(n, 3)` array.
+pub fn rows3<'py>(py: Python<'py>, values: Vec<[f64; 3]>) -> PyResult<Bound<'py, PyAny>> {
+    let n = values.len();
+    let flat: Vec<f64> = values.into_iter().flatten().collect();
+    let a = PyArray1::from_vec(py, flat).reshape([n, 3])?;
+    read_only(a.into_any())
+}
+
+/// A read-only `(n,)` array of booleans.
+pub fn flags<'py>(py: Python<'py>, values: Vec<bool>) -> PyResult<Bound<'py, PyAny>> {
+    read_only(PyArray1::from_vec(py, values).into_any())
+}
+
+fn read_only(a: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
+    let kwargs = PyDict::new(a.py());
+    kwargs.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kwargs))?;
+    Ok(a)
+}
+
+/// Three numbers (a list, tuple or array), or a `TypeError`/`ValueError` naming `name`.
+pub fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<nalgebra::Vector3<f64>> {
+    let v: Vec<f64> = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{name}: expected 3 numbers (x, y, z), got {}",
+            type_name(obj)
+        ))
+    })?;
+    match v.as_slice() {
+        [x, y, z] => Ok(nalgebra::Vector3::new(*x, *y, *z)),
+        _ => Err(PyValueError::new_err(format!(
+            "{name}: expected 3 numbers (x, y, z), got {}",
+            v.len()
+        ))),
+    }
+}
+
+/// Times: one float, or a 1-D array of them (from anything numpy reads as one).
+pub enum Times {
+    /// One instant.
+    One(f64),
+    /// Many.
+    Many(Vec<f64>),
+}
+
+/// Reads [`Times`] from `obj`.
+pub fn times(obj: &Bound<'_, PyAny>) -> PyResult<Times> {
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
+        return Ok(Times::One(obj.extract()?));
+    }
+    let numpy = obj.py().import("numpy")?;
+    let array = numpy
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| {
+            PyTypeError::new_err(format!(
+                "t: expected a float or a 1-D array of times, got {}",
+                type_name(obj)
+            ))
+        })?;
+    let ndim: usize = array.getattr("ndim")?.extract()?;
+    match ndim {
+        0 => Ok(Times::One(array.call_method0("item")?.extract()?)),
+        1 => {
+            let a = array.cast::<PyArray1<f64>>()?;
+            Ok(Times::Many(
+                a.readonly()
+                    .as_slice()
+                    .map(<[f64]>::to_vec)
+                    .unwrap_or_else(|_| a.to_vec().unwrap_or_default()),
+            ))
+        }
+        n => Err(PyValueError::new_err(format!(
+            "t: expected a float or a 1-D array of times, got a {n}-D array"
+        ))),
+    }
+}

@@ -1,0 +1,129 @@
+//! `Planner`: how to solve, and `plan` itself.
+
+use crate::errors;
+use crate::plan::Plan;
+use crate::trajectory::Trajectory;
+use planner::PlannerSettings;
+use planner::ipopt::LinearSolver;
+use planner::plan::Integrator;
+use pyo3::prelude::*;
+use std::time::Duration;
+
+/// How plans are solved: the integrator (overriding the plan's), the sparse linear solver
+/// under Ipopt and a wall-time limit per plan. One planner may plan on many threads at once.
+#[pyclass(module = "dcm_planner", name = "Planner", frozen)]
+pub struct Planner {
+    pub(crate) inner: planner::Planner,
+    pub(crate) integrator: Option<Integrator>,
+}
+
+pub(crate) fn integrator(name: Option<&str>) -> PyResult<Option<Integrator>> {
+    match name {
+        None => Ok(None),
+        Some("euler") => Ok(Some(Integrator::Euler)),
+        Some("exact") => Ok(Some(Integrator::Exact)),
+        Some(other) => Err(errors::bad_argument(
+            "integrator",
+            format!("expected \"euler\", \"exact\" or None, got {other:?}"),
+        )),
+    }
+}
+
+pub(crate) fn linear_solver(name: &str) -> PyResult<LinearSolver> {
+    match name {
+        "native" => Ok(LinearSolver::Native),
+        "mumps" => Ok(LinearSolver::Mumps),
+        other => Err(errors::bad_argument(
+            "linear_solver",
+            format!("expected \"native\" or \"mumps\", got {other:?}"),
+        )),
+    }
+}
+
+/// A time limit in seconds, `None` for none.
+pub(crate) fn seconds(name: &str, value: Option<f64>) -> PyResult<Option<Duration>> {
+    match value {
+        None => Ok(None),
+        Some(s) if s.is_finite() && s > 0.0 && s < 1e9 => Ok(Some(Duration::from_secs_f64(s))),
+        Some(s) => Err(errors::bad_argument(
+            name,
+            format!("expected a number of seconds > 0 or None, got {s}"),
+        )),
+    }
+}
+
+impl Planner {
+    /// `plan` with the integrator this planner asks for.
+    pub(crate) fn plan_for(&self, plan: &Plan) -> std::sync::Arc<planner::plan::Plan> {
+        match self.integrator {
+            Some(i) if i != plan.inner.integrator => {
+                let mut p = (*plan.inner).clone();
+                p.integrator = i;
+                std::sync::Arc::new(p)
+            }
+            _ => plan.inner.clone(),
+        }
+    }
+}
+
+#[pymethods]
+impl Planner {
+    /// `integrator`: `"euler"`, `"exact"` or None (the plan's own); `linear_solver`:
+    /// `"native"` (ours, lock-free) or `"mumps"` (its solves take turns); `time_limit`:
+    /// seconds per plan, or None.
+    #[new]
+    #[pyo3(signature = (integrator=None, linear_solver="native", time_limit=None))]
+    fn py_new(
+        integrator: Option<&str>,
+        linear_solver: &str,
+        time_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let settings = PlannerSettings {
+            linear_solver: self::linear_solver(linear_solver)?,
+            time_limit: seconds("time_limit", time_limit)?,
+            ..PlannerSettings::default()
+        };
+        Ok(Self {
+            inner: planner::Planner::new(settings),
+            integrator: self::integrator(integrator)?,
+        })
+    }
+
+    /// Plans `plan` (without the GIL); raises `NoSolution` (or `TimeLimitExceeded`) when
+    /// Ipopt finds no trajectory.
+    fn plan(&self, py: Python<'_>, plan: &Plan) -> PyResult<Trajectory> {
+        let p = self.plan_for(plan);
+        let solved = py.detach(|| self.inner.plan(&p));
+        match solved {
+            Ok(t) => Ok(Trajectory::new(t, p, plan.name.clone())),
+            Err(e) => Err(errors::plan_error(py, &plan.name, &e, false)),
+        }
+    }
+
+    /// `"euler"`, `"exact"` or None.
+    #[getter]
+    fn integrator(&self) -> Option<&'static str> {
+        self.integrator.map(crate::integrator_name)
+    }
+
+    /// `"native"` or `"mumps"`.
+    #[getter]
+    fn linear_solver(&self) -> &'static str {
+        self.inner.settings().linear_solver.name()
+    }
+
+    /// Seconds, or None.
+    #[getter]
+    fn time_limit(&self) -> Option<f64> {
+        self.inner.settings().time_limit.map(|d| d.as_secs_f64())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Planner(integrator={:?}, linear_solver={:?}, time_limit={:?})",
+            self.integrator(),
+            self.linear_solver(),
+            self.time_limit()
+        )
+    }
+}

@@ -1,0 +1,168 @@
+//! `Replanner`: a plan held and replanned from measured states (SPEC §11).
+
+use crate::plan::Plan;
+use crate::planner::{Planner, seconds};
+use crate::trajectory::{self, Trajectory};
+use crate::{convert, errors};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+
+/// Holds a plan and the trajectory in force, and replans from measured states: at any
+/// instant (`replan_at`) or at a node (`replan`), warm-started, over the rest of the plan or
+/// a receding window (`horizon`).
+#[pyclass(module = "dcm_planner", name = "Replanner")]
+pub struct Replanner {
+    inner: planner::Replanner,
+    plan: Arc<planner::plan::Plan>,
+    plan_name: String,
+    /// The trajectory in force, as Python sees it.
+    current: Py<Trajectory>,
+}
+
+impl Replanner {
+    fn took_over(
+        &mut self,
+        py: Python<'_>,
+        replanned: Result<planner::Replan, planner::PlanError>,
+    ) -> PyResult<Py<Trajectory>> {
+        let replan = replanned.map_err(|e| errors::plan_error(py, &self.plan_name, &e, false))?;
+        let t = Trajectory::new(replan.trajectory, self.plan.clone(), self.plan_name.clone());
+        self.current = Py::new(py, t)?;
+        Ok(self.current.clone_ref(py))
+    }
+}
+
+#[pymethods]
+impl Replanner {
+    /// Plans `plan` cold with `planner` (default: `Planner()`) and holds it. `horizon`: the
+    /// receding window of every replan, s (None: the rest of the plan); `time_limit`: wall
+    /// time per replan, s (a replan past it raises `TimeLimitExceeded` and the plan in force
+    /// stays); `max_iterations`: Ipopt iterations per replan; `check`: re-check every replan
+    /// independently.
+    #[new]
+    #[pyo3(signature = (plan, planner=None, *, horizon=None, time_limit=None, max_iterations=None, check=true))]
+    fn py_new(
+        py: Python<'_>,
+        plan: &Plan,
+        planner: Option<&Planner>,
+        horizon: Option<f64>,
+        time_limit: Option<f64>,
+        max_iterations: Option<usize>,
+        check: bool,
+    ) -> PyResult<Self> {
+        let (solver, p) = match planner {
+            Some(pl) => (pl.inner.clone(), pl.plan_for(plan)),
+            None => (planner::Planner::default(), plan.inner.clone()),
+        };
+        let limit = seconds("time_limit", time_limit)?;
+        if max_iterations == Some(0) {
+            return Err(errors::bad_argument("max_iterations", "must be at least 1"));
+        }
+        let owned = (*p).clone();
+        let made = py.detach(move || {
+            let mut r = planner::Replanner::new(solver, owned)?;
+            r.set_horizon(horizon)?;
+            r.set_max_iterations(max_iterations)?;
+            r.set_time_limit(limit);
+            r.set_check(check);
+            Ok::<_, planner::PlanError>(r)
+        });
+        let inner = made.map_err(|e| match e {
+            planner::PlanError::InvalidReplan(m) => errors::bad_argument("horizon", m),
+            e => errors::plan_error(py, &plan.name, &e, false),
+        })?;
+        let first = Trajectory::new(inner.trajectory().clone(), p.clone(), plan.name.clone());
+        Ok(Self {
+            inner,
+            plan: p,
+            plan_name: plan.name.clone(),
+            current: Py::new(py, first)?,
+        })
+    }
+
+    /// The trajectory in force.
+    #[getter]
+    fn trajectory(&self, py: Python<'_>) -> Py<Trajectory> {
+        self.current.clone_ref(py)
+    }
+
+    /// The plan.
+    #[getter]
+    fn plan(&self) -> Plan {
+        Plan {
+            inner: self.plan.clone(),
+            name: self.plan_name.clone(),
+        }
+    }
+
+    /// The node of the plan's grid the trajectory in force starts at or after.
+    #[getter]
+    fn first_node(&self) -> usize {
+        self.inner.first_node()
+    }
+
+    /// Replans at any instant `t` in `[t₀, T)` from the measured CoM `com`, CoM velocity
+    /// `com_velocity` (3 numbers each) and `omega` (default: the trajectory in force's `ω`
+    /// at `t`), without the GIL. The new trajectory starts at `t` with the measured state;
+    /// it is returned and takes over (`trajectory`). On failure the plan in force stays.
+    #[pyo3(signature = (t, com, com_velocity, omega=None))]
+    fn replan_at(
+        &mut self,
+        py: Python<'_>,
+        t: f64,
+        com: &Bound<'_, PyAny>,
+        com_velocity: &Bound<'_, PyAny>,
+        omega: Option<f64>,
+    ) -> PyResult<Py<Trajectory>> {
+        let com = convert::vector3(com, "com")?;
+        let vel = convert::vector3(com_velocity, "com_velocity")?;
+        let inner = &mut self.inner;
+        let replanned = py.detach(|| inner.replan_at(t, com, vel, omega));
+        self.took_over(py, replanned)
+    }
+
+    /// Replans at grid node `k` from the measured DCM `dcm` and `omega`, without the GIL;
+    /// the CoM starts where the plan in force has it at node `k`.
+    fn replan(
+        &mut self,
+        py: Python<'_>,
+        k: usize,
+        dcm: &Bound<'_, PyAny>,
+        omega: f64,
+    ) -> PyResult<Py<Trajectory>> {
+        let dcm = convert::vector3(dcm, "dcm")?;
+        let inner = &mut self.inner;
+        let replanned = py.detach(|| inner.replan(k, dcm, omega));
+        self.took_over(py, replanned)
+    }
+
+    /// The state the plan in force asks for at `t` (a float or a 1-D array, as
+    /// `Trajectory.sample`): beyond a window's end, the latest plan that reaches the end.
+    fn sample<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let first = self.inner.trajectory().nodes[0].clone();
+        trajectory::sample(py, t, |t, n| self.inner.sample_into(t, n), &first)
+    }
+
+    /// The receding window, s, or None (the rest of the plan).
+    #[getter]
+    fn get_horizon(&self) -> Option<f64> {
+        self.inner.horizon()
+    }
+
+    #[setter]
+    fn set_horizon(&mut self, horizon: Option<f64>) -> PyResult<()> {
+        self.inner
+            .set_horizon(horizon)
+            .map_err(|e| errors::bad_argument("horizon", e.to_string()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Replanner({:?}, horizon={:?}, in force: {})",
+            self.plan_name,
+            self.inner.horizon(),
+            self.current.get().__repr__()
+        )
+    }
+}

@@ -1,0 +1,330 @@
+//! `Trajectory`: a planned trajectory as read-only numpy arrays, its dense output, summary
+//! and CSV.
+
+use crate::{convert, errors, pickle};
+use dcm_plan::{files, output};
+use planner::TrajectoryNode;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple, PyType};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A planned trajectory: the nodes `k = 0..N` as read-only arrays named as the CSV's columns
+/// (grouped), its dense output (`sample`), summary and CSV.
+#[pyclass(module = "dcm_planner", name = "Trajectory", frozen)]
+pub struct Trajectory {
+    pub(crate) inner: planner::Trajectory,
+    pub(crate) plan: Arc<planner::plan::Plan>,
+    pub(crate) plan_name: String,
+    arrays: PyOnceLock<Arrays>,
+}
+
+/// The node arrays, made on first use.
+struct Arrays {
+    t: Py<PyAny>,
+    dcm: Py<PyAny>,
+    dcm_ref: Py<PyAny>,
+    vrp: Py<PyAny>,
+    ecmp: Py<PyAny>,
+    com: Py<PyAny>,
+    com_velocity: Py<PyAny>,
+    omega: Py<PyAny>,
+    omega_dot: Py<PyAny>,
+}
+
+/// The states' numbers, grouped as the CSV's columns.
+#[derive(Default)]
+struct Columns {
+    t: Vec<f64>,
+    dcm: Vec<[f64; 3]>,
+    dcm_ref: Vec<[f64; 3]>,
+    vrp: Vec<[f64; 3]>,
+    ecmp: Vec<[f64; 3]>,
+    com: Vec<[f64; 3]>,
+    com_velocity: Vec<[f64; 3]>,
+    omega: Vec<f64>,
+    omega_dot: Vec<f64>,
+    contacts: Vec<String>,
+}
+
+impl Columns {
+    fn with_capacity(n: usize) -> Self {
+        let v3 = || Vec::with_capacity(n);
+        Self {
+            t: Vec::with_capacity(n),
+            dcm: v3(),
+            dcm_ref: v3(),
+            vrp: v3(),
+            ecmp: v3(),
+            com: v3(),
+            com_velocity: v3(),
+            omega: Vec::with_capacity(n),
+            omega_dot: Vec::with_capacity(n),
+            contacts: Vec::with_capacity(n),
+        }
+    }
+
+    fn push(&mut self, n: &TrajectoryNode) {
+        self.t.push(n.t);
+        self.dcm.push(n.dcm);
+        self.dcm_ref.push(n.dcm_ref);
+        self.vrp.push(n.vrp);
+        self.ecmp.push(n.ecmp);
+        self.com.push(n.com);
+        self.com_velocity.push(n.com_velocity);
+        self.omega.push(n.omega);
+        self.omega_dot.push(n.omega_dot);
+        self.contacts.push(n.contacts.join("+"));
+    }
+
+    fn arrays(self, py: Python<'_>) -> PyResult<Arrays> {
+        Ok(Arrays {
+            t: convert::column(py, self.t)?.unbind(),
+            dcm: convert::rows3(py, self.dcm)?.unbind(),
+            dcm_ref: convert::rows3(py, self.dcm_ref)?.unbind(),
+            vrp: convert::rows3(py, self.vrp)?.unbind(),
+            ecmp: convert::rows3(py, self.ecmp)?.unbind(),
+            com: convert::rows3(py, self.com)?.unbind(),
+            com_velocity: convert::rows3(py, self.com_velocity)?.unbind(),
+            omega: convert::column(py, self.omega)?.unbind(),
+            omega_dot: convert::column(py, self.omega_dot)?.unbind(),
+        })
+    }
+}
+
+/// One state as a dict: floats and `(3,)` arrays.
+fn state<'py>(py: Python<'py>, n: &TrajectoryNode) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let v3 = |v: [f64; 3]| numpy::PyArray1::from_vec(py, v.to_vec());
+    d.set_item("t", n.t)?;
+    d.set_item("dcm", v3(n.dcm))?;
+    d.set_item("dcm_ref", v3(n.dcm_ref))?;
+    d.set_item("omega", n.omega)?;
+    d.set_item("omega_dot", n.omega_dot)?;
+    d.set_item("vrp", v3(n.vrp))?;
+    d.set_item("ecmp", v3(n.ecmp))?;
+    d.set_item("com", v3(n.com))?;
+    d.set_item("com_velocity", v3(n.com_velocity))?;
+    d.set_item("contacts", n.contacts.join("+"))?;
+    Ok(d)
+}
+
+/// Many states as a dict of `(M,)` and `(M, 3)` arrays and a list of contacts.
+fn states<'py>(py: Python<'py>, c: Columns) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let contacts = PyList::new(py, &c.contacts)?;
+    let a = c.arrays(py)?;
+    for (name, value) in [
+        ("t", a.t),
+        ("dcm", a.dcm),
+        ("dcm_ref", a.dcm_ref),
+        ("omega", a.omega),
+        ("omega_dot", a.omega_dot),
+        ("vrp", a.vrp),
+        ("ecmp", a.ecmp),
+        ("com", a.com),
+        ("com_velocity", a.com_velocity),
+    ] {
+        d.set_item(name, value)?;
+    }
+    d.set_item("contacts", contacts)?;
+    Ok(d)
+}
+
+/// Samples `at` times of `sample_into` (without the GIL: a million times take a while).
+pub(crate) fn sample<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+    sample_into: impl Fn(f64, &mut TrajectoryNode) + Send + Sync,
+    first: &TrajectoryNode,
+) -> PyResult<Bound<'py, PyDict>> {
+    match convert::times(t)? {
+        convert::Times::One(t) => {
+            let mut node = first.clone();
+            sample_into(t, &mut node);
+            state(py, &node)
+        }
+        convert::Times::Many(ts) => {
+            let columns = py.detach(|| {
+                let mut c = Columns::with_capacity(ts.len());
+                let mut node = first.clone();
+                for t in ts {
+                    sample_into(t, &mut node);
+                    c.push(&node);
+                }
+                c
+            });
+            states(py, columns)
+        }
+    }
+}
+
+impl Trajectory {
+    pub(crate) fn new(
+        inner: planner::Trajectory,
+        plan: Arc<planner::plan::Plan>,
+        plan_name: String,
+    ) -> Self {
+        Self {
+            inner,
+            plan,
+            plan_name,
+            arrays: PyOnceLock::new(),
+        }
+    }
+
+    fn arrays(&self, py: Python<'_>) -> PyResult<&Arrays> {
+        self.arrays.get_or_try_init(py, || {
+            let mut c = Columns::with_capacity(self.inner.nodes.len());
+            for n in &self.inner.nodes {
+                c.push(n);
+            }
+            c.arrays(py)
+        })
+    }
+
+    fn integrator(&self) -> &'static str {
+        crate::integrator_name(self.inner.integrator)
+    }
+}
+
+#[pymethods]
+impl Trajectory {
+    /// Node times `t_k`, s, `(N+1,)`.
+    #[getter]
+    fn t(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.t.clone_ref(py))
+    }
+    /// DCM `ξ`, m, `(N+1, 3)`.
+    #[getter]
+    fn dcm(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.dcm.clone_ref(py))
+    }
+    /// DCM reference `ξ*`, m, `(N+1, 3)`.
+    #[getter]
+    fn dcm_ref(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.dcm_ref.clone_ref(py))
+    }
+    /// VRP `r` (held over each interval; the last node repeats the last interval's), m,
+    /// `(N+1, 3)`.
+    #[getter]
+    fn vrp(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.vrp.clone_ref(py))
+    }
+    /// eCMP `e`, m, `(N+1, 3)`.
+    #[getter]
+    fn ecmp(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.ecmp.clone_ref(py))
+    }
+    /// CoM, m, `(N+1, 3)`.
+    #[getter]
+    fn com(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.com.clone_ref(py))
+    }
+    /// CoM velocity, m/s, `(N+1, 3)`.
+    #[getter]
+    fn com_velocity(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.com_velocity.clone_ref(py))
+    }
+    /// Pendulum frequency `ω`, 1/s, `(N+1,)`.
+    #[getter]
+    fn omega(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.omega.clone_ref(py))
+    }
+    /// `ω̇ = u`, 1/s², `(N+1,)`.
+    #[getter]
+    fn omega_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        Ok(self.arrays(py)?.omega_dot.clone_ref(py))
+    }
+    /// The contacts on the ground at each node, as the CSV writes them (`left+right`).
+    #[getter]
+    fn contacts(&self) -> Vec<String> {
+        self.inner
+            .nodes
+            .iter()
+            .map(|n| n.contacts.join("+"))
+            .collect()
+    }
+    /// The plan this trajectory was planned for.
+    #[getter]
+    fn plan(&self) -> crate::plan::Plan {
+        crate::plan::Plan {
+            inner: self.plan.clone(),
+            name: self.plan_name.clone(),
+        }
+    }
+    /// The command's summary (`dcm-plan plan --summary`): status, objective, iterations,
+    /// times, plausibility figures, …
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        convert::json(
+            py,
+            &output::summary_value(&self.inner, &self.plan_name, self.integrator()),
+        )
+    }
+
+    /// The state at `t` (a float: a dict of floats and `(3,)` arrays) or at every time of a
+    /// 1-D array (a dict of `(M,)` and `(M, 3)` arrays): the trajectory's own model between
+    /// nodes with the inputs held; before `t₀` and after `T` the first and last nodes.
+    fn sample<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        sample(
+            py,
+            t,
+            |t, n| self.inner.sample_into(t, n),
+            &self.inner.nodes[0],
+        )
+    }
+
+    /// Writes the command's CSV (a row per node) to `path`, replacing the file whole: a
+    /// failure leaves what was there.
+    fn to_csv(&self, path: PathBuf) -> PyResult<()> {
+        let bytes = output::csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
+        write_file(&path, bytes)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.nodes.len()
+    }
+
+    pub(crate) fn __repr__(&self) -> String {
+        let r = &self.inner.report;
+        let (first, last) = (
+            &self.inner.nodes[0],
+            &self.inner.nodes[self.inner.nodes.len() - 1],
+        );
+        format!(
+            "Trajectory({} nodes over [{}, {}] s, {}, objective {:.6e}, {} iterations)",
+            self.inner.nodes.len(),
+            first.t,
+            last.t,
+            r.status,
+            r.objective,
+            r.iterations
+        )
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let me = slf.get();
+        let bytes = pickle::dump(&me.plan, &me.plan_name, &me.inner)?;
+        let args = PyTuple::new(slf.py(), [PyBytes::new(slf.py(), &bytes)])?;
+        Ok((slf.get_type().getattr("_from_state")?, args))
+    }
+
+    #[classmethod]
+    fn _from_state(_cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
+        let (plan, name, inner) = pickle::load(state)?;
+        Ok(Self::new(inner, Arc::new(plan), name))
+    }
+}
+
+/// Writes `bytes` to `path` as the command writes its outputs (spec §6): the folder must
+/// exist, a regular file is replaced atomically.
+pub(crate) fn write_file(path: &std::path::Path, bytes: Vec<u8>) -> PyResult<()> {
+    let output = files::Output::check("output", path).map_err(errors::output_error)?;
+    let mut commit = files::Commit::default();
+    commit.stage(&output, bytes).map_err(errors::output_error)?;
+    commit.commit().map_err(errors::output_error)
+}
