@@ -8,7 +8,7 @@ use crate::{convert, errors, pickle};
 use dcm_plan::output;
 use planner::PlannerSettings;
 use planner::simulation::{Push, SimulationRow, SimulationSettings};
-use pyo3::exceptions::{PyKeyError, PyNotImplementedError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyKeyError, PyNotImplementedError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyTuple, PyType};
@@ -212,6 +212,13 @@ impl Simulation {
                 "the simulation has no column {name:?}"
             ))),
         }
+    }
+
+    /// A single column as an attribute too (`sim.com_x`; `getattr(sim, "lambda")`).
+    fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        self.__getitem__(py, name).map_err(|_| {
+            PyAttributeError::new_err(format!("'Simulation' object has no attribute {name:?}"))
+        })
     }
 
     /// Writes the command's simulation CSV to `path`, replacing the file whole.

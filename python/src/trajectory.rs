@@ -4,6 +4,7 @@
 use crate::{convert, errors, pickle};
 use dcm_plan::{files, output};
 use planner::TrajectoryNode;
+use pyo3::exceptions::{PyAttributeError, PyKeyError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple, PyType};
@@ -274,6 +275,60 @@ impl Trajectory {
             |t, n| self.inner.sample_into(t, n),
             &self.inner.nodes[0],
         )
+    }
+
+    /// One column by its CSV name (`"dcm_x"`, `"com_vel_z"`, `"omega"`, `"contacts"`, …) or
+    /// a group (`"dcm"`).
+    fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        if name == "contacts" {
+            return Ok(self.contacts().into_pyobject(py)?.into_any().unbind());
+        }
+        let a = self.arrays(py)?;
+        let groups = [
+            ("t", &a.t),
+            ("dcm", &a.dcm),
+            ("dcm_ref", &a.dcm_ref),
+            ("vrp", &a.vrp),
+            ("ecmp", &a.ecmp),
+            ("com", &a.com),
+            ("com_velocity", &a.com_velocity),
+            ("com_vel", &a.com_velocity),
+            ("omega", &a.omega),
+            ("omega_dot", &a.omega_dot),
+        ];
+        if let Some((_, array)) = groups.iter().find(|(n, _)| *n == name && *n != "com_vel") {
+            return Ok(array.clone_ref(py));
+        }
+        let column = [("_x", 0usize), ("_y", 1), ("_z", 2)]
+            .into_iter()
+            .find_map(|(suffix, i)| {
+                let group = name.strip_suffix(suffix)?;
+                let (_, array) = groups.iter().find(|(n, _)| *n == group)?;
+                (array
+                    .bind(py)
+                    .getattr("ndim")
+                    .ok()?
+                    .extract::<usize>()
+                    .ok()?
+                    == 2)
+                    .then_some((*array, i))
+            });
+        match column {
+            Some((array, i)) => Ok(array
+                .bind(py)
+                .call_method1("__getitem__", ((py.Ellipsis(), i),))?
+                .unbind()),
+            None => Err(PyKeyError::new_err(format!(
+                "the trajectory has no column {name:?}"
+            ))),
+        }
+    }
+
+    /// A single column as an attribute too (`trajectory.dcm_x`).
+    fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        self.__getitem__(py, name).map_err(|_| {
+            PyAttributeError::new_err(format!("'Trajectory' object has no attribute {name:?}"))
+        })
     }
 
     /// Writes the command's CSV (a row per node) to `path`, replacing the file whole: a

@@ -79,7 +79,9 @@ def test_the_stubs_name_every_public_class_method_and_property_and_nothing_else(
     for name, names in classes.items():
         declared = {n for n in names if not n.startswith("_") or n == "__init__"}
         assert declared == public(getattr(_native, name)), name
-        for dunder in {n for n in names if n.startswith("__") and n != "__init__"}:
+        # `__getattr__` is a slot of the type (tp_getattro), not an attribute: its stub is
+        # checked by the column tests (`trajectory.dcm_x`).
+        for dunder in {n for n in names if n.startswith("__") and n not in ("__init__", "__getattr__")}:
             assert hasattr(getattr(_native, name), dunder), (name, dunder)
     runtime_functions = {n for n, v in vars(_native).items() if callable(v) and not inspect.isclass(v) and not n.startswith("_")}
     assert functions == runtime_functions

@@ -58,6 +58,10 @@ def test_grouped_columns_and_single_ones_agree():
     assert sim.replan.dtype == bool and sim.replan.sum() == sim.summary["replans"]
     with pytest.raises(KeyError):
         sim["torque"]
+    np.testing.assert_array_equal(sim.com_x, sim.com[:, 0])
+    np.testing.assert_array_equal(getattr(sim, "lambda"), sim.lambda_)
+    with pytest.raises(AttributeError):
+        sim.torque
 
 
 def test_a_fall_is_reported_not_raised(tmp_path):

@@ -113,6 +113,20 @@ def test_arrays_are_read_only_float64_of_the_spec_shapes():
     assert t.dcm is t.dcm  # made once
 
 
+def test_every_csv_column_is_there_by_its_name():
+    path = ROOT / "examples" / "plans" / "paper_stairs.yaml"
+    t = dp.plan(dp.Plan.load(path))
+    header = "t,dcm_x,dcm_y,dcm_z,dcm_ref_x,dcm_ref_y,dcm_ref_z,omega,omega_dot,vrp_x,vrp_y,vrp_z,ecmp_x,ecmp_y,ecmp_z,com_x,com_y,com_z,com_vel_x,com_vel_y,com_vel_z,contacts"
+    for name in header.split(","):
+        assert getattr(t, name) is not None and t[name] is not None, name
+    np.testing.assert_array_equal(t.com_vel_y, t.com_velocity[:, 1])
+    np.testing.assert_array_equal(t["dcm_ref_z"], t.dcm_ref[:, 2])
+    with pytest.raises(KeyError):
+        t["t_x"]
+    with pytest.raises(AttributeError):
+        t.colour
+
+
 def test_sample_gives_the_nodes_at_nodes_and_the_same_numbers_one_by_one_or_at_once():
     t = dp.plan(dp.Plan.load(ROOT / "examples" / "plans" / "paper_stairs.yaml"))
     at_nodes = t.sample(t.t)
