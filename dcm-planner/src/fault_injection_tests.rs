@@ -1,4 +1,4 @@
-//! Tests that make the native solver's factorizations fail on purpose. The switch for it
+//! Tests that make the native solver's factorizations fail on purpose, or count them. The switch for it
 //! exists only in the crate's own test build (a user's build has no way to break real
 //! solves), so these tests live in the crate.
 
@@ -61,4 +61,29 @@ fn a_failing_native_solver_falls_back_to_mumps_and_says_so() {
     };
     let direct = Planner::new(mumps).plan(&plan).unwrap();
     assert_eq!(t.nodes, direct.nodes);
+}
+
+#[test]
+fn a_warm_replans_first_matrix_is_factorized_at_the_first_attempt() {
+    use crate::linear_solver::ATTEMPTS_MADE;
+    use nalgebra::Vector3;
+    let mut r = crate::Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
+    r.set_check(false);
+    let mut failed = Vec::new();
+    for k in [5, 12, 20, 31] {
+        let at = r.trajectory().nodes[k - r.first_node()].clone();
+        let dcm = Vector3::from(at.dcm) + Vector3::new(1e-3, -5e-4, 0.0);
+        ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+        r.replan(k, dcm, at.omega).expect("replans");
+        let attempts = ATTEMPTS_MADE.with(|a| a.take());
+        assert!(attempts.len() >= 2, "{attempts:?}");
+        if attempts[0] != 1 {
+            failed.push((k, attempts));
+        }
+    }
+    // The first matrix of a replan is ordered afresh; a row the pairing left without a
+    // partner used to fail its first factorization in every replan (a wasted attempt and a
+    // second ordering). Later matrices may still be redone for growth in L, as Ipopt's
+    // pivot tolerance asks.
+    assert!(failed.is_empty(), "(node, attempts per matrix): {failed:?}");
 }

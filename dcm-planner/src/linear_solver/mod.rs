@@ -184,6 +184,35 @@ impl FactorStorage for FixedStorage<'_> {
     }
 }
 
+#[cfg(test)]
+thread_local! {
+    /// The numeric factorizations tried for each matrix factorized on this thread, in
+    /// order: a test's count of failed attempts.
+    pub(crate) static ATTEMPTS_MADE: std::cell::RefCell<Vec<usize>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Pairs the rows `forced` asks partners for and orders them afresh, keeping `delayed`. A
+/// row that needed a partner and found none free (its neighbours all matched first) would
+/// be a zero 1×1 pivot unless the fill of earlier pivots reached it, which the order does
+/// not promise: it is delayed from the start, into the dense block that picks its pivots by
+/// value, rather than found out by a failed factorization. (On the paper's stairs every
+/// replan's first factorization failed so, on one such row: a wasted attempt and a second
+/// ordering per replan.) Past [`MAX_DELAYED`] such rows they take their chances instead,
+/// as a large dense block would cost more than a retry.
+fn pair_and_order(matrix: &SymmetricMatrix, forced: Vec<bool>, mut delayed: Vec<bool>) -> Ordering {
+    let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
+    let lonely: Vec<usize> = (0..matrix.n())
+        .filter(|&i| forced[i] && partner[i].is_none() && !delayed[i])
+        .collect();
+    if lonely.len() <= MAX_DELAYED {
+        for i in lonely {
+            delayed[i] = true;
+        }
+    }
+    ordering::order(matrix, &partner, forced, delayed)
+}
+
 /// [`factorize`] into `storage`: a factor that would not fit is not computed
 /// ([`FactorError::TooSmall`], with the sizes it needs). Returns the rows whose column of `L`
 /// grew past `1/pivot_tolerance` in the factor written.
@@ -193,6 +222,8 @@ pub fn factorize_within(
     pivot_tolerance: f64,
     storage: &mut impl FactorStorage,
 ) -> Result<Vec<usize>, FactorError> {
+    #[cfg(test)]
+    ATTEMPTS_MADE.with(|a| a.borrow_mut().push(0));
     let n = matrix.n();
     let scales = matrix.row_scales();
     let small: Vec<usize> = (0..n)
@@ -221,19 +252,20 @@ pub fn factorize_within(
         for &i in &wanting {
             forced[i] = true;
         }
-        let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
         let delayed = if too_many_delays {
             vec![false; n]
         } else {
             ordering.delayed.clone()
         };
-        *ordering = ordering::order(matrix, &partner, forced, delayed);
+        *ordering = pair_and_order(matrix, forced, delayed);
     }
     // A usable factor with growth, by its ordering: factorized again into `storage` if no
     // later attempt does better (the arrays are shared by the attempts; the factorization is
     // deterministic).
     let mut kept: Option<Ordering> = None;
     for _ in 0..ATTEMPTS {
+        #[cfg(test)]
+        ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
         let analysis = factor::Analysis::new(matrix, ordering);
         let (ints, reals) = analysis.factor_len();
         let Some((int_room, real_room)) = storage.room(ints, reals) else {
@@ -269,9 +301,7 @@ pub fn factorize_within(
             for &i in &unpaired {
                 forced[i] = true;
             }
-            let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
-            *ordering =
-                ordering::order(matrix, &partner, forced, ordering.delayed.clone()).delay(&paired);
+            *ordering = pair_and_order(matrix, forced, ordering.delayed.clone()).delay(&paired);
         }
     }
     // Out of attempts: the factor with growth if there was one, else every row in the
