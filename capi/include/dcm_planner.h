@@ -215,6 +215,17 @@ int dcm_replanner_replan_at(struct DcmReplanner *r,
                             const double *com_velocity);
 
 /*
+ Sets the receding window of every replan from now on (SPEC §11): `horizon_s` seconds (a
+ replan ends at the first grid node at or after `t + horizon_s`, with the terminal cost
+ when that is before the plan's end), or 0 for none (the whole rest of the plan, the
+ default). `DCM_INVALID` for a negative or non-finite horizon; the setting is unchanged.
+
+ # Safety
+ `r` is NULL or a live replanner, used by this thread alone.
+ */
+int dcm_replanner_set_horizon(struct DcmReplanner *r, double horizon_s);
+
+/*
  The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
  never freed by the caller. NULL for NULL.
 

@@ -461,6 +461,32 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
     })
 }
 
+/// Sets the receding window of every replan from now on (SPEC §11): `horizon_s` seconds (a
+/// replan ends at the first grid node at or after `t + horizon_s`, with the terminal cost
+/// when that is before the plan's end), or 0 for none (the whole rest of the plan, the
+/// default). `DCM_INVALID` for a negative or non-finite horizon; the setting is unchanged.
+///
+/// # Safety
+/// `r` is NULL or a live replanner, used by this thread alone.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_set_horizon(r: *mut DcmReplanner, horizon_s: f64) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract: a live replanner, used by this thread alone.
+        let r = unsafe { r.as_mut() }.ok_or_else(|| invalid("`r` is NULL"))?;
+        let horizon = match horizon_s {
+            0.0 => None,
+            h if h.is_finite() && h > 0.0 => Some(h),
+            h => {
+                return Err(invalid(format!(
+                    "horizon_s must be 0 (none) or a finite time > 0 s, got {h}"
+                )));
+            }
+        };
+        r.replanner.set_horizon(horizon)?;
+        Ok(())
+    })
+}
+
 /// The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
 /// never freed by the caller. NULL for NULL.
 ///

@@ -239,6 +239,63 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
 }
 
 #[test]
+fn a_replanners_window_ends_its_replans() {
+    let plan = load("long_walk.yaml");
+    let mut r = null_mut();
+    // SAFETY: live plan, valid out-pointer; the replanner is used by this thread only.
+    unsafe {
+        assert_eq!(
+            dcm_replanner_new(plan, null(), &mut r),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        dcm_plan_free(plan);
+        let whole = dcm_trajectory_len(dcm_replanner_trajectory(r));
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(dcm_replanner_set_horizon(r, bad), DCM_INVALID, "{bad}");
+        }
+        assert_eq!(dcm_replanner_set_horizon(null_mut(), 1.0), DCM_INVALID);
+        assert_eq!(dcm_replanner_set_horizon(r, 1.0), DCM_OK);
+        let mut s = DcmState::default();
+        assert_eq!(
+            dcm_trajectory_sample(dcm_replanner_trajectory(r), 2.0, &mut s),
+            DCM_OK
+        );
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let now = dcm_replanner_trajectory(r);
+        let mut last = DcmState::default();
+        assert_eq!(
+            dcm_trajectory_node(now, dcm_trajectory_len(now) - 1, &mut last),
+            DCM_OK
+        );
+        assert!(
+            (last.t - 3.0).abs() < 1e-9,
+            "the window ends at {} s",
+            last.t
+        );
+        // Back to the whole rest of the plan.
+        assert_eq!(dcm_replanner_set_horizon(r, 0.0), DCM_OK);
+        assert_eq!(dcm_trajectory_sample(now, 2.5, &mut s), DCM_OK);
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.5, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let rest = dcm_trajectory_len(dcm_replanner_trajectory(r));
+        // Every node from 2.5 s on (the grid's node 50 at δt = 0.05 s) to the plan's end.
+        assert_eq!(rest, whole - 50, "{rest} of {whole}");
+        dcm_replanner_free(r);
+    }
+}
+
+#[test]
 fn two_threads_solve_at_once_with_the_same_results() {
     let plan = load("long_walk.yaml") as usize;
     let solve_here = move || {
