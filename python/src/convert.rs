@@ -226,3 +226,39 @@ pub fn times(obj: &Bound<'_, PyAny>) -> PyResult<Times> {
         ))),
     }
 }
+
+/// The column `name` of a table of `groups` (name, array): a group by its name, or one
+/// column of an `(n, 3)` group by the CSV's name for it (`dcm_x`; `com_vel_*` for
+/// `com_velocity`); a `KeyError` naming `what` else.
+pub fn csv_column(
+    py: Python<'_>,
+    name: &str,
+    groups: &[(&str, &Py<PyAny>)],
+    what: &str,
+) -> PyResult<Py<PyAny>> {
+    if let Some((_, array)) = groups.iter().find(|(n, _)| *n == name) {
+        return Ok(array.clone_ref(py));
+    }
+    let column = [("_x", 0usize), ("_y", 1), ("_z", 2)]
+        .into_iter()
+        .find_map(|(suffix, i)| {
+            let group = name.strip_suffix(suffix)?;
+            let group = if group == "com_vel" {
+                "com_velocity"
+            } else {
+                group
+            };
+            let (_, array) = groups.iter().find(|(n, _)| *n == group)?;
+            let ndim: usize = array.bind(py).getattr("ndim").ok()?.extract().ok()?;
+            (ndim == 2).then_some((*array, i))
+        });
+    match column {
+        Some((array, i)) => Ok(array
+            .bind(py)
+            .call_method1("__getitem__", ((py.Ellipsis(), i),))?
+            .unbind()),
+        None => Err(pyo3::exceptions::PyKeyError::new_err(format!(
+            "the {what} has no column {name:?}"
+        ))),
+    }
+}

@@ -8,7 +8,7 @@ use crate::{convert, errors, pickle};
 use dcm_plan::output;
 use planner::PlannerSettings;
 use planner::simulation::{Push, SimulationRow, SimulationSettings};
-use pyo3::exceptions::{PyAttributeError, PyKeyError, PyNotImplementedError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyTuple, PyType};
@@ -185,33 +185,9 @@ impl Simulation {
         if name == "contacts" {
             return Ok(self.contacts().into_pyobject(py)?.into_any().unbind());
         }
-        if let Some((_, a)) = self.arrays(py)?.iter().find(|(n, _)| *n == name) {
-            return Ok(a.clone_ref(py));
-        }
-        let axis = [("_x", 0usize), ("_y", 1), ("_z", 2)]
-            .into_iter()
-            .find_map(|(s, i)| {
-                let group = name.strip_suffix(s)?;
-                let group = if group == "com_vel" {
-                    "com_velocity"
-                } else {
-                    group
-                };
-                VECTORS
-                    .iter()
-                    .any(|(n, _)| *n == group)
-                    .then_some((group, i))
-            });
-        match axis {
-            Some((group, i)) => {
-                let a = self.array(py, group)?.into_bound(py);
-                let col = a.call_method1("__getitem__", ((py.Ellipsis(), i),))?;
-                Ok(col.unbind())
-            }
-            None => Err(PyKeyError::new_err(format!(
-                "the simulation has no column {name:?}"
-            ))),
-        }
+        let arrays = self.arrays(py)?;
+        let groups: Vec<(&str, &Py<PyAny>)> = arrays.iter().map(|(n, a)| (*n, a)).collect();
+        convert::csv_column(py, name, &groups, "simulation")
     }
 
     /// A single column as an attribute too (`sim.com_x`; `getattr(sim, "lambda")`).

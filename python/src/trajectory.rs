@@ -4,7 +4,7 @@
 use crate::{convert, errors, pickle};
 use dcm_plan::{files, output};
 use planner::TrajectoryNode;
-use pyo3::exceptions::{PyAttributeError, PyKeyError};
+use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple, PyType};
@@ -292,36 +292,10 @@ impl Trajectory {
             ("ecmp", &a.ecmp),
             ("com", &a.com),
             ("com_velocity", &a.com_velocity),
-            ("com_vel", &a.com_velocity),
             ("omega", &a.omega),
             ("omega_dot", &a.omega_dot),
         ];
-        if let Some((_, array)) = groups.iter().find(|(n, _)| *n == name && *n != "com_vel") {
-            return Ok(array.clone_ref(py));
-        }
-        let column = [("_x", 0usize), ("_y", 1), ("_z", 2)]
-            .into_iter()
-            .find_map(|(suffix, i)| {
-                let group = name.strip_suffix(suffix)?;
-                let (_, array) = groups.iter().find(|(n, _)| *n == group)?;
-                (array
-                    .bind(py)
-                    .getattr("ndim")
-                    .ok()?
-                    .extract::<usize>()
-                    .ok()?
-                    == 2)
-                    .then_some((*array, i))
-            });
-        match column {
-            Some((array, i)) => Ok(array
-                .bind(py)
-                .call_method1("__getitem__", ((py.Ellipsis(), i),))?
-                .unbind()),
-            None => Err(PyKeyError::new_err(format!(
-                "the trajectory has no column {name:?}"
-            ))),
-        }
+        convert::csv_column(py, name, &groups, "trajectory")
     }
 
     /// A single column as an attribute too (`trajectory.dcm_x`).

@@ -35,7 +35,8 @@ pub enum RowLayout {
     Intervals(Vec<usize>),
 }
 
-/// A block of constraint rows `lower ≤ g(x) ≤ upper`.
+/// A block of constraint rows `lower ≤ g(x) ≤ upper`. `Send + Sync`, so that a replanner
+/// holding its NLP can be shared between threads (the Python package's objects are).
 pub trait ConstraintSet: Send + Sync {
     /// A short name for diagnostics.
     fn name(&self) -> &'static str;
@@ -61,7 +62,7 @@ pub trait ConstraintSet: Send + Sync {
     fn hessian_values(&self, x: &[f64], lambda: &[f64], values: &mut [f64]);
 }
 
-/// A term of the objective.
+/// A term of the objective (`Send + Sync` as [`ConstraintSet`]).
 pub trait CostTerm: Send + Sync {
     /// A short name for diagnostics.
     fn name(&self) -> &'static str;
