@@ -136,7 +136,7 @@ impl Replanner {
 
     /// The wall-time limit of every replan from now on (`None`: no limit; the first plan is
     /// not bound by it). A replan past it fails with [`PlanError::TimeLimit`] at its first
-    /// evaluation after the limit (building the NLP and Ipopt's set-up before the first
+    /// derivative evaluation after the limit (building the NLP and Ipopt's set-up before the first
     /// evaluation cannot be cut short), and the plan in force stays.
     pub fn set_time_limit(&mut self, limit: Option<Duration>) {
         self.time_limit = limit;

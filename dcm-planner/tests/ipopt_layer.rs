@@ -542,6 +542,49 @@ fn options_that_would_break_thread_safety_are_refused() {
 }
 
 #[test]
+fn a_deadline_passing_mid_solve_stops_it_in_the_iteration_under_way() {
+    // Past the deadline the derivatives fail and Ipopt gives up at once. (When the values
+    // failed too, every trial point of the line search failed and Ipopt cut the step back,
+    // 34 to 42 times here, before it gave up.) The deadline passes while a Hessian of the
+    // paper's plan is evaluated (each takes 10 ms here): the line search comes next.
+    for solver in SOLVERS {
+        let wait = std::time::Duration::from_millis(10);
+        let nlp = dcm_planner::Planner::default()
+            .transcribe(&dcm_planner::scenarios::paper_stairs())
+            .unwrap()
+            .nlp;
+        let mut slow = Faulty::new(nlp, Fault::SlowHessian(wait));
+        let log = std::env::temp_dir().join(format!(
+            "dcm-planner-deadline-{solver:?}-{}.log",
+            std::process::id()
+        ));
+        let options = Options::builder()
+            .linear_solver(solver)
+            .log_file(log.clone(), 5)
+            .build()
+            .unwrap();
+        let result = Solver::new(&options)
+            .deadline(std::time::Instant::now() + wait * 5 / 2)
+            .solve(&mut slow);
+        let text = std::fs::read_to_string(&log).unwrap();
+        let _ = std::fs::remove_file(&log);
+        match result {
+            Err(SolveError::NotSolved { last, .. }) => {
+                assert!(last.timed_out, "{solver:?}");
+                assert!(last.history.iter().all(|h| !h.restoration), "{solver:?}");
+                assert_eq!(
+                    text.matches("Cutting back alpha due to evaluation error")
+                        .count(),
+                    0,
+                    "{solver:?}: the line search ran on past the deadline"
+                );
+            }
+            other => panic!("{solver:?}: expected a stopped solve, got {other:?}"),
+        }
+    }
+}
+
+#[test]
 fn a_deadline_already_passed_stops_the_solve_at_its_first_evaluation() {
     // Evaluations fail past the deadline; the structure queries must not (Ipopt 3.11 does
     // not check them and crashed reading unwritten index arrays).

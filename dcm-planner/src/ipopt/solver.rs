@@ -211,10 +211,11 @@ impl<'a> Solver<'a> {
         self
     }
 
-    /// Stops the solve at the first evaluation or iteration that ends after `deadline` (wall
-    /// time, checked
-    /// from Ipopt's intermediate callback); the solve then ends with
-    /// [`Status::UserRequestedStop`] and [`Solution::timed_out`] set.
+    /// Stops the solve at the first derivative evaluation (gradient, Jacobian or Hessian
+    /// values) or iteration that ends after `deadline` (wall time): within the iteration
+    /// under way. The solve then ends with [`Solution::timed_out`] set (Ipopt's status is
+    /// [`Status::UserRequestedStop`] at an iteration's end, else that of a failed
+    /// evaluation).
     pub fn deadline(mut self, deadline: Instant) -> Self {
         self.deadline = Some(deadline);
         self
@@ -660,11 +661,22 @@ struct CallbackState<'p, 'o, P> {
     timed_out: bool,
 }
 
+/// What a callback computes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Callback {
+    /// `f` or `g` at a point (also the line search's trial points).
+    Value,
+    /// `∇f`, the Jacobian's or the Hessian's values.
+    Derivative,
+    /// The intermediate callback.
+    Iteration,
+}
+
 /// Runs `body` on the state behind `user_data`, catching panics and timing it.
 /// Returns Ipopt's `Bool`: 1 on success, 0 on evaluation error, panic or earlier panic.
 fn guarded<P: NlpProblem>(
     user_data: sys::UserDataPtr,
-    is_evaluation: bool,
+    callback: Callback,
     body: impl FnOnce(&mut CallbackState<'_, '_, P>) -> Result<(), EvalError>,
 ) -> sys::Bool {
     // SAFETY: `user_data` is the `&mut CallbackState<P>` that `solve` passed to IpoptSolve;
@@ -675,10 +687,14 @@ fn guarded<P: NlpProblem>(
         return 0;
     }
     let started = Instant::now();
-    // Past the deadline every evaluation fails, so that Ipopt stops within the iteration
-    // under way instead of at its end (a deadline of a fraction of a millisecond is less
-    // than one iteration of a long window).
-    if is_evaluation && state.deadline.is_some_and(|d| started >= d) {
+    let is_evaluation = callback != Callback::Iteration;
+    // Past the deadline the derivatives fail, so that Ipopt stops within the iteration under
+    // way instead of at its end (a deadline of a fraction of a millisecond is less than one
+    // iteration of a long window): Ipopt gives up at once on a derivative it cannot have.
+    // Values still succeed: a value failed at a trial point only makes Ipopt cut the step
+    // back and try again, 34 times on a 40-node window (1.1 ms past a 1 ms deadline, the
+    // median replan 2.49 → 1.37 ms), before it gives up.
+    if callback == Callback::Derivative && state.deadline.is_some_and(|d| started >= d) {
         state.timed_out = true;
         return 0;
     }
@@ -740,7 +756,7 @@ extern "C" fn eval_f<P: NlpProblem>(
     obj_value: *mut f64,
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
-    guarded::<P>(user_data, true, |s| {
+    guarded::<P>(user_data, Callback::Value, |s| {
         // SAFETY: Ipopt passes x of length n and a valid pointer for the objective.
         let x = unsafe { slice(x, s.n) };
         let value = s.problem.objective(x)?;
@@ -757,7 +773,7 @@ extern "C" fn eval_grad_f<P: NlpProblem>(
     grad_f: *mut f64,
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
-    guarded::<P>(user_data, true, |s| {
+    guarded::<P>(user_data, Callback::Derivative, |s| {
         // SAFETY: Ipopt passes x and grad_f of length n, distinct arrays.
         let (x, grad) = unsafe { (slice(x, s.n), zeroed_mut(grad_f, s.n)) };
         s.gradient_x.copy_from_slice(x);
@@ -773,7 +789,7 @@ extern "C" fn eval_g<P: NlpProblem>(
     g: *mut f64,
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
-    guarded::<P>(user_data, true, |s| {
+    guarded::<P>(user_data, Callback::Value, |s| {
         // SAFETY: Ipopt passes x of length n and g of length m, distinct arrays.
         let (x, g) = unsafe { (slice(x, s.n), zeroed_mut(g, s.m)) };
         s.problem.constraints(x, g)
@@ -796,7 +812,7 @@ extern "C" fn eval_jac_g<P: NlpProblem>(
         unsafe { give_structure::<P>(user_data, false, nele_jac, i_row, j_col) };
         return 1;
     }
-    guarded::<P>(user_data, true, |s| {
+    guarded::<P>(user_data, Callback::Derivative, |s| {
         // SAFETY: x has length n and values nele_jac, as declared at creation.
         let (x, v) = unsafe { (slice(x, s.n), zeroed_mut(values, s.jac.len())) };
         s.problem.jacobian_values(x, v)
@@ -822,7 +838,7 @@ extern "C" fn eval_h<P: NlpProblem>(
         unsafe { give_structure::<P>(user_data, true, nele_hess, i_row, j_col) };
         return 1;
     }
-    guarded::<P>(user_data, true, |s| {
+    guarded::<P>(user_data, Callback::Derivative, |s| {
         // SAFETY: x has length n, lambda m and values nele_hess, as declared at creation.
         let (x, l, v) = unsafe {
             (
@@ -885,7 +901,7 @@ extern "C" fn intermediate<P: NlpProblem>(
     user_data: sys::UserDataPtr,
 ) -> sys::Bool {
     let mut keep_going = true;
-    let ok = guarded::<P>(user_data, false, |s| {
+    let ok = guarded::<P>(user_data, Callback::Iteration, |s| {
         let stats = IterationStats {
             iteration: iter_count.max(0) as usize,
             restoration: alg_mod == 1,

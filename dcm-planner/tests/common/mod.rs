@@ -195,6 +195,8 @@ pub enum Fault {
     ObjectiveFails(&'static str),
     /// The Hessian structure names an entry above the diagonal.
     UpperTriangleHessian,
+    /// Every Hessian evaluation takes this long (a slow problem, for deadlines).
+    SlowHessian(std::time::Duration),
 }
 
 /// `inner` with one [`Fault`]; everything else is delegated.
@@ -265,6 +267,9 @@ impl<P: NlpProblem> NlpProblem for Faulty<P> {
         l: &[f64],
         v: &mut [f64],
     ) -> Result<(), EvalError> {
+        if let Fault::SlowHessian(wait) = self.fault {
+            std::thread::sleep(wait);
+        }
         self.inner.hessian_values(x, s, l, v)
     }
 }
