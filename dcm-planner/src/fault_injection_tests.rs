@@ -1,6 +1,6 @@
-//! Tests that make the native solver's factorizations fail on purpose, or count them. The switch for it
-//! exists only in the crate's own test build (a user's build has no way to break real
-//! solves), so these tests live in the crate.
+//! Tests that make the native solver's factorizations fail on purpose, or count them. The
+//! switches for it exist only in the crate's own test build (a user's build has no way to
+//! break real solves), so these tests live in the crate.
 
 use crate::ipopt::{LinearSolver, Options, SolveError, Solver};
 use crate::linear_solver::ma27::fail_next_factorizations;
