@@ -188,11 +188,12 @@ fn every_bad_argument_is_invalid_with_a_message_and_nothing_aborts() {
     }
 }
 
-#[test]
-fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
-    let plan = load("paper_stairs.yaml");
+/// A replanner of the bundled plan `file`, with default options (the plan is freed: the
+/// replanner holds its own copy).
+fn replanner(file: &str) -> *mut DcmReplanner {
+    let plan = load(file);
     let mut r = null_mut();
-    // SAFETY: live plan, valid out-pointer; the replanner is used by this thread only.
+    // SAFETY: a live plan, a valid out-pointer; the plan is freed once.
     unsafe {
         assert_eq!(
             dcm_replanner_new(plan, null(), &mut r),
@@ -200,7 +201,16 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
             "{}",
             last_error()
         );
-        dcm_plan_free(plan); // the replanner holds its own copy
+        dcm_plan_free(plan);
+    }
+    r
+}
+
+#[test]
+fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only.
+    unsafe {
         let first = dcm_replanner_trajectory(r);
         let mut s = DcmState::default();
         assert_eq!(dcm_trajectory_sample(first, 1.25, &mut s), DCM_OK);
@@ -240,17 +250,9 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
 
 #[test]
 fn a_replanners_window_ends_its_replans() {
-    let plan = load("long_walk.yaml");
-    let mut r = null_mut();
-    // SAFETY: live plan, valid out-pointer; the replanner is used by this thread only.
+    let r = replanner("long_walk.yaml");
+    // SAFETY: a live replanner, used by this thread only.
     unsafe {
-        assert_eq!(
-            dcm_replanner_new(plan, null(), &mut r),
-            DCM_OK,
-            "{}",
-            last_error()
-        );
-        dcm_plan_free(plan);
         let whole = dcm_trajectory_len(dcm_replanner_trajectory(r));
         for bad in [-1.0, f64::NAN, f64::INFINITY] {
             assert_eq!(dcm_replanner_set_horizon(r, bad), DCM_INVALID, "{bad}");

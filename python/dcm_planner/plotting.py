@@ -10,13 +10,16 @@ _FOOT_COLOURS = ["#3c78c8", "#c85a3c", "#3ca05a", "#9650b4", "#c8a028", "#28aab4
 
 def _footprints(ax: Any, plan: Any) -> None:
     """Every footprint, one colour per foot, numbered in the order the feet are set down."""
-    prints = sorted(plan.footprints(), key=lambda f: (f["activation"], f["foot"]))
-    feet = sorted({f["foot"] for f in prints}, key=lambda name: [p["foot"] for p in plan.footprints()].index(name))
+    footprints = plan.footprints()
+    feet = list(dict.fromkeys(f["foot"] for f in footprints))  # the plan's order
+    labelled = set()
+    prints = sorted(footprints, key=lambda f: (f["activation"], f["foot"]))
     for n, f in enumerate(prints, start=1):
         colour = _FOOT_COLOURS[feet.index(f["foot"]) % len(_FOOT_COLOURS)]
         xy = f["corners"][:, :2]
-        ax.fill(xy[:, 0], xy[:, 1], facecolor=colour, alpha=0.15, edgecolor=colour,
-                label=f["foot"] if n == 1 or f["foot"] not in [p["foot"] for p in prints[: n - 1]] else None)
+        label = None if f["foot"] in labelled else f["foot"]
+        labelled.add(f["foot"])
+        ax.fill(xy[:, 0], xy[:, 1], facecolor=colour, alpha=0.15, edgecolor=colour, label=label)
         centre = xy.mean(axis=0)
         ax.annotate(str(n), centre, ha="center", va="center", fontsize=7, color=colour)
 
@@ -27,8 +30,6 @@ def _steps(ax: Any, t: Any, values: Any, **style: Any) -> None:
 
 
 def _trajectory(fig: Any, trajectory: Any) -> None:
-    import numpy as np
-
     axes = fig.subplots(5, 1, gridspec_kw={"height_ratios": [2.3, 1, 1, 1, 1]})
     top, heights, inputs, omega, omega_dot = axes
     _footprints(top, trajectory.plan)
@@ -57,7 +58,6 @@ def _trajectory(fig: Any, trajectory: Any) -> None:
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
-    del np
 
 
 def _simulation(fig: Any, sim: Any) -> None:

@@ -42,7 +42,6 @@ def staircase(length: float, height: float, steps: int = 6) -> Dict:
     0.6 s single supports, 0.2 s double supports, both feet together at the end."""
     single, double = 0.6, 0.2
     contacts: Dict[str, List[Dict]] = {"left": [], "right": []}
-    t = 0.0
     contacts["left"].append({"position": [0.0, 0.07, 0.0], "activation": 0.0})
     contacts["right"].append({"position": [0.0, -0.07, 0.0], "activation": 0.0})
     t = 1.0

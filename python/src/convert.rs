@@ -213,13 +213,9 @@ pub fn times(obj: &Bound<'_, PyAny>) -> PyResult<Times> {
     match ndim {
         0 => Ok(Times::One(array.call_method0("item")?.extract()?)),
         1 => {
+            // Any strides (a slice `x[::2]` is not contiguous).
             let a = array.cast::<PyArray1<f64>>()?;
-            Ok(Times::Many(
-                a.readonly()
-                    .as_slice()
-                    .map(<[f64]>::to_vec)
-                    .unwrap_or_else(|_| a.to_vec().unwrap_or_default()),
-            ))
+            Ok(Times::Many(a.readonly().as_array().to_vec()))
         }
         n => Err(PyValueError::new_err(format!(
             "t: expected a float or a 1-D array of times, got a {n}-D array"

@@ -27,29 +27,31 @@ pub fn invalid_plan_file(py: Python<'_>, e: &PlanFileError) -> PyErr {
 
 /// A failed plan, replan or simulation of the plan `plan_name`, in the command's words.
 pub fn plan_error(py: Python<'_>, plan_name: &str, e: &PlanError, simulation: bool) -> PyErr {
-    let message = if simulation {
-        messages::simulation_failure(plan_name, e)
-    } else {
-        messages::plan_failure(plan_name, e)
+    let message = || {
+        if simulation {
+            messages::simulation_failure(plan_name, e)
+        } else {
+            messages::plan_failure(plan_name, e)
+        }
     };
     match e {
         PlanError::Load(e) => invalid_plan_file(py, e),
         PlanError::Invalid(v) => raise(
             py,
             "InvalidPlan",
-            (message, Some(v.field.clone()), None::<u64>),
+            (message(), Some(v.field.clone()), None::<u64>),
         ),
-        PlanError::InvalidReplan(_) => raise(py, "InvalidReplan", (message,)),
+        PlanError::InvalidReplan(_) => raise(py, "InvalidReplan", (message(),)),
         PlanError::NotSolved { status, .. } => {
-            raise(py, "NoSolution", (message, Some(status.ipopt_name())))
+            raise(py, "NoSolution", (message(), Some(status.ipopt_name())))
         }
         PlanError::TimeLimit { .. } => raise(
             py,
             "TimeLimitExceeded",
-            (message, Some("Maximum_CpuTime_Exceeded")),
+            (message(), Some("Maximum_CpuTime_Exceeded")),
         ),
         PlanError::Verification(_) | PlanError::Solver(_) => {
-            raise(py, "NoSolution", (message, None::<&str>))
+            raise(py, "NoSolution", (message(), None::<&str>))
         }
     }
 }

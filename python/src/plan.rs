@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 /// A footstep plan, validated as the command validates it.
 #[pyclass(module = "dcm_planner", name = "Plan", frozen)]
+#[derive(Clone)]
 pub struct Plan {
     pub(crate) inner: Arc<planner::plan::Plan>,
     /// What messages call it: the file, `<string>` or `<dict>`.
@@ -132,7 +133,7 @@ impl Plan {
                 d.set_item("deactivation", c.deactivation)?;
                 d.set_item(
                     "position",
-                    convert::rows3(py, vec![c.position])?.get_item(0)?,
+                    numpy::PyArray1::from_vec(py, c.position.to_vec()),
                 )?;
                 d.set_item("corners", convert::rows3(py, c.sole_corners(sole))?)?;
                 list.append(d)?;

@@ -53,15 +53,15 @@ pub(crate) fn seconds(name: &str, value: Option<f64>) -> PyResult<Option<Duratio
 }
 
 impl Planner {
-    /// `plan` with the integrator this planner asks for.
-    pub(crate) fn plan_for(&self, plan: &Plan) -> std::sync::Arc<planner::plan::Plan> {
+    /// `plan` with the integrator this planner asks for (under the same name).
+    pub(crate) fn plan_for(&self, plan: &Plan) -> Plan {
         match self.integrator {
             Some(i) if i != plan.inner.integrator => {
                 let mut p = (*plan.inner).clone();
                 p.integrator = i;
-                std::sync::Arc::new(p)
+                Plan::new(p, plan.name.clone())
             }
-            _ => plan.inner.clone(),
+            _ => plan.clone(),
         }
     }
 }
@@ -93,9 +93,9 @@ impl Planner {
     /// Ipopt finds no trajectory.
     fn plan(&self, py: Python<'_>, plan: &Plan) -> PyResult<Trajectory> {
         let p = self.plan_for(plan);
-        let solved = py.detach(|| self.inner.plan(&p));
+        let solved = py.detach(|| self.inner.plan(&p.inner));
         match solved {
-            Ok(t) => Ok(Trajectory::new(t, p, plan.name.clone())),
+            Ok(t) => Ok(Trajectory::new(t, p)),
             Err(e) => Err(errors::plan_error(py, &plan.name, &e, false)),
         }
     }

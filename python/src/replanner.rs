@@ -6,7 +6,6 @@ use crate::trajectory::{self, Trajectory};
 use crate::{convert, errors};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::Arc;
 
 /// Holds a plan and the trajectory in force, and replans from measured states: at any
 /// instant (`replan_at`) or at a node (`replan`), warm-started, over the rest of the plan or
@@ -14,8 +13,7 @@ use std::sync::Arc;
 #[pyclass(module = "dcm_planner", name = "Replanner")]
 pub struct Replanner {
     inner: planner::Replanner,
-    plan: Arc<planner::plan::Plan>,
-    plan_name: String,
+    plan: Plan,
     /// The trajectory in force, as Python sees it.
     current: Py<Trajectory>,
 }
@@ -26,8 +24,8 @@ impl Replanner {
         py: Python<'_>,
         replanned: Result<planner::Replan, planner::PlanError>,
     ) -> PyResult<Py<Trajectory>> {
-        let replan = replanned.map_err(|e| errors::plan_error(py, &self.plan_name, &e, false))?;
-        let t = Trajectory::new(replan.trajectory, self.plan.clone(), self.plan_name.clone());
+        let replan = replanned.map_err(|e| errors::plan_error(py, &self.plan.name, &e, false))?;
+        let t = Trajectory::new(replan.trajectory, self.plan.clone());
         self.current = Py::new(py, t)?;
         Ok(self.current.clone_ref(py))
     }
@@ -53,13 +51,13 @@ impl Replanner {
     ) -> PyResult<Self> {
         let (solver, p) = match planner {
             Some(pl) => (pl.inner.clone(), pl.plan_for(plan)),
-            None => (planner::Planner::default(), plan.inner.clone()),
+            None => (planner::Planner::default(), plan.clone()),
         };
         let limit = seconds("time_limit", time_limit)?;
         if max_iterations == Some(0) {
             return Err(errors::bad_argument("max_iterations", "must be at least 1"));
         }
-        let owned = (*p).clone();
+        let owned = (*p.inner).clone();
         let made = py.detach(move || {
             let mut r = planner::Replanner::new(solver, owned)?;
             r.set_horizon(horizon)?;
@@ -72,11 +70,10 @@ impl Replanner {
             planner::PlanError::InvalidReplan(m) => errors::bad_argument("horizon", m),
             e => errors::plan_error(py, &plan.name, &e, false),
         })?;
-        let first = Trajectory::new(inner.trajectory().clone(), p.clone(), plan.name.clone());
+        let first = Trajectory::new(inner.trajectory().clone(), p.clone());
         Ok(Self {
             inner,
             plan: p,
-            plan_name: plan.name.clone(),
             current: Py::new(py, first)?,
         })
     }
@@ -90,10 +87,7 @@ impl Replanner {
     /// The plan.
     #[getter]
     fn plan(&self) -> Plan {
-        Plan {
-            inner: self.plan.clone(),
-            name: self.plan_name.clone(),
-        }
+        self.plan.clone()
     }
 
     /// The node of the plan's grid the trajectory in force starts at or after.
@@ -160,7 +154,7 @@ impl Replanner {
     fn __repr__(&self) -> String {
         format!(
             "Replanner({:?}, horizon={:?}, in force: {})",
-            self.plan_name,
+            self.plan.name,
             self.inner.horizon(),
             self.current.get().__repr__()
         )

@@ -13,7 +13,6 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyTuple, PyType};
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// A simulated walk: a row per control instant as read-only arrays named as the simulation
 /// CSV's columns (grouped: `com` is `com_x, com_y, com_z`; `sim["com_x"]` and
@@ -21,8 +20,8 @@ use std::sync::Arc;
 #[pyclass(module = "dcm_planner", name = "Simulation", frozen)]
 pub struct Simulation {
     inner: planner::simulation::Simulation,
-    plan: Arc<planner::plan::Plan>,
-    plan_name: String,
+    /// The plan simulated (with the integrator it was simulated with).
+    plan: Plan,
     pushes: Vec<(f64, [f64; 3])>,
     arrays: PyOnceLock<Vec<(&'static str, Py<PyAny>)>>,
 }
@@ -165,17 +164,14 @@ impl Simulation {
     /// The plan simulated.
     #[getter]
     fn plan(&self) -> Plan {
-        Plan {
-            inner: self.plan.clone(),
-            name: self.plan_name.clone(),
-        }
+        self.plan.clone()
     }
     /// The command's summary (`dcm-plan simulate --summary`).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &output::simulation_summary_value(&self.inner, &self.plan_name),
+            &output::simulation_summary_value(&self.inner, &self.plan.name),
         )
     }
 
@@ -211,7 +207,7 @@ impl Simulation {
     fn __repr__(&self) -> String {
         format!(
             "Simulation({:?}, {}, {} rows over {:.3} s, {} replans ({} failed))",
-            self.plan_name,
+            self.plan.name,
             if self.inner.fell { "fell" } else { "upright" },
             self.inner.rows.len(),
             self.inner.sim_time,
@@ -224,18 +220,17 @@ impl Simulation {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let me = slf.get();
-        let bytes = pickle::dump(&me.plan, &me.plan_name, &(&me.inner, &me.pushes))?;
+        let bytes = pickle::dump(&me.plan, &(&me.inner, &me.pushes))?;
         let args = PyTuple::new(slf.py(), [PyBytes::new(slf.py(), &bytes)])?;
         Ok((slf.get_type().getattr("_from_state")?, args))
     }
 
     #[classmethod]
     fn _from_state(_cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
-        let (plan, plan_name, (inner, pushes)) = pickle::load(state)?;
+        let (plan, (inner, pushes)) = pickle::load(state)?;
         Ok(Self {
             inner,
-            plan: Arc::new(plan),
-            plan_name,
+            plan,
             pushes,
             arrays: PyOnceLock::new(),
         })
@@ -334,8 +329,7 @@ pub fn simulate(
     let inner = ran.map_err(|e| errors::plan_error(py, &plan.name, &e, true))?;
     Ok(Simulation {
         inner,
-        plan: Arc::new(p),
-        plan_name: plan.name.clone(),
+        plan: Plan::new(p, plan.name.clone()),
         pushes: given,
         arrays: PyOnceLock::new(),
     })

@@ -9,15 +9,14 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyDict, PyList, PyTuple, PyType};
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// A planned trajectory: the nodes `k = 0..N` as read-only arrays named as the CSV's columns
 /// (grouped), its dense output (`sample`), summary and CSV.
 #[pyclass(module = "dcm_planner", name = "Trajectory", frozen)]
 pub struct Trajectory {
     pub(crate) inner: planner::Trajectory,
-    pub(crate) plan: Arc<planner::plan::Plan>,
-    pub(crate) plan_name: String,
+    /// The plan it was planned for (with the integrator it was planned with).
+    pub(crate) plan: crate::plan::Plan,
     arrays: PyOnceLock<Arrays>,
 }
 
@@ -162,15 +161,10 @@ pub(crate) fn sample<'py>(
 }
 
 impl Trajectory {
-    pub(crate) fn new(
-        inner: planner::Trajectory,
-        plan: Arc<planner::plan::Plan>,
-        plan_name: String,
-    ) -> Self {
+    pub(crate) fn new(inner: planner::Trajectory, plan: crate::plan::Plan) -> Self {
         Self {
             inner,
             plan,
-            plan_name,
             arrays: PyOnceLock::new(),
         }
     }
@@ -250,10 +244,7 @@ impl Trajectory {
     /// The plan this trajectory was planned for.
     #[getter]
     fn plan(&self) -> crate::plan::Plan {
-        crate::plan::Plan {
-            inner: self.plan.clone(),
-            name: self.plan_name.clone(),
-        }
+        self.plan.clone()
     }
     /// The command's summary (`dcm-plan plan --summary`): status, objective, iterations,
     /// times, plausibility figures, …
@@ -261,7 +252,7 @@ impl Trajectory {
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &output::summary_value(&self.inner, &self.plan_name, self.integrator()),
+            &output::summary_value(&self.inner, &self.plan.name, self.integrator()),
         )
     }
 
@@ -337,15 +328,15 @@ impl Trajectory {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let me = slf.get();
-        let bytes = pickle::dump(&me.plan, &me.plan_name, &me.inner)?;
+        let bytes = pickle::dump(&me.plan, &me.inner)?;
         let args = PyTuple::new(slf.py(), [PyBytes::new(slf.py(), &bytes)])?;
         Ok((slf.get_type().getattr("_from_state")?, args))
     }
 
     #[classmethod]
     fn _from_state(_cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
-        let (plan, name, inner) = pickle::load(state)?;
-        Ok(Self::new(inner, Arc::new(plan), name))
+        let (plan, inner) = pickle::load(state)?;
+        Ok(Self::new(inner, plan))
     }
 }
 

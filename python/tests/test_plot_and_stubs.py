@@ -32,7 +32,7 @@ def test_the_trajectory_plot_draws_its_panels_from_the_arrays():
     assert "ω̇" in lines(omega_dot) and "eCMP e_z" in lines(inputs)
     # One patch per footprint, in the plan's colours.
     assert len(top.patches) == len(t.plan.footprints())
-    fig.savefig(ROOT / "target" / "python-plot-check.png" if (ROOT / "target").exists() else "/dev/null", format="png")
+    fig.canvas.draw()  # renders without error
 
 
 def test_the_simulation_plot_marks_replans_and_pushes():

@@ -146,6 +146,10 @@ def test_sample_gives_the_nodes_at_nodes_and_the_same_numbers_one_by_one_or_at_o
     np.testing.assert_array_equal(t.sample([10.0])["dcm"][0], t.dcm[-1])
     assert math.isnan(t.sample(float("nan"))["omega"])
     assert t.sample(np.float32(0.25))["t"] == pytest.approx(0.25)
+    # Strided times (not contiguous) are the same times.
+    np.testing.assert_array_equal(t.sample(times[::3])["com"], t.sample(times[::3].copy())["com"])
+    inside = times[(times >= 0) & (times <= 4)][::3]  # outside, the end nodes (their own t)
+    np.testing.assert_array_equal(t.sample(inside)["t"], inside)
     with pytest.raises(ValueError):
         t.sample(np.zeros((2, 2)))
     with pytest.raises(TypeError):

@@ -488,8 +488,8 @@ fn configure(
     log_file: &Option<(CString, i32)>,
 ) -> Result<(), SolveError> {
     for (name, c_name, value) in c_options {
-        // SAFETY: the handle is live; the strings are NUL-terminated and outlive the
-        // call (Ipopt copies them).
+        // The options' strings are NUL-terminated and outlive the call (Ipopt copies them).
+        // SAFETY: the handle is live and the strings valid, as said above.
         let accepted = unsafe {
             match value {
                 OptionValue::Str(s) => {
