@@ -12,6 +12,7 @@ fn main() -> Result<(), PlanError> {
         yaw,
         activation,
         deactivation,
+        adjust: None,
     };
     let left = Foot::new(
         "left",

@@ -80,6 +80,11 @@ struct SimulateArgs {
     /// Re-check every replan with the independent check (the first plan always is).
     #[arg(long)]
     check_replans: bool,
+    /// Replans may move the next footsteps within the plan's `step_adjustment` box (default
+    /// ±0.15 m along the foot, ±0.08 m across, weight 10) or a contact's own `adjust`; the
+    /// feet land where the plan in force puts them.
+    #[arg(long)]
+    step_adjustment: bool,
     /// The sparse linear solver under Ipopt.
     #[arg(long, value_enum, default_value_t = LinearSolverArg::Native)]
     linear_solver: LinearSolverArg,
@@ -453,6 +458,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         replan_every: args.replan_every,
         replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
         check_replans: args.check_replans,
+        step_adjustment: args.step_adjustment,
     };
     // Bad flag values are exit 2 naming the flag, before anything is planned.
     if plan.grid().is_some()

@@ -266,6 +266,11 @@ pub fn simulation_summary_value(
         "max_ecmp_correction": sim.max_ecmp_correction,
         "sim_time_s": sim.sim_time,
         "wall_time_s": sim.wall_time.as_secs_f64(),
+        "footholds": sim.footholds.iter().map(|f| serde_json::json!({
+            "foot": f.foot,
+            "activation": f.activation,
+            "position": f.position,
+        })).collect::<Vec<_>>(),
         "plan": plan_file,
     })
 }

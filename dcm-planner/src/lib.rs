@@ -29,6 +29,7 @@ pub mod reference;
 mod replanner;
 pub mod scenarios;
 pub mod simulation;
+mod step_adjustment;
 mod trajectory;
 pub mod transcription;
 pub mod verify;
@@ -36,7 +37,7 @@ pub mod verify;
 pub use planner::{
     FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
 };
-pub use replanner::{Replan, Replanner};
+pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
 pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,
     SolveReport, Trajectory, TrajectoryNode, integrate_com,

@@ -6,13 +6,14 @@ use crate::ipopt::{
 };
 use crate::plan::{Plan, TimeGrid, ValidationError};
 use crate::reference::DcmReference;
+use crate::step_adjustment::StepAdjustmentProblem;
 use crate::trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};
 use crate::transcription::constraints::{
-    ContactSupport, DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency,
-    TerminalRest,
+    ContactSupport, DisplacedSupport, DynamicsDefect, InitialConditions, MeasuredStart,
+    PendulumFrequency, TerminalRest,
 };
 use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
-use crate::verify::{Verification, verify, verify_replan};
+use crate::verify::{Verification, verify, verify_footholds, verify_replan};
 use std::time::{Duration, Instant};
 
 /// Lower bound on `ω` and on `ω² − ω̇` (spec §1).
@@ -216,6 +217,8 @@ pub struct Transcription {
     /// How far into its interval node 0 lies (0 but for a replan between nodes): node 0 is
     /// at `grid.start + first_offset`, node `k ≥ 1` at `grid.time(k)`.
     pub first_offset: f64,
+    /// The contacts a replan with step adjustment may move (spec §12), and how.
+    pub(crate) adjustment: Option<StepAdjustmentProblem>,
 }
 
 impl Transcription {
@@ -237,7 +240,7 @@ fn node_time(grid: &TimeGrid, first_offset: f64, k: usize) -> f64 {
 ///
 /// ```no_run
 /// use dcm_planner::{Planner, plan::{Contact, Foot, Plan, Sole}};
-/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0, adjust: None };
 /// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
 ///     Foot::new("left", vec![stand(0.07)]),
 ///     Foot::new("right", vec![stand(-0.07)]),
@@ -273,12 +276,14 @@ impl Planner {
                     .expect("validated: every interval has a sole with area")
             })
             .collect();
-        Ok(self.build(plan, grid, regions, reference, Start::Initial, true))
+        Ok(self.build(plan, grid, regions, reference, Start::Initial, true, None))
     }
 
     /// The NLP on `grid` with these supports and reference, from `start`; `end_at_rest`
     /// unless a receding window ends before the plan does (spec §11: then the terminal cost
-    /// alone ends it, and `ω` is free there).
+    /// alone ends it, and `ω` is free there); with `adjustment`, the contacts it names may
+    /// move (spec §12).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         &self,
         plan: &Plan,
@@ -287,6 +292,7 @@ impl Planner {
         reference: DcmReference,
         start_at: Start,
         end_at_rest: bool,
+        adjustment: Option<StepAdjustmentProblem>,
     ) -> Transcription {
         let layout = VariableLayout {
             intervals: grid.intervals,
@@ -299,7 +305,18 @@ impl Planner {
             .map(|k| reference.position(node_time(&grid, first_offset, k)))
             .collect();
         let omega_init = plan.initial_omega();
-        let n = layout.len();
+        let displaced = adjustment.as_ref().map(|a| {
+            DisplacedSupport::new(
+                layout,
+                plan.gravity,
+                first_offset,
+                &a.intervals,
+                a.displacements_end(),
+            )
+        });
+        let n = displaced
+            .as_ref()
+            .map_or(layout.len(), |s| s.variables_end());
         let mut lower = vec![f64::NEG_INFINITY; n];
         let mut upper = vec![f64::INFINITY; n];
         let [omega_min, omega_max] = plan
@@ -343,6 +360,11 @@ impl Planner {
             let u = layout.omega_dot(0);
             (lower[u], upper[u], start[u]) = (omega_dot, omega_dot, omega_dot);
         }
+        let mut adjustment = adjustment;
+        if let (Some(a), Some(set)) = (&mut adjustment, &displaced) {
+            a.initial_guess(set, &mut lower, &mut upper, &mut start);
+            a.mixing = set.mixing().to_vec();
+        }
 
         let w = &plan.weights;
         let first: Box<dyn ConstraintSet> = match start_at {
@@ -364,24 +386,39 @@ impl Planner {
                 first_offset,
             )),
             Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
-            Box::new(ContactSupport::resumed(
+            Box::new(ContactSupport::except(
                 layout,
                 plan.gravity,
                 &regions,
                 first_offset,
+                &adjustment.as_ref().map(|a| a.nodes()).unwrap_or_default(),
             )),
         ];
         let mut constraints = constraints;
+        if let Some(set) = displaced {
+            constraints.push(Box::new(set));
+        }
         if end_at_rest {
             constraints.push(Box::new(TerminalRest::new(layout, omega_init)));
         }
-        let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
-            Box::new(costs::dcm_tracking(
+        let tracking: Box<dyn CostTerm> = match &adjustment {
+            None => Box::new(costs::dcm_tracking(
                 layout,
                 &reference_at_nodes,
                 w.dcm_tracking,
                 w.dcm_terminal,
             )),
+            Some(a) => Box::new(costs::displaced_dcm_tracking(
+                layout,
+                &reference_at_nodes,
+                &a.sensitivity_variables(),
+                &a.sensitivity,
+                w.dcm_tracking,
+                w.dcm_terminal,
+            )),
+        };
+        let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
+            tracking,
             Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
             Box::new(costs::dcm_rate_from(
                 layout,
@@ -407,6 +444,9 @@ impl Planner {
                 w.omega_dot_rate,
             )));
         }
+        if let Some(a) = &adjustment {
+            cost_terms.push(Box::new(costs::step_displacement(&a.variables(), a.weight)));
+        }
         let nlp = DcmNlp::new(lower, upper, start, constraints, cost_terms);
         Transcription {
             nlp,
@@ -416,6 +456,7 @@ impl Planner {
             reference,
             reference_at_nodes,
             first_offset,
+            adjustment,
         }
     }
 
@@ -513,11 +554,12 @@ impl Planner {
                     linear_solver,
                     fallback_from,
                 };
-                let last_iterate = trajectory_from_solution(plan, t, &last.x, report, com0);
+                let at = displaced(plan, t, &last.x);
+                let last_iterate = trajectory_from_solution(&at, t, &last.x, report, com0);
                 return Err(PlanError::NotSolved {
                     status,
                     iterations: last.iterations,
-                    diagnosis: diagnose(plan, &last_iterate, first_node),
+                    diagnosis: diagnose(&at, &last_iterate, first_node),
                 });
             }
             Err(other) => return Err(PlanError::Solver(other)),
@@ -535,13 +577,17 @@ impl Planner {
             linear_solver,
             fallback_from,
         };
-        let mut trajectory = trajectory_from_solution(plan, t, &solution.x, report, com0);
+        let landed = displaced(plan, t, &solution.x);
+        let mut trajectory = trajectory_from_solution(&landed, t, &solution.x, report, com0);
         trajectory.report.max_violation = f64::NAN;
         if checked {
-            let check = match measured {
-                None => verify(plan, &trajectory),
-                Some((dcm, omega)) => verify_replan(plan, &trajectory, dcm, omega),
+            let mut check = match measured {
+                None => verify(&landed, &trajectory),
+                Some((dcm, omega)) => verify_replan(&landed, &trajectory, dcm, omega),
             };
+            if let Some(a) = &t.adjustment {
+                check.footholds = verify_footholds(plan, &a.base, &landed, t.node_time(0));
+            }
             if check.max() > self.settings.verify_tolerance {
                 return Err(PlanError::Verification(check));
             }
@@ -549,6 +595,15 @@ impl Planner {
         }
         trajectory.report.total_time = started.elapsed();
         Ok((trajectory, solution))
+    }
+}
+
+/// The plan with its contacts where the NLP solution `x` puts them (the plan itself without
+/// step adjustment).
+fn displaced<'a>(plan: &'a Plan, t: &Transcription, x: &[f64]) -> std::borrow::Cow<'a, Plan> {
+    match &t.adjustment {
+        None => std::borrow::Cow::Borrowed(plan),
+        Some(a) => std::borrow::Cow::Owned(plan.displaced(&a.displacements(plan, x))),
     }
 }
 
@@ -569,6 +624,11 @@ fn trajectory_from_solution(
         .collect();
     let omega: Vec<f64> = (0..=n).map(|k| x[l.omega(k)]).collect();
     let com = integrate_com(&times, &dcm, &omega, com0);
+    // With displaced contacts the reference moved with them: the plan's own, where they are.
+    let reference = match &t.adjustment {
+        Some(_) => DcmReference::for_plan(plan).expect("validated"),
+        None => t.reference.clone(),
+    };
     let nodes = (0..=n)
         .map(|k| {
             let ki = k.min(n - 1);
@@ -590,7 +650,10 @@ fn trajectory_from_solution(
             TrajectoryNode {
                 t: times[k],
                 dcm: dcm[k],
-                dcm_ref: t.reference_at_nodes[k],
+                dcm_ref: match &t.adjustment {
+                    Some(_) => reference.position(times[k]),
+                    None => t.reference_at_nodes[k],
+                },
                 omega: omega[k],
                 omega_dot: u,
                 vrp,
@@ -605,6 +668,6 @@ fn trajectory_from_solution(
         nodes,
         report,
         integrator: plan.integrator,
-        reference: t.reference.clone(),
+        reference,
     }
 }

@@ -12,10 +12,20 @@ use crate::ipopt::{Options, Solution, WarmStart};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
+use crate::step_adjustment::StepAdjustmentProblem;
 use crate::transcription::DcmNlp;
 use crate::{PlanError, Planner, Trajectory};
 use nalgebra::Vector3;
 use std::time::{Duration, Instant};
+
+/// How far (m) the measured DCM may be from the plan in force's for a replan to start from
+/// the plan in force's solution; farther (after a push), it starts cold, from the plan's own
+/// initial guess. A warm start sits at the end of the barrier path (μ = 1e-9) with the plan
+/// in force's active set, and after a push that set changes: on the 6-step walk at 0.05 s
+/// with a 2 s window, a 0.6 m/s push at mid single support (0.14 m of DCM) took 42 warm
+/// iterations and 15 cold ones, 0.8 m/s with step adjustment 48–76 warm and 20–22 cold; at
+/// 1–3 mm off the plan warm starts take 3–5 iterations where cold ones take ~8–12.
+pub const WARM_START_RADIUS: f64 = 0.02;
 
 /// A replan's outcome.
 #[derive(Debug, Clone)]
@@ -58,6 +68,25 @@ pub struct Replanner {
     nlp: DcmNlp,
     solution: Solution,
     trajectory: Trajectory,
+    /// Whether replans may move the contacts not yet on the ground (spec §12).
+    step_adjustment: bool,
+    /// Every contact's displacement under the plan in force ([`Plan::contact_ids`] order,
+    /// foot frame): fixed from the contact's activation on.
+    displacements: Vec<[f64; 2]>,
+    /// The step adjustment of the plan in force's NLP, if it had one.
+    adjustment: Option<StepAdjustmentProblem>,
+}
+
+/// Where a contact stands: on the ground from `activation`, at `position`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, PartialEq)]
+pub struct Foothold {
+    /// The foot's name.
+    pub foot: String,
+    /// The contact's activation, s.
+    pub activation: f64,
+    /// The position of its foot frame, m.
+    pub position: [f64; 3],
 }
 
 impl Replanner {
@@ -102,7 +131,6 @@ impl Replanner {
             regions: t.regions,
             reference: t.reference,
             planner,
-            plan,
             warm_options,
             time_limit: None,
             horizon: None,
@@ -116,7 +144,48 @@ impl Replanner {
             nlp: t.nlp,
             solution,
             trajectory,
+            step_adjustment: false,
+            displacements: vec![[0.0; 2]; plan.contact_ids().len()],
+            adjustment: None,
+            plan,
         })
+    }
+
+    /// Whether replans from now on may move the contacts that activate after their start
+    /// (spec §12), each within its box (the contact's `adjust` or the plan's
+    /// `step_adjustment`, by default ±0.15 m along the foot and ±0.08 m across), at the cost
+    /// `weight·‖d‖²`; the reference follows the moved contacts. Off by default; the first plan
+    /// never moves a contact.
+    pub fn set_step_adjustment(&mut self, on: bool) {
+        self.step_adjustment = on;
+    }
+
+    /// Whether replans may move contacts ([`Replanner::set_step_adjustment`]).
+    pub fn step_adjustment(&self) -> bool {
+        self.step_adjustment
+    }
+
+    /// Every contact of the plan ([`Plan::contact_ids`] order) where the plan in force puts
+    /// it: a contact that has activated stays where it landed.
+    pub fn footholds(&self) -> Vec<Foothold> {
+        let landed = self.plan.displaced(&self.displacements);
+        landed
+            .feet
+            .iter()
+            .flat_map(|f| {
+                f.contacts.iter().map(|c| Foothold {
+                    foot: f.name.clone(),
+                    activation: c.activation,
+                    position: c.position,
+                })
+            })
+            .collect()
+    }
+
+    /// The plan with every contact where the plan in force puts it (the plan itself until a
+    /// replan with step adjustment moves one).
+    pub fn landed_plan(&self) -> Plan {
+        self.plan.displaced(&self.displacements)
     }
 
     /// The plan in force.
@@ -357,16 +426,71 @@ impl Replanner {
             step: self.grid.step,
             intervals: end_node - k,
         };
+        let node_times: Vec<f64> = (0..=grid.intervals)
+            .map(|i| {
+                if i == 0 {
+                    crate::plan::round_time(t_start)
+                } else {
+                    grid.time(i)
+                }
+            })
+            .collect();
+        // With step adjustment the supports and the reference are those of the contacts where
+        // they are now; the NLP moves the ones that have not landed.
+        let (adjustment, landed) = if self.step_adjustment {
+            let a = StepAdjustmentProblem::new(
+                &self.plan,
+                &self.displacements,
+                &grid,
+                &node_times,
+                t_start,
+                8 * grid.intervals + 4,
+            );
+            let landed = match &a {
+                Some(a) => a.base.clone(),
+                None => self.plan.displaced(&self.displacements),
+            };
+            (a, Some(landed))
+        } else {
+            (None, None)
+        };
+        let (regions, reference) = match &landed {
+            Some(p) => (
+                (0..grid.intervals)
+                    .map(|i| {
+                        SupportRegion::from_soles(&p.interval_soles(&grid, i))
+                            .expect("validated: every interval has a sole with area")
+                    })
+                    .collect(),
+                DcmReference::for_plan(p).expect("validated"),
+            ),
+            None => (self.regions[k..end_node].to_vec(), self.reference.clone()),
+        };
+        let has_adjustment = adjustment.is_some();
         let mut t = self.planner.build(
             &self.plan,
             grid,
-            self.regions[k..end_node].to_vec(),
-            self.reference.clone(),
+            regions,
+            reference,
             start,
             reaches_the_end,
+            adjustment,
         );
-        // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one.
-        let guess = if warm { self.shifted(k, &t.nlp) } else { None };
+        // The plan the solution is read and checked against: the written one, which the
+        // NLP's displacements apply to, or the contacts where they landed when none moves.
+        let solve_plan = match landed {
+            Some(p) if !has_adjustment => std::borrow::Cow::Owned(p),
+            _ => std::borrow::Cow::Borrowed(&self.plan),
+        };
+        // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one,
+        // and so is a start far from the plan in force (a push): see `WARM_START_RADIUS`.
+        let planned = self.sample(crate::plan::round_time(t_start)).dcm;
+        let off_plan = (Vector3::from(planned) - dcm).norm() > WARM_START_RADIUS;
+        let guess = if warm && !off_plan {
+            self.shifted(k, &t.nlp, t.adjustment.as_ref())
+        } else {
+            None
+        };
         // A cold replan (no shift possible) keeps the iteration cap too.
         let capped = match (&guess, self.max_iterations) {
             (None, Some(cap)) => Some(
@@ -400,8 +524,12 @@ impl Replanner {
             check: self.check,
         };
         let warm = guess.is_some();
-        let (trajectory, solution) = self.planner.solve(&self.plan, &mut t, how)?;
+        let (trajectory, solution) = self.planner.solve(&solve_plan, &mut t, how)?;
         let iterations = solution.iterations;
+        if let Some(a) = &t.adjustment {
+            self.displacements = a.displacements(&self.plan, &solution.x);
+        }
+        self.adjustment = t.adjustment.take();
         self.first = k;
         self.first_offset = offset;
         self.before = before;
@@ -423,36 +551,71 @@ impl Replanner {
         })
     }
 
-    /// The solution in force shifted to start at node `k` of the grid, for the NLP `next`:
-    /// variables node by node, constraint multipliers as each set lays out its rows.
-    fn shifted(&self, k: usize, next: &DcmNlp) -> Option<WarmStart> {
+    /// The solution in force shifted to start at node `k` of the grid, for the NLP `next`
+    /// (with its step adjustment `adjustment`): variables node by node, constraint
+    /// multipliers as each set lays out its rows; displacements contact by contact and the
+    /// mixing variables interval by interval where the plan in force had them, else the new
+    /// NLP's own start.
+    fn shifted(
+        &self,
+        k: usize,
+        next: &DcmNlp,
+        adjustment: Option<&StepAdjustmentProblem>,
+    ) -> Option<WarmStart> {
         use crate::ipopt::NlpProblem;
         let s = &self.solution;
         let shift = k - self.first;
-        let lambda = next.shifted_multipliers(&self.nlp, &s.lambda, shift)?;
+        let lambda = match (&self.adjustment, adjustment) {
+            (None, None) => next.shifted_multipliers(&self.nlp, &s.lambda, shift)?,
+            _ => next.shifted_multipliers_where_rows_match(&self.nlp, &s.lambda, shift),
+        };
         // Node `shift` of the plan in force starts the new variables (node-major layout, 8
         // per node, 4 at the last); a longer window repeats the last node and the last
         // interval's inputs of the plan in force.
-        let old_intervals = (s.x.len() - 4) / 8;
+        let old_intervals = self.trajectory.nodes.len() - 1;
         let new_len = next.num_variables();
-        let map = |values: &[f64]| -> Vec<f64> {
-            (0..new_len)
-                .map(|p| {
-                    let (node, q) = (shift + p / 8, p % 8);
-                    let node = if q < 4 {
-                        node.min(old_intervals)
-                    } else {
-                        node.min(old_intervals - 1)
-                    };
-                    values[8 * node + q]
-                })
-                .collect()
+        let node_len = adjustment.map_or(new_len, |a| a.first_variable());
+        let mut x = vec![0.0; new_len];
+        next.initial_point(&mut x);
+        let (mut z_lower, mut z_upper) = (vec![0.0; new_len], vec![0.0; new_len]);
+        let mut copy = |to: usize, from: usize| {
+            x[to] = s.x[from];
+            z_lower[to] = s.z_lower[from];
+            z_upper[to] = s.z_upper[from];
         };
+        for p in 0..node_len {
+            let (node, q) = (shift + p / 8, p % 8);
+            let node = if q < 4 {
+                node.min(old_intervals)
+            } else {
+                node.min(old_intervals - 1)
+            };
+            copy(p, 8 * node + q);
+        }
+        if let (Some(new), Some(old)) = (adjustment, &self.adjustment) {
+            for a in &new.adjustable {
+                if let Some(b) = old.adjustable.iter().find(|b| b.id == a.id) {
+                    copy(a.variable, b.variable);
+                    copy(a.variable + 1, b.variable + 1);
+                }
+            }
+            for &(node, first, count) in &new.mixing {
+                if let Some(&(_, from, _)) = old
+                    .mixing
+                    .iter()
+                    .find(|m| m.0 == node + shift && m.2 == count)
+                {
+                    for i in 0..3 * count {
+                        copy(first + i, from + i);
+                    }
+                }
+            }
+        }
         Some(WarmStart {
-            x: map(&s.x),
+            x,
             lambda,
-            z_lower: map(&s.z_lower),
-            z_upper: map(&s.z_upper),
+            z_lower,
+            z_upper,
         })
     }
 }

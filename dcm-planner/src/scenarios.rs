@@ -85,6 +85,7 @@ impl Walk {
                 yaw,
                 activation,
                 deactivation,
+                adjust: None,
             }
         };
         let mut left = Vec::new();

@@ -21,7 +21,7 @@
 
 use crate::geometry::{HalfSpace, SupportRegion};
 use crate::plan::{Plan, TIME_EPSILON, TimeGrid, ValidationError, round_time};
-use crate::{PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
+use crate::{Foothold, PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
 use nalgebra::Vector3;
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
@@ -75,6 +75,9 @@ pub struct SimulationSettings {
     /// Re-check every replan with the independent check (the first plan always is); off by
     /// default in the control loop (spec §11).
     pub check_replans: bool,
+    /// Replans may move the contacts not yet on the ground (spec §12); the support follows
+    /// the contacts where they land.
+    pub step_adjustment: bool,
 }
 
 impl Default for SimulationSettings {
@@ -89,6 +92,7 @@ impl Default for SimulationSettings {
             replan_every: None,
             replan_max_iterations: None,
             check_replans: false,
+            step_adjustment: false,
         }
     }
 }
@@ -270,6 +274,9 @@ pub struct Simulation {
     pub sim_time: f64,
     /// Wall time of the whole simulation.
     pub wall_time: Duration,
+    /// Every contact of the plan where it landed (spec §12; as written without step
+    /// adjustment); a contact the simulation did not reach, where the last plan put it.
+    pub footholds: Vec<Foothold>,
 }
 
 /// The eCMP and `λ` applied for a commanded eCMP: the commanded ones when the eCMP lies in
@@ -598,6 +605,9 @@ pub fn simulate_streaming(
     replanner.set_horizon(settings.replan_horizon)?;
     replanner.set_max_iterations(settings.replan_max_iterations)?;
     replanner.set_check(settings.check_replans);
+    replanner.set_step_adjustment(settings.step_adjustment);
+    // The contacts where they stand: moved only by replans with step adjustment.
+    let mut landed = plan.clone();
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
     let first_plan_warnings = first.plausibility().warnings();
@@ -657,6 +667,10 @@ pub fn simulate_streaming(
         }
         if replanned {
             replanner.sample_into(t, &mut reference);
+            if settings.step_adjustment {
+                landed = replanner.landed_plan();
+                grounds = GroundCache::default();
+            }
         }
         let (omega, u) = if replanned {
             (reference.omega, reference.omega_dot)
@@ -666,7 +680,7 @@ pub fn simulate_streaming(
         let xi_ref = Vector3::from(reference.dcm);
         let xi_ref_rate = Vector3::from(replanner.dcm_rate(t));
         let (commanded, lambda_plan) = dcm_tracking(dcm, xi_ref, xi_ref_rate, omega, u, g);
-        let ground = grounds.at(plan, t);
+        let ground = grounds.at(&landed, t);
         let (applied, lambda) = applied_force(ground, x, commanded, lambda_plan, g);
         let row = SimulationRow {
             t,
@@ -699,11 +713,12 @@ pub fn simulate_streaming(
     let end_t = last.map_or(grid.start, |(t, _, _)| t);
     if sim.fell_at.is_none()
         && let Some((t, com, velocity)) = last
-        && (grounds.at(plan, t).distance_outside(com) > 0.0 || velocity.norm() > REST_SPEED)
+        && (grounds.at(&landed, t).distance_outside(com) > 0.0 || velocity.norm() > REST_SPEED)
     {
         sim.fell_at = Some(t);
     }
     sim.fell = sim.fell_at.is_some();
+    sim.footholds = replanner.footholds();
     sim.sim_time = end_t - grid.start;
     sim.wall_time = wall.elapsed();
     Ok(sim)

@@ -19,6 +19,9 @@ pub struct Verification {
     pub frequency: f64,
     /// The reported eCMP against the one recomputed from the VRP, ω and ω̇.
     pub ecmp: f64,
+    /// With step adjustment (spec §12): how far a contact left its box, moved in height or
+    /// yaw, or a contact already on the ground moved (m, rad).
+    pub footholds: f64,
     /// The node `k` where the eCMP is farthest outside its support.
     pub support_node: usize,
     /// The interval `k` whose step misses the dynamics most.
@@ -35,6 +38,7 @@ impl Verification {
             self.end,
             self.frequency,
             self.ecmp,
+            self.footholds,
         ]
         .into_iter()
         .fold(0.0, f64::max)
@@ -47,7 +51,11 @@ impl std::fmt::Display for Verification {
             f,
             "dynamics {:.2e}, support {:.2e}, start {:.2e}, end {:.2e}, frequency {:.2e}, eCMP {:.2e}",
             self.dynamics, self.support, self.start, self.end, self.frequency, self.ecmp
-        )
+        )?;
+        if self.footholds != 0.0 {
+            write!(f, ", footholds {:.2e}", self.footholds)?;
+        }
+        Ok(())
     }
 }
 
@@ -183,6 +191,40 @@ pub fn verify_replan(
     omega: f64,
 ) -> Verification {
     check(plan, trajectory, Some((dcm, omega)))
+}
+
+/// How far the contacts of `moved` stray from what step adjustment allows (spec §12), from
+/// `written` (the plan as written) and `before` (the contacts where they were before a replan
+/// starting at `t_start`): every displacement, in its contact's foot frame, inside the
+/// contact's box (its own `adjust` or the plan's), heights and yaws as written, and every
+/// contact activated by `t_start` where it was. The largest excess, m or rad (0 when all
+/// hold). The plans must have the same feet and contacts.
+pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, t_start: f64) -> f64 {
+    let default = written.step_adjustment.unwrap_or_default().bounds;
+    let mut worst: f64 = 0.0;
+    for ((w, b), m) in written.feet.iter().zip(&before.feet).zip(&moved.feet) {
+        for ((cw, cb), cm) in w.contacts.iter().zip(&b.contacts).zip(&m.contacts) {
+            let world = [
+                cm.position[0] - cw.position[0],
+                cm.position[1] - cw.position[1],
+            ];
+            let (s, c) = cw.yaw.sin_cos();
+            let d = [c * world[0] + s * world[1], -s * world[0] + c * world[1]];
+            let bounds = cw.adjust.unwrap_or(default);
+            let out = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
+            worst = worst
+                .max(out(d[0], bounds.x))
+                .max(out(d[1], bounds.y))
+                .max((cm.position[2] - cw.position[2]).abs())
+                .max((cm.yaw - cw.yaw).abs());
+            if cw.activation <= t_start + 1e-9 {
+                for i in 0..3 {
+                    worst = worst.max((cm.position[i] - cb.position[i]).abs());
+                }
+            }
+        }
+    }
+    worst
 }
 
 fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>) -> Verification {

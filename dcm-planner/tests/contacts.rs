@@ -12,6 +12,7 @@ fn contact(x: f64, y: f64, activation: f64, deactivation: f64) -> Contact {
         yaw: 0.0,
         activation,
         deactivation,
+        adjust: None,
     }
 }
 

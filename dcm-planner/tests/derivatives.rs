@@ -9,8 +9,8 @@ use dcm_planner::geometry::SupportRegion;
 use dcm_planner::ipopt::NlpProblem;
 use dcm_planner::plan::Integrator;
 use dcm_planner::transcription::constraints::{
-    ContactSupport, DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency,
-    TerminalRest,
+    ContactSupport, DisplacedInterval, DisplacedSupport, DynamicsDefect, InitialConditions,
+    MeasuredStart, PendulumFrequency, SupportSole, TerminalRest,
 };
 use dcm_planner::transcription::costs::WeightedSquares;
 use dcm_planner::transcription::{ConstraintSet, CostTerm, Scalar, VariableLayout, costs};
@@ -134,11 +134,29 @@ fn check_pattern(
 }
 
 fn check_constraint_set<C: ConstraintSet>(set: &C, layout: VariableLayout, seed: u64) {
+    check_constraint_set_with(set, layout, layout.len(), seed)
+}
+
+/// A random point of `n` variables: the node variables as [`random_point`], the rest (step
+/// adjustment's) in [−1, 1].
+fn random_point_of(layout: VariableLayout, n: usize, rng: &mut Rng) -> Vec<f64> {
+    let mut x = random_point(layout, rng);
+    x.extend((layout.len()..n).map(|_| rng.range(-1.0, 1.0)));
+    x
+}
+
+/// [`check_constraint_set`] of a set over `n ≥ layout.len()` variables.
+fn check_constraint_set_with<C: ConstraintSet>(
+    set: &C,
+    layout: VariableLayout,
+    n: usize,
+    seed: u64,
+) {
     let name = set.name();
     let mut rng = Rng(seed);
-    let (n, m) = (layout.len(), set.rows());
+    let m = set.rows();
     for _ in 0..3 {
-        let x = random_point(layout, &mut rng);
+        let x = random_point_of(layout, n, &mut rng);
         let lambda: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
 
         let mut g = vec![0.0; m];
@@ -179,10 +197,14 @@ fn check_constraint_set<C: ConstraintSet>(set: &C, layout: VariableLayout, seed:
 }
 
 fn check_cost_term<C: CostTerm>(term: &C, layout: VariableLayout, seed: u64) {
+    check_cost_term_with(term, layout, layout.len(), seed)
+}
+
+/// [`check_cost_term`] of a term over `n ≥ layout.len()` variables.
+fn check_cost_term_with<C: CostTerm>(term: &C, layout: VariableLayout, n: usize, seed: u64) {
     let name = term.name();
     let mut rng = Rng(seed);
-    let n = layout.len();
-    let x = random_point(layout, &mut rng);
+    let x = random_point_of(layout, n, &mut rng);
     let factor = rng.range(0.5, 2.0);
     let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
     assert_close(term.value(&x), term.model(&xd).re, &format!("{name} value"));
@@ -334,6 +356,107 @@ fn cost_terms_match_dual_numbers() {
     let partial = costs::dcm_rate(LAYOUT, [1.0, 0.0, 2.0]);
     assert_eq!(partial.residuals().len(), 2 * LAYOUT.intervals);
     check_cost_term(&partial, LAYOUT, 13);
+}
+
+/// A sole as [`DisplacedSupport`] takes it: the edges of `rect`'s corners.
+fn support_sole(corners: Vec<[f64; 3]>, displacement: Option<(usize, f64)>) -> SupportSole {
+    let height = corners[0][2];
+    let region = SupportRegion::from_soles(&[corners]).unwrap();
+    let centre = region.centre();
+    let SupportRegion::Planar { edges, .. } = region else {
+        unreachable!("one sole is planar")
+    };
+    SupportSole {
+        edges: edges
+            .iter()
+            .map(|e| ([e.normal[0], e.normal[1]], e.offset))
+            .collect(),
+        height,
+        centre: [centre[0], centre[1]],
+        displacement,
+    }
+}
+
+#[test]
+fn displaced_support_matches_dual_numbers() {
+    // Two movable contacts (dx, dy at 28, 29 and 30, 31), mixing variables from 32.
+    let (d1, d2) = (LAYOUT.len(), LAYOUT.len() + 2);
+    let intervals = vec![
+        // Double support on one height, both soles moving, turned: rows bilinear in λ·d.
+        DisplacedInterval {
+            node: 0,
+            soles: vec![
+                support_sole(rect(0.0, 0.07, 0.0, 0.3), Some((d1, 0.3))),
+                support_sole(rect(0.05, -0.07, 0.0, 0.1), Some((d2, 0.1))),
+            ],
+        },
+        // Single support on a moving, axis-aligned sole (edges with exact zeros): linear.
+        DisplacedInterval {
+            node: 1,
+            soles: vec![support_sole(rect(0.2, -0.07, 0.0, 0.0), Some((d2, 0.0)))],
+        },
+        // Across a 5 cm step, one sole fixed, one moving: the height row joins λ_j h_j.
+        DisplacedInterval {
+            node: 2,
+            soles: vec![
+                support_sole(rect(0.2, -0.07, 0.0, 0.0), None),
+                support_sole(rect(0.4, 0.07, 0.05, 0.2), Some((d1, 0.2))),
+            ],
+        },
+    ];
+    let set = DisplacedSupport::new(LAYOUT, 9.81, 0.0, &intervals, LAYOUT.len() + 4);
+    assert_eq!(set.variables_end(), LAYOUT.len() + 4 + 12);
+    check_constraint_set_with(&set, LAYOUT, set.variables_end(), 19);
+    // Node 0 entered between nodes, as a replan between them has it.
+    let resumed = DisplacedSupport::new(LAYOUT, 9.81, 0.041, &intervals, LAYOUT.len() + 4);
+    check_constraint_set_with(&resumed, LAYOUT, resumed.variables_end(), 20);
+}
+
+#[test]
+fn step_adjustment_cost_terms_match_dual_numbers() {
+    let n = LAYOUT.len() + 4;
+    let reference: Vec<[f64; 3]> = (0..=LAYOUT.intervals)
+        .map(|k| [0.1 * k as f64, -0.02, 0.53])
+        .collect();
+    let variables = [
+        LAYOUT.len(),
+        LAYOUT.len() + 1,
+        LAYOUT.len() + 2,
+        LAYOUT.len() + 3,
+    ];
+    // ∂ξ*/∂d: x and y only (the knots' heights do not move), one exact zero.
+    let sensitivity: Vec<Vec<[f64; 3]>> = (0..4)
+        .map(|v| {
+            (0..=LAYOUT.intervals)
+                .map(|k| {
+                    [
+                        0.1 * (v + k) as f64,
+                        if v == 1 { 0.0 } else { 0.05 * k as f64 },
+                        0.0,
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    check_cost_term_with(
+        &costs::displaced_dcm_tracking(
+            LAYOUT,
+            &reference,
+            &variables,
+            &sensitivity,
+            [1.0, 2.0, 3.0],
+            [4.0, 5.0, 6.0],
+        ),
+        LAYOUT,
+        n,
+        21,
+    );
+    check_cost_term_with(
+        &costs::step_displacement(&[LAYOUT.len(), LAYOUT.len() + 2], 10.0),
+        LAYOUT,
+        n,
+        22,
+    );
 }
 
 /// The assembled NLP of a real plan equals the sum of its parts, each proven above: gradient,

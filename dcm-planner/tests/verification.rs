@@ -153,6 +153,7 @@ fn three_heights() -> Plan {
         yaw: 0.0,
         activation: 0.0,
         deactivation: 1.5,
+        adjust: None,
     };
     Plan::new(
         0.53,

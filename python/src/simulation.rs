@@ -8,7 +8,7 @@ use crate::{convert, errors, pickle};
 use dcm_plan::output;
 use planner::PlannerSettings;
 use planner::simulation::{Push, SimulationRow, SimulationSettings};
-use pyo3::exceptions::{PyAttributeError, PyNotImplementedError, PyTypeError};
+use pyo3::exceptions::{PyAttributeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyTuple, PyType};
@@ -282,11 +282,6 @@ pub fn simulate(
     replan_max_iterations: Option<usize>,
     check_replans: bool,
 ) -> PyResult<Simulation> {
-    if step_adjustment {
-        return Err(PyNotImplementedError::new_err(
-            "step_adjustment: moving the footsteps (SPEC §12) is not implemented yet",
-        ));
-    }
     let given = match pushes {
         Some(p) => self::pushes(p)?,
         None => Vec::new(),
@@ -311,6 +306,7 @@ pub fn simulate(
         replan_every,
         replan_max_iterations,
         check_replans,
+        step_adjustment,
     };
     settings
         .validate(&p)

@@ -1,9 +1,11 @@
 //! The footstep plan in memory: what the planner is asked to do. Buildable in code; the
 //! `dcm-plan` command builds it from YAML.
 
+mod adjustment;
 mod phases;
 mod validate;
 
+pub use adjustment::{AdjustmentBox, ContactId, StepAdjustment};
 pub use phases::{ContactPhase, TimeGrid, round_time};
 pub use validate::{
     DEFAULT_MAX_NODES, MAX_COORDINATE, MAX_SCALAR, MAX_TIME, MAX_WEIGHT, MIN_INTERVALS,
@@ -38,6 +40,8 @@ pub struct Contact {
     pub activation: f64,
     /// Time the contact ends, s.
     pub deactivation: f64,
+    /// Its own step-adjustment box, overriding the plan's ([`Plan::step_adjustment`]).
+    pub adjust: Option<AdjustmentBox>,
 }
 
 impl Contact {
@@ -222,7 +226,7 @@ pub struct Limits {
 ///
 /// ```
 /// use dcm_planner::plan::{Contact, Foot, Plan, Sole};
-/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0 };
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.0, adjust: None };
 /// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
 ///     Foot::new("left", vec![stand(0.07)]),
 ///     Foot::new("right", vec![stand(-0.07)]),
@@ -255,6 +259,9 @@ pub struct Plan {
     pub dcm_reference: Option<Vec<ReferenceSample>>,
     /// Bounds on `ω`.
     pub limits: Limits,
+    /// How far replans with step adjustment may move the contacts (spec §12); `None`:
+    /// [`StepAdjustment::default`]. The first plan never moves them.
+    pub step_adjustment: Option<StepAdjustment>,
 }
 
 impl Plan {
@@ -272,6 +279,7 @@ impl Plan {
             weights: Weights::default(),
             dcm_reference: None,
             limits: Limits::default(),
+            step_adjustment: None,
         }
     }
 

@@ -122,6 +122,7 @@ mod tests {
             yaw: 0.0,
             activation: a,
             deactivation: d,
+            adjust: None,
         }
     }
 

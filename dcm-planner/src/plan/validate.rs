@@ -417,12 +417,46 @@ impl Plan {
                 ));
             }
         }
+        self.check_step_adjustment()?;
         self.check_initial_ecmp(grid.start)
     }
 
     /// The initial conditions fix `r₀ = ξ_init − ξ̇_init/ω_init` (with `u₀ = 0`), hence the
     /// first eCMP; it must lie in the first support, or no trajectory exists. The message
     /// blames the value to change and, for a height mismatch, gives the `ω` that works.
+    /// The step-adjustment boxes (spec §12): finite, within reach, each containing 0; the
+    /// weight finite and > 0.
+    fn check_step_adjustment(&self) -> Result<(), ValidationError> {
+        let check_box = |field: &str, b: &super::AdjustmentBox| {
+            for (axis, [lo, hi]) in [("x", b.x), ("y", b.y)] {
+                let field = format!("{field}.{axis}");
+                within(&field, &[lo, hi], MAX_COORDINATE, "m")?;
+                if !(lo <= 0.0 && 0.0 <= hi) {
+                    return Err(err(
+                        field,
+                        format!(
+                            "the box [min, max] must contain 0 (the contact as written), got [{lo}, {hi}]"
+                        ),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        if let Some(s) = &self.step_adjustment {
+            check_box("step_adjustment", &s.bounds)?;
+            positive("step_adjustment.weight", s.weight)?;
+            within("step_adjustment.weight", &[s.weight], MAX_WEIGHT, "")?;
+        }
+        for foot in &self.feet {
+            for (i, c) in foot.contacts.iter().enumerate() {
+                if let Some(b) = &c.adjust {
+                    check_box(&format!("contacts.{}[{i}].adjust", foot.name), b)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn check_initial_ecmp(&self, t0: f64) -> Result<(), ValidationError> {
         let dcm = self.initial_dcm().expect("contacts exist");
         let v = self.initial_dcm_velocity();
@@ -495,6 +529,7 @@ mod tests {
             yaw: 0.0,
             activation: 0.0,
             deactivation: 1.0,
+            adjust: None,
         };
         Plan::new(
             0.53,
@@ -629,6 +664,7 @@ mod tests {
             yaw: 0.0,
             activation: a,
             deactivation: d,
+            adjust: None,
         };
         let p = Plan::new(
             0.53,

@@ -3,7 +3,7 @@
 //! validation and messages.
 
 use super::{PlanFileError, parse};
-use crate::plan::{Integrator, Plan, Sole};
+use crate::plan::{AdjustmentBox, Integrator, Plan, Sole};
 use std::fmt::Write;
 
 /// A value of the plan file's schema, as a YAML document holds it.
@@ -160,12 +160,16 @@ pub fn to_value(plan: &Plan) -> Value {
         .iter()
         .map(|f| {
             let list = f.contacts.iter().map(|c| {
-                map(vec![
+                let mut entries = vec![
                     ("position", numbers(&c.position)),
                     ("yaw", number(c.yaw)),
                     ("activation", number(c.activation)),
                     ("deactivation", number(c.deactivation)),
-                ])
+                ];
+                if let Some(b) = c.adjust {
+                    entries.push(("adjust", adjustment_box(&b, vec![])));
+                }
+                map(entries)
             });
             (f.name.clone(), Value::List(list.collect()))
         })
@@ -204,6 +208,18 @@ pub fn to_value(plan: &Plan) -> Value {
     if let Some(omega) = plan.limits.omega {
         entries.push(("limits", map(vec![("omega", numbers(&omega))])));
     }
+    if let Some(s) = plan.step_adjustment {
+        entries.push((
+            "step_adjustment",
+            adjustment_box(&s.bounds, vec![("weight", number(s.weight))]),
+        ));
+    }
+    map(entries)
+}
+
+fn adjustment_box(b: &AdjustmentBox, more: Vec<(&str, Value)>) -> Value {
+    let mut entries = vec![("x", numbers(&b.x)), ("y", numbers(&b.y))];
+    entries.extend(more);
     map(entries)
 }
 

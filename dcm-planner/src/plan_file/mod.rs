@@ -3,7 +3,8 @@
 //! default feature `yaml`.
 
 use crate::plan::{
-    Contact, Foot, InitialState, Integrator, Limits, Plan, ReferenceSample, Sole, Weights,
+    AdjustmentBox, Contact, Foot, InitialState, Integrator, Limits, Plan, ReferenceSample, Sole,
+    StepAdjustment, Weights,
 };
 use serde::Deserialize;
 use serde_saphyr::{Location, Spanned};
@@ -66,6 +67,23 @@ struct PlanFile {
     dcm_reference: Option<Spanned<Vec<Spanned<ReferenceSampleFile>>>>,
     #[serde(default)]
     limits: Option<Spanned<LimitsFile>>,
+    #[serde(default)]
+    step_adjustment: Option<Spanned<StepAdjustmentFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StepAdjustmentFile {
+    x: Spanned<[f64; 2]>,
+    y: Spanned<[f64; 2]>,
+    weight: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AdjustFile {
+    x: Spanned<[f64; 2]>,
+    y: Spanned<[f64; 2]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -108,6 +126,8 @@ struct ContactFile {
     yaw: Option<Spanned<f64>>,
     activation: Spanned<f64>,
     deactivation: Spanned<f64>,
+    #[serde(default)]
+    adjust: Option<Spanned<AdjustFile>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -410,6 +430,13 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
                 yaw: c.yaw.map_or(0.0, |y| at.take(&format!("{p}.yaw"), y)),
                 activation: at.take(&format!("{p}.activation"), c.activation),
                 deactivation: at.take(&format!("{p}.deactivation"), c.deactivation),
+                adjust: c.adjust.map(|a| {
+                    let a = at.take(&format!("{p}.adjust"), a);
+                    AdjustmentBox {
+                        x: at.take(&format!("{p}.adjust.x"), a.x),
+                        y: at.take(&format!("{p}.adjust.y"), a.y),
+                    }
+                }),
             });
         }
         if !out.is_empty() {
@@ -484,6 +511,16 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
         plan.limits = Limits {
             omega: limits.omega.map(|o| at.take("limits.omega", o)),
         };
+    }
+    if let Some(s) = raw.step_adjustment {
+        let s = at.take("step_adjustment", s);
+        plan.step_adjustment = Some(StepAdjustment {
+            bounds: AdjustmentBox {
+                x: at.take("step_adjustment.x", s.x),
+                y: at.take("step_adjustment.y", s.y),
+            },
+            weight: at.take("step_adjustment.weight", s.weight),
+        });
     }
     if let Some(w) = raw.weights {
         let w = at.take("weights", w);

@@ -93,6 +93,29 @@ impl DcmNlp {
         lambda: &[f64],
         shift: usize,
     ) -> Option<Vec<f64>> {
+        self.shift_multipliers(earlier, lambda, shift, false)
+    }
+
+    /// [`DcmNlp::shifted_multipliers`] where an interval whose rows differ between the two
+    /// horizons starts at zero instead of refusing the shift: a replan with step adjustment
+    /// moves an interval's support from one set to another when its contact lands.
+    pub fn shifted_multipliers_where_rows_match(
+        &self,
+        earlier: &DcmNlp,
+        lambda: &[f64],
+        shift: usize,
+    ) -> Vec<f64> {
+        self.shift_multipliers(earlier, lambda, shift, true)
+            .expect("a lenient shift always succeeds")
+    }
+
+    fn shift_multipliers(
+        &self,
+        earlier: &DcmNlp,
+        lambda: &[f64],
+        shift: usize,
+        lenient: bool,
+    ) -> Option<Vec<f64>> {
         let mut out = vec![0.0; self.num_constraints()];
         for (i, new) in self.constraints.iter().enumerate() {
             let Some(o) = earlier
@@ -124,6 +147,7 @@ impl DcmNlp {
                                     .copy_from_slice(&lambda[old_at..old_at + count]);
                                 old_at += c;
                             }
+                            Some(&c) if lenient => old_at += c,
                             Some(_) => return None,
                             None => {
                                 if let Some((c, at)) = last
@@ -137,6 +161,7 @@ impl DcmNlp {
                         new_at += count;
                     }
                 }
+                _ if lenient => {}
                 _ => return None,
             }
         }

@@ -43,10 +43,25 @@ impl ContactSupport {
         regions: &[SupportRegion],
         first_offset: f64,
     ) -> Self {
+        Self::except(layout, gravity, regions, first_offset, &[])
+    }
+
+    /// [`ContactSupport::resumed`] without rows for the intervals in `skipped` (those whose
+    /// support another set owns: [`super::DisplacedSupport`]).
+    pub fn except(
+        layout: VariableLayout,
+        gravity: f64,
+        regions: &[SupportRegion],
+        first_offset: f64,
+        skipped: &[usize],
+    ) -> Self {
         assert_eq!(regions.len(), layout.intervals);
         let mut rows = Vec::new();
         let mut hessian = Vec::new();
         for (node, region) in regions.iter().enumerate() {
+            if skipped.contains(&node) {
+                continue;
+            }
             let mut node_rows: Vec<([f64; 3], f64, f64)> = Vec::new();
             match region {
                 SupportRegion::Planar { height, edges, .. } => {
@@ -107,7 +122,7 @@ impl ContactSupport {
     /// `(s, s_ω, s_u, s_ωω, s_ωu, s_uu)`: with `ω₀ = ω − τu`, `q_ω = 2ω₀`,
     /// `q_u = −2τω₀ − 1`, `q_ωω = 2`, `q_ωu = −2τ`, `q_uu = 2τ²`, and
     /// `s_a = −q_a/q²`, `s_ab = 2 q_a q_b/q³ − q_ab/q²`.
-    fn inverse_stiffness(omega: f64, u: f64, tau: f64) -> [f64; 6] {
+    pub(crate) fn inverse_stiffness(omega: f64, u: f64, tau: f64) -> [f64; 6] {
         let w0 = omega - tau * u;
         let q = w0 * w0 - u;
         let (q2, q3) = (q * q, q * q * q);

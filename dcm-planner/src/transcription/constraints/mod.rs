@@ -1,6 +1,7 @@
 //! The constraint sets, one per file.
 
 mod contact_support;
+mod displaced_support;
 mod dynamics_defect;
 mod initial_conditions;
 mod measured_start;
@@ -8,6 +9,7 @@ mod pendulum_frequency;
 mod terminal_rest;
 
 pub use contact_support::ContactSupport;
+pub use displaced_support::{DisplacedInterval, DisplacedSupport, SupportSole};
 pub use dynamics_defect::DynamicsDefect;
 pub use initial_conditions::InitialConditions;
 pub use measured_start::MeasuredStart;

@@ -1,0 +1,113 @@
+//! The largest push the simulated robot recovers with step adjustment (spec §12) and on
+//! fixed footsteps: same controller, gains, window and deadline, only the replanner's
+//! setting differs. Pushes at mid single support of a flat 6-step walk (forward, and sideways
+//! towards the swing foot) and of the paper's stairs (treads limiting `x`). For each case the
+//! push grows in steps of 0.05 m/s until the first fall, then in steps of 0.01 m/s from the
+//! last one recovered; the largest recovered is reported, with where the swing foot landed.
+//!
+//! `cargo run --release -p dcm-planner --example step_adjustment_sweep [WEIGHT [REACH]]`:
+//! `REACH` (m, default 0.15) bounds the walk's forward displacement, `x: [-0.15, REACH]`.
+
+use dcm_planner::plan::{Plan, StepAdjustment};
+use dcm_planner::simulation::{Push, Simulation, SimulationSettings, simulate};
+use dcm_planner::{Planner, scenarios};
+use nalgebra::Vector3;
+
+fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
+    let settings = SimulationSettings {
+        pushes: vec![Push {
+            t,
+            velocity: direction * v,
+        }],
+        replan_horizon: Some(2.0),
+        step_adjustment: adjust,
+        ..SimulationSettings::default()
+    };
+    simulate(Planner::default(), plan, &settings).expect("a valid plan")
+}
+
+/// The largest push recovered (every coarser step below it recovered too), and its run.
+fn largest(plan: &Plan, t: f64, direction: Vector3<f64>, adjust: bool) -> (f64, Simulation) {
+    let mut best = (0.0, run(plan, t, direction, 0.0, adjust));
+    for step in [0.05, 0.01] {
+        let mut v = best.0;
+        loop {
+            v += step;
+            let sim = run(plan, t, direction, v, adjust);
+            if sim.fell || v > 5.0 {
+                break;
+            }
+            best = (v, sim);
+        }
+    }
+    best
+}
+
+fn main() {
+    let weight: f64 = std::env::args()
+        .nth(1)
+        .map_or(StepAdjustment::default().weight, |w| {
+            w.parse().expect("a weight")
+        });
+    let reach: f64 = std::env::args()
+        .nth(2)
+        .map_or(0.15, |r| r.parse().expect("a reach in m"));
+    let with_weight = |mut plan: Plan, bounds| {
+        plan.step_adjustment = Some(StepAdjustment { bounds, weight });
+        plan
+    };
+    let walk = with_weight(
+        scenarios::Walk {
+            steps: 6,
+            sampling_time: 0.05,
+            ..scenarios::Walk::default()
+        }
+        .plan(),
+        dcm_planner::plan::AdjustmentBox {
+            x: [-0.15, reach],
+            ..StepAdjustment::default().bounds
+        },
+    );
+    // The stairs' treads leave the feet ±2 cm along x.
+    let stairs = with_weight(
+        scenarios::paper_stairs(),
+        dcm_planner::plan::AdjustmentBox {
+            x: [-0.02, 0.02],
+            y: [-0.08, 0.08],
+        },
+    );
+    // Mid single support: the walk's left stance 2.5–3.1 s (the right foot swings), the
+    // stairs' left stance 0.7–1.3 s; sideways is towards the swing foot (−y).
+    let cases = [
+        ("6-step walk", &walk, 2.8, Vector3::x(), "forward"),
+        ("6-step walk", &walk, 2.8, -Vector3::y(), "sideways"),
+        ("paper stairs", &stairs, 1.0, Vector3::x(), "forward"),
+        ("paper stairs", &stairs, 1.0, -Vector3::y(), "sideways"),
+    ];
+    println!("weight {weight}, the walk's box x [-0.15, {reach}] y [-0.08, 0.08] m");
+    println!(
+        "plan          push      fixed (m/s)  adjusted (m/s)  ratio  swing foot landed at (adjusted)"
+    );
+    for (name, plan, t, direction, label) in cases {
+        let (fixed, _) = largest(plan, t, direction, false);
+        let (adjusted, sim) = largest(plan, t, direction, true);
+        // The first contact activating after the push: the swing foot.
+        let landed = sim
+            .footholds
+            .iter()
+            .filter(|f| f.activation > t)
+            .min_by(|a, b| a.activation.total_cmp(&b.activation))
+            .map(|f| {
+                format!(
+                    "{} {:?}",
+                    f.foot,
+                    f.position.map(|p| (p * 1e3).round() / 1e3)
+                )
+            })
+            .unwrap_or_default();
+        println!(
+            "{name:<12}  {label:<8}  {fixed:<11.2}  {adjusted:<14.2}  {:<5.2}  {landed}",
+            adjusted / fixed
+        );
+    }
+}

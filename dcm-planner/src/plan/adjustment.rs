@@ -1,0 +1,123 @@
+//! Step adjustment (spec §12): how far the replanner may move the contacts not yet on the
+//! ground, and the plan with its contacts moved.
+
+use super::{Contact, Plan};
+
+/// A box of displacements in a contact's foot frame: `x` along the foot (forward), `y`
+/// across it (left), each `[min, max]` in m with `min ≤ 0 ≤ max`. `[0, 0]` on both pins the
+/// contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdjustmentBox {
+    /// `[min, max]` along the foot frame's x, m.
+    pub x: [f64; 2],
+    /// `[min, max]` along the foot frame's y, m.
+    pub y: [f64; 2],
+}
+
+impl AdjustmentBox {
+    /// The box that allows no displacement.
+    pub const PINNED: Self = Self {
+        x: [0.0, 0.0],
+        y: [0.0, 0.0],
+    };
+
+    /// Whether the box allows no displacement at all.
+    pub fn is_pinned(&self) -> bool {
+        self.x == [0.0, 0.0] && self.y == [0.0, 0.0]
+    }
+
+    /// How far the foot-frame displacement `d` lies outside the box (0 inside), m.
+    pub fn excess(&self, d: [f64; 2]) -> f64 {
+        let out = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
+        out(d[0], self.x).max(out(d[1], self.y))
+    }
+}
+
+/// The plan's step adjustment: the box of every contact without its own
+/// ([`Contact::adjust`]) and the weight of `‖d‖²` in the cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepAdjustment {
+    /// The default box.
+    pub bounds: AdjustmentBox,
+    /// The cost's `weight·‖d‖²` (> 0).
+    pub weight: f64,
+}
+
+impl Default for StepAdjustment {
+    /// The spec's example, used when a plan without `step_adjustment` is replanned with it.
+    fn default() -> Self {
+        Self {
+            bounds: AdjustmentBox {
+                x: [-0.15, 0.15],
+                y: [-0.08, 0.08],
+            },
+            weight: 10.0,
+        }
+    }
+}
+
+/// A contact of the plan, by its foot's index in [`Plan::feet`] and its own in the foot's
+/// list; [`Plan::contact_ids`] numbers them all in that order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ContactId {
+    /// The foot's index.
+    pub foot: usize,
+    /// The contact's index in the foot's list.
+    pub index: usize,
+}
+
+impl Contact {
+    /// The world displacement of a foot-frame displacement `d` (the sole turned by `yaw`).
+    pub fn world_displacement(&self, d: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.yaw.sin_cos();
+        [c * d[0] - s * d[1], s * d[0] + c * d[1]]
+    }
+
+    /// The foot-frame displacement of a world one (the inverse of
+    /// [`Contact::world_displacement`]).
+    pub fn frame_displacement(&self, w: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.yaw.sin_cos();
+        [c * w[0] + s * w[1], -s * w[0] + c * w[1]]
+    }
+}
+
+impl Plan {
+    /// The plan's step adjustment, or the default when it names none.
+    pub fn step_adjustment_or_default(&self) -> StepAdjustment {
+        self.step_adjustment.unwrap_or_default()
+    }
+
+    /// Every contact, foot by foot and in time order.
+    pub fn contact_ids(&self) -> Vec<ContactId> {
+        self.feet
+            .iter()
+            .enumerate()
+            .flat_map(|(foot, f)| (0..f.contacts.len()).map(move |index| ContactId { foot, index }))
+            .collect()
+    }
+
+    /// The contact `id`.
+    pub fn contact(&self, id: ContactId) -> &Contact {
+        &self.feet[id.foot].contacts[id.index]
+    }
+
+    /// The box the contact `id` may move in: its own or the plan's.
+    pub fn adjustment_box(&self, id: ContactId) -> AdjustmentBox {
+        self.contact(id)
+            .adjust
+            .unwrap_or(self.step_adjustment_or_default().bounds)
+    }
+
+    /// The plan with each contact moved by its foot-frame displacement (one per
+    /// [`Plan::contact_ids`], in that order): its sole with it, its height and yaw kept.
+    pub fn displaced(&self, displacements: &[[f64; 2]]) -> Plan {
+        let mut out = self.clone();
+        for (id, d) in self.contact_ids().into_iter().zip(displacements) {
+            let c = &mut out.feet[id.foot].contacts[id.index];
+            let w = c.world_displacement(*d);
+            c.position[0] += w[0];
+            c.position[1] += w[1];
+        }
+        out
+    }
+}
