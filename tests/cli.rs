@@ -1418,3 +1418,138 @@ fn simulate_replans_between_nodes_over_a_window() {
     assert_eq!(replanned.len(), 77);
     assert!(replanned.contains(&0.05) && replanned.contains(&3.85));
 }
+
+#[test]
+fn step_adjustment_in_the_yaml_is_validated_and_its_misuse_located() {
+    let with = |extra: &str| format!("{GOOD}{extra}");
+    rejects(
+        &with("step_adjustment: {x: [0.05, 0.15], y: [-0.08, 0.08], weight: 10.0}\n"),
+        "step_adjustment.x",
+        Some((10, 22)),
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 0.0}\n"),
+        "step_adjustment.weight",
+        Some((10, 63)),
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, .inf], y: [-0.08, 0.08], weight: 1.0}\n"),
+        "step_adjustment.x",
+        None,
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08]}\n"),
+        "step_adjustment.weight",
+        None,
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1, z: [0, 0]}\n"),
+        "step_adjustment.z",
+        None,
+    );
+    rejects(
+        &GOOD.replace(
+            "activation: 1.0, deactivation: 1.6}",
+            "activation: 1.0, deactivation: 1.6, adjust: {x: [0, 0], y: [0.01, 0.02]}}",
+        ),
+        "contacts.right[1].adjust.y",
+        Some((9, 97)),
+    );
+    rejects(
+        &GOOD.replace(
+            "activation: 1.0, deactivation: 1.6}",
+            "activation: 1.0, deactivation: 1.6, adjust: {x: [0, 0]}}",
+        ),
+        "contacts.right[1].adjust.y",
+        None,
+    );
+}
+
+#[test]
+fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
+    let walk = dcm_planner::scenarios::Walk {
+        steps: 6,
+        sampling_time: 0.05,
+        ..dcm_planner::scenarios::Walk::default()
+    }
+    .plan();
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("walk.yaml");
+    std::fs::write(&plan, dcm_planner::plan_file::to_value(&walk).to_yaml()).unwrap();
+    let summary = dir.path().join("s.json");
+    let simulate = |adjust: bool| {
+        let mut args = vec![
+            "simulate",
+            plan.to_str().unwrap(),
+            "-o",
+            "/dev/null",
+            "--summary",
+            summary.to_str().unwrap(),
+            "--push",
+            "2.8:0.75,0,0",
+            "--replan-horizon",
+            "2",
+            "-q",
+        ];
+        if adjust {
+            args.push("--step-adjustment");
+        }
+        let out = run(&args);
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+        (out.status.code(), s)
+    };
+    let (code, fixed) = simulate(false);
+    assert_eq!((code, fixed["fell"].as_bool()), (Some(3), Some(true)));
+    let (code, adjusted) = simulate(true);
+    assert_eq!((code, adjusted["fell"].as_bool()), (Some(0), Some(false)));
+    // One foothold per contact of the plan, in the plan's order; written where fixed.
+    let footholds = |s: &serde_json::Value| -> Vec<(String, f64, Vec<f64>)> {
+        s["footholds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                (
+                    f["foot"].as_str().unwrap().to_string(),
+                    f["activation"].as_f64().unwrap(),
+                    f["position"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| v.as_f64().unwrap())
+                        .collect(),
+                )
+            })
+            .collect()
+    };
+    // As the command read it (its numbers through the YAML text).
+    let walk = dcm_planner::plan_file::load(&plan, 100_000).unwrap();
+    let written: Vec<(String, f64, Vec<f64>)> = walk
+        .contacts()
+        .map(|(foot, c)| (foot.to_string(), c.activation, c.position.to_vec()))
+        .collect();
+    // (serde_json's reader may miss the last bit of a number: compared to 1e-12.)
+    let same = |a: &(String, f64, Vec<f64>), b: &(String, f64, Vec<f64>)| {
+        a.0 == b.0
+            && (a.1 - b.1).abs() < 1e-12
+            && a.2.iter().zip(&b.2).all(|(x, y)| (x - y).abs() < 1e-12)
+    };
+    let fixed = footholds(&fixed);
+    assert_eq!(fixed.len(), written.len());
+    assert!(fixed.iter().zip(&written).all(|(a, b)| same(a, b)));
+    let moved = footholds(&adjusted);
+    assert_eq!(moved.len(), written.len());
+    let swing = moved
+        .iter()
+        .zip(&written)
+        .find(|(m, _)| m.0 == "right" && m.1 == 3.1)
+        .unwrap();
+    assert!(swing.0.2[0] > swing.1.2[0] + 0.05, "{swing:?}");
+    // Contacts on the ground from the start stay where they were written.
+    for (m, w) in moved.iter().zip(&written) {
+        if w.1 == 0.0 {
+            assert!(same(m, w), "{m:?} moved from {w:?}");
+        }
+    }
+}

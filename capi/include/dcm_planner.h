@@ -93,6 +93,29 @@ typedef struct DcmState {
   double com_velocity[3];
 } DcmState;
 
+/*
+ Where a contact of the plan stands (SPEC §12): foot `foot` (the plan's feet sorted by
+ name, from 0), its `index`-th contact in time order, on the ground from `activation`.
+ */
+typedef struct DcmFoothold {
+  /*
+   The foot's index among the plan's feet, sorted by name.
+   */
+  size_t foot;
+  /*
+   The contact's index among the foot's, in time order.
+   */
+  size_t index;
+  /*
+   Its activation, s.
+   */
+  double activation;
+  /*
+   The position of its foot frame, m.
+   */
+  double position[3];
+} DcmFoothold;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -224,6 +247,35 @@ int dcm_replanner_replan_at(struct DcmReplanner *r,
  `r` is NULL or a live replanner, used by this thread alone.
  */
 int dcm_replanner_set_horizon(struct DcmReplanner *r, double horizon_s);
+
+/*
+ Whether replans from now on may move the contacts not yet on the ground (SPEC §12): `on`
+ non-zero for yes (within the plan's `step_adjustment` box or a contact's own `adjust`;
+ by default ±0.15 m along the foot, ±0.08 m across, weight 10), 0 for no (the default).
+
+ # Safety
+ `r` is NULL or a live replanner, used by this thread alone.
+ */
+int dcm_replanner_set_step_adjustment(struct DcmReplanner *r, int on);
+
+/*
+ The number of contacts of the plan (the footholds `dcm_replanner_foothold` reads); 0 for
+ NULL.
+
+ # Safety
+ `r` is NULL or a live replanner.
+ */
+size_t dcm_replanner_foothold_count(const struct DcmReplanner *r);
+
+/*
+ Where the plan in force puts contact `i` (0 ≤ i < `dcm_replanner_foothold_count`, foot
+ by foot, each in time order) into `*out`: as written until a replan with step adjustment
+ moves it; a contact on the ground stays where it landed.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_foothold(const struct DcmReplanner *r, size_t i, struct DcmFoothold *out);
 
 /*
  The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;

@@ -73,6 +73,21 @@ pub struct DcmState {
     pub com_velocity: [f64; 3],
 }
 
+/// Where a contact of the plan stands (SPEC §12): foot `foot` (the plan's feet sorted by
+/// name, from 0), its `index`-th contact in time order, on the ground from `activation`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DcmFoothold {
+    /// The foot's index among the plan's feet, sorted by name.
+    pub foot: usize,
+    /// The contact's index among the foot's, in time order.
+    pub index: usize,
+    /// Its activation, s.
+    pub activation: f64,
+    /// The position of its foot frame, m.
+    pub position: [f64; 3],
+}
+
 /// How to solve.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -484,6 +499,70 @@ pub unsafe extern "C" fn dcm_replanner_set_horizon(r: *mut DcmReplanner, horizon
         };
         r.replanner.set_horizon(horizon)?;
         Ok(())
+    })
+}
+
+/// Whether replans from now on may move the contacts not yet on the ground (SPEC §12): `on`
+/// non-zero for yes (within the plan's `step_adjustment` box or a contact's own `adjust`;
+/// by default ±0.15 m along the foot, ±0.08 m across, weight 10), 0 for no (the default).
+///
+/// # Safety
+/// `r` is NULL or a live replanner, used by this thread alone.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_set_step_adjustment(
+    r: *mut DcmReplanner,
+    on: c_int,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract: a live replanner, used by this thread alone.
+        let r = unsafe { r.as_mut() }.ok_or_else(|| invalid("`r` is NULL"))?;
+        r.replanner.set_step_adjustment(on != 0);
+        Ok(())
+    })
+}
+
+/// The number of contacts of the plan (the footholds `dcm_replanner_foothold` reads); 0 for
+/// NULL.
+///
+/// # Safety
+/// `r` is NULL or a live replanner.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_foothold_count(r: *const DcmReplanner) -> usize {
+    // SAFETY: the function's contract.
+    unsafe { r.as_ref() }.map_or(0, |r| r.replanner.plan().contact_ids().len())
+}
+
+/// Where the plan in force puts contact `i` (0 ≤ i < `dcm_replanner_foothold_count`, foot
+/// by foot, each in time order) into `*out`: as written until a replan with step adjustment
+/// moves it; a contact on the ground stays where it landed.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_foothold(
+    r: *const DcmReplanner,
+    i: usize,
+    out: *mut DcmFoothold,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
+        let ids = r.replanner.plan().contact_ids();
+        let id = *ids.get(i).ok_or_else(|| {
+            invalid(format!(
+                "foothold {i} is out of range (the plan has {} contacts)",
+                ids.len()
+            ))
+        })?;
+        let f = &r.replanner.footholds()[i];
+        let value = DcmFoothold {
+            foot: id.foot,
+            index: id.index,
+            activation: f.activation,
+            position: f.position,
+        };
+        // SAFETY: the function's contract.
+        unsafe { put(out, value) }
     })
 }
 

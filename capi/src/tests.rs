@@ -249,6 +249,62 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
 }
 
 #[test]
+fn a_replanner_with_step_adjustment_moves_the_next_foothold_and_says_where() {
+    let r = replanner("push_recovery.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid out-pointers.
+    unsafe {
+        let count = dcm_replanner_foothold_count(r);
+        assert_eq!(count, 8);
+        assert_eq!(dcm_replanner_foothold_count(null()), 0);
+        let footholds = |r| -> Vec<DcmFoothold> {
+            (0..count)
+                .map(|i| {
+                    let mut f = DcmFoothold::default();
+                    assert_eq!(dcm_replanner_foothold(r, i, &mut f), DCM_OK);
+                    f
+                })
+                .collect()
+        };
+        let written = footholds(r);
+        // left: 0.0, 2.2, 4.0, 5.8 s; right: 0.0, 1.3, 3.1, 4.9 s.
+        let swing = 6;
+        assert_eq!((written[swing].foot, written[swing].index), (1, 2));
+        assert_eq!(written[swing].position, [0.45, -0.07, 0.0]);
+        let mut f = DcmFoothold::default();
+        assert_eq!(dcm_replanner_foothold(r, count, &mut f), DCM_INVALID);
+        assert!(last_error().contains("out of range"), "{}", last_error());
+        assert_eq!(dcm_replanner_foothold(r, 0, null_mut()), DCM_INVALID);
+        assert_eq!(
+            dcm_replanner_set_step_adjustment(null_mut(), 1),
+            DCM_INVALID
+        );
+        assert_eq!(dcm_replanner_set_horizon(r, 2.0), DCM_OK);
+        assert_eq!(dcm_replanner_set_step_adjustment(r, 1), DCM_OK);
+        // Pushed forward at mid single support: the swing foot lands further ahead.
+        let mut s = DcmState::default();
+        assert_eq!(
+            dcm_trajectory_sample(dcm_replanner_trajectory(r), 2.8, &mut s),
+            DCM_OK
+        );
+        let pushed = [
+            s.com_velocity[0] + 0.5,
+            s.com_velocity[1],
+            s.com_velocity[2],
+        ];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.8, s.com.as_ptr(), pushed.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let moved = footholds(r);
+        assert!(moved[swing].position[0] > 0.45 + 0.03, "{:?}", moved[swing]);
+        assert_eq!(moved[0], written[0]);
+        dcm_replanner_free(r);
+    }
+}
+
+#[test]
 fn a_replanners_window_ends_its_replans() {
     let r = replanner("long_walk.yaml");
     // SAFETY: a live replanner, used by this thread only.

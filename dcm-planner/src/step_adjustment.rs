@@ -265,3 +265,70 @@ fn reference_sensitivity(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenarios;
+
+    /// The tracking cost's `ξ*(0) + G d` is the reference of the plan with the contacts
+    /// moved by `d`, at every node, for any `d` (the knots are linear in `d`, the spline in
+    /// the knots), turned feet and stairs included.
+    #[test]
+    fn the_reference_moves_with_the_displacements_exactly() {
+        let mut turning = scenarios::Walk {
+            steps: 4,
+            yaw_per_step: 0.3,
+            ..scenarios::Walk::default()
+        }
+        .plan();
+        turning.sampling_time = 0.05;
+        for plan in [turning, scenarios::paper_stairs()] {
+            let grid = plan.grid().unwrap();
+            let times: Vec<f64> = (0..=grid.intervals).map(|k| grid.time(k)).collect();
+            let ids = plan.contact_ids();
+            let mut landed = vec![[0.0; 2]; ids.len()];
+            landed[0] = [0.01, -0.02];
+            let a = StepAdjustmentProblem::new(
+                &plan,
+                &landed,
+                &grid,
+                &times,
+                0.5,
+                8 * grid.intervals + 4,
+            )
+            .expect("contacts activate after 0.5 s");
+            assert!(a.adjustable.len() >= 2);
+            let base = DcmReference::for_plan(&a.base).unwrap();
+            let mut d = a.fixed.clone();
+            let mut values = Vec::new();
+            for (j, adj) in a.adjustable.iter().enumerate() {
+                let i = ids.iter().position(|&id| id == adj.id).unwrap();
+                d[i] = [0.03 * (j as f64 + 1.0), -0.04 + 0.01 * j as f64];
+                values.extend(d[i]);
+            }
+            let moved = DcmReference::for_plan(&plan.displaced(&d)).unwrap();
+            let mut worst: f64 = 0.0;
+            for (k, &t) in times.iter().enumerate() {
+                let predicted: [f64; 3] = std::array::from_fn(|c| {
+                    base.position(t)[c]
+                        + a.sensitivity
+                            .iter()
+                            .zip(&values)
+                            .map(|(s, v)| s[k][c] * v)
+                            .sum::<f64>()
+                });
+                let actual = moved.position(t);
+                for (p, m) in predicted.iter().zip(actual) {
+                    worst = worst.max((p - m).abs());
+                }
+            }
+            assert!(worst < 1e-12, "the linear model is off by {worst:e}");
+            // And the displacements move it (the test is not vacuous).
+            let apart = (0..times.len())
+                .map(|k| (moved.position(times[k])[0] - base.position(times[k])[0]).abs())
+                .fold(0.0, f64::max);
+            assert!(apart > 0.01);
+        }
+    }
+}

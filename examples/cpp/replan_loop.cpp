@@ -91,5 +91,30 @@ int main(int argc, char **argv) {
   }
   std::printf("%zu replans (%d failed), median %.3f ms, max %.3f ms\n", times.size(), failures,
               median(times), *std::max_element(times.begin(), times.end()));
+
+  // Step adjustment (SPEC §12): pushed forward 0.2 m/s a quarter into the plan, a replanner
+  // that may move the footholds not yet on the ground says where the feet should land.
+  DcmReplanner *raw_stepper = nullptr;
+  if (dcm_replanner_new(plan.get(), nullptr, &raw_stepper) != DCM_OK) {
+    std::fprintf(stderr, "%s\n", dcm_last_error());
+    return 1;
+  }
+  std::unique_ptr<DcmReplanner, ReplannerFree> stepper(raw_stepper);
+  dcm_replanner_set_step_adjustment(stepper.get(), 1);
+  const double t_push = first.t + 0.25 * (last.t - first.t);
+  dcm_trajectory_sample(trajectory.get(), t_push, &s);
+  const double pushed[3] = {s.com_velocity[0] + 0.2, s.com_velocity[1], s.com_velocity[2]};
+  if (dcm_replanner_replan_at(stepper.get(), t_push, s.com, pushed) != DCM_OK) {
+    std::fprintf(stderr, "step adjustment at %.3f s: %s\n", t_push, dcm_last_error());
+    return 1;
+  }
+  for (size_t i = 0; i < dcm_replanner_foothold_count(stepper.get()); ++i) {
+    DcmFoothold f{};
+    dcm_replanner_foothold(stepper.get(), i, &f);
+    if (f.activation > t_push) {
+      std::printf("foot %zu, contact %zu at %.2f s lands at (%.3f, %.3f, %.3f)\n", f.foot, f.index,
+                  f.activation, f.position[0], f.position[1], f.position[2]);
+    }
+  }
   return failures == 0 ? 0 : 1;
 }

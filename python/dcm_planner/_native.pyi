@@ -101,6 +101,7 @@ class Replanner:
         time_limit: Optional[float] = None,
         max_iterations: Optional[int] = None,
         check: bool = True,
+        step_adjustment: bool = False,
     ) -> None: ...
     @property
     def trajectory(self) -> Trajectory: ...
@@ -109,6 +110,9 @@ class Replanner:
     @property
     def first_node(self) -> int: ...
     horizon: Optional[float]
+    step_adjustment: bool
+    @property
+    def footholds(self) -> List[Dict[str, Any]]: ...
     def replan_at(
         self, t: float, com: Vector, com_velocity: Vector, omega: Optional[float] = None
     ) -> Trajectory: ...

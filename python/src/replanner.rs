@@ -37,9 +37,11 @@ impl Replanner {
     /// receding window of every replan, s (None: the rest of the plan); `time_limit`: wall
     /// time per replan, s (a replan past it raises `TimeLimitExceeded` and the plan in force
     /// stays); `max_iterations`: Ipopt iterations per replan; `check`: re-check every replan
-    /// independently.
+    /// independently; `step_adjustment`: replans may move the contacts not yet on the ground
+    /// within their boxes (SPEC §12; `footholds` says where they are).
     #[new]
-    #[pyo3(signature = (plan, planner=None, *, horizon=None, time_limit=None, max_iterations=None, check=true))]
+    #[pyo3(signature = (plan, planner=None, *, horizon=None, time_limit=None, max_iterations=None, check=true, step_adjustment=false))]
+    #[allow(clippy::too_many_arguments)]
     fn py_new(
         py: Python<'_>,
         plan: &Plan,
@@ -48,6 +50,7 @@ impl Replanner {
         time_limit: Option<f64>,
         max_iterations: Option<usize>,
         check: bool,
+        step_adjustment: bool,
     ) -> PyResult<Self> {
         let (solver, p) = match planner {
             Some(pl) => (pl.inner.clone(), pl.plan_for(plan)),
@@ -64,6 +67,7 @@ impl Replanner {
             r.set_max_iterations(max_iterations)?;
             r.set_time_limit(limit);
             r.set_check(check);
+            r.set_step_adjustment(step_adjustment);
             Ok::<_, planner::PlanError>(r)
         });
         let inner = made.map_err(|e| match e {
@@ -149,6 +153,35 @@ impl Replanner {
         self.inner
             .set_horizon(horizon)
             .map_err(|e| errors::bad_argument("horizon", e.to_string()))
+    }
+
+    /// Whether replans may move the contacts not yet on the ground (SPEC §12).
+    #[getter]
+    fn get_step_adjustment(&self) -> bool {
+        self.inner.step_adjustment()
+    }
+
+    #[setter]
+    fn set_step_adjustment(&mut self, on: bool) {
+        self.inner.set_step_adjustment(on);
+    }
+
+    /// Every contact of the plan where the plan in force puts it, foot by foot in time
+    /// order: a list of dicts `{"foot", "activation", "position"}` (a contact on the ground
+    /// stays where it landed).
+    #[getter]
+    fn footholds<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .footholds()
+            .into_iter()
+            .map(|f| {
+                let d = PyDict::new(py);
+                d.set_item("foot", f.foot)?;
+                d.set_item("activation", f.activation)?;
+                d.set_item("position", f.position.to_vec())?;
+                Ok(d)
+            })
+            .collect()
     }
 
     fn __repr__(&self) -> String {

@@ -257,7 +257,9 @@ fn pushes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(f64, [f64; 3])>> {
 /// Simulates a walk of `plan` on the point-mass robot with the planner in the loop (the
 /// command's `simulate`), without the GIL. `pushes`: `(t, (vx, vy, vz))` velocity changes
 /// of the CoM; `replan`: replan at every node (else track the first plan); `control_rate`,
-/// Hz; `settle`: time simulated after the plan's end, s; `integrator`: overrides the plan's.
+/// Hz; `settle`: time simulated after the plan's end, s; `integrator`: overrides the plan's;
+/// `step_adjustment`: replans may move the next footsteps within their boxes and the feet
+/// land where the plan in force puts them (SPEC §12; `summary["footholds"]` says where).
 /// The keyword-only settings are the command's `--replan-*` flags.
 #[pyfunction]
 #[pyo3(signature = (

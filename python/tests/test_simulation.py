@@ -88,8 +88,6 @@ def test_bad_settings_raise_value_errors_naming_them():
         dp.simulate(plan, pushes=[1.0])
     with pytest.raises(ValueError, match="velocity"):
         dp.simulate(plan, pushes=[(1.0, (1.0, 0.0))])
-    with pytest.raises(NotImplementedError, match="step"):
-        dp.simulate(plan, step_adjustment=True)
     with pytest.raises(dp.NoSolution, match="no first plan"):
         dp.simulate(dp.Plan.load(ROOT / "examples" / "plans" / "unstoppable_push.yaml"))
 
@@ -104,3 +102,42 @@ def test_the_replan_flags_reach_the_loop():
     assert sim.summary["replans"] + sim.summary["replan_failures"] > 1.5 * default.summary["replans"]
     tracked = dp.simulate(plan, replan=False, control_rate=200.0, settle=0.5)
     assert tracked.summary["replans"] == 0
+
+
+PUSH_RECOVERY = ROOT / "examples" / "plans" / "push_recovery.yaml"
+
+
+def test_step_adjustment_is_the_commands_and_recovers_what_fixed_footsteps_cannot(tmp_path):
+    flags = ("--push", "2.8:0.75,0,0", "--replan-horizon", "2", "--replan-time-limit", "5")
+    done, text, summary = command_simulation(tmp_path, PUSH_RECOVERY, *flags, "--step-adjustment")
+    assert done.returncode == 0, done.stderr
+    plan = dp.Plan.load(PUSH_RECOVERY)
+    kwargs = dict(pushes=[(2.8, (0.75, 0, 0))], replan_horizon=2.0, replan_time_limit=5.0)
+    sim = dp.simulate(plan, step_adjustment=True, **kwargs)
+    assert not sim.fell
+    out = tmp_path / "mine.csv"
+    sim.to_csv(str(out))
+    assert out.read_text() == text
+    footholds = sim.summary["footholds"]
+    assert footholds == summary["footholds"]
+    written = plan.to_dict()["contacts"]
+    right = [f for f in footholds if f["foot"] == "right"]
+    # The right foot landing at 3.1 s stepped forward; those on the ground at the start did not move.
+    assert right[2]["activation"] == 3.1
+    assert right[2]["position"][0] > written["right"][2]["position"][0] + 0.05
+    assert right[0]["position"] == written["right"][0]["position"]
+    assert dp.simulate(plan, step_adjustment=False, **kwargs).fell
+
+
+def test_a_replanner_with_step_adjustment_says_where_the_feet_go():
+    plan = dp.Plan.load(PUSH_RECOVERY)
+    r = dp.Replanner(plan, horizon=2.0, step_adjustment=True)
+    assert r.step_adjustment
+    before = [f["position"] for f in r.footholds]
+    assert before == [c["position"] for foot in ("left", "right") for c in plan.to_dict()["contacts"][foot]]
+    s = r.sample(2.8)
+    r.replan_at(2.8, s["com"], s["com_velocity"] + np.array([0.5, 0.0, 0.0]))
+    after = {(f["foot"], f["activation"]): f["position"] for f in r.footholds}
+    assert after[("right", 3.1)][0] > 0.45 + 0.03
+    r.step_adjustment = False
+    assert not r.step_adjustment

@@ -1,0 +1,225 @@
+//! Step adjustment (spec §12): replans move the contacts not yet on the ground within their
+//! boxes, contacts on the ground stay, the simulation lands the feet where the plan in force
+//! puts them, and the independent check holds the moved soles and the boxes.
+
+use dcm_planner::geometry::SupportRegion;
+use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
+use dcm_planner::simulation::{Push, SimulationSettings, simulate};
+use dcm_planner::verify::verify_footholds;
+use dcm_planner::{Foothold, Planner, Replanner, scenarios};
+use nalgebra::Vector3;
+
+/// The flat 6-step walk at 0.05 s of the README's push table.
+fn walk() -> Plan {
+    scenarios::Walk {
+        steps: 6,
+        sampling_time: 0.05,
+        ..scenarios::Walk::default()
+    }
+    .plan()
+}
+
+/// Mid single support on the left foot (2.5–3.1 s): the right foot swings, landing at 3.1 s.
+const PUSH_TIME: f64 = 2.8;
+
+fn replanner(plan: &Plan, adjust: bool) -> Replanner {
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    r.set_horizon(Some(2.0)).unwrap();
+    r.set_step_adjustment(adjust);
+    r
+}
+
+/// Replans at node `k` from the plan in force's state with `push` added to the CoM velocity.
+fn replan_pushed(r: &mut Replanner, k: usize, push: Vector3<f64>) -> dcm_planner::Replan {
+    let t = r.plan().grid().unwrap().time(k);
+    let s = r.sample(t);
+    r.replan_from(
+        k,
+        Vector3::from(s.com),
+        Vector3::from(s.com_velocity) + push,
+        s.omega,
+    )
+    .unwrap()
+}
+
+fn swing_foot(footholds: &[Foothold]) -> &Foothold {
+    footholds
+        .iter()
+        .find(|f| f.foot == "right" && f.activation == 3.1)
+        .expect("the right foot lands at 3.1 s")
+}
+
+#[test]
+fn the_first_plan_is_the_plan_as_written() {
+    let plan = walk();
+    let r = replanner(&plan, true);
+    let written: Vec<[f64; 3]> = plan.contacts().map(|(_, c)| c.position).collect();
+    let held: Vec<[f64; 3]> = r.footholds().iter().map(|f| f.position).collect();
+    assert_eq!(held, written);
+}
+
+#[test]
+fn with_every_contact_pinned_a_replan_is_the_one_on_fixed_footsteps() {
+    let mut pinned = walk();
+    pinned.step_adjustment = Some(StepAdjustment {
+        bounds: AdjustmentBox::PINNED,
+        weight: 10.0,
+    });
+    // Also through a contact's own box overriding a wide plan box.
+    let mut own = walk();
+    for foot in &mut own.feet {
+        for c in &mut foot.contacts {
+            c.adjust = Some(AdjustmentBox::PINNED);
+        }
+    }
+    for plan in [pinned, own] {
+        let mut fixed = replanner(&plan, false);
+        let mut adjusted = replanner(&plan, true);
+        let push = Vector3::new(0.3, -0.1, 0.0);
+        let k = 56;
+        let a = replan_pushed(&mut fixed, k, push);
+        let b = replan_pushed(&mut adjusted, k, push);
+        for (x, y) in a.trajectory.nodes.iter().zip(&b.trajectory.nodes) {
+            for i in 0..3 {
+                assert!((x.dcm[i] - y.dcm[i]).abs() < 1e-9);
+                assert!((x.ecmp[i] - y.ecmp[i]).abs() < 1e-9);
+            }
+        }
+        assert_eq!(fixed.footholds(), adjusted.footholds());
+    }
+}
+
+#[test]
+fn a_push_moves_the_swing_foot_its_way_within_its_box() {
+    let plan = walk();
+    let bounds = plan.step_adjustment_or_default().bounds;
+    let written = swing_foot(&replanner(&plan, false).footholds()).position;
+    for (push, axis, sign) in [
+        (Vector3::new(0.5, 0.0, 0.0), 0, 1.0),
+        (Vector3::new(0.0, -0.2, 0.0), 1, -1.0),
+    ] {
+        let mut r = replanner(&plan, true);
+        r.set_check(true);
+        let replan = replan_pushed(&mut r, 56, push);
+        // The independent check (on) passed: displaced soles, boxes, landed contacts.
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        let landed = swing_foot(&r.footholds()).position;
+        let moved = sign * (landed[axis] - written[axis]);
+        assert!(
+            moved > 0.03,
+            "push {push:?}: the swing foot moved {moved} m its way"
+        );
+        let limit = if axis == 0 { bounds.x[1] } else { -bounds.y[0] };
+        assert!(moved <= limit + 1e-9, "beyond the box: {moved}");
+        assert_eq!(landed[2], written[2]);
+    }
+}
+
+#[test]
+fn contacts_on_the_ground_never_move_again() {
+    let plan = walk();
+    let mut r = replanner(&plan, true);
+    let grid = plan.grid().unwrap();
+    let mut seen: Vec<Option<[f64; 3]>> = vec![None; plan.contact_ids().len()];
+    for k in (10..grid.intervals - 2).step_by(3) {
+        let push = if k == 55 {
+            Vector3::new(0.4, -0.1, 0.0)
+        } else {
+            Vector3::zeros()
+        };
+        replan_pushed(&mut r, k, push);
+        for (i, f) in r.footholds().iter().enumerate() {
+            if f.activation <= grid.time(k) + 1e-9 {
+                match seen[i] {
+                    Some(p) => assert_eq!(p, f.position, "contact {i} moved after landing"),
+                    None => seen[i] = Some(f.position),
+                }
+            }
+        }
+    }
+    assert!(seen.iter().all(|s| s.is_some()));
+}
+
+#[test]
+fn the_check_of_footholds_catches_every_way_to_break_them() {
+    let plan = walk();
+    let ids = plan.contact_ids();
+    let swing = ids
+        .iter()
+        .position(|&id| plan.contact(id).activation == 3.1)
+        .unwrap();
+    let mut d = vec![[0.0; 2]; ids.len()];
+    d[swing] = [0.1, -0.05];
+    let moved = plan.displaced(&d);
+    assert_eq!(verify_footholds(&plan, &plan, &moved, 2.8), 0.0);
+    // Out of its box (x ≤ 0.15).
+    d[swing] = [0.2, 0.0];
+    let out = plan.displaced(&d);
+    assert!((verify_footholds(&plan, &plan, &out, 2.8) - 0.05).abs() < 1e-12);
+    // Already on the ground at the replan's start: it may not move at all.
+    d[swing] = [0.01, 0.0];
+    assert!(verify_footholds(&plan, &plan, &plan.displaced(&d), 3.2) > 0.009);
+    // Pinned by its own box.
+    let mut pinned = plan.clone();
+    pinned.feet[ids[swing].foot].contacts[ids[swing].index].adjust = Some(AdjustmentBox::PINNED);
+    assert!(verify_footholds(&pinned, &pinned, &pinned.displaced(&d), 2.8) > 0.009);
+    // Height and yaw stay.
+    let mut lifted = moved.clone();
+    lifted.feet[ids[swing].foot].contacts[ids[swing].index].position[2] += 0.01;
+    assert!(verify_footholds(&plan, &plan, &lifted, 2.8) > 0.009);
+    let mut turned = moved.clone();
+    turned.feet[ids[swing].foot].contacts[ids[swing].index].yaw += 0.1;
+    assert!(verify_footholds(&plan, &plan, &turned, 2.8) > 0.09);
+}
+
+#[test]
+fn the_simulation_recovers_by_stepping_and_stands_on_its_landed_feet() {
+    let plan = walk();
+    let settings = |step_adjustment| SimulationSettings {
+        pushes: vec![Push {
+            t: PUSH_TIME,
+            velocity: Vector3::new(0.75, 0.0, 0.0),
+        }],
+        replan_horizon: Some(2.0),
+        step_adjustment,
+        ..SimulationSettings::default()
+    };
+    let fixed = simulate(Planner::default(), &plan, &settings(false)).unwrap();
+    assert!(
+        fixed.fell,
+        "fixed footsteps recover 0.75 m/s: the test proves nothing"
+    );
+    let sim = simulate(Planner::default(), &plan, &settings(true)).unwrap();
+    assert!(!sim.fell, "fell at {:?}", sim.fell_at);
+    // Every foothold in its box, the swing foot well forward.
+    let written: Vec<[f64; 3]> = plan.contacts().map(|(_, c)| c.position).collect();
+    let mut landed = plan.clone();
+    let bounds = plan.step_adjustment_or_default().bounds;
+    for ((id, f), w) in plan
+        .contact_ids()
+        .into_iter()
+        .zip(&sim.footholds)
+        .zip(&written)
+    {
+        let c = plan.contact(id);
+        let d = c.frame_displacement([f.position[0] - w[0], f.position[1] - w[1]]);
+        assert!(bounds.excess(d) <= 1e-9, "{f:?} outside its box");
+        landed.feet[id.foot].contacts[id.index].position = f.position;
+    }
+    assert!(swing_foot(&sim.footholds).position[0] > 0.45 + 0.05);
+    // Every row's eCMP in the support of the landed contacts on the ground then.
+    let end = plan.grid().unwrap().end;
+    for row in &sim.rows {
+        let t = row.t.min(end - 1e-6);
+        let soles: Vec<Vec<[f64; 3]>> = landed
+            .feet
+            .iter()
+            .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+            .filter(|(_, c)| c.is_active_at(t))
+            .map(|(f, c)| c.sole_corners(&landed.support_sole(f).unwrap()))
+            .collect();
+        let support = SupportRegion::from_soles(&soles).unwrap();
+        let outside = support.violation(row.ecmp.into());
+        assert!(outside <= 1e-9, "t = {}: eCMP {outside} m outside", row.t);
+    }
+}
