@@ -336,7 +336,8 @@ fn over_time(
     legend(area, &entries)
 }
 
-/// Renders a simulation (`dcm-plan simulate`): the top view with the footprints, the CoM and
+/// Renders a simulation (`dcm-plan simulate`): the top view with the footprints (planned, and
+/// where step adjustment moved one, the landed one outlined), the CoM and
 /// the measured DCM, the applied eCMP and, where it had to move into the support, the
 /// commanded one; beneath it, over time, the DCM error and `λ`, with the replans as vertical
 /// lines.
@@ -397,12 +398,32 @@ fn simulation_top(
             f.contacts.iter().map(move |c| (i, c.sole_corners(sole)))
         })
         .collect();
+    // Where step adjustment moved a contact (spec §12): its landed footprint as well.
+    let landed: Vec<(usize, Vec<[f64; 3]>)> = plan
+        .contact_ids()
+        .into_iter()
+        .zip(&sim.footholds)
+        .filter(|(id, f)| f.position != plan.contact(*id).position)
+        .map(|(id, f)| {
+            let foot = &plan.feet[id.foot];
+            let moved = dcm_planner::plan::Contact {
+                position: f.position,
+                ..plan.contact(id).clone()
+            };
+            (
+                id.foot,
+                moved.sole_corners(foot.sole.as_ref().unwrap_or(&plan.sole)),
+            )
+        })
+        .collect();
     let xs = prints
         .iter()
+        .chain(&landed)
         .flat_map(|(_, c)| c.iter().map(|p| p[0]))
         .chain(sim.rows.iter().map(|r| r.com.x));
     let ys = prints
         .iter()
+        .chain(&landed)
         .flat_map(|(_, c)| c.iter().map(|p| p[1]))
         .chain(sim.rows.iter().map(|r| r.com.y));
     let (xr, yr) = equal_scales(xs, ys);
@@ -440,6 +461,21 @@ fn simulation_top(
             poly,
             color.stroke_width(1),
         )))?;
+    }
+    for (foot, corners) in &landed {
+        let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
+        poly.push(poly[0]);
+        chart.draw_series(std::iter::once(PathElement::new(
+            poly,
+            FEET[foot % FEET.len()].stroke_width(3),
+        )))?;
+    }
+    if !landed.is_empty() {
+        entries.push((
+            "landed (stepped)".to_string(),
+            RGBColor(80, 80, 80),
+            Mark::Line(3),
+        ));
     }
     let (orange, blue, magenta, red) = (
         RGBColor(230, 140, 0),

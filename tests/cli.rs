@@ -1477,6 +1477,7 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
     let plan = dir.path().join("walk.yaml");
     std::fs::write(&plan, dcm_planner::plan_file::to_value(&walk).to_yaml()).unwrap();
     let summary = dir.path().join("s.json");
+    let svg = dir.path().join("s.svg");
     let simulate = |adjust: bool| {
         let mut args = vec![
             "simulate",
@@ -1485,6 +1486,8 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
             "/dev/null",
             "--summary",
             summary.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
             "--push",
             "2.8:0.75,0,0",
             "--replan-horizon",
@@ -1501,8 +1504,19 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
     };
     let (code, fixed) = simulate(false);
     assert_eq!((code, fixed["fell"].as_bool()), (Some(3), Some(true)));
+    // The picture outlines the landed footprints where they moved, only then.
+    assert!(
+        !std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("landed (stepped)")
+    );
     let (code, adjusted) = simulate(true);
     assert_eq!((code, adjusted["fell"].as_bool()), (Some(0), Some(false)));
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("landed (stepped)")
+    );
     // One foothold per contact of the plan, in the plan's order; written where fixed.
     let footholds = |s: &serde_json::Value| -> Vec<(String, f64, Vec<f64>)> {
         s["footholds"]

@@ -24,6 +24,22 @@ def _footprints(ax: Any, plan: Any) -> None:
         ax.annotate(str(n), centre, ha="center", va="center", fontsize=7, color=colour)
 
 
+def _landed(ax: Any, sim: Any) -> None:
+    """The footprints step adjustment moved (SPEC §12), outlined where they landed."""
+    footprints = sim.plan.footprints()
+    feet = list(dict.fromkeys(f["foot"] for f in footprints))
+    labelled = False
+    for planned, landed in zip(footprints, sim.summary["footholds"]):
+        shift = [landed["position"][i] - planned["position"][i] for i in range(2)]
+        if shift == [0.0, 0.0]:
+            continue
+        colour = _FOOT_COLOURS[feet.index(planned["foot"]) % len(_FOOT_COLOURS)]
+        xy = planned["corners"][:, :2] + shift
+        ax.fill(xy[:, 0], xy[:, 1], fill=False, edgecolor=colour, lw=2.5,
+                label=None if labelled else "landed (stepped)")
+        labelled = True
+
+
 def _steps(ax: Any, t: Any, values: Any, **style: Any) -> None:
     """Inputs held over each interval: a step from each node to the next."""
     ax.step(t, values, where="post", **style)
@@ -65,6 +81,7 @@ def _simulation(fig: Any, sim: Any) -> None:
 
     top, error, force = fig.subplots(3, 1, gridspec_kw={"height_ratios": [2.3, 1, 1]})
     _footprints(top, sim.plan)
+    _landed(top, sim)
     top.plot(sim.dcm_ref[:, 0], sim.dcm_ref[:, 1], "--", color="0.5", label="plan's DCM")
     top.plot(sim.dcm[:, 0], sim.dcm[:, 1], "-", color="k", label="measured DCM")
     top.plot(sim.ecmp[:, 0], sim.ecmp[:, 1], ",", color="#3c8c3c", label="applied eCMP")

@@ -50,6 +50,26 @@ def test_the_simulation_plot_marks_replans_and_pushes():
         dp.plot(dp.Plan.load(STAIRS))
 
 
+def test_the_simulation_plot_outlines_the_footprints_step_adjustment_moved():
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    plan = dp.Plan.load(ROOT / "examples" / "plans" / "push_recovery.yaml")
+    sim = dp.simulate(plan, pushes=[(2.8, (0.75, 0.0, 0.0))], replan_horizon=2.0, step_adjustment=True,
+                      replan_time_limit=5.0, control_rate=200.0, settle=0.5)
+    top = dp.plot(sim).axes[0]
+    outlined = [p for p in top.patches if not p.get_fill()]
+    moved = [(f, p) for f, p in zip(sim.summary["footholds"], plan.footprints())
+             if list(f["position"][:2]) != list(p["position"][:2])]
+    assert moved and len(outlined) == len(moved)
+    assert outlined[0].get_label() == "landed (stepped)"
+    for patch, (landed, planned) in zip(outlined, moved):
+        shift = np.array(landed["position"][:2]) - planned["position"][:2]
+        np.testing.assert_allclose(patch.get_xy()[:4], planned["corners"][:, :2] + shift)
+    # Without step adjustment nothing moves and nothing is outlined.
+    still = dp.simulate(plan, control_rate=200.0, settle=0.5)
+    assert not [p for p in dp.plot(still).axes[0].patches if not p.get_fill()]
+
+
 def stub_names():
     tree = ast.parse((ROOT / "python" / "dcm_planner" / "_native.pyi").read_text())
     classes, functions = {}, set()
