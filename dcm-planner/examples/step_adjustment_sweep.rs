@@ -4,14 +4,49 @@
 //! towards the swing foot) and of the paper's stairs (treads limiting `x`). For each case the
 //! push grows in steps of 0.05 m/s until the first fall, then in steps of 0.01 m/s from the
 //! last one recovered; the largest recovered is reported, with where the swing foot landed.
+//! Every run is checked: every foothold inside its box, every row's applied eCMP inside the
+//! support of the landed contacts on the ground then (it panics otherwise).
 //!
 //! `cargo run --release -p dcm-planner --example step_adjustment_sweep [WEIGHT [REACH]]`:
 //! `REACH` (m, default 0.15) bounds the walk's forward displacement, `x: [-0.15, REACH]`.
 
+use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::simulation::{Push, Simulation, SimulationSettings, simulate};
 use dcm_planner::{Planner, scenarios};
 use nalgebra::Vector3;
+
+/// Every foothold inside its box and every row's eCMP inside the landed support, to 1e-9.
+fn check_landing(plan: &Plan, sim: &Simulation) {
+    let mut landed = plan.clone();
+    for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
+        let c = plan.contact(id);
+        let d = c.frame_displacement([f.position[0] - c.position[0], f.position[1] - c.position[1]]);
+        assert!(plan.adjustment_box(id).excess(d) <= 1e-9, "{f:?} outside its box");
+        landed.feet[id.foot].contacts[id.index].position = f.position;
+    }
+    let end = plan.grid().expect("valid").end;
+    let mut supports: std::collections::HashMap<Vec<usize>, SupportRegion> = Default::default();
+    for row in &sim.rows {
+        let t = row.t.min(end - 1e-6);
+        let on: Vec<usize> = (0..landed.contact_ids().len())
+            .filter(|&i| landed.contact(landed.contact_ids()[i]).is_active_at(t))
+            .collect();
+        let support = supports.entry(on.clone()).or_insert_with(|| {
+            let soles: Vec<Vec<[f64; 3]>> = on
+                .iter()
+                .map(|&i| {
+                    let id = landed.contact_ids()[i];
+                    let sole = landed.support_sole(&landed.feet[id.foot]).expect("valid");
+                    landed.contact(id).sole_corners(&sole)
+                })
+                .collect();
+            SupportRegion::from_soles(&soles).expect("soles with area")
+        });
+        let outside = support.violation(row.ecmp.into());
+        assert!(outside <= 1e-9, "t = {}: the eCMP {outside} m outside", row.t);
+    }
+}
 
 fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
     let settings = SimulationSettings {
@@ -23,7 +58,9 @@ fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Si
         step_adjustment: adjust,
         ..SimulationSettings::default()
     };
-    simulate(Planner::default(), plan, &settings).expect("a valid plan")
+    let sim = simulate(Planner::default(), plan, &settings).expect("a valid plan");
+    check_landing(plan, &sim);
+    sim
 }
 
 /// The largest push recovered (every coarser step below it recovered too), and its run.

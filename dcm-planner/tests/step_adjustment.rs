@@ -223,3 +223,51 @@ fn the_simulation_recovers_by_stepping_and_stands_on_its_landed_feet() {
         assert!(outside <= 1e-9, "t = {}: eCMP {outside} m outside", row.t);
     }
 }
+
+#[test]
+fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
+    // On the paper's stairs double supports join soles at two heights (3-D hulls) and the
+    // treads leave ±2 cm along x; a replan between nodes after a sideways push.
+    let mut stairs = scenarios::paper_stairs();
+    stairs.step_adjustment = Some(StepAdjustment {
+        bounds: AdjustmentBox {
+            x: [-0.02, 0.02],
+            y: [-0.08, 0.08],
+        },
+        weight: 10.0,
+    });
+    for (plan, t, push) in [
+        (stairs, 1.03, Vector3::new(0.05, -0.15, 0.0)),
+        (walk(), 2.83, Vector3::new(0.4, 0.0, 0.0)),
+    ] {
+        let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+        r.set_step_adjustment(true);
+        r.set_check(true);
+        let s = r.sample(t);
+        let replan = r
+            .replan_at(
+                t,
+                Vector3::from(s.com),
+                Vector3::from(s.com_velocity) + push,
+                None,
+            )
+            .unwrap();
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        let moved = r
+            .footholds()
+            .iter()
+            .zip(plan.contacts())
+            .filter(|(f, (_, c))| f.position != c.position)
+            .count();
+        assert!(moved >= 1, "nothing moved: the check was not put to work");
+        // The trajectory's reference is the moved plan's.
+        let landed = r.landed_plan();
+        let reference = dcm_planner::reference::DcmReference::for_plan(&landed).unwrap();
+        for node in &replan.trajectory.nodes {
+            let expected = reference.position(node.t);
+            for i in 0..3 {
+                assert!((node.dcm_ref[i] - expected[i]).abs() < 1e-12);
+            }
+        }
+    }
+}

@@ -35,6 +35,17 @@ pub enum RowLayout {
     Intervals(Vec<usize>),
 }
 
+impl RowLayout {
+    /// Interval-major rows of `intervals` intervals, given each row's interval in order.
+    pub fn of_rows(intervals: usize, row_intervals: impl IntoIterator<Item = usize>) -> Self {
+        let mut counts = vec![0; intervals];
+        for k in row_intervals {
+            counts[k] += 1;
+        }
+        Self::Intervals(counts)
+    }
+}
+
 /// A block of constraint rows `lower ≤ g(x) ≤ upper`. `Send + Sync`, so that a replanner
 /// holding its NLP can be shared between threads (the Python package's objects are).
 pub trait ConstraintSet: Send + Sync {

@@ -167,11 +167,7 @@ impl ConstraintSet for ContactSupport {
         self.rows.len()
     }
     fn row_layout(&self) -> RowLayout {
-        let mut counts = vec![0; self.layout.intervals];
-        for row in &self.rows {
-            counts[row.node] += 1;
-        }
-        RowLayout::Intervals(counts)
+        RowLayout::of_rows(self.layout.intervals, self.rows.iter().map(|r| r.node))
     }
     fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         for (i, r) in self.rows.iter().enumerate() {
