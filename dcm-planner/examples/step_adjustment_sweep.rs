@@ -21,8 +21,12 @@ fn check_landing(plan: &Plan, sim: &Simulation) {
     let mut landed = plan.clone();
     for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
         let c = plan.contact(id);
-        let d = c.frame_displacement([f.position[0] - c.position[0], f.position[1] - c.position[1]]);
-        assert!(plan.adjustment_box(id).excess(d) <= 1e-9, "{f:?} outside its box");
+        let d =
+            c.frame_displacement([f.position[0] - c.position[0], f.position[1] - c.position[1]]);
+        assert!(
+            plan.adjustment_box(id).excess(d) <= 1e-9,
+            "{f:?} outside its box"
+        );
         landed.feet[id.foot].contacts[id.index].position = f.position;
     }
     let end = plan.grid().expect("valid").end;
@@ -44,7 +48,11 @@ fn check_landing(plan: &Plan, sim: &Simulation) {
             SupportRegion::from_soles(&soles).expect("soles with area")
         });
         let outside = support.violation(row.ecmp.into());
-        assert!(outside <= 1e-9, "t = {}: the eCMP {outside} m outside", row.t);
+        assert!(
+            outside <= 1e-9,
+            "t = {}: the eCMP {outside} m outside",
+            row.t
+        );
     }
 }
 

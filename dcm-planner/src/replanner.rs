@@ -77,6 +77,15 @@ pub struct Replanner {
     adjustment: Option<StepAdjustmentProblem>,
 }
 
+/// What a replan's NLP stands on ([`Replanner::window`]).
+struct Window {
+    adjustment: Option<StepAdjustmentProblem>,
+    regions: Vec<SupportRegion>,
+    reference: DcmReference,
+    /// The contacts where they are, when any has moved or may move.
+    landed: Option<Plan>,
+}
+
 /// Where a contact stands: on the ground from `activation`, at `position`.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
@@ -372,19 +381,7 @@ impl Replanner {
         com: Option<[f64; 3]>,
     ) -> Result<Replan, PlanError> {
         let started = Instant::now();
-        let n = self.grid.intervals;
-        let after_the_plan_in_force =
-            k > self.first || (k == self.first && offset > self.first_offset + 1e-9);
-        if !after_the_plan_in_force || k > n.saturating_sub(2) {
-            let at = crate::plan::round_time(self.grid.time(k) + offset);
-            let start = crate::plan::round_time(self.grid.time(self.first) + self.first_offset);
-            return Err(PlanError::InvalidReplan(format!(
-                "a replan starts after the plan in force (which starts at {start} s, in interval {}) with at least two whole intervals left (by node {} at {} s): got {at} s, in interval {k}",
-                self.first,
-                n.saturating_sub(2),
-                self.grid.time(n.saturating_sub(2)),
-            )));
-        }
+        self.check_start(k, offset)?;
         let shift = k - self.first;
         // The inputs of interval k − 1 and the DCM at node k, as the plan in force has them.
         let before = if shift > 0 {
@@ -407,66 +404,15 @@ impl Replanner {
             dcm_anchor: (offset > 0.0).then_some(anchor),
             held: (offset > 0.0).then_some((in_progress.vrp, in_progress.omega_dot)),
         };
-        // The window ends at the first grid node at or after t + H (spec §11).
         let t_start = self.grid.time(k) + offset;
-        let end_node = match self.horizon {
-            Some(h) => (((t_start + h - self.grid.start) / self.grid.step) - 1e-9)
-                .ceil()
-                .clamp((k + 1) as f64, n as f64) as usize,
-            None => n,
-        };
-        let reaches_the_end = end_node == n;
-        let grid = TimeGrid {
-            start: self.grid.time(k),
-            end: if reaches_the_end {
-                self.grid.end
-            } else {
-                self.grid.time(end_node)
-            },
-            step: self.grid.step,
-            intervals: end_node - k,
-        };
-        let node_times: Vec<f64> = (0..=grid.intervals)
-            .map(|i| {
-                if i == 0 {
-                    crate::plan::round_time(t_start)
-                } else {
-                    grid.time(i)
-                }
-            })
-            .collect();
-        // With step adjustment the supports and the reference are those of the contacts where
-        // they are now; the NLP moves the ones that have not landed.
-        let (adjustment, landed) = if self.step_adjustment {
-            let a = StepAdjustmentProblem::new(
-                &self.plan,
-                &self.displacements,
-                &grid,
-                &node_times,
-                t_start,
-                8 * grid.intervals + 4,
-            );
-            let landed = match &a {
-                Some(a) => a.base.clone(),
-                None => self.plan.displaced(&self.displacements),
-            };
-            (a, Some(landed))
-        } else {
-            (None, None)
-        };
-        let (regions, reference) = match &landed {
-            Some(p) => (
-                (0..grid.intervals)
-                    .map(|i| {
-                        SupportRegion::from_soles(&p.interval_soles(&grid, i))
-                            .expect("validated: every interval has a sole with area")
-                    })
-                    .collect(),
-                DcmReference::for_plan(p).expect("validated"),
-            ),
-            None => (self.regions[k..end_node].to_vec(), self.reference.clone()),
-        };
-        let has_adjustment = adjustment.is_some();
+        let (grid, end_node) = self.window_grid(k, t_start);
+        let reaches_the_end = end_node == self.grid.intervals;
+        let Window {
+            adjustment,
+            regions,
+            reference,
+            landed,
+        } = self.window(&grid, k, end_node, t_start);
         let mut t = self.planner.build(
             &self.plan,
             grid,
@@ -479,7 +425,7 @@ impl Replanner {
         // The plan the solution is read and checked against: the written one, which the
         // NLP's displacements apply to, or the contacts where they landed when none moves.
         let solve_plan = match landed {
-            Some(p) if !has_adjustment => std::borrow::Cow::Owned(p),
+            Some(p) if t.adjustment.is_none() => std::borrow::Cow::Owned(p),
             _ => std::borrow::Cow::Borrowed(&self.plan),
         };
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one,
@@ -549,6 +495,99 @@ impl Replanner {
             time: started.elapsed(),
             warm,
         })
+    }
+
+    /// A replan must start after the plan in force with two whole intervals left.
+    fn check_start(&self, k: usize, offset: f64) -> Result<(), PlanError> {
+        let n = self.grid.intervals;
+        let after_the_plan_in_force =
+            k > self.first || (k == self.first && offset > self.first_offset + 1e-9);
+        if after_the_plan_in_force && k <= n.saturating_sub(2) {
+            return Ok(());
+        }
+        let at = crate::plan::round_time(self.grid.time(k) + offset);
+        let start = crate::plan::round_time(self.grid.time(self.first) + self.first_offset);
+        Err(PlanError::InvalidReplan(format!(
+            "a replan starts after the plan in force (which starts at {start} s, in interval {}) with at least two whole intervals left (by node {} at {} s): got {at} s, in interval {k}",
+            self.first,
+            n.saturating_sub(2),
+            self.grid.time(n.saturating_sub(2)),
+        )))
+    }
+
+    /// The grid of a replan starting at `t_start` in interval `k`, and the plan grid's node
+    /// it ends at: the first at or after `t_start + H` (spec §11), or the plan's end.
+    fn window_grid(&self, k: usize, t_start: f64) -> (TimeGrid, usize) {
+        let n = self.grid.intervals;
+        let end_node = match self.horizon {
+            Some(h) => (((t_start + h - self.grid.start) / self.grid.step) - 1e-9)
+                .ceil()
+                .clamp((k + 1) as f64, n as f64) as usize,
+            None => n,
+        };
+        let grid = TimeGrid {
+            start: self.grid.time(k),
+            end: if end_node == n {
+                self.grid.end
+            } else {
+                self.grid.time(end_node)
+            },
+            step: self.grid.step,
+            intervals: end_node - k,
+        };
+        (grid, end_node)
+    }
+
+    /// What a replan on `grid` (grid nodes `k..end_node`, starting at `t_start`) stands on:
+    /// the supports and the reference of the contacts where they are under the plan in force
+    /// (as written until step adjustment moves one; computed once for the replanner then) and,
+    /// with step adjustment, the contacts it may move.
+    fn window(&self, grid: &TimeGrid, k: usize, end_node: usize, t_start: f64) -> Window {
+        let moved = self.displacements.iter().any(|d| *d != [0.0, 0.0]);
+        if !self.step_adjustment && !moved {
+            return Window {
+                adjustment: None,
+                regions: self.regions[k..end_node].to_vec(),
+                reference: self.reference.clone(),
+                landed: None,
+            };
+        }
+        let node_times: Vec<f64> = (0..=grid.intervals)
+            .map(|i| {
+                if i == 0 {
+                    crate::plan::round_time(t_start)
+                } else {
+                    grid.time(i)
+                }
+            })
+            .collect();
+        let adjustment = if self.step_adjustment {
+            StepAdjustmentProblem::new(
+                &self.plan,
+                &self.displacements,
+                grid,
+                &node_times,
+                t_start,
+                8 * grid.intervals + 4,
+            )
+        } else {
+            None
+        };
+        let landed = match &adjustment {
+            Some(a) => a.base.clone(),
+            None => self.plan.displaced(&self.displacements),
+        };
+        Window {
+            adjustment,
+            regions: (0..grid.intervals)
+                .map(|i| {
+                    SupportRegion::from_soles(&landed.interval_soles(grid, i))
+                        .expect("validated: every interval has a sole with area")
+                })
+                .collect(),
+            reference: DcmReference::for_plan(&landed).expect("validated"),
+            landed: Some(landed),
+        }
     }
 
     /// The solution in force shifted to start at node `k` of the grid, for the NLP `next`

@@ -271,3 +271,20 @@ fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
         }
     }
 }
+
+#[test]
+fn turned_off_after_a_move_the_feet_stay_where_the_plan_in_force_put_them() {
+    let plan = walk();
+    let mut r = replanner(&plan, true);
+    r.set_check(true);
+    replan_pushed(&mut r, 56, Vector3::new(0.5, 0.0, 0.0));
+    let moved = r.footholds();
+    assert!(swing_foot(&moved).position[0] > 0.48);
+    r.set_step_adjustment(false);
+    // The next replans stand on the moved contacts (the check recomputes their supports).
+    for k in [57, 62, 70] {
+        let replan = replan_pushed(&mut r, k, Vector3::zeros());
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        assert_eq!(r.footholds(), moved);
+    }
+}
