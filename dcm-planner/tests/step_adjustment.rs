@@ -281,10 +281,25 @@ fn turned_off_after_a_move_the_feet_stay_where_the_plan_in_force_put_them() {
     let moved = r.footholds();
     assert!(swing_foot(&moved).position[0] > 0.48);
     r.set_step_adjustment(false);
-    // The next replans stand on the moved contacts (the check recomputes their supports).
-    for k in [57, 62, 70] {
-        let replan = replan_pushed(&mut r, k, Vector3::zeros());
-        assert!(replan.trajectory.report.max_violation <= 1e-6);
+    // The next replans stand on the moved contacts: their eCMPs in the moved supports, also
+    // when a push back (in single support on the moved foot, 3.4–4.0 s) asks for its heel.
+    let landed = r.landed_plan();
+    for (k, push) in [(57, 0.0), (62, 0.0), (66, 0.0), (70, -0.3)] {
+        let t = plan.grid().unwrap().time(k);
+        let s = r.sample(t);
+        let replan = replan_pushed(&mut r, k, Vector3::new(push, 0.0, 0.0));
+        let s = dcm_planner::TrajectoryNode {
+            com_velocity: [
+                s.com_velocity[0] + push,
+                s.com_velocity[1],
+                s.com_velocity[2],
+            ],
+            ..s
+        };
+        let dcm = Vector3::from(s.com) + Vector3::from(s.com_velocity) / s.omega;
+        let check =
+            dcm_planner::verify::verify_replan(&landed, &replan.trajectory, dcm.into(), s.omega);
+        assert!(check.support <= 1e-6, "node {k}: {check}");
         assert_eq!(r.footholds(), moved);
     }
 }
