@@ -183,7 +183,10 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
 
 /// [`verify`] for a replan (spec §8): the trajectory covers nodes `k..N` of the plan's grid
 /// and starts at the measured `dcm` and `omega` instead of the plan's initial state (its
-/// first inputs and DCM velocity are free).
+/// first inputs and DCM velocity are free). For a replan with step adjustment (spec §12)
+/// pass the plan with its contacts where the replan put them
+/// ([`crate::Replanner::landed_plan`]): the supports are recomputed from the moved soles;
+/// [`verify_footholds`] checks the moves themselves (the planner's own check runs both).
 pub fn verify_replan(
     plan: &Plan,
     trajectory: &Trajectory,
