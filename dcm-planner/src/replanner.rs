@@ -318,7 +318,7 @@ impl Replanner {
     }
 
     /// Replans at any instant `t` in `[t₀, T)` (spec §11) from the measured CoM `com`, CoM
-    /// velocity `com_velocity` and `omega` (default: the plan in force's `ω` at `t`): the
+    /// velocity `com_velocity` and `omega` (default: the `ω` [`Replanner::sample`] has at `t`): the
     /// measured DCM is `com + com_velocity/ω`. The new plan's nodes are `t` (carrying `com`
     /// and `com_velocity`), then the plan's grid nodes after `t`; its first interval
     /// `[t, t_{k+1})` is shorter and keeps interval `k`'s contacts and, with the Euler
@@ -334,7 +334,7 @@ impl Replanner {
         omega: Option<f64>,
     ) -> Result<Replan, PlanError> {
         let (k, offset) = self.locate(t)?;
-        let omega = omega.unwrap_or_else(|| self.trajectory.sample(t).omega);
+        let omega = omega.unwrap_or_else(|| self.sample(t).omega);
         check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
         let dcm = com + com_velocity / omega;
         self.replan_inner(k, offset, dcm, omega, true, Some(com.into()))
@@ -385,17 +385,17 @@ impl Replanner {
         let shift = k - self.first;
         // The inputs of interval k − 1 and the DCM at node k, as the plan in force has them.
         let before = if shift > 0 {
-            let node = &self.trajectory.nodes[shift - 1];
+            let node = self.node_in_force(k - 1);
             Some((node.vrp, node.omega_dot))
         } else {
             self.before
         };
         let anchor = if shift > 0 {
-            self.trajectory.nodes[shift].dcm
+            self.node_in_force(k).dcm
         } else {
             self.anchor
         };
-        let in_progress = &self.trajectory.nodes[shift];
+        let in_progress = self.node_in_force(k);
         let start = Start::Measured {
             dcm: dcm.into(),
             omega,
@@ -450,11 +450,7 @@ impl Replanner {
             ),
             _ => None,
         };
-        let com0 = com.unwrap_or_else(|| {
-            self.trajectory
-                .sample(crate::plan::round_time(self.grid.time(k) + offset))
-                .com
-        });
+        let com0 = com.unwrap_or_else(|| self.sample(crate::plan::round_time(t_start)).com);
         let how = Solve {
             started,
             warm: guess.as_ref(),
@@ -495,6 +491,20 @@ impl Replanner {
             time: started.elapsed(),
             warm,
         })
+    }
+
+    /// Grid node `k` (`k ≥ first`) as the plan in force has it: beyond its window's end, as
+    /// the latest plan that reaches the plan's end has it (what the controller follows there).
+    fn node_in_force(&self, k: usize) -> &crate::TrajectoryNode {
+        let shift = k - self.first;
+        if let Some(node) = self.trajectory.nodes.get(shift) {
+            return node;
+        }
+        let t = self.grid.time(k);
+        self.tail
+            .as_ref()
+            .and_then(|tail| tail.nodes.iter().find(|n| (n.t - t).abs() <= 1e-9))
+            .unwrap_or_else(|| self.trajectory.nodes.last().expect("a plan has nodes"))
     }
 
     /// A replan must start after the plan in force with two whole intervals left.

@@ -412,3 +412,33 @@ fn a_window_that_gains_intervals_starts_them_from_the_last_one() {
     let (n_short, n_long) = (short.grid.intervals, long.grid.intervals);
     assert_eq!((n_short, n_long), (20, 30));
 }
+
+#[test]
+fn a_replan_beyond_the_window_of_the_plan_in_force_starts_from_what_the_robot_follows() {
+    // A controller that skips replans (busy, or its replans failed) may ask for one past the
+    // end of the window in force: the state there is the latest plan reaching the end.
+    let plan = scenarios::paper_stairs();
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    let whole = r.trajectory().clone();
+    r.set_horizon(Some(0.5)).unwrap();
+    let at = whole.nodes[2].clone();
+    r.replan(2, Vector3::from(at.dcm), at.omega).unwrap();
+    let end = r.trajectory().nodes.last().unwrap().t;
+    assert!((end - 0.7).abs() < 1e-9, "the window ends at {end}");
+    for (k, t) in [(12, 1.2), (20, 2.03)] {
+        let s = r.sample(t);
+        // Beyond the window the robot follows the whole plan.
+        assert_eq!(s.dcm, whole.sample(t).dcm);
+        let replan = r
+            .replan_at(t, Vector3::from(s.com), Vector3::from(s.com_velocity), None)
+            .unwrap();
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        // From the followed plan's state it reproduces it (to the window's terminal cost).
+        let mine = replan.trajectory.nodes[0].dcm;
+        let theirs = whole.sample(t).dcm;
+        assert!(
+            (Vector3::from(mine) - Vector3::from(theirs)).norm() < 1e-9,
+            "node {k}"
+        );
+    }
+}
