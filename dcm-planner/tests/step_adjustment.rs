@@ -265,8 +265,8 @@ fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
         let reference = dcm_planner::reference::DcmReference::for_plan(&landed).unwrap();
         for node in &replan.trajectory.nodes {
             let expected = reference.position(node.t);
-            for i in 0..3 {
-                assert!((node.dcm_ref[i] - expected[i]).abs() < 1e-12);
+            for (mine, theirs) in node.dcm_ref.iter().zip(expected) {
+                assert!((mine - theirs).abs() < 1e-12);
             }
         }
     }
