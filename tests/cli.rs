@@ -1492,6 +1492,10 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
             "2.8:0.75,0,0",
             "--replan-horizon",
             "2",
+            // No replan depends on the machine's speed; every one re-checked independently.
+            "--replan-time-limit",
+            "5",
+            "--check-replans",
             "-q",
         ];
         if adjust {
@@ -1512,6 +1516,7 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
     );
     let (code, adjusted) = simulate(true);
     assert_eq!((code, adjusted["fell"].as_bool()), (Some(0), Some(false)));
+    assert_eq!(adjusted["replan_failures"].as_u64(), Some(0));
     assert!(
         std::fs::read_to_string(&svg)
             .unwrap()
