@@ -9,6 +9,7 @@
 pub mod constraints;
 pub mod costs;
 mod layout;
+mod lower_triangle;
 mod model;
 mod nlp;
 

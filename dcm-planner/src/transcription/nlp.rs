@@ -1,8 +1,8 @@
 //! The NLP as the composition of its sets, for the Ipopt layer.
 
+use super::lower_triangle::LowerTriangle;
 use super::{ConstraintSet, CostTerm, RowLayout};
 use crate::ipopt::{EvalError, NlpProblem};
-use std::collections::HashMap;
 
 /// Variables with bounds and a start, constraint sets stacked in order, cost terms summed.
 /// The Hessian pattern is the union of the sets' patterns; each set's entries map into it.
@@ -43,8 +43,7 @@ impl DcmNlp {
         row_offsets.push(rows);
         jacobian_offsets.push(entries);
 
-        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut hessian = Vec::new();
+        let mut hessian = LowerTriangle::default();
         let mut hessian_maps = Vec::new();
         let structures = costs
             .iter()
@@ -56,15 +55,11 @@ impl DcmNlp {
             hessian_maps.push(
                 structure
                     .into_iter()
-                    .map(|key| {
-                        *index.entry(key).or_insert_with(|| {
-                            hessian.push(key);
-                            hessian.len() - 1
-                        })
-                    })
+                    .map(|(i, j)| hessian.slot(i, j))
                     .collect(),
             );
         }
+        let hessian = hessian.into_entries();
         Self {
             lower,
             upper,

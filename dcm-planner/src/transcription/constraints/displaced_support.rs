@@ -14,8 +14,8 @@
 //! products `λ_j d_j`, whose second derivatives are constants.
 
 use super::ContactSupport;
+use crate::transcription::lower_triangle::LowerTriangle;
 use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};
-use std::collections::HashMap;
 
 /// One sole of an interval's support: its edges `n·p ≤ b` (2-D, world frame, as written or
 /// where it landed), its height, and its displacement variables when it may move.
@@ -88,8 +88,7 @@ pub struct DisplacedSupport {
 /// Builds rows term by term, merging a row's entries on one variable.
 struct RowBuilder<'a> {
     layout: VariableLayout,
-    hessian: &'a mut Vec<(usize, usize)>,
-    hessian_index: &'a mut HashMap<(usize, usize), usize>,
+    hessian: &'a mut LowerTriangle,
     row: Row,
 }
 
@@ -104,11 +103,7 @@ impl RowBuilder<'_> {
         }
     }
     fn hessian_entry(&mut self, a: usize, b: usize) -> usize {
-        let key = (a.max(b), a.min(b));
-        *self.hessian_index.entry(key).or_insert_with(|| {
-            self.hessian.push(key);
-            self.hessian.len() - 1
-        })
+        self.hessian.slot(a, b)
     }
     fn linear(&mut self, var: usize, coefficient: f64) -> &mut Self {
         if coefficient != 0.0 {
@@ -160,8 +155,7 @@ impl DisplacedSupport {
         intervals: &[DisplacedInterval],
         mixing_start: usize,
     ) -> Self {
-        let mut hessian = Vec::new();
-        let mut hessian_index = HashMap::new();
+        let mut hessian = LowerTriangle::default();
         let mut rows = Vec::new();
         let mut mixing = Vec::new();
         let mut next = mixing_start;
@@ -171,7 +165,6 @@ impl DisplacedSupport {
                 let mut b = RowBuilder {
                     layout,
                     hessian: &mut hessian,
-                    hessian_index: &mut hessian_index,
                     row: Row {
                         node,
                         lower,
@@ -250,7 +243,7 @@ impl DisplacedSupport {
             gravity,
             first_offset,
             rows,
-            hessian,
+            hessian: hessian.into_entries(),
             jacobian_len: entries,
             mixing,
             mixing_end: next,

@@ -2,8 +2,8 @@
 //! residuals join more than two variables (the DCM tracking of a reference that moves with
 //! displaced contacts, spec §12).
 
+use crate::transcription::lower_triangle::ConstantHessian;
 use crate::transcription::{CostTerm, Scalar};
-use std::collections::HashMap;
 
 /// One weighted residual `w (Σ c_i x[v_i] − offset)²`.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,22 +38,16 @@ impl SparseSquares {
                 r
             })
             .collect();
-        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
-        let (mut hessian, mut hessian_values) = (Vec::new(), Vec::new());
+        let mut h = ConstantHessian::default();
         for r in &residuals {
             for (a, &(i, ci)) in r.terms.iter().enumerate() {
+                // Each pair once: the lower triangle of 2w c cᵀ.
                 for &(j, cj) in &r.terms[..=a] {
-                    let key = (i.max(j), i.min(j));
-                    let at = *index.entry(key).or_insert_with(|| {
-                        hessian.push(key);
-                        hessian_values.push(0.0);
-                        hessian.len() - 1
-                    });
-                    // Each pair once: the lower triangle of 2w c cᵀ.
-                    hessian_values[at] += 2.0 * r.weight * ci * cj;
+                    h.add(i, j, 2.0 * r.weight * ci * cj);
                 }
             }
         }
+        let (hessian, hessian_values) = h.into_parts();
         Self {
             name,
             residuals,

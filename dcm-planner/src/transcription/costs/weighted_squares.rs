@@ -1,7 +1,7 @@
 //! `Σ w (x_p − x_m − c)²`: the shape of every cost term of eq. (7).
 
+use crate::transcription::lower_triangle::ConstantHessian;
 use crate::transcription::{CostTerm, Scalar};
-use std::collections::HashMap;
 
 /// One weighted residual `w (x[plus] − x[minus] − offset)²`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,25 +30,15 @@ impl WeightedSquares {
     /// The term `name` from `residuals`; zero-weight residuals are dropped.
     pub fn new(name: &'static str, residuals: impl IntoIterator<Item = Residual>) -> Self {
         let residuals: Vec<Residual> = residuals.into_iter().filter(|r| r.weight != 0.0).collect();
-        let mut index: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut hessian = Vec::new();
-        let mut hessian_values = Vec::new();
-        let mut add = |i: usize, j: usize, v: f64| {
-            let key = (i.max(j), i.min(j));
-            let at = *index.entry(key).or_insert_with(|| {
-                hessian.push(key);
-                hessian_values.push(0.0);
-                hessian.len() - 1
-            });
-            hessian_values[at] += v;
-        };
+        let mut h = ConstantHessian::default();
         for r in &residuals {
-            add(r.plus, r.plus, 2.0 * r.weight);
+            h.add(r.plus, r.plus, 2.0 * r.weight);
             if let Some(m) = r.minus {
-                add(m, m, 2.0 * r.weight);
-                add(r.plus, m, -2.0 * r.weight);
+                h.add(m, m, 2.0 * r.weight);
+                h.add(r.plus, m, -2.0 * r.weight);
             }
         }
+        let (hessian, hessian_values) = h.into_parts();
         Self {
             name,
             residuals,

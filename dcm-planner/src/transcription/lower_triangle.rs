@@ -1,0 +1,51 @@
+//! The entries of a symmetric matrix's lower triangle, each once: what every Hessian pattern
+//! here is built from (a set's own, a cost term's, the NLP's union of them).
+
+use std::collections::HashMap;
+
+/// Entries `(i, j)`, `i ≥ j`, numbered in the order they are first met.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LowerTriangle {
+    entries: Vec<(usize, usize)>,
+    index: HashMap<(usize, usize), usize>,
+}
+
+impl LowerTriangle {
+    /// The number of the entry at `(a, b)` or `(b, a)`, added if new.
+    pub fn slot(&mut self, a: usize, b: usize) -> usize {
+        let key = (a.max(b), a.min(b));
+        let entries = &mut self.entries;
+        *self.index.entry(key).or_insert_with(|| {
+            entries.push(key);
+            entries.len() - 1
+        })
+    }
+
+    /// The entries, in their numbers' order.
+    pub fn into_entries(self) -> Vec<(usize, usize)> {
+        self.entries
+    }
+}
+
+/// A constant symmetric matrix summed entry by entry into its lower triangle.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ConstantHessian {
+    pattern: LowerTriangle,
+    values: Vec<f64>,
+}
+
+impl ConstantHessian {
+    /// Adds `v` at `(a, b)` (the same entry as `(b, a)`).
+    pub fn add(&mut self, a: usize, b: usize, v: f64) {
+        let at = self.pattern.slot(a, b);
+        if at == self.values.len() {
+            self.values.push(0.0);
+        }
+        self.values[at] += v;
+    }
+
+    /// The entries and their values.
+    pub fn into_parts(self) -> (Vec<(usize, usize)>, Vec<f64>) {
+        (self.pattern.into_entries(), self.values)
+    }
+}
