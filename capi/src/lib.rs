@@ -554,7 +554,7 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
                 ids.len()
             ))
         })?;
-        let f = &r.replanner.footholds()[i];
+        let f = r.replanner.foothold(i).expect("in range: checked above");
         let value = DcmFoothold {
             foot: id.foot,
             index: id.index,

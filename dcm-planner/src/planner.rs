@@ -603,7 +603,7 @@ impl Planner {
 fn displaced<'a>(plan: &'a Plan, t: &Transcription, x: &[f64]) -> std::borrow::Cow<'a, Plan> {
     match &t.adjustment {
         None => std::borrow::Cow::Borrowed(plan),
-        Some(a) => std::borrow::Cow::Owned(plan.displaced(&a.displacements(plan, x))),
+        Some(a) => std::borrow::Cow::Owned(plan.displaced(&a.displacements(x))),
     }
 }
 

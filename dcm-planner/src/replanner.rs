@@ -177,18 +177,27 @@ impl Replanner {
     /// Every contact of the plan ([`Plan::contact_ids`] order) where the plan in force puts
     /// it: a contact that has activated stays where it landed.
     pub fn footholds(&self) -> Vec<Foothold> {
-        let landed = self.plan.displaced(&self.displacements);
-        landed
-            .feet
-            .iter()
-            .flat_map(|f| {
-                f.contacts.iter().map(|c| Foothold {
-                    foot: f.name.clone(),
-                    activation: c.activation,
-                    position: c.position,
-                })
-            })
+        (0..self.displacements.len())
+            .map(|i| self.foothold(i).expect("one displacement per contact"))
             .collect()
+    }
+
+    /// Contact `i` of [`Replanner::footholds`] alone (`None` past the last), with its id.
+    pub fn foothold(&self, i: usize) -> Option<Foothold> {
+        let mut at = i;
+        for foot in &self.plan.feet {
+            match foot.contacts.get(at) {
+                Some(c) => {
+                    return Some(Foothold {
+                        foot: foot.name.clone(),
+                        activation: c.activation,
+                        position: c.displaced_position(self.displacements[i]),
+                    });
+                }
+                None => at -= foot.contacts.len(),
+            }
+        }
+        None
     }
 
     /// The plan with every contact where the plan in force puts it (the plan itself until a
@@ -469,7 +478,7 @@ impl Replanner {
         let (trajectory, solution) = self.planner.solve(&solve_plan, &mut t, how)?;
         let iterations = solution.iterations;
         if let Some(a) = &t.adjustment {
-            self.displacements = a.displacements(&self.plan, &solution.x);
+            self.displacements = a.displacements(&solution.x);
         }
         self.adjustment = t.adjustment.take();
         self.first = k;

@@ -16,6 +16,8 @@ use crate::transcription::constraints::{DisplacedInterval, DisplacedSupport, Sup
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Adjustable {
     pub id: ContactId,
+    /// Its place in [`Plan::contact_ids`] (and in the displacements).
+    pub number: usize,
     /// Index of its `dx` in the NLP (`dy` follows).
     pub variable: usize,
     pub bounds: AdjustmentBox,
@@ -71,6 +73,7 @@ impl StepAdjustmentProblem {
                 let d = displacements[i];
                 adjustable.push(Adjustable {
                     id,
+                    number: i,
                     variable: first_variable + 2 * adjustable.len(),
                     bounds,
                     start: [
@@ -172,15 +175,10 @@ impl StepAdjustmentProblem {
     }
 
     /// The displacement of every contact that the solution `x` puts them at.
-    pub fn displacements(&self, plan: &Plan, x: &[f64]) -> Vec<[f64; 2]> {
+    pub fn displacements(&self, x: &[f64]) -> Vec<[f64; 2]> {
         let mut out = self.fixed.clone();
-        let ids = plan.contact_ids();
         for a in &self.adjustable {
-            let i = ids
-                .iter()
-                .position(|&id| id == a.id)
-                .expect("a contact of the plan");
-            out[i] = [x[a.variable], x[a.variable + 1]];
+            out[a.number] = [x[a.variable], x[a.variable + 1]];
         }
         out
     }
@@ -246,13 +244,9 @@ fn reference_sensitivity(
     let ids = base.contact_ids();
     let mut out = Vec::with_capacity(2 * adjustable.len());
     for a in adjustable {
-        let i = ids
-            .iter()
-            .position(|&id| id == a.id)
-            .expect("a contact of the plan");
         for unit in [[1.0, 0.0], [0.0, 1.0]] {
             let mut d = vec![[0.0; 2]; ids.len()];
-            d[i] = unit;
+            d[a.number] = unit;
             let moved = at(&base.displaced(&d));
             out.push(
                 moved

@@ -73,6 +73,16 @@ impl Contact {
         [c * d[0] - s * d[1], s * d[0] + c * d[1]]
     }
 
+    /// Where the contact's foot frame stands moved by the foot-frame displacement `d`.
+    pub fn displaced_position(&self, d: [f64; 2]) -> [f64; 3] {
+        let w = self.world_displacement(d);
+        [
+            self.position[0] + w[0],
+            self.position[1] + w[1],
+            self.position[2],
+        ]
+    }
+
     /// The foot-frame displacement of a world one (the inverse of
     /// [`Contact::world_displacement`]).
     pub fn frame_displacement(&self, w: [f64; 2]) -> [f64; 2] {
@@ -114,9 +124,7 @@ impl Plan {
         let mut out = self.clone();
         for (id, d) in self.contact_ids().into_iter().zip(displacements) {
             let c = &mut out.feet[id.foot].contacts[id.index];
-            let w = c.world_displacement(*d);
-            c.position[0] += w[0];
-            c.position[1] += w[1];
+            c.position = c.displaced_position(*d);
         }
         out
     }
