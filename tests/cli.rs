@@ -1572,3 +1572,39 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
         }
     }
 }
+
+#[test]
+fn plan_ignores_step_adjustment_the_first_plan_is_the_plan_as_written() {
+    // SPEC §12: only replans move contacts; `plan` writes the same CSV with or without it.
+    let with = std::fs::read_to_string(example("push_recovery.yaml")).unwrap();
+    let without: String = with
+        .lines()
+        .filter(|l| !l.starts_with("step_adjustment:"))
+        .map(|l| match l.find(", adjust:") {
+            Some(at) => format!("{}}}", &l[..at]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(with.contains("adjust:") && with.contains("step_adjustment:"));
+    assert!(
+        !without.contains("adjust:") && !without.contains("step_adjustment:"),
+        "{without}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut csvs = Vec::new();
+    for (name, text) in [("with.yaml", &with), ("without.yaml", &without)] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = run(&["plan", path.to_str().unwrap(), "-q"]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        csvs.push(out.stdout);
+    }
+    assert!(!csvs[0].is_empty());
+    assert_eq!(csvs[0], csvs[1]);
+}
