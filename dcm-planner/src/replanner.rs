@@ -275,25 +275,27 @@ impl Replanner {
     /// The state the plan in force asks for at `t`: its dense output within its window and,
     /// beyond a window's end, the latest plan that reaches the plan's end (spec §11).
     pub fn sample(&self, t: f64) -> crate::TrajectoryNode {
-        match &self.tail {
-            Some(tail) if t > self.window_end() => tail.sample(t),
-            _ => self.trajectory.sample(t),
-        }
+        self.followed(t, false).sample(t)
     }
 
     /// [`Replanner::sample`] into `out`, reusing its storage ([`Trajectory::sample_into`]).
     pub fn sample_into(&self, t: f64, out: &mut crate::TrajectoryNode) {
-        match &self.tail {
-            Some(tail) if t > self.window_end() => tail.sample_into(t, out),
-            _ => self.trajectory.sample_into(t, out),
-        }
+        self.followed(t, false).sample_into(t, out)
     }
 
     /// The time derivative of [`Replanner::sample`]'s DCM ([`Trajectory::dcm_rate`]).
     pub fn dcm_rate(&self, t: f64) -> [f64; 3] {
+        // At the window's end itself the rate is the one leaving it.
+        self.followed(t, true).dcm_rate(t)
+    }
+
+    /// The plan the robot follows at `t`: the plan in force within its window, the latest
+    /// plan that reaches the plan's end after it (and at its end, `at_the_end`).
+    fn followed(&self, t: f64, at_the_end: bool) -> &Trajectory {
+        let end = self.window_end();
         match &self.tail {
-            Some(tail) if t >= self.window_end() => tail.dcm_rate(t),
-            _ => self.trajectory.dcm_rate(t),
+            Some(tail) if t > end || (at_the_end && t >= end) => tail,
+            _ => &self.trajectory,
         }
     }
 
@@ -505,15 +507,16 @@ impl Replanner {
     /// Grid node `k` (`k ≥ first`) as the plan in force has it: beyond its window's end, as
     /// the latest plan that reaches the plan's end has it (what the controller follows there).
     fn node_in_force(&self, k: usize) -> &crate::TrajectoryNode {
-        let shift = k - self.first;
-        if let Some(node) = self.trajectory.nodes.get(shift) {
+        if let Some(node) = self.trajectory.nodes.get(k - self.first) {
             return node;
         }
         let t = self.grid.time(k);
-        self.tail
-            .as_ref()
-            .and_then(|tail| tail.nodes.iter().find(|n| (n.t - t).abs() <= 1e-9))
-            .unwrap_or_else(|| self.trajectory.nodes.last().expect("a plan has nodes"))
+        let followed = self.followed(t, false);
+        followed
+            .nodes
+            .iter()
+            .find(|n| (n.t - t).abs() <= 1e-9)
+            .unwrap_or_else(|| followed.nodes.last().expect("a plan has nodes"))
     }
 
     /// A replan must start after the plan in force with two whole intervals left.
