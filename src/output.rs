@@ -29,9 +29,22 @@ pub const COLUMNS: [&str; 22] = [
     "contacts",
 ];
 
-/// Shortest text that reads back to the same `f64` (Rust's `{:?}` round-trips exactly).
-fn number(v: f64) -> String {
-    format!("{v:?}")
+/// Writes one record: the numbers, each as the shortest text that reads back to the same
+/// `f64` (ryu: a few times faster than `{:?}`, which was a tenth of a long simulation's
+/// process), then the text cells. Nothing is allocated per row.
+fn write_record<W: std::io::Write>(
+    w: &mut csv::Writer<W>,
+    numbers: &[f64],
+    texts: &[String],
+) -> Result<(), csv::Error> {
+    let mut text = ryu::Buffer::new();
+    for &v in numbers {
+        w.write_field(text.format(v))?;
+    }
+    for t in texts {
+        w.write_field(t)?;
+    }
+    w.write_record(None::<&[u8]>)
 }
 
 /// Why the CSV was not made.
@@ -65,7 +78,7 @@ pub fn csv_rows(states: &[TrajectoryNode]) -> Result<Vec<u8>, CsvError> {
     table(
         &COLUMNS,
         states.iter().map(|n| {
-            let numbers = std::iter::once(n.t)
+            let numbers: Vec<f64> = std::iter::once(n.t)
                 .chain(n.dcm)
                 .chain(n.dcm_ref)
                 .chain([n.omega, n.omega_dot])
@@ -74,23 +87,22 @@ pub fn csv_rows(states: &[TrajectoryNode]) -> Result<Vec<u8>, CsvError> {
                 .chain(n.com)
                 .chain(n.com_velocity)
                 .collect();
-            (numbers, vec![n.contacts.join("+")])
+            (numbers, [n.contacts.join("+")])
         }),
     )
 }
 
 /// A header, then rows of numbers (the first is the row's time) followed by text cells;
 /// refuses a NaN or infinite number, naming its column.
-fn table(
+fn table<N: AsRef<[f64]>, T: AsRef<[String]>>(
     columns: &[&'static str],
-    rows: impl Iterator<Item = (Vec<f64>, Vec<String>)>,
+    rows: impl Iterator<Item = (N, T)>,
 ) -> Result<Vec<u8>, CsvError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(columns)?;
     for (numbers, texts) in rows {
-        check_finite(columns, &numbers)?;
-        let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
-        w.write_record(&row)?;
+        check_finite(columns, numbers.as_ref())?;
+        write_record(&mut w, numbers.as_ref(), texts.as_ref())?;
     }
     w.into_inner()
         .map_err(|e| CsvError::Csv(e.into_error().into()))
@@ -165,18 +177,31 @@ pub const SIMULATION_COLUMNS: [&str; 21] = [
 ];
 
 /// A simulation row's numbers and text cells, in [`SIMULATION_COLUMNS`]' order.
-fn simulation_cells(r: &SimulationRow) -> (Vec<f64>, Vec<String>) {
-    let numbers = std::iter::once(r.t)
-        .chain(r.com.iter().copied())
-        .chain(r.com_velocity.iter().copied())
-        .chain(r.dcm.iter().copied())
-        .chain(r.dcm_ref.iter().copied())
-        .chain([r.omega, r.omega_dot])
-        .chain(r.ecmp.iter().copied())
-        .chain([r.lambda])
-        .collect();
+fn simulation_cells(r: &SimulationRow) -> ([f64; 19], [String; 2]) {
+    let (c, v, d, dr, e) = (r.com, r.com_velocity, r.dcm, r.dcm_ref, r.ecmp);
+    let numbers = [
+        r.t,
+        c[0],
+        c[1],
+        c[2],
+        v[0],
+        v[1],
+        v[2],
+        d[0],
+        d[1],
+        d[2],
+        dr[0],
+        dr[1],
+        dr[2],
+        r.omega,
+        r.omega_dot,
+        e[0],
+        e[1],
+        e[2],
+        r.lambda,
+    ];
     let replan = if r.replan { "1" } else { "0" };
-    (numbers, vec![r.contacts.join("+"), replan.to_string()])
+    (numbers, [r.contacts.join("+"), replan.to_string()])
 }
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
@@ -215,8 +240,7 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
         let (numbers, texts) = simulation_cells(r);
         check_finite(&SIMULATION_COLUMNS, &numbers)?;
         self.header()?;
-        let row: Vec<String> = numbers.into_iter().map(number).chain(texts).collect();
-        self.w.write_record(&row)?;
+        write_record(&mut self.w, &numbers, &texts)?;
         self.rows += 1;
         Ok(())
     }

@@ -70,10 +70,15 @@ fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
             "eCMP at {k}: {:?}",
             &v[12..15]
         );
-        // Floats read back exactly: the text is the shortest round-trip form.
+        // The text is a shortest form that reads back to its number: no more significant
+        // digits than Rust's own shortest (`{:?}`). (That the numbers are the library's, bit
+        // for bit, the Python tests check against its arrays.)
         for s in &row[..21] {
             let x: f64 = s.parse().unwrap();
-            assert_eq!(format!("{x:?}"), *s);
+            assert!(
+                significant_digits(s) <= significant_digits(&format!("{x:?}")),
+                "{s} is longer than {x:?}"
+            );
         }
     }
     // The CSV alone satisfies the contract: read back into nodes, it passes the independent
@@ -246,6 +251,19 @@ contacts:
 
 /// Runs a broken plan: exit 2, a message naming the file and `field`, with `line:column`
 /// when given, no panic text, and the existing output file untouched.
+/// The significant digits of a decimal number's text (`-0.00012e-3` has 2).
+fn significant_digits(text: &str) -> usize {
+    let mantissa = text.split(['e', 'E']).next().unwrap_or("");
+    let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+    let digits = digits.trim_start_matches('0');
+    let digits = if mantissa.contains('.') {
+        digits.trim_end_matches('0')
+    } else {
+        digits
+    };
+    digits.len().max(1)
+}
+
 fn rejects(yaml: &str, field: &str, position: Option<(u32, u32)>) {
     let dir = tempfile::tempdir().unwrap();
     let plan = dir.path().join("plan.yaml");

@@ -1,13 +1,17 @@
 //! The entries of a symmetric matrix's lower triangle, each once: what every Hessian pattern
 //! here is built from (a set's own, a cost term's, the NLP's union of them).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// Entries `(i, j)`, `i ≥ j`, numbered in the order they are first met.
+///
+/// Keyed with rustc's Fx hash, not std's SipHash: the keys are indices of our own making, so
+/// the flooding SipHash guards against cannot happen, and SipHash was a tenth of a windowed
+/// simulation (every replan builds its NLP's Hessian patterns).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LowerTriangle {
     entries: Vec<(usize, usize)>,
-    index: HashMap<(usize, usize), usize>,
+    index: FxHashMap<(usize, usize), usize>,
 }
 
 impl LowerTriangle {
