@@ -9,6 +9,7 @@
 
 use crate::geometry::SupportRegion;
 use crate::ipopt::{Options, Solution, WarmStart};
+use crate::linear_solver::{OrderingMemory, with_memory};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
@@ -75,6 +76,9 @@ pub struct Replanner {
     displacements: Vec<[f64; 2]>,
     /// The step adjustment of the plan in force's NLP, if it had one.
     adjustment: Option<StepAdjustmentProblem>,
+    /// The native solver's orderings of the KKT patterns met so far: a window's patterns
+    /// repeat with the gait.
+    orderings: OrderingMemory,
 }
 
 /// What a replan's NLP stands on ([`Replanner::window`]).
@@ -156,6 +160,7 @@ impl Replanner {
             step_adjustment: false,
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
             adjustment: None,
+            orderings: OrderingMemory::new(),
             plan,
         })
     }
@@ -477,7 +482,10 @@ impl Replanner {
             check: self.check,
         };
         let warm = guess.is_some();
-        let (trajectory, solution) = self.planner.solve(&solve_plan, &mut t, how)?;
+        let planner = &self.planner;
+        let (trajectory, solution) = with_memory(&mut self.orderings, || {
+            planner.solve(&solve_plan, &mut t, how)
+        })?;
         let iterations = solution.iterations;
         if let Some(a) = &t.adjustment {
             self.displacements = a.displacements(&solution.x);
@@ -697,4 +705,39 @@ fn check_state(vectors: &[(&str, Vector3<f64>)], omega: f64) -> Result<(), PlanE
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The windows of a long walk repeat with its gait: the remembered orderings are met
+    /// again, and each replan reaches the optimum that a replanner starting every replan's
+    /// orderings afresh reaches.
+    #[test]
+    fn window_replans_reuse_the_orderings_of_their_patterns_and_reach_the_same_optima() {
+        let plan = crate::scenarios::long_walk();
+        let replanner = || {
+            let mut r = Replanner::new(Planner::default(), plan.clone()).expect("plans");
+            r.set_horizon(Some(2.0)).expect("a valid window");
+            r.set_check(true);
+            r
+        };
+        let (mut remembering, mut forgetting) = (replanner(), replanner());
+        let offset = Vector3::new(1e-3, -5e-4, 0.0);
+        for k in 1..100 {
+            let at = remembering.sample(remembering.grid.time(k));
+            let dcm = Vector3::from(at.dcm) + offset;
+            forgetting.orderings = OrderingMemory::new();
+            let a = remembering.replan(k, dcm, at.omega).expect("replans");
+            let b = forgetting.replan(k, dcm, at.omega).expect("replans");
+            for (p, q) in a.trajectory.nodes.iter().zip(&b.trajectory.nodes) {
+                let gap = (Vector3::from(p.dcm) - Vector3::from(q.dcm)).norm();
+                assert!(gap < 1e-7, "replan {k}: DCMs {gap:e} m apart");
+            }
+        }
+        let (hits, misses) = remembering.orderings.hits_and_misses();
+        assert!(hits >= 40, "{hits} hits, {misses} misses");
+        assert_eq!(forgetting.orderings.hits_and_misses().0, 0);
+    }
 }

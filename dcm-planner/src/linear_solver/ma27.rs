@@ -8,8 +8,10 @@
 //!
 //! - `MA27AD` (analysis) checks the pattern, leaves `IKEEP` (`3n` integers: the permutation,
 //!   where 2×2 blocks start, which rows were matched or delayed) without an order for the
-//!   first factorization to make, and estimates the factor's sizes into `INFO(5)`/`INFO(6)`.
-//!   Ipopt then reallocates `IW`, so nothing else survives.
+//!   first factorization to make (or with the one an installed
+//!   [`OrderingMemory`](super::OrderingMemory) remembers for the pattern), and estimates the
+//!   factor's sizes into `INFO(5)`/`INFO(6)`. Ipopt then reallocates `IW`, so nothing else
+//!   survives.
 //! - `MA27BD` (factorization) reads `IKEEP` and the values at the start of `A`, factorizes
 //!   (ordering and pairing rows as the values demand, written back to `IKEEP`), and stores the
 //!   factor in `IW` and `A`: `INFO(1) = −3`/`−4` with the size needed in `INFO(2)` when they
@@ -17,7 +19,8 @@
 //! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT` reals: `n`, and the
 //!   dense block's rows again) as its work.
 //!
-//! Nothing is static, so solves on many threads share nothing. A panic never crosses into C:
+//! Nothing is static (the one exception, a caller's memory of orderings, sits on the caller's
+//! own thread), so solves on many threads share nothing. A panic never crosses into C:
 //! it is caught at each entry and reported as an error flag (`INFO(1) = −99`) or a NaN
 //! solution, which Ipopt treats as a failed step.
 
@@ -173,6 +176,9 @@ fn factorize(
     let mut storage = super::FixedStorage::new(iw, a, (1, nz));
     let result = super::factorize_within(&matrix, &mut ordering, pivot_tolerance, &mut storage);
     write_ordering(&ordering, ikeep);
+    if result.is_ok() {
+        super::memory::remember(&ordering);
+    }
     let (liw, la) = (storage.capacity().0, storage.capacity().1);
     let (iw, a) = storage.initialised();
     match result {
@@ -316,10 +322,18 @@ pub(crate) unsafe extern "C" fn ma27ad(
     // SAFETY: IRN and ICN hold NZ entries and IKEEP 3N (written, not read), distinct arrays.
     let (irn, icn) = unsafe { (ints(irn, nz), ints(icn, nz)) };
     // No order: IKEEP zeroed, and the permutation all zeros is not one (for n > 1), so MA27BD
-    // makes its own.
+    // makes its own; unless the caller's memory has one for this pattern (a hint: MA27BD
+    // checks it against the values as it checks any order).
     // SAFETY: IKEEP holds 3N writable values.
-    unsafe { zeroed_mut(ikeep, len3) };
-    let outcome = catch_unwind(AssertUnwindSafe(|| analyse(n, irn, icn, info)));
+    let ikeep = unsafe { zeroed_mut(ikeep, len3) };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        analyse(n, irn, icn, info);
+        if let Some(ordering) = super::memory::recall(n as usize, irn, icn)
+            && ordering.is_valid(n as usize)
+        {
+            write_ordering(&ordering, ikeep);
+        }
+    }));
     if outcome.is_err() {
         info[0] = INTERNAL_ERROR;
     }

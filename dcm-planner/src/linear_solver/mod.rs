@@ -20,13 +20,15 @@
 //! grew are delayed only when few, or once Ipopt has asked for a stricter threshold: at its
 //! first one a factor with many such rows is returned as it is (see
 //! `MAX_GROWN_ACCEPTED_DELAYS`). The pairing and the delays are kept in `IKEEP` for the
-//! next matrix, which is almost always alike. A pivot that is still zero once delayed means
-//! the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
+//! next matrix, which is almost always alike, and, for a caller that installs an
+//! [`OrderingMemory`], for the next solve of the same pattern. A pivot that is still zero
+//! once delayed means the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
 mod dense;
 pub mod factor;
 pub mod ma27;
 mod matrix;
+mod memory;
 pub mod ordering;
 #[cfg(test)]
 mod tests;
@@ -35,6 +37,7 @@ mod tests;
 pub use factor::Factor;
 pub use factor::{FactorError, FactorView};
 pub use matrix::SymmetricMatrix;
+pub use memory::{OrderingMemory, with_memory};
 pub use ordering::Ordering;
 use std::mem::MaybeUninit;
 
@@ -190,6 +193,8 @@ thread_local! {
     /// order: a test's count of failed attempts.
     pub(crate) static ATTEMPTS_MADE: std::cell::RefCell<Vec<usize>> =
         const { std::cell::RefCell::new(Vec::new()) };
+    /// The orderings made (rows paired and AMD run) on this thread.
+    pub(crate) static ORDERINGS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// Pairs the rows `forced` asks partners for and orders them afresh, keeping `delayed`. A
@@ -201,6 +206,8 @@ thread_local! {
 /// ordering per replan.) Past [`MAX_DELAYED`] such rows they take their chances instead,
 /// as a large dense block would cost more than a retry.
 fn pair_and_order(matrix: &SymmetricMatrix, forced: Vec<bool>, mut delayed: Vec<bool>) -> Ordering {
+    #[cfg(test)]
+    ORDERINGS_MADE.with(|c| c.set(c.get() + 1));
     let partner = ordering::match_pairs(matrix, &forced, &matrix.neighbours());
     let lonely: Vec<usize> = (0..matrix.n())
         .filter(|&i| forced[i] && partner[i].is_none() && !delayed[i])

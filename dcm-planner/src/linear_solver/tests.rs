@@ -548,3 +548,98 @@ fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_f
         );
     }
 }
+
+/// Orderings made by `run` on this thread.
+fn orderings_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
+    let before = linear_solver::ORDERINGS_MADE.with(|c| c.get());
+    let result = run();
+    (
+        result,
+        linear_solver::ORDERINGS_MADE.with(|c| c.get()) - before,
+    )
+}
+
+#[test]
+fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solves() {
+    use linear_solver::{OrderingMemory, with_memory};
+    let mut rng = Rng(7);
+    let (n, triplets) = kkt(&mut rng, 40, 15, 0.0);
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let b: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+    let run = |values: &[f64]| ma27_run(n as i32, &irn, &icn, values, &b, 5.0, 5.0);
+    let (plain, made) = orderings_made(|| run(&values));
+    assert_eq!(plain.info_bd[0], 0);
+    assert!(made >= 1, "without a memory the first factorization orders");
+
+    // A pattern met for the first time: a miss, and the very same work and solution.
+    let mut memory = OrderingMemory::new();
+    let (first, made_first) = orderings_made(|| with_memory(&mut memory, || run(&values)));
+    assert_eq!(memory.hits_and_misses(), (0, 1));
+    assert_eq!(
+        (first.solution.clone(), made_first),
+        (plain.solution.clone(), made)
+    );
+
+    // The same pattern with other values (as the next solve of a replanner's window has):
+    // a hit, no new ordering, and a right solution.
+    let other: Vec<f64> = triplets
+        .iter()
+        .map(|&(i, j, v)| if i == j && i < 40 { v + 0.5 } else { v * 1.1 })
+        .collect();
+    let other_triplets: Vec<_> = triplets
+        .iter()
+        .zip(&other)
+        .map(|(&(i, j, _), &v)| (i, j, v))
+        .collect();
+    let (second, made_second) = orderings_made(|| with_memory(&mut memory, || run(&other)));
+    assert_eq!(memory.hits_and_misses(), (1, 1));
+    assert_eq!(second.info_bd[0], 0);
+    assert_eq!(
+        made_second, 0,
+        "the remembered ordering is used, not remade"
+    );
+    assert!(residual(&dense(n, &other_triplets), &second.solution, &b) <= 1e-12);
+    // Out of the memory's reach, the thread's solves are plain again.
+    let (again, made_again) = orderings_made(|| run(&values));
+    assert_eq!((again.solution, made_again), (plain.solution.clone(), made));
+
+    // Any hint is only a hint: a memory holding a random order whose pairs are no
+    // neighbours, for this very pattern, still gives a right factor with the true inertia.
+    let a = dense(n, &triplets);
+    for seed in 0..20 {
+        let mut rng = Rng(1000 + seed);
+        let mut perm: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            perm.swap(i, rng.below(i + 1));
+        }
+        let mut pair_start = vec![false; n];
+        let mut p = 0;
+        while p + 1 < n {
+            if rng.uniform() < 0.4 {
+                pair_start[p] = true;
+                p += 2;
+            } else {
+                p += 1;
+            }
+        }
+        let forced: Vec<bool> = (0..n).map(|_| rng.uniform() < 0.5).collect();
+        let delayed: Vec<bool> = (0..n).map(|_| rng.uniform() < 0.1).collect();
+        let hint = Ordering {
+            perm,
+            pair_start,
+            forced,
+            delayed,
+        };
+        assert!(hint.is_valid(n));
+        let mut memory = OrderingMemory::new();
+        memory.recall(n, &irn, &icn);
+        memory.remember(&hint);
+        let hinted = with_memory(&mut memory, || run(&values));
+        assert_eq!(memory.hits_and_misses(), (1, 1));
+        assert_eq!(hinted.info_bd[0], 0, "seed {seed}");
+        assert_eq!(hinted.info_bd[14] as usize, negatives(&a).0, "seed {seed}");
+        assert!(residual(&a, &hinted.solution, &b) <= 1e-10, "seed {seed}");
+    }
+}
