@@ -369,25 +369,42 @@ impl Analysis {
                         }
                     }
                 }
-                // Y[t] -= L_ts · ys for the row blocks t of column s found so far. Written for
-                // 2×2 blocks: a 1×1 block's missing entries are zeros (ys is zero-padded and
-                // Y's second column stays zero for a 1×1 row block), which keeps this hot
-                // loop free of branches on the block sizes.
+                // Y[t] -= L_ts · ys for the row blocks t of column s found so far: the hot
+                // loop of a factorization, written out for the sizes of blocks s and k. In
+                // the 2×2 form a 1×1 block's missing entries are zeros (ys is zero-padded,
+                // so `l₁ y₁ⱼ` is +0 for a 1×1 s), and for a 1×1 k the second column of Y
+                // stays +0 and is never read; the sums keep that form's order, so the factor
+                // is the 2×2 form's to the bit.
                 let [[y00, y01], [y10, y11]] = ys;
                 let mut off = l_off[s];
                 for &t in &l_rows[l_ptr[s]..l_ptr[s] + fill[s]] {
                     let t = t as usize;
-                    let (bt, pt) = (bsize[t], block_start[t]);
-                    for r in 0..bt {
-                        let l0 = l_val[off + r * bs];
-                        let l1 = if bs == 2 {
-                            l_val[off + r * bs + 1]
-                        } else {
-                            0.0
-                        };
-                        let at = 2 * (pt + r);
-                        y[at] -= l0 * y00 + l1 * y10;
-                        y[at + 1] -= l0 * y01 + l1 * y11;
+                    let (bt, at) = (bsize[t], 2 * block_start[t]);
+                    let l = &l_val[off..off + bt * bs];
+                    let y = &mut y[at..at + 2 * bt];
+                    match (bs, bk) {
+                        (1, 1) => {
+                            for (y, &l0) in y.chunks_exact_mut(2).zip(l) {
+                                y[0] -= l0 * y00 + 0.0;
+                            }
+                        }
+                        (1, _) => {
+                            for (y, &l0) in y.chunks_exact_mut(2).zip(l) {
+                                y[0] -= l0 * y00 + 0.0;
+                                y[1] -= l0 * y01 + 0.0;
+                            }
+                        }
+                        (_, 1) => {
+                            for (y, l) in y.chunks_exact_mut(2).zip(l.chunks_exact(2)) {
+                                y[0] -= l[0] * y00 + l[1] * y10;
+                            }
+                        }
+                        _ => {
+                            for (y, l) in y.chunks_exact_mut(2).zip(l.chunks_exact(2)) {
+                                y[0] -= l[0] * y00 + l[1] * y10;
+                                y[1] -= l[0] * y01 + l[1] * y11;
+                            }
+                        }
                     }
                     off += bt * bs;
                 }
@@ -686,20 +703,39 @@ impl<'a> FactorView<'a> {
             *zp = rhs[u(r)];
         }
         let size = |s: usize| u(self.block_start[s + 1]) - u(self.block_start[s]);
-        // Forward: z_t -= L_ts z_s.
+        // Forward: z_t -= L_ts z_s. Written out per block size (the hot loop of a solve);
+        // each sum is formed as `0 + l₀z₀ + l₁z₁`, term by term, as a loop over the block
+        // would, so the results are those of the plain loop to the bit.
         for s in 0..self.ns {
-            let (bs, ps) = (size(s), u(self.block_start[s]));
+            let ps = u(self.block_start[s]);
+            let rows = &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])];
             let mut off = u(self.l_off[s]);
-            for &t in &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])] {
-                let (bt, pt) = (size(u(t)), u(self.block_start[u(t)]));
-                for r in 0..bt {
-                    let mut acc = 0.0;
-                    for m in 0..bs {
-                        acc += self.l_val[off + r * bs + m] * z[ps + m];
+            if size(s) == 1 {
+                let z0 = z[ps];
+                for &t in rows {
+                    let pt = u(self.block_start[u(t)]);
+                    z[pt] -= 0.0 + self.l_val[off] * z0;
+                    if size(u(t)) == 2 {
+                        z[pt + 1] -= 0.0 + self.l_val[off + 1] * z0;
+                        off += 2;
+                    } else {
+                        off += 1;
                     }
-                    z[pt + r] -= acc;
                 }
-                off += bt * bs;
+            } else {
+                let (z0, z1) = (z[ps], z[ps + 1]);
+                for &t in rows {
+                    let pt = u(self.block_start[u(t)]);
+                    let l = &self.l_val[off..off + 2];
+                    z[pt] -= 0.0 + l[0] * z0 + l[1] * z1;
+                    if size(u(t)) == 2 {
+                        let l = &self.l_val[off + 2..off + 4];
+                        z[pt + 1] -= 0.0 + l[0] * z0 + l[1] * z1;
+                        off += 4;
+                    } else {
+                        off += 2;
+                    }
+                }
             }
         }
         // Diagonal: z_s = D_s⁻¹ z_s, then the dense block solved whole.
@@ -722,22 +758,42 @@ impl<'a> FactorView<'a> {
                 None => self.dense.solve(z, &mut vec![0.0; m]),
             }
         }
-        // Backward: z_s -= Σ_t L_tsᵀ z_t.
+        // Backward: z_s -= Σ_t L_tsᵀ z_t, per block size as above (same sums, same order).
         for s in (0..self.ns).rev() {
-            let (bs, ps) = (size(s), u(self.block_start[s]));
+            let ps = u(self.block_start[s]);
+            let rows = &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])];
             let mut off = u(self.l_off[s]);
-            let mut acc = [0.0f64; 2];
-            for &t in &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])] {
-                let (bt, pt) = (size(u(t)), u(self.block_start[u(t)]));
-                for r in 0..bt {
-                    for (m, a) in acc.iter_mut().enumerate().take(bs) {
-                        *a += self.l_val[off + r * bs + m] * z[pt + r];
+            if size(s) == 1 {
+                let mut acc = 0.0f64;
+                for &t in rows {
+                    let pt = u(self.block_start[u(t)]);
+                    acc += self.l_val[off] * z[pt];
+                    if size(u(t)) == 2 {
+                        acc += self.l_val[off + 1] * z[pt + 1];
+                        off += 2;
+                    } else {
+                        off += 1;
                     }
                 }
-                off += bt * bs;
-            }
-            for (m, a) in acc.iter().enumerate().take(bs) {
-                z[ps + m] -= a;
+                z[ps] -= acc;
+            } else {
+                let (mut acc0, mut acc1) = (0.0f64, 0.0f64);
+                for &t in rows {
+                    let pt = u(self.block_start[u(t)]);
+                    let (l, zt) = (&self.l_val[off..off + 2], z[pt]);
+                    acc0 += l[0] * zt;
+                    acc1 += l[1] * zt;
+                    if size(u(t)) == 2 {
+                        let (l, zt) = (&self.l_val[off + 2..off + 4], z[pt + 1]);
+                        acc0 += l[0] * zt;
+                        acc1 += l[1] * zt;
+                        off += 4;
+                    } else {
+                        off += 2;
+                    }
+                }
+                z[ps] -= acc0;
+                z[ps + 1] -= acc1;
             }
         }
         for (zp, &r) in z.iter().zip(self.perm) {
