@@ -96,6 +96,19 @@ pub(crate) struct Analysis {
     parent: Vec<usize>,
     l_ptr: Vec<usize>,
     l_off: Vec<usize>,
+    /// Where the matrix's values went: each diagonal entry's block and place in `d0`, each
+    /// off-diagonal entry's place in `column` or the block it couples ([`Analysis::fill`]).
+    diagonal_slot: Vec<(usize, usize)>,
+    entry_slot: Vec<EntrySlot>,
+}
+
+/// Where an off-diagonal entry of the matrix goes in an [`Analysis`].
+#[derive(Debug, Clone, Copy)]
+enum EntrySlot {
+    /// Inside a 2×2 block: its coupling `b`.
+    Coupling(usize),
+    /// Above a diagonal block: this place of `column`.
+    Column(usize),
 }
 
 const NONE: usize = usize::MAX;
@@ -141,20 +154,16 @@ impl Analysis {
 
         // The permuted matrix by block column: entries above the diagonal block go to the
         // column's list; entries inside a block (the diagonal and a pair's coupling) to `d0`.
-        let mut d0 = vec![[0.0f64; 3]; ns]; // [a, b, c] of [[a, b], [b, c]]
-        for (r, &v) in matrix.diagonal().iter().enumerate() {
-            let q = position[r];
-            let s = block_of[q];
-            if q == block_start[s] {
-                d0[s][0] += v;
-            } else {
-                d0[s][2] += v;
-            }
-        }
+        let diagonal_slot: Vec<(usize, usize)> = (0..n)
+            .map(|r| {
+                let (q, s) = (position[r], block_of[position[r]]);
+                (s, if q == block_start[s] { 0 } else { 2 })
+            })
+            .collect();
         let mut col_ptr = vec![0usize; ns + 1];
-        let mut arrows: Vec<(usize, usize, usize, f64)> =
-            Vec::with_capacity(matrix.entries().len());
-        for &(i, j, v) in matrix.entries() {
+        let mut entry_slot = Vec::with_capacity(matrix.entries().len());
+        let mut arrows: Vec<(usize, usize, usize)> = Vec::with_capacity(matrix.entries().len());
+        for &(i, j, _) in matrix.entries() {
             let (pi, pj) = (position[i], position[j]);
             let (lo, hi) = if block_of[pi] <= block_of[pj] {
                 (pi, pj)
@@ -163,20 +172,29 @@ impl Analysis {
             };
             let (bl, bh) = (block_of[lo], block_of[hi]);
             if bl == bh {
-                d0[bl][1] += v;
+                entry_slot.push(EntrySlot::Coupling(bl));
             } else {
-                arrows.push((bh, lo, hi - block_start[bh], v));
+                entry_slot.push(EntrySlot::Column(arrows.len()));
+                arrows.push((bh, lo, hi - block_start[bh]));
                 col_ptr[bh + 1] += 1;
             }
         }
         for s in 0..ns {
             col_ptr[s + 1] += col_ptr[s];
         }
+        // Each block column's entries in the matrix's order.
         let mut next = col_ptr.clone();
+        let mut placed = vec![0usize; arrows.len()];
         let mut column = vec![(0usize, 0usize, 0.0f64); arrows.len()];
-        for (k, row, c, v) in arrows {
-            column[next[k]] = (row, c, v);
+        for (a, (k, row, c)) in arrows.into_iter().enumerate() {
+            placed[a] = next[k];
+            column[next[k]] = (row, c, 0.0);
             next[k] += 1;
+        }
+        for slot in &mut entry_slot {
+            if let EntrySlot::Column(a) = slot {
+                *a = placed[*a];
+            }
         }
 
         // Symbolic: elimination tree of the block graph and each block column's row-block and
@@ -209,19 +227,40 @@ impl Analysis {
             l_ptr[s + 1] = l_ptr[s] + count[s];
             l_off[s + 1] = l_off[s] + values[s];
         }
-        Self {
+        let mut analysis = Self {
             n,
             ns,
             first_dense,
             dense_start,
             block_start,
             block_of,
-            d0,
+            d0: vec![[0.0f64; 3]; ns],
             col_ptr,
             column,
             parent,
             l_ptr,
             l_off,
+            diagonal_slot,
+            entry_slot,
+        };
+        analysis.fill(matrix);
+        analysis
+    }
+
+    /// Takes the values of `matrix`, whose pattern is the one this analysis was made for
+    /// (the structure stays: the next matrix of a solve under the same ordering needs no new
+    /// analysis). Each value lands where [`Analysis::new`] puts it, summed in the same order.
+    pub fn fill(&mut self, matrix: &SymmetricMatrix) {
+        debug_assert_eq!(matrix.entries().len(), self.entry_slot.len());
+        self.d0.fill([0.0; 3]);
+        for (&(s, at), &v) in self.diagonal_slot.iter().zip(matrix.diagonal()) {
+            self.d0[s][at] += v;
+        }
+        for (&slot, &(_, _, v)) in self.entry_slot.iter().zip(matrix.entries()) {
+            match slot {
+                EntrySlot::Coupling(s) => self.d0[s][1] += v,
+                EntrySlot::Column(at) => self.column[at].2 = v,
+            }
         }
     }
 
@@ -277,6 +316,7 @@ impl Analysis {
             parent,
             l_ptr,
             l_off,
+            ..
         } = self;
         let (n, ns, first_dense, dense_start) = (*n, *ns, *first_dense, *dense_start);
         let m = n - dense_start;
@@ -377,36 +417,50 @@ impl Analysis {
                 // is the 2×2 form's to the bit.
                 let [[y00, y01], [y10, y11]] = ys;
                 let mut off = l_off[s];
-                for &t in &l_rows[l_ptr[s]..l_ptr[s] + fill[s]] {
-                    let t = t as usize;
-                    let (bt, at) = (bsize[t], 2 * block_start[t]);
-                    let l = &l_val[off..off + bt * bs];
-                    let y = &mut y[at..at + 2 * bt];
-                    match (bs, bk) {
-                        (1, 1) => {
-                            for (y, &l0) in y.chunks_exact_mut(2).zip(l) {
-                                y[0] -= l0 * y00 + 0.0;
+                let rows = &l_rows[l_ptr[s]..l_ptr[s] + fill[s]];
+                match (bs, bk) {
+                    (1, 1) => {
+                        for &t in rows {
+                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                            y[at] -= l_val[off] * y00 + 0.0;
+                            if bt == 2 {
+                                y[at + 2] -= l_val[off + 1] * y00 + 0.0;
                             }
-                        }
-                        (1, _) => {
-                            for (y, &l0) in y.chunks_exact_mut(2).zip(l) {
-                                y[0] -= l0 * y00 + 0.0;
-                                y[1] -= l0 * y01 + 0.0;
-                            }
-                        }
-                        (_, 1) => {
-                            for (y, l) in y.chunks_exact_mut(2).zip(l.chunks_exact(2)) {
-                                y[0] -= l[0] * y00 + l[1] * y10;
-                            }
-                        }
-                        _ => {
-                            for (y, l) in y.chunks_exact_mut(2).zip(l.chunks_exact(2)) {
-                                y[0] -= l[0] * y00 + l[1] * y10;
-                                y[1] -= l[0] * y01 + l[1] * y11;
-                            }
+                            off += bt;
                         }
                     }
-                    off += bt * bs;
+                    (1, _) => {
+                        for &t in rows {
+                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                            for r in 0..bt {
+                                let l0 = l_val[off + r];
+                                y[at + 2 * r] -= l0 * y00 + 0.0;
+                                y[at + 2 * r + 1] -= l0 * y01 + 0.0;
+                            }
+                            off += bt;
+                        }
+                    }
+                    (_, 1) => {
+                        for &t in rows {
+                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                            y[at] -= l_val[off] * y00 + l_val[off + 1] * y10;
+                            if bt == 2 {
+                                y[at + 2] -= l_val[off + 2] * y00 + l_val[off + 3] * y10;
+                            }
+                            off += 2 * bt;
+                        }
+                    }
+                    _ => {
+                        for &t in rows {
+                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                            for r in 0..bt {
+                                let (l0, l1) = (l_val[off + 2 * r], l_val[off + 2 * r + 1]);
+                                y[at + 2 * r] -= l0 * y00 + l1 * y10;
+                                y[at + 2 * r + 1] -= l0 * y01 + l1 * y11;
+                            }
+                            off += 2 * bt;
+                        }
+                    }
                 }
                 // L_ks = ysᵀ D_s⁻¹ (bk × bs), and D_k -= L_ks · ys.
                 let di = &dinv[3 * s..3 * s + 3];

@@ -25,8 +25,9 @@
 //! solution, which Ipopt treats as a failed step.
 
 use super::factor::FactorView;
+use super::matrix::Assembly;
 use super::ordering::Ordering;
-use super::{FactorError, SymmetricMatrix};
+use super::{AnalysisCache, FactorError, SymmetricMatrix};
 use ipopt_sys as sys;
 use std::mem::MaybeUninit;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -143,6 +144,54 @@ fn analyse(n: i32, irn: &[i32], icn: &[i32], info: &mut [i32]) {
     }
 }
 
+/// The pattern last factorized on this thread, assembled, with its last analysis. Ipopt
+/// factorizes one pattern at every iteration of a solve, and mostly under the ordering the
+/// last factorization ended with: the assembly of the triplets and the analysis are then the
+/// same work again (a tenth of a replan). What is kept is only what the next call would
+/// recompute from its own arguments, bit for bit, and it is used only for the very same
+/// `N`, `IRN` and `ICN` (compared whole): no call's result depends on it. One pattern per
+/// thread, so solves on different threads share nothing.
+struct Assembled {
+    n: usize,
+    irn: Vec<i32>,
+    icn: Vec<i32>,
+    assembly: Assembly,
+    matrix: SymmetricMatrix,
+    analyses: AnalysisCache,
+}
+
+thread_local! {
+    static LAST_PATTERN: std::cell::RefCell<Option<Assembled>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+impl Assembled {
+    /// The kept assembly if it is of this pattern, else a new one (values to be filled).
+    /// Out-of-range entries, flagged by the analysis, are ignored, as MA27 does.
+    fn take_for(n: usize, irn: &[i32], icn: &[i32]) -> Self {
+        match LAST_PATTERN.with(|p| p.borrow_mut().take()) {
+            Some(kept) if kept.n == n && kept.irn == irn && kept.icn == icn => kept,
+            _ => {
+                let (entries, _) = pattern(n, irn, icn);
+                let (matrix, assembly) = SymmetricMatrix::assemble(n, &entries);
+                Self {
+                    n,
+                    irn: irn.to_vec(),
+                    icn: icn.to_vec(),
+                    assembly,
+                    matrix,
+                    analyses: AnalysisCache::default(),
+                }
+            }
+        }
+    }
+
+    /// Keeps this pattern for the thread's next factorization.
+    fn keep(self) {
+        LAST_PATTERN.with(|p| *p.borrow_mut() = Some(self));
+    }
+}
+
 /// MA27BD's work on safe slices: `a` holds the values in its first `nz` entries and is
 /// uninitialised beyond them, `iw` is uninitialised but for its first entry (0: no factor).
 #[allow(clippy::too_many_arguments)]
@@ -158,23 +207,22 @@ fn factorize(
 ) -> Option<i32> {
     let n = n as usize;
     let nz = irn.len();
-    // Out-of-range entries were flagged by the analysis and are ignored here, as MA27 does.
-    let in_range = |v: i32| (1..=n as i64).contains(&i64::from(v));
     // SAFETY: the first NZ entries of A are the matrix's values (MA27BD's contract).
     let values = unsafe { super::assume_init(&mut a[..nz]) };
-    let matrix = SymmetricMatrix::from_triplets(
-        n,
-        irn.iter()
-            .zip(icn)
-            .zip(values.iter())
-            .filter(|((r, c), _)| in_range(**r) && in_range(**c))
-            .map(|((&r, &c), &v)| (r as usize - 1, c as usize - 1, v)),
-    );
+    let mut last = Assembled::take_for(n, irn, icn);
+    last.matrix.fill(&last.assembly, values);
     let mut ordering = read_ordering(ikeep, n);
     // The factor is written straight into IW and A (the matrix's values were copied out
     // above; Ipopt gives them again after a −3/−4, into fresh arrays).
     let mut storage = super::FixedStorage::new(iw, a, (1, nz));
-    let result = super::factorize_within(&matrix, &mut ordering, pivot_tolerance, &mut storage);
+    let result = super::factorize_within(
+        &last.matrix,
+        &mut ordering,
+        pivot_tolerance,
+        &mut storage,
+        &mut last.analyses,
+    );
+    last.keep();
     write_ordering(&ordering, ikeep);
     if result.is_ok() {
         super::memory::remember(&ordering);

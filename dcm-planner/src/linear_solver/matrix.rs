@@ -10,54 +10,102 @@ pub struct SymmetricMatrix {
     entries: Vec<(usize, usize, f64)>,
 }
 
+/// Where each triplet of a pattern goes in its [`SymmetricMatrix`]: the assembly of
+/// [`SymmetricMatrix::from_triplets`] written down once, so that the next values of the same
+/// pattern (Ipopt's next KKT matrix) are scattered in place, summed in the same order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assembly {
+    slots: Vec<Slot>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Slot {
+    /// Added to the diagonal entry (which starts at 0).
+    Diagonal(usize),
+    /// The first triplet of an off-diagonal entry: its value.
+    First(usize),
+    /// A later triplet of the same entry: added to it.
+    Add(usize),
+    /// Out of range: ignored.
+    Ignored,
+}
+
 impl SymmetricMatrix {
     /// Assembles an `n × n` matrix from triplets `(row, column, value)`; the caller has
     /// checked that every index is below `n`.
+    #[cfg(test)]
     pub fn from_triplets(n: usize, triplets: impl Iterator<Item = (usize, usize, f64)>) -> Self {
-        let mut diagonal = vec![0.0; n];
-        // Sized once from the iterator's bound: growing by doubling copied the triplets
-        // several times over and touched fresh pages at every step.
-        let (low, high) = triplets.size_hint();
-        let mut upper: Vec<(usize, usize, f64)> = Vec::with_capacity(high.unwrap_or(low));
-        for (r, c, v) in triplets {
-            debug_assert!(r < n && c < n);
-            match r.cmp(&c) {
-                std::cmp::Ordering::Equal => diagonal[r] += v,
-                std::cmp::Ordering::Less => upper.push((r, c, v)),
-                std::cmp::Ordering::Greater => upper.push((c, r, v)),
-            }
-        }
-        // Counting sort by row, then merge equal columns within a row with a marker: O(nz + n).
+        let (pattern, values): (Vec<_>, Vec<_>) =
+            triplets.map(|(r, c, v)| (Some((r, c)), v)).unzip();
+        let (mut matrix, assembly) = Self::assemble(n, &pattern);
+        matrix.fill(&assembly, &values);
+        matrix
+    }
+
+    /// The matrix of a pattern (`None`: an entry to ignore) with all values zero, and where
+    /// each triplet's value goes.
+    pub fn assemble(n: usize, pattern: &[Option<(usize, usize)>]) -> (Self, Assembly) {
+        let mut slots = vec![Slot::Ignored; pattern.len()];
+        // Off-diagonal triplets by row (counting sort, stable), then equal columns within a
+        // row merged with a marker: O(nz + n).
         let mut count = vec![0usize; n + 1];
-        for &(r, _, _) in &upper {
-            count[r + 1] += 1;
+        for &(r, c) in pattern.iter().flatten() {
+            if r != c {
+                count[r.min(c) + 1] += 1;
+            }
         }
         for i in 0..n {
             count[i + 1] += count[i];
         }
-        let mut sorted = vec![(0usize, 0usize, 0.0f64); upper.len()];
+        let mut sorted = vec![(0usize, 0usize); count[n]];
         let mut next = count.clone();
-        for e in upper {
-            sorted[next[e.0]] = e;
-            next[e.0] += 1;
+        for (t, &(r, c)) in pattern
+            .iter()
+            .enumerate()
+            .filter_map(|(t, p)| Some((t, p.as_ref()?)))
+        {
+            if r == c {
+                debug_assert!(r < n);
+                slots[t] = Slot::Diagonal(r);
+            } else {
+                let row = r.min(c);
+                sorted[next[row]] = (t, r.max(c));
+                next[row] += 1;
+            }
         }
         let mut slot = vec![usize::MAX; n];
         let mut entries: Vec<(usize, usize, f64)> = Vec::with_capacity(sorted.len());
         for r in 0..n {
             let row_start = entries.len();
-            for &(_, c, v) in &sorted[count[r]..count[r + 1]] {
+            for &(t, c) in &sorted[count[r]..count[r + 1]] {
                 if slot[c] != usize::MAX && slot[c] >= row_start {
-                    entries[slot[c]].2 += v;
+                    slots[t] = Slot::Add(slot[c]);
                 } else {
                     slot[c] = entries.len();
-                    entries.push((r, c, v));
+                    slots[t] = Slot::First(entries.len());
+                    entries.push((r, c, 0.0));
                 }
             }
         }
-        Self {
+        let matrix = Self {
             n,
-            diagonal,
+            diagonal: vec![0.0; n],
             entries,
+        };
+        (matrix, Assembly { slots })
+    }
+
+    /// The values of `assembly`'s pattern, one per triplet, summed into place (duplicates in
+    /// the triplets' order), replacing the values held.
+    pub fn fill(&mut self, assembly: &Assembly, values: &[f64]) {
+        self.diagonal.fill(0.0);
+        for (&slot, &v) in assembly.slots.iter().zip(values) {
+            match slot {
+                Slot::Diagonal(r) => self.diagonal[r] += v,
+                Slot::First(e) => self.entries[e].2 = v,
+                Slot::Add(e) => self.entries[e].2 += v,
+                Slot::Ignored => {}
+            }
         }
     }
 

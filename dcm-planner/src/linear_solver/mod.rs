@@ -80,7 +80,13 @@ pub fn factorize(
     pivot_tolerance: f64,
 ) -> Result<Factor, FactorError> {
     let mut storage = OwnedStorage::default();
-    let grown = factorize_within(matrix, ordering, pivot_tolerance, &mut storage)?;
+    let grown = factorize_within(
+        matrix,
+        ordering,
+        pivot_tolerance,
+        &mut storage,
+        &mut AnalysisCache::default(),
+    )?;
     Ok(Factor {
         ints: storage.ints,
         reals: storage.reals,
@@ -195,6 +201,8 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
     /// The orderings made (rows paired and AMD run) on this thread.
     pub(crate) static ORDERINGS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// The analyses made afresh (not taken from an [`AnalysisCache`]) on this thread.
+    pub(crate) static ANALYSES_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// Pairs the rows `forced` asks partners for and orders them afresh, keeping `delayed`. A
@@ -220,14 +228,55 @@ fn pair_and_order(matrix: &SymmetricMatrix, forced: Vec<bool>, mut delayed: Vec<
     ordering::order(matrix, &partner, forced, delayed)
 }
 
+/// The last analysis made for one matrix pattern, and the ordering it was made under: the
+/// symbolic work that the next matrix of the pattern (Ipopt's next iteration) needs again
+/// when its ordering has not changed. The caller keeps it with the pattern it was made for.
+#[derive(Debug, Default)]
+pub struct AnalysisCache(Option<(Ordering, factor::Analysis)>);
+
+impl AnalysisCache {
+    /// `matrix` analysed under `ordering`: the kept analysis with `matrix`'s values when it
+    /// was made under the same blocks, else a new one.
+    fn analysis(&mut self, matrix: &SymmetricMatrix, ordering: &Ordering) -> factor::Analysis {
+        match self.0.take() {
+            Some((kept, mut analysis))
+                if kept.perm == ordering.perm
+                    && kept.pair_start == ordering.pair_start
+                    && kept.delayed == ordering.delayed =>
+            {
+                analysis.fill(matrix);
+                analysis
+            }
+            _ => {
+                #[cfg(test)]
+                ANALYSES_MADE.with(|c| c.set(c.get() + 1));
+                factor::Analysis::new(matrix, ordering)
+            }
+        }
+    }
+
+    /// Keeps `analysis`, made under `ordering`.
+    fn keep(&mut self, ordering: &Ordering, analysis: factor::Analysis) {
+        match &mut self.0 {
+            Some((kept, slot)) => {
+                kept.clone_from(ordering);
+                *slot = analysis;
+            }
+            None => self.0 = Some((ordering.clone(), analysis)),
+        }
+    }
+}
+
 /// [`factorize`] into `storage`: a factor that would not fit is not computed
 /// ([`FactorError::TooSmall`], with the sizes it needs). Returns the rows whose column of `L`
-/// grew past `1/pivot_tolerance` in the factor written.
+/// grew past `1/pivot_tolerance` in the factor written. `analyses` holds the last analysis of
+/// `matrix`'s pattern, if the caller kept one, and receives the one this factorization used.
 pub fn factorize_within(
     matrix: &SymmetricMatrix,
     ordering: &mut Ordering,
     pivot_tolerance: f64,
     storage: &mut impl FactorStorage,
+    analyses: &mut AnalysisCache,
 ) -> Result<Vec<usize>, FactorError> {
     #[cfg(test)]
     ATTEMPTS_MADE.with(|a| a.borrow_mut().push(0));
@@ -273,13 +322,15 @@ pub fn factorize_within(
     for _ in 0..ATTEMPTS {
         #[cfg(test)]
         ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
-        let analysis = factor::Analysis::new(matrix, ordering);
+        let analysis = analyses.analysis(matrix, ordering);
         let (ints, reals) = analysis.factor_len();
         let Some((int_room, real_room)) = storage.room(ints, reals) else {
+            analyses.keep(ordering, analysis);
             return Err(FactorError::TooSmall { ints, reals });
         };
         let result =
             analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room);
+        analyses.keep(ordering, analysis);
         let rows = match result {
             Ok(grown) if grown.is_empty() => return Ok(grown),
             Ok(grown)
@@ -318,10 +369,13 @@ pub fn factorize_within(
         None if n <= DENSE_FALLBACK => *ordering = ordering.delay(&(0..n).collect::<Vec<_>>()),
         None => return Err(FactorError::Singular { rank: 0 }),
     }
-    let analysis = factor::Analysis::new(matrix, ordering);
+    let analysis = analyses.analysis(matrix, ordering);
     let (ints, reals) = analysis.factor_len();
     let Some((int_room, real_room)) = storage.room(ints, reals) else {
+        analyses.keep(ordering, analysis);
         return Err(FactorError::TooSmall { ints, reals });
     };
-    analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room)
+    let result = analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room);
+    analyses.keep(ordering, analysis);
+    result
 }

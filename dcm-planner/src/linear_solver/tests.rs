@@ -643,3 +643,75 @@ fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solv
         assert!(residual(&a, &hinted.solution, &b) <= 1e-10, "seed {seed}");
     }
 }
+
+/// Analyses made afresh by `run` on this thread.
+fn analyses_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
+    let before = linear_solver::ANALYSES_MADE.with(|c| c.get());
+    let result = run();
+    (
+        result,
+        linear_solver::ANALYSES_MADE.with(|c| c.get()) - before,
+    )
+}
+
+#[test]
+fn the_kept_assembly_and_analysis_of_a_pattern_change_no_bit_and_serve_only_that_pattern() {
+    let mut rng = Rng(11);
+    let (n, triplets) = kkt(&mut rng, 50, 20, 1e-8);
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let first: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    // Twice the values: the analysis of each call pairs and orders by magnitudes alike, so
+    // the same ordering comes out (as at Ipopt's next iteration, which keeps `IKEEP`).
+    let second: Vec<f64> = first.iter().map(|v| 2.0 * v).collect();
+    let b: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64).sqrt()).collect();
+    let run = |irn: &[i32], icn: &[i32], values: &[f64]| {
+        ma27_run(n as i32, irn, icn, values, &b, 5.0, 5.0)
+    };
+    // On a thread of its own, nothing is kept from an earlier call.
+    let fresh = |irn: Vec<i32>, icn: Vec<i32>, values: Vec<f64>| {
+        let b = b.clone();
+        std::thread::spawn(move || ma27_run(n as i32, &irn, &icn, &values, &b, 5.0, 5.0))
+            .join()
+            .expect("no panic")
+    };
+
+    let _ = run(&irn, &icn, &first);
+    // The same pattern again, other values: the assembly and the analysis are reused, and
+    // the solution is the fresh thread's to the bit.
+    let (again, made) = analyses_made(|| run(&irn, &icn, &second));
+    assert_eq!(
+        made, 0,
+        "the kept analysis serves the same pattern and ordering"
+    );
+    let alone = fresh(irn.clone(), icn.clone(), second.clone());
+    assert_eq!(again.info_bd, alone.info_bd);
+    assert_eq!(again.solution, alone.solution, "bit for bit");
+
+    // Same N and NZ, one entry moved to another place: a new pattern, analysed afresh,
+    // and again the fresh thread's solution.
+    let (mut irn2, mut icn2) = (irn.clone(), icn.clone());
+    let last = irn2.len() - 1;
+    (irn2[last], icn2[last]) = (1, n as i32);
+    let (moved, made) = analyses_made(|| run(&irn2, &icn2, &second));
+    assert!(made >= 1, "a changed pattern is analysed afresh");
+    let alone = fresh(irn2, icn2, second.clone());
+    assert_eq!(moved.solution, alone.solution, "bit for bit");
+    // The same triplets in another order are another pattern too (the values come by
+    // position).
+    let (mut irn3, mut icn3, mut values3) = (irn.clone(), icn.clone(), second.clone());
+    irn3.swap(0, 1);
+    icn3.swap(0, 1);
+    values3.swap(0, 1);
+    let (swapped, made) = analyses_made(|| run(&irn3, &icn3, &values3));
+    assert!(made >= 1);
+    let a = dense(
+        n,
+        &triplets
+            .iter()
+            .zip(&second)
+            .map(|(&(i, j, _), &v)| (i, j, v))
+            .collect::<Vec<_>>(),
+    );
+    assert!(residual(&a, &swapped.solution, &b) <= 1e-10);
+}
