@@ -369,7 +369,9 @@ impl Options {
         out.push(("option_file_name".to_string(), Str(file)));
         match self.linear_solver {
             LinearSolver::Native => {
-                use crate::linear_solver::ma27::{IPOPT_INIT_FACTORS, IPOPT_OPTIONS};
+                use crate::linear_solver::ma27::{
+                    IPOPT_INIT_FACTORS, IPOPT_INT_OPTIONS, IPOPT_OPTIONS,
+                };
                 out.extend(
                     IPOPT_OPTIONS
                         .iter()
@@ -379,6 +381,11 @@ impl Options {
                     IPOPT_INIT_FACTORS
                         .iter()
                         .map(|(name, value)| (name.to_string(), Num(*value))),
+                );
+                out.extend(
+                    IPOPT_INT_OPTIONS
+                        .iter()
+                        .map(|(name, value)| (name.to_string(), Int(*value))),
                 );
             }
             LinearSolver::Mumps => out.push(("linear_solver".to_string(), Str("mumps".into()))),

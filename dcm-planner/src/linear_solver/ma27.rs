@@ -43,6 +43,12 @@ const LEN_INFO: usize = 20;
 pub(crate) const IPOPT_OPTIONS: [(&str, &str); 2] =
     [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
 
+/// Ipopt's iterative refinement after every solve with our factor only when the residual asks
+/// for it (`residual_ratio_max`, 1e-10), not once at least (`min_refinement_steps` 1, the
+/// default, there for MA27's less accurate solves): our solves' residuals stay below 1e-10
+/// (the tests' bound), so the mandatory step was a second solve per search direction.
+pub(crate) const IPOPT_INT_OPTIONS: [(&str, i32); 1] = [("min_refinement_steps", 0)];
+
 /// The room Ipopt gives `IW` and `A` beyond what the analysis asks for (its defaults are 5,
 /// which for our exact sizes only costs memory: 81 MiB instead of 45 at 1280 intervals).
 pub(crate) const IPOPT_INIT_FACTORS: [(&str, f64); 2] =
