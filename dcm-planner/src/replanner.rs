@@ -121,18 +121,24 @@ impl Replanner {
         let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
         // A warm start sits near the solution: the barrier at its final size (Ipopt stops at
         // `tol` = 1e-8, so μ = 1e-9 needs no decrease), no push off the bounds for the
-        // variables and the multipliers, and a small one for the slacks (1e-4: a slack left
-        // at its bound makes a replan after a push change its active set in many short
-        // steps). Measured on `replan_bench` (1–3 mm offsets, median iterations): μ₀ = 1e-6
-        // and the variables' pushes only, 6; μ₀ = 1e-9, 5; and the slacks' pushes at 1e-4,
-        // 4 (at 1e-9, 3, but 10 against a cold 8 after a 1.8 cm push).
+        // variables and the multipliers, and a small one for the slacks (a slack left at its
+        // bound makes a replan after a push change its active set in many short steps).
+        // Measured on `replan_bench` (1–3 mm offsets, median iterations): μ₀ = 1e-6 and the
+        // variables' pushes only, 6; μ₀ = 1e-9, 5; and the slacks' pushes at 1e-4, 4 (at
+        // 1e-9, 3, but 10 against a cold 8 after a 1.8 cm push, before such pushes started
+        // cold). Mean iterations of every node's replan, offsets of ±1, ±5 and ±15 mm, with
+        // the slacks' push at 1e-4 / 1e-5 / 1e-6: 30-step walk, 2 s window, 3.76 / 3.49 /
+        // 3.52, 3.90 / 3.56 / 3.57, 5.11 / 4.73 / 4.69; paper's stairs 3.78 / 3.62 / 3.46,
+        // 3.92 / 3.81 / 3.62, 4.14 / 3.95 / 3.68; but a 1.8 cm push on the stairs (still
+        // warm, under `WARM_START_RADIUS`) at nodes 5, 12, 25: 6, 6, 7 / 7, 4, 7 / 8, 4, 8,
+        // where a cold start takes 13, 13, 8. Hence 1e-5.
         let mut warm_options = planner.settings().ipopt.to_builder().mu_init(1e-9);
         for (push, value) in [
             ("warm_start_bound_push", 1e-9),
             ("warm_start_bound_frac", 1e-9),
             ("warm_start_mult_bound_push", 1e-9),
-            ("warm_start_slack_bound_push", 1e-4),
-            ("warm_start_slack_bound_frac", 1e-4),
+            ("warm_start_slack_bound_push", 1e-5),
+            ("warm_start_slack_bound_frac", 1e-5),
         ] {
             warm_options = warm_options.raw(push, crate::ipopt::OptionValue::Num(value));
         }
