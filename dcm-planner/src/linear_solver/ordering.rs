@@ -98,9 +98,17 @@ impl Ordering {
     }
 }
 
-/// Matches every row in `need` with its free neighbour of largest `|a_ij|`, greedily, rows
-/// with the fewest neighbours first (a slack row has one: its constraint, which a row with
-/// many choices must not take from it). Returns `partner[row]`.
+/// Matches every row in `need` with the free neighbour that makes the soundest block,
+/// greedily, rows with the fewest neighbours first (a slack row has one: its constraint,
+/// which a row with many choices must not take from it). Returns `partner[row]`.
+///
+/// A row `i` in need has a diagonal near zero, so its block with `j` is about
+/// `[[0, b], [b, d]]` (`b = a_ij`, `d = a_jj`), whose eigenvalues are about `b` each when
+/// `|d| ≤ |b|` and `d` and `−b²/d` when `|d| ≫ |b|`: the score `b² / max(|b|, |d|)` is `|b|`
+/// for a sound block and the small eigenvalue for a lopsided one. Choosing by `|b|` alone
+/// paired the row of an active inequality with its slack (`b = −1`, `d = z/s` up to 1e14),
+/// a block whose small eigenvalue is below the round-off of the row's pivot: delayed, and the
+/// factorization redone, at nearly every warm replan.
 pub fn match_pairs(
     matrix: &SymmetricMatrix,
     need: &[bool],
@@ -115,10 +123,12 @@ pub fn match_pairs(
         if partner[i].is_some() {
             continue;
         }
+        let diagonal = matrix.diagonal();
+        let score = |&(j, v): &(usize, f64)| v * v / v.max(diagonal[j].abs());
         let best = adj[ptr[i]..ptr[i + 1]]
             .iter()
             .filter(|(j, v)| *j != i && partner[*j].is_none() && *v > 0.0)
-            .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+            .max_by(|a, b| score(a).total_cmp(&score(b)).then(b.0.cmp(&a.0)));
         if let Some(&(j, _)) = best {
             partner[i] = Some(j);
             partner[j] = Some(i);

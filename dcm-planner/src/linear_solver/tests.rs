@@ -715,3 +715,48 @@ fn the_kept_assembly_and_analysis_of_a_pattern_change_no_bit_and_serve_only_that
     );
     assert!(residual(&a, &swapped.solution, &b) <= 1e-10);
 }
+
+#[test]
+fn a_constraint_row_pairs_with_the_neighbour_that_makes_a_sound_block() {
+    // Variables x0, x1, the slack s of an inequality and its row c:
+    // [[2, 0.2, 0, 0.5], [0.2, 3, 0, 0.3], [0, 0, σ, −1], [0.5, 0.3, −1, 0]].
+    // The slack's coupling is the row's largest entry, but once the inequality is active
+    // (σ = z/s huge) the block [[σ, −1], [−1, 0]] has eigenvalues σ and −1/σ: its small one is
+    // below the round-off of what the row's pivot is summed from, and such a pair was
+    // delayed and the factorization redone at every warm replan. The row pairs with the
+    // variable then, and with the slack while σ is small.
+    for (sigma, partner) in [(1e10, 0), (1e-6, 2)] {
+        let triplets = [
+            (0, 0, 2.0),
+            (1, 0, 0.2),
+            (1, 1, 3.0),
+            (2, 2, sigma),
+            (3, 0, 0.5),
+            (3, 1, 0.3),
+            (3, 2, -1.0),
+        ];
+        let matrix = SymmetricMatrix::from_triplets(4, triplets.iter().copied());
+        let need = [false, false, sigma < 1.0, true];
+        let partners = linear_solver::ordering::match_pairs(&matrix, &need, &matrix.neighbours());
+        assert_eq!(partners[3], Some(partner), "σ = {sigma:e}");
+        let mut ordering = Ordering {
+            perm: Vec::new(),
+            pair_start: Vec::new(),
+            forced: Vec::new(),
+            delayed: Vec::new(),
+        };
+        linear_solver::ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+        let factor = linear_solver::factorize(&matrix, &mut ordering, 1e-8).expect("nonsingular");
+        assert_eq!(
+            linear_solver::ATTEMPTS_MADE.with(|a| a.borrow().clone()),
+            vec![1],
+            "σ = {sigma:e}: one attempt"
+        );
+        let a = dense(4, &triplets);
+        assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+        let b = [1.0, -2.0, 0.5, 3.0];
+        let mut x = b;
+        factor.view().solve(&mut x, &mut [0.0; 4]);
+        assert!(residual(&a, &x, &b) < 1e-14, "σ = {sigma:e}: {x:?}");
+    }
+}
