@@ -351,6 +351,19 @@ impl Analysis {
         // Rows whose pivot was zero in its place.
         let mut bad: Vec<usize> = Vec::new();
         let mut negative = 0usize;
+        let mut sweep = Sweep {
+            block_start,
+            bsize: &bsize,
+            l_ptr,
+            l_off,
+            perm,
+            growth_limit,
+            y: &mut y,
+            l_rows,
+            l_val,
+            fill: &mut fill,
+            grown: &mut grown,
+        };
         for k in 0..ns {
             let bk = size(k);
             let mut d = d0[k];
@@ -366,7 +379,7 @@ impl Analysis {
             let mut top = ns;
             flag[k] = k;
             for &(row, c, v) in &column[col_ptr[k]..col_ptr[k + 1]] {
-                y[2 * row + c] += v;
+                sweep.y[2 * row + c] += v;
                 let mut s = block_of[row];
                 let mut len = 0;
                 while flag[s] != k {
@@ -389,121 +402,27 @@ impl Analysis {
                     // (every update to it came from sparse columns, which precede it).
                     for m_ in 0..bs {
                         for c in 0..bk {
-                            let v = std::mem::take(&mut y[2 * (ps + m_) + c]);
+                            let v = std::mem::take(&mut sweep.y[2 * (ps + m_) + c]);
                             let (i, j) = (ps + m_ - dense_start, pk + c - dense_start);
                             schur[i * m + j] = v;
                             schur[j * m + i] = v;
                         }
-                        y[2 * (ps + m_) + 1] = 0.0;
+                        sweep.y[2 * (ps + m_) + 1] = 0.0;
                     }
                     continue;
                 }
-                // ys = Y[s] (bs × bk), then cleared.
-                let mut ys = [[0.0f64; 2]; 2];
-                for (m, row) in ys.iter_mut().enumerate().take(bs) {
-                    for (c, v) in row.iter_mut().enumerate() {
-                        // Both columns are cleared; the second is zero for a 1×1 block k.
-                        let taken = std::mem::take(&mut y[2 * (ps + m) + c]);
-                        if c < bk {
-                            *v = taken;
-                        }
-                    }
-                }
-                // Y[t] -= L_ts · ys for the row blocks t of column s found so far: the hot
-                // loop of a factorization, written out for the sizes of blocks s and k. In
-                // the 2×2 form a 1×1 block's missing entries are zeros (ys is zero-padded,
-                // so `l₁ y₁ⱼ` is +0 for a 1×1 s), and for a 1×1 k the second column of Y
-                // stays +0 and is never read; the sums keep that form's order, so the factor
-                // is the 2×2 form's to the bit.
-                let [[y00, y01], [y10, y11]] = ys;
-                let mut off = l_off[s];
-                let rows = &l_rows[l_ptr[s]..l_ptr[s] + fill[s]];
+                let block = Block {
+                    s,
+                    k,
+                    dinv: *array::<3, _>(dinv, 3 * s),
+                };
+                let pivot = (&mut d, &mut magnitude);
                 match (bs, bk) {
-                    (1, 1) => {
-                        for &t in rows {
-                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
-                            y[at] -= l_val[off] * y00 + 0.0;
-                            if bt == 2 {
-                                y[at + 2] -= l_val[off + 1] * y00 + 0.0;
-                            }
-                            off += bt;
-                        }
-                    }
-                    (1, _) => {
-                        for &t in rows {
-                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
-                            for r in 0..bt {
-                                let l0 = l_val[off + r];
-                                y[at + 2 * r] -= l0 * y00 + 0.0;
-                                y[at + 2 * r + 1] -= l0 * y01 + 0.0;
-                            }
-                            off += bt;
-                        }
-                    }
-                    (_, 1) => {
-                        for &t in rows {
-                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
-                            y[at] -= l_val[off] * y00 + l_val[off + 1] * y10;
-                            if bt == 2 {
-                                y[at + 2] -= l_val[off + 2] * y00 + l_val[off + 3] * y10;
-                            }
-                            off += 2 * bt;
-                        }
-                    }
-                    _ => {
-                        for &t in rows {
-                            let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
-                            for r in 0..bt {
-                                let (l0, l1) = (l_val[off + 2 * r], l_val[off + 2 * r + 1]);
-                                y[at + 2 * r] -= l0 * y00 + l1 * y10;
-                                y[at + 2 * r + 1] -= l0 * y01 + l1 * y11;
-                            }
-                            off += 2 * bt;
-                        }
-                    }
+                    (1, 1) => sweep.eliminate::<1, 1>(block, pivot),
+                    (1, _) => sweep.eliminate::<1, 2>(block, pivot),
+                    (_, 1) => sweep.eliminate::<2, 1>(block, pivot),
+                    _ => sweep.eliminate::<2, 2>(block, pivot),
                 }
-                // L_ks = ysᵀ D_s⁻¹ (bk × bs), and D_k -= L_ks · ys.
-                let di = &dinv[3 * s..3 * s + 3];
-                let dm = [[di[0], di[1]], [di[1], di[2]]];
-                let mut lks = [[0.0f64; 2]; 2];
-                for c in 0..bk {
-                    for m in 0..bs {
-                        let mut acc = 0.0;
-                        for q in 0..bs {
-                            acc += ys[q][c] * dm[q][m];
-                        }
-                        lks[c][m] = acc;
-                        // (Only sparse columns get here: no delayed row's.)
-                        if acc.is_nan() || acc.abs() > growth_limit {
-                            grown.extend_from_slice(&perm[ps..ps + bs]);
-                        }
-                    }
-                }
-                let mut upd = [[0.0f64; 2]; 2];
-                for (c, row) in upd.iter_mut().enumerate().take(bk) {
-                    for (c2, v) in row.iter_mut().enumerate().take(bk) {
-                        for m in 0..bs {
-                            *v += lks[c][m] * ys[m][c2];
-                        }
-                    }
-                }
-                d[0] -= upd[0][0];
-                magnitude[0] += upd[0][0].abs();
-                if bk == 2 {
-                    d[1] -= upd[0][1];
-                    d[2] -= upd[1][1];
-                    magnitude[1] += upd[0][1].abs();
-                    magnitude[2] += upd[1][1].abs();
-                }
-                let slot = l_ptr[s] + fill[s];
-                l_rows[slot] = k as i32;
-                let start = off;
-                for c in 0..bk {
-                    for m in 0..bs {
-                        l_val[start + c * bs + m] = lks[c][m];
-                    }
-                }
-                fill[s] += 1;
             }
             if k >= first_dense {
                 // The dense block's diagonal block, pivoted later with the rest of it.
@@ -600,6 +519,213 @@ impl Analysis {
         grown.sort_unstable();
         grown.dedup();
         Ok(grown)
+    }
+}
+
+/// What one block row's elimination reads and writes while it takes the update of each
+/// column in its pattern ([`Sweep::eliminate`]): the structure, the scattered row `y`, and
+/// the columns of `L` being filled.
+struct Sweep<'a> {
+    block_start: &'a [usize],
+    bsize: &'a [usize],
+    l_ptr: &'a [usize],
+    l_off: &'a [usize],
+    perm: &'a [usize],
+    growth_limit: f64,
+    y: &'a mut [f64],
+    l_rows: &'a mut [i32],
+    l_val: &'a mut [f64],
+    /// Row blocks appended to each column so far.
+    fill: &'a mut [usize],
+    /// Rows whose column of `L` grew past the limit.
+    grown: &'a mut Vec<usize>,
+}
+
+/// Block row `k` taking the update of block column `s`, whose `D⁻¹` block is `dinv`.
+#[derive(Clone, Copy)]
+struct Block {
+    s: usize,
+    k: usize,
+    dinv: [f64; 3],
+}
+
+/// `N` entries of `v` from `at`, as an array (one bounds check).
+#[inline(always)]
+fn array<const N: usize, T>(v: &[T], at: usize) -> &[T; N] {
+    v[at..at + N].try_into().expect("a slice of N entries")
+}
+
+/// `N` entries of `v` from `at`, as a mutable array (one bounds check).
+#[inline(always)]
+fn array_mut<const N: usize, T>(v: &mut [T], at: usize) -> &mut [T; N] {
+    (&mut v[at..at + N])
+        .try_into()
+        .expect("a slice of N entries")
+}
+
+impl Sweep<'_> {
+    /// Row block `k` of column `s` (`BS` × `BK`, sizes of blocks `s` and `k`): takes `Y[s]`
+    /// out of the scattered row, updates the row blocks of `Y` that column `s` reaches,
+    /// stores `L_ks = Y[s]ᵀ D_s⁻¹` and subtracts `L_ks Y[s]` from the pivot block `d`
+    /// (adding its size to `magnitude`). Written once for the four block sizes, which the
+    /// compiler unrolls (the loops run over constants): the sums are the same, in the same
+    /// order, as in a loop over the sizes at run time.
+    #[inline(always)]
+    fn eliminate<const BS: usize, const BK: usize>(
+        &mut self,
+        Block { s, k, dinv: di }: Block,
+        (d, magnitude): (&mut [f64; 3], &mut [f64; 3]),
+    ) {
+        let Self {
+            block_start,
+            bsize,
+            l_ptr,
+            l_off,
+            perm,
+            growth_limit,
+            ref mut y,
+            ref mut l_rows,
+            ref mut l_val,
+            ref mut fill,
+            ref mut grown,
+        } = *self;
+        let ps = block_start[s];
+        // ys = Y[s] (BS × BK), then cleared.
+        let mut ys = [[0.0f64; 2]; 2];
+        let y_s = &mut y[2 * ps..2 * ps + 2 * BS];
+        for (m, row) in ys.iter_mut().enumerate().take(BS) {
+            for (c, v) in row.iter_mut().enumerate() {
+                // Both columns are cleared; the second is zero for a 1×1 block k.
+                let taken = std::mem::take(&mut y_s[2 * m + c]);
+                if c < BK {
+                    *v = taken;
+                }
+            }
+        }
+        // Y[t] -= L_ts · ys for the row blocks t of column s found so far: the hot loop of
+        // a factorization, written out for the sizes of blocks s and k. In the 2×2 form a
+        // 1×1 block's missing entries are zeros (ys is zero-padded, so `l₁ y₁ⱼ` is +0 for a
+        // 1×1 s), and for a 1×1 k the second column of Y stays +0 and is never read; the
+        // sums keep that form's order, so the factor is the 2×2 form's to the bit.
+        let [[y00, y01], [y10, y11]] = ys;
+        let mut off = l_off[s];
+        let rows = &l_rows[l_ptr[s]..l_ptr[s] + fill[s]];
+        // Each row block's slices taken once, as arrays: the updates index them without
+        // further checks. A 1×1 block t has one row of Y (two columns) and of L_ts.
+        match (BS, BK) {
+            (1, 1) => {
+                for &t in rows {
+                    let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                    if bt == 2 {
+                        let [y0, _, y2] = array_mut::<3, _>(y, at);
+                        let [l0, l1] = *array::<2, _>(l_val, off);
+                        *y0 -= l0 * y00 + 0.0;
+                        *y2 -= l1 * y00 + 0.0;
+                    } else {
+                        y[at] -= l_val[off] * y00 + 0.0;
+                    }
+                    off += bt;
+                }
+            }
+            (1, _) => {
+                for &t in rows {
+                    let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                    if bt == 2 {
+                        let [y0, y1, y2, y3] = array_mut::<4, _>(y, at);
+                        let [l0, l1] = *array::<2, _>(l_val, off);
+                        *y0 -= l0 * y00 + 0.0;
+                        *y1 -= l0 * y01 + 0.0;
+                        *y2 -= l1 * y00 + 0.0;
+                        *y3 -= l1 * y01 + 0.0;
+                    } else {
+                        let [y0, y1] = array_mut::<2, _>(y, at);
+                        let l0 = l_val[off];
+                        *y0 -= l0 * y00 + 0.0;
+                        *y1 -= l0 * y01 + 0.0;
+                    }
+                    off += bt;
+                }
+            }
+            (_, 1) => {
+                for &t in rows {
+                    let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                    if bt == 2 {
+                        let [y0, _, y2] = array_mut::<3, _>(y, at);
+                        let [l0, l1, l2, l3] = *array::<4, _>(l_val, off);
+                        *y0 -= l0 * y00 + l1 * y10;
+                        *y2 -= l2 * y00 + l3 * y10;
+                    } else {
+                        let [l0, l1] = *array::<2, _>(l_val, off);
+                        y[at] -= l0 * y00 + l1 * y10;
+                    }
+                    off += 2 * bt;
+                }
+            }
+            _ => {
+                for &t in rows {
+                    let (bt, at) = (bsize[t as usize], 2 * block_start[t as usize]);
+                    if bt == 2 {
+                        let [y0, y1, y2, y3] = array_mut::<4, _>(y, at);
+                        let [l0, l1, l2, l3] = *array::<4, _>(l_val, off);
+                        *y0 -= l0 * y00 + l1 * y10;
+                        *y1 -= l0 * y01 + l1 * y11;
+                        *y2 -= l2 * y00 + l3 * y10;
+                        *y3 -= l2 * y01 + l3 * y11;
+                    } else {
+                        let [y0, y1] = array_mut::<2, _>(y, at);
+                        let [l0, l1] = *array::<2, _>(l_val, off);
+                        *y0 -= l0 * y00 + l1 * y10;
+                        *y1 -= l0 * y01 + l1 * y11;
+                    }
+                    off += 2 * bt;
+                }
+            }
+        }
+        // L_ks = ysᵀ D_s⁻¹ (BK × BS), and D_k -= L_ks · ys.
+        let dm = [[di[0], di[1]], [di[1], di[2]]];
+        let mut lks = [[0.0f64; 2]; 2];
+        for c in 0..BK {
+            for m in 0..BS {
+                let mut acc = 0.0;
+                for q in 0..BS {
+                    acc += ys[q][c] * dm[q][m];
+                }
+                lks[c][m] = acc;
+            }
+        }
+        // (Only sparse columns get here: no delayed row's.)
+        if lks[..BK].iter().any(|row| {
+            row[..BS]
+                .iter()
+                .any(|v| v.is_nan() || v.abs() > growth_limit)
+        }) {
+            grown.extend_from_slice(&perm[ps..ps + BS]);
+        }
+        let mut upd = [[0.0f64; 2]; 2];
+        for (c, row) in upd.iter_mut().enumerate().take(BK) {
+            for (c2, v) in row.iter_mut().enumerate().take(BK) {
+                for m in 0..BS {
+                    *v += lks[c][m] * ys[m][c2];
+                }
+            }
+        }
+        d[0] -= upd[0][0];
+        magnitude[0] += upd[0][0].abs();
+        if BK == 2 {
+            d[1] -= upd[0][1];
+            d[2] -= upd[1][1];
+            magnitude[1] += upd[0][1].abs();
+            magnitude[2] += upd[1][1].abs();
+        }
+        let slot = l_ptr[s] + fill[s];
+        l_rows[slot] = k as i32;
+        let l_ks = &mut l_val[off..off + BK * BS];
+        for c in 0..BK {
+            for m in 0..BS {
+                l_ks[c * BS + m] = lks[c][m];
+            }
+        }
+        fill[s] += 1;
     }
 }
 
@@ -764,29 +890,35 @@ impl<'a> FactorView<'a> {
             let ps = u(self.block_start[s]);
             let rows = &self.l_rows[u(self.l_ptr[s])..u(self.l_ptr[s + 1])];
             let mut off = u(self.l_off[s]);
+            // A row block's start and end read at once, its entries of z and L as arrays.
             if size(s) == 1 {
                 let z0 = z[ps];
                 for &t in rows {
-                    let pt = u(self.block_start[u(t)]);
-                    z[pt] -= 0.0 + self.l_val[off] * z0;
-                    if size(u(t)) == 2 {
-                        z[pt + 1] -= 0.0 + self.l_val[off + 1] * z0;
+                    let [pt, end] = *array::<2, _>(self.block_start, u(t));
+                    if end - pt == 2 {
+                        let [zt0, zt1] = array_mut::<2, _>(z, u(pt));
+                        let [l0, l1] = *array::<2, _>(self.l_val, off);
+                        *zt0 -= 0.0 + l0 * z0;
+                        *zt1 -= 0.0 + l1 * z0;
                         off += 2;
                     } else {
+                        z[u(pt)] -= 0.0 + self.l_val[off] * z0;
                         off += 1;
                     }
                 }
             } else {
                 let (z0, z1) = (z[ps], z[ps + 1]);
                 for &t in rows {
-                    let pt = u(self.block_start[u(t)]);
-                    let l = &self.l_val[off..off + 2];
-                    z[pt] -= 0.0 + l[0] * z0 + l[1] * z1;
-                    if size(u(t)) == 2 {
-                        let l = &self.l_val[off + 2..off + 4];
-                        z[pt + 1] -= 0.0 + l[0] * z0 + l[1] * z1;
+                    let [pt, end] = *array::<2, _>(self.block_start, u(t));
+                    if end - pt == 2 {
+                        let [zt0, zt1] = array_mut::<2, _>(z, u(pt));
+                        let [l0, l1, l2, l3] = *array::<4, _>(self.l_val, off);
+                        *zt0 -= 0.0 + l0 * z0 + l1 * z1;
+                        *zt1 -= 0.0 + l2 * z0 + l3 * z1;
                         off += 4;
                     } else {
+                        let [l0, l1] = *array::<2, _>(self.l_val, off);
+                        z[u(pt)] -= 0.0 + l0 * z0 + l1 * z1;
                         off += 2;
                     }
                 }
@@ -820,12 +952,15 @@ impl<'a> FactorView<'a> {
             if size(s) == 1 {
                 let mut acc = 0.0f64;
                 for &t in rows {
-                    let pt = u(self.block_start[u(t)]);
-                    acc += self.l_val[off] * z[pt];
-                    if size(u(t)) == 2 {
-                        acc += self.l_val[off + 1] * z[pt + 1];
+                    let [pt, end] = *array::<2, _>(self.block_start, u(t));
+                    if end - pt == 2 {
+                        let [zt0, zt1] = *array::<2, _>(z, u(pt));
+                        let [l0, l1] = *array::<2, _>(self.l_val, off);
+                        acc += l0 * zt0;
+                        acc += l1 * zt1;
                         off += 2;
                     } else {
+                        acc += self.l_val[off] * z[u(pt)];
                         off += 1;
                     }
                 }
@@ -833,16 +968,20 @@ impl<'a> FactorView<'a> {
             } else {
                 let (mut acc0, mut acc1) = (0.0f64, 0.0f64);
                 for &t in rows {
-                    let pt = u(self.block_start[u(t)]);
-                    let (l, zt) = (&self.l_val[off..off + 2], z[pt]);
-                    acc0 += l[0] * zt;
-                    acc1 += l[1] * zt;
-                    if size(u(t)) == 2 {
-                        let (l, zt) = (&self.l_val[off + 2..off + 4], z[pt + 1]);
-                        acc0 += l[0] * zt;
-                        acc1 += l[1] * zt;
+                    let [pt, end] = *array::<2, _>(self.block_start, u(t));
+                    if end - pt == 2 {
+                        let [zt0, zt1] = *array::<2, _>(z, u(pt));
+                        let [l0, l1, l2, l3] = *array::<4, _>(self.l_val, off);
+                        acc0 += l0 * zt0;
+                        acc1 += l1 * zt0;
+                        acc0 += l2 * zt1;
+                        acc1 += l3 * zt1;
                         off += 4;
                     } else {
+                        let [l0, l1] = *array::<2, _>(self.l_val, off);
+                        let zt = z[u(pt)];
+                        acc0 += l0 * zt;
+                        acc1 += l1 * zt;
                         off += 2;
                     }
                 }
