@@ -172,37 +172,7 @@ pub fn order(
         }
     }
     let nc = members.len();
-    // The compressed graph in CSC, both triangles, with the diagonal (AMD ignores it, and
-    // the `amd` crate's checks assume at least n entries); AMD removes duplicates itself.
-    let mut col_count = vec![0usize; nc + 1];
-    // Unique edges (the `amd` crate's own checks count duplicates as entries).
-    let mut edges: Vec<(usize, usize)> = matrix
-        .entries()
-        .iter()
-        .map(|&(i, j, _)| (node_of[i].min(node_of[j]), node_of[i].max(node_of[j])))
-        .filter(|(a, b)| a != b)
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
-    for &(a, b) in &edges {
-        col_count[a + 1] += 1;
-        col_count[b + 1] += 1;
-    }
-    for c in 0..nc {
-        col_count[c + 1] += col_count[c] + 1;
-    }
-    let mut next = col_count.clone();
-    let mut rows = vec![0usize; 2 * edges.len() + nc];
-    for c in 0..nc {
-        rows[next[c]] = c;
-        next[c] += 1;
-    }
-    for &(a, b) in &edges {
-        rows[next[a]] = b;
-        next[a] += 1;
-        rows[next[b]] = a;
-        next[b] += 1;
-    }
+    let (col_count, rows) = compressed_graph(matrix, &node_of, nc);
     let node_order: Vec<usize> =
         match amd::order::<usize>(nc, &col_count, &rows, &amd::Control::default()) {
             Ok((p, _, _)) if p.len() == nc => p,
@@ -231,5 +201,129 @@ pub fn order(
         pair_start,
         forced,
         delayed,
+    }
+}
+
+/// The graph of `matrix` with rows merged into the nodes `node_of` (`nc` of them), in CSC,
+/// both triangles: each node's column holds the node itself (AMD ignores the diagonal, and
+/// the `amd` crate's checks assume at least `nc` entries) and then its neighbours, once each
+/// (the crate's checks count duplicates as entries), in ascending order. Built in linear
+/// time: the neighbours are bucketed per node, then read back node by node, which lists
+/// every node's neighbours in ascending order, a marker dropping repeats.
+fn compressed_graph(
+    matrix: &SymmetricMatrix,
+    node_of: &[usize],
+    nc: usize,
+) -> (Vec<usize>, Vec<usize>) {
+    let edges = || {
+        matrix
+            .entries()
+            .iter()
+            .map(|&(i, j, _)| (node_of[i], node_of[j]))
+            .filter(|(a, b)| a != b)
+    };
+    // Neighbours per node, with repeats, in no particular order.
+    let mut start = vec![0usize; nc + 1];
+    for (a, b) in edges() {
+        start[a + 1] += 1;
+        start[b + 1] += 1;
+    }
+    for c in 0..nc {
+        start[c + 1] += start[c];
+    }
+    let mut next = start[..nc].to_vec();
+    let mut bucket = vec![0usize; start[nc]];
+    for (a, b) in edges() {
+        bucket[next[a]] = b;
+        next[a] += 1;
+        bucket[next[b]] = a;
+        next[b] += 1;
+    }
+    // Read back by node c ascending, c is appended to each neighbour's column: every column
+    // comes out ascending, and a repeat of c follows its first copy at once.
+    let mut last = vec![usize::MAX; nc];
+    let mut col_count = vec![0usize; nc + 1];
+    for c in 0..nc {
+        for &x in &bucket[start[c]..start[c + 1]] {
+            if last[x] != c {
+                last[x] = c;
+                col_count[x + 1] += 1;
+            }
+        }
+    }
+    for c in 0..nc {
+        col_count[c + 1] += col_count[c] + 1;
+    }
+    let mut rows = vec![0usize; col_count[nc]];
+    for c in 0..nc {
+        rows[col_count[c]] = c;
+        next[c] = col_count[c] + 1;
+    }
+    last.fill(usize::MAX);
+    for c in 0..nc {
+        for &x in &bucket[start[c]..start[c + 1]] {
+            if last[x] != c {
+                last[x] = c;
+                rows[next[x]] = c;
+                next[x] += 1;
+            }
+        }
+    }
+    (col_count, rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The compressed graph against its definition: per node, itself, then the set of its
+    /// neighbours in ascending order; on random patterns with repeated, merged and
+    /// self-coupled (inside one node) entries.
+    #[test]
+    fn the_compressed_graph_is_each_node_then_its_sorted_distinct_neighbours() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = |bound: usize| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % bound as u64) as usize
+        };
+        for case in 0..200 {
+            let n = 1 + next(40);
+            let triplets: Vec<(usize, usize, f64)> = (0..next(4 * n + 1))
+                .map(|_| (next(n), next(n), 1.0))
+                .collect();
+            let matrix = SymmetricMatrix::from_triplets(n, triplets.into_iter());
+            // Rows merged pairwise at random into nodes.
+            let mut node_of = vec![usize::MAX; n];
+            let mut nc = 0;
+            for i in 0..n {
+                if node_of[i] == usize::MAX {
+                    node_of[i] = nc;
+                    let j = next(n);
+                    if j > i && node_of[j] == usize::MAX && case % 3 != 0 {
+                        node_of[j] = nc;
+                    }
+                    nc += 1;
+                }
+            }
+            let mut expected = vec![std::collections::BTreeSet::new(); nc];
+            for &(i, j, _) in matrix.entries() {
+                let (a, b) = (node_of[i], node_of[j]);
+                if a != b {
+                    expected[a].insert(b);
+                    expected[b].insert(a);
+                }
+            }
+            let (col_count, rows) = compressed_graph(&matrix, &node_of, nc);
+            assert_eq!(col_count.len(), nc + 1);
+            for c in 0..nc {
+                let column = &rows[col_count[c]..col_count[c + 1]];
+                let want: Vec<usize> = std::iter::once(c)
+                    .chain(expected[c].iter().copied())
+                    .collect();
+                assert_eq!(column, &want[..], "case {case}, node {c}");
+            }
+        }
     }
 }
