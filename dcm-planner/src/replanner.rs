@@ -9,7 +9,7 @@
 
 use crate::geometry::SupportRegion;
 use crate::ipopt::{Options, Solution, WarmStart};
-use crate::linear_solver::{OrderingMemory, with_memory};
+use crate::linear_solver::{PatternMemory, with_memory};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
@@ -76,9 +76,9 @@ pub struct Replanner {
     displacements: Vec<[f64; 2]>,
     /// The step adjustment of the plan in force's NLP, if it had one.
     adjustment: Option<StepAdjustmentProblem>,
-    /// The native solver's orderings of the KKT patterns met so far: a window's patterns
-    /// repeat with the gait.
-    orderings: OrderingMemory,
+    /// What the native solver kept of the KKT patterns met so far (orderings, assemblies,
+    /// analyses): a window's patterns repeat with the gait.
+    patterns: PatternMemory,
 }
 
 /// What a replan's NLP stands on ([`Replanner::window`]).
@@ -166,7 +166,7 @@ impl Replanner {
             step_adjustment: false,
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
             adjustment: None,
-            orderings: OrderingMemory::new(),
+            patterns: PatternMemory::new(),
             plan,
         })
     }
@@ -489,7 +489,7 @@ impl Replanner {
         };
         let warm = guess.is_some();
         let planner = &self.planner;
-        let (trajectory, solution) = with_memory(&mut self.orderings, || {
+        let (trajectory, solution) = with_memory(&mut self.patterns, || {
             planner.solve(&solve_plan, &mut t, how)
         })?;
         let iterations = solution.iterations;
@@ -734,7 +734,7 @@ mod tests {
         for k in 1..100 {
             let at = remembering.sample(remembering.grid.time(k));
             let dcm = Vector3::from(at.dcm) + offset;
-            forgetting.orderings = OrderingMemory::new();
+            forgetting.patterns = PatternMemory::new();
             let a = remembering.replan(k, dcm, at.omega).expect("replans");
             let b = forgetting.replan(k, dcm, at.omega).expect("replans");
             for (p, q) in a.trajectory.nodes.iter().zip(&b.trajectory.nodes) {
@@ -742,8 +742,8 @@ mod tests {
                 assert!(gap < 1e-7, "replan {k}: DCMs {gap:e} m apart");
             }
         }
-        let (hits, misses) = remembering.orderings.hits_and_misses();
+        let (hits, misses) = remembering.patterns.hits_and_misses();
         assert!(hits >= 40, "{hits} hits, {misses} misses");
-        assert_eq!(forgetting.orderings.hits_and_misses().0, 0);
+        assert_eq!(forgetting.patterns.hits_and_misses().0, 0);
     }
 }

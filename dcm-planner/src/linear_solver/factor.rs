@@ -247,6 +247,20 @@ impl Analysis {
         analysis
     }
 
+    /// The heap bytes it holds.
+    pub(super) fn bytes(&self) -> usize {
+        let usizes = self.block_start.capacity()
+            + self.block_of.capacity()
+            + self.col_ptr.capacity()
+            + self.parent.capacity()
+            + self.l_ptr.capacity()
+            + self.l_off.capacity();
+        8 * usizes
+            + 24 * (self.d0.capacity() + self.column.capacity())
+            + 16 * self.diagonal_slot.capacity()
+            + std::mem::size_of::<EntrySlot>() * self.entry_slot.capacity()
+    }
+
     /// Takes the values of `matrix`, whose pattern is the one this analysis was made for
     /// (the structure stays: the next matrix of a solve under the same ordering needs no new
     /// analysis). Each value lands where [`Analysis::new`] puts it, summed in the same order.

@@ -9,7 +9,7 @@
 //! - `MA27AD` (analysis) checks the pattern, leaves `IKEEP` (`3n` integers: the permutation,
 //!   where 2×2 blocks start, which rows were matched or delayed) without an order for the
 //!   first factorization to make (or with the one an installed
-//!   [`OrderingMemory`](super::OrderingMemory) remembers for the pattern), and estimates the
+//!   [`PatternMemory`](super::PatternMemory) remembers for the pattern), and estimates the
 //!   factor's sizes into `INFO(5)`/`INFO(6)`. Ipopt then reallocates `IW`, so nothing else
 //!   survives.
 //! - `MA27BD` (factorization) reads `IKEEP` and the values at the start of `A`, factorizes
@@ -19,15 +19,16 @@
 //! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT` reals: `n`, and the
 //!   dense block's rows again) as its work.
 //!
-//! Nothing is static (the one exception, a caller's memory of orderings, sits on the caller's
-//! own thread), so solves on many threads share nothing. A panic never crosses into C:
+//! Nothing is static: what is kept between calls (the last pattern's assembly and analysis,
+//! and a caller's [`PatternMemory`](super::PatternMemory)) sits on the calling thread, see
+//! [`memory`](super::memory), so solves on many threads share nothing. A panic never crosses into C:
 //! it is caught at each entry and reported as an error flag (`INFO(1) = −99`) or a NaN
 //! solution, which Ipopt treats as a failed step.
 
+use super::FactorError;
 use super::factor::FactorView;
-use super::matrix::Assembly;
+use super::memory::KeptPattern;
 use super::ordering::Ordering;
-use super::{AnalysisCache, FactorError, SymmetricMatrix};
 use ipopt_sys as sys;
 use std::mem::MaybeUninit;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -150,54 +151,6 @@ fn analyse(n: i32, irn: &[i32], icn: &[i32], info: &mut [i32]) {
     }
 }
 
-/// The pattern last factorized on this thread, assembled, with its last analysis. Ipopt
-/// factorizes one pattern at every iteration of a solve, and mostly under the ordering the
-/// last factorization ended with: the assembly of the triplets and the analysis are then the
-/// same work again (a tenth of a replan). What is kept is only what the next call would
-/// recompute from its own arguments, bit for bit, and it is used only for the very same
-/// `N`, `IRN` and `ICN` (compared whole): no call's result depends on it. One pattern per
-/// thread, so solves on different threads share nothing.
-struct Assembled {
-    n: usize,
-    irn: Vec<i32>,
-    icn: Vec<i32>,
-    assembly: Assembly,
-    matrix: SymmetricMatrix,
-    analyses: AnalysisCache,
-}
-
-thread_local! {
-    static LAST_PATTERN: std::cell::RefCell<Option<Assembled>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-impl Assembled {
-    /// The kept assembly if it is of this pattern, else a new one (values to be filled).
-    /// Out-of-range entries, flagged by the analysis, are ignored, as MA27 does.
-    fn take_for(n: usize, irn: &[i32], icn: &[i32]) -> Self {
-        match LAST_PATTERN.with(|p| p.borrow_mut().take()) {
-            Some(kept) if kept.n == n && kept.irn == irn && kept.icn == icn => kept,
-            _ => {
-                let (entries, _) = pattern(n, irn, icn);
-                let (matrix, assembly) = SymmetricMatrix::assemble(n, &entries);
-                Self {
-                    n,
-                    irn: irn.to_vec(),
-                    icn: icn.to_vec(),
-                    assembly,
-                    matrix,
-                    analyses: AnalysisCache::default(),
-                }
-            }
-        }
-    }
-
-    /// Keeps this pattern for the thread's next factorization.
-    fn keep(self) {
-        LAST_PATTERN.with(|p| *p.borrow_mut() = Some(self));
-    }
-}
-
 /// MA27BD's work on safe slices: `a` holds the values in its first `nz` entries and is
 /// uninitialised beyond them, `iw` is uninitialised but for its first entry (0: no factor).
 #[allow(clippy::too_many_arguments)]
@@ -215,7 +168,11 @@ fn factorize(
     let nz = irn.len();
     // SAFETY: the first NZ entries of A are the matrix's values (MA27BD's contract).
     let values = unsafe { super::assume_init(&mut a[..nz]) };
-    let mut last = Assembled::take_for(n, irn, icn);
+    // The pattern as the last factorization of it left it (this thread's last one, or the
+    // installed memory's), else assembled afresh; out-of-range entries, flagged by the
+    // analysis, are ignored, as MA27 does.
+    let mut last = super::memory::take_pattern(n, irn, icn)
+        .unwrap_or_else(|| KeptPattern::new(n, irn, icn, &pattern(n, irn, icn).0));
     last.matrix.fill(&last.assembly, values);
     let mut ordering = read_ordering(ikeep, n);
     // The factor is written straight into IW and A (the matrix's values were copied out
@@ -228,7 +185,7 @@ fn factorize(
         &mut storage,
         &mut last.analyses,
     );
-    last.keep();
+    super::memory::keep_pattern(last);
     write_ordering(&ordering, ikeep);
     if result.is_ok() {
         super::memory::remember(&ordering);

@@ -30,6 +30,13 @@ enum Slot {
     Ignored,
 }
 
+impl Assembly {
+    /// The heap bytes it holds.
+    pub(super) fn bytes(&self) -> usize {
+        std::mem::size_of::<Slot>() * self.slots.capacity()
+    }
+}
+
 impl SymmetricMatrix {
     /// Assembles an `n × n` matrix from triplets `(row, column, value)`; the caller has
     /// checked that every index is below `n`.
@@ -107,6 +114,11 @@ impl SymmetricMatrix {
                 Slot::Ignored => {}
             }
         }
+    }
+
+    /// The heap bytes it holds.
+    pub(super) fn bytes(&self) -> usize {
+        8 * self.diagonal.capacity() + 24 * self.entries.capacity()
     }
 
     /// The order `n`.

@@ -1,5 +1,6 @@
-//! Orderings remembered across solves, for a caller that solves problems of the same
-//! structure again and again: a replanner over a receding window on a periodic gait meets
+//! What the factorizations keep between calls, all of it on the calling thread: the last
+//! pattern's assembly and analysis, and a caller's [`PatternMemory`] of patterns met across
+//! solves, for a caller that solves problems of the same structure again and again: a replanner over a receding window on a periodic gait meets
 //! each KKT pattern again one gait period later (a 20-step walk at 0.05 s: 384 replans, 99
 //! patterns, each back every 36 replans).
 //!
@@ -8,6 +9,13 @@
 //! the pivots that the last solve of that pattern had to delay. With a memory installed on
 //! the thread ([`with_memory`]), the analysis of a pattern met before hands the first
 //! factorization the ordering that the last factorization of that pattern ended with.
+//!
+//! The memory also keeps, within a byte budget, each pattern's assembly (where each triplet
+//! goes) and its last analysis, as the thread keeps them for its last pattern
+//! ([`KeptPattern`]): the first factorization of a pattern met again then needs neither, when
+//! its ordering has not changed. These are used only for the very same `N`, `IRN` and `ICN`,
+//! compared whole, and are what the factorization would compute again from its arguments, bit
+//! for bit: they change the work, never a result.
 //!
 //! An ordering is only ever a hint: the factorization judges every pivot by its values and
 //! pairs, delays or re-orders as they demand (as it does with any `IKEEP` it is given), so a
@@ -20,18 +28,103 @@
 //! the call (Ipopt runs its linear solver on the thread that called the solve), so threads
 //! share nothing and take no lock.
 
+use super::AnalysisCache;
+use super::matrix::{Assembly, SymmetricMatrix};
 use super::ordering::Ordering;
 use std::cell::RefCell;
 use std::hash::{Hash, Hasher};
 
 /// How many patterns a memory keeps (the least recently used is forgotten first): a gait
-/// period of up to 64 replans, at about `12 n` bytes each.
+/// period of up to 64 replans, at about `12 n` bytes each for the orderings.
 const CAPACITY: usize = 64;
+/// The bytes of kept patterns ([`KeptPattern`]) a memory holds at most: the least recently
+/// used patterns' are dropped past it (their orderings stay). A 2 s window at 0.05 s keeps
+/// about 0.4 MB per pattern, so a gait period of 36 patterns fits.
+const KEPT_PATTERN_BUDGET: usize = 32 << 20;
 
-/// Orderings by the pattern (`N`, `IRN`, `ICN`) they were made for.
-#[derive(Debug, Default)]
-pub struct OrderingMemory {
+/// A pattern as its last factorization left it: the triplets' places, the assembled matrix
+/// (its values are the next call's to fill) and the last analysis with the ordering it was
+/// made under.
+#[derive(Debug)]
+pub(super) struct KeptPattern {
+    n: usize,
+    irn: Vec<i32>,
+    icn: Vec<i32>,
+    pub(super) assembly: Assembly,
+    pub(super) matrix: SymmetricMatrix,
+    pub(super) analyses: AnalysisCache,
+}
+
+impl KeptPattern {
+    /// A new pattern, assembled from its in-range triplets (`None`: an entry to ignore).
+    pub(super) fn new(
+        n: usize,
+        irn: &[i32],
+        icn: &[i32],
+        triplets: &[Option<(usize, usize)>],
+    ) -> Self {
+        let (matrix, assembly) = SymmetricMatrix::assemble(n, triplets);
+        Self {
+            n,
+            irn: irn.to_vec(),
+            icn: icn.to_vec(),
+            assembly,
+            matrix,
+            analyses: AnalysisCache::default(),
+        }
+    }
+
+    fn is_of(&self, n: usize, irn: &[i32], icn: &[i32]) -> bool {
+        self.n == n && self.irn == irn && self.icn == icn
+    }
+
+    /// The heap bytes it holds, about.
+    fn bytes(&self) -> usize {
+        4 * (self.irn.len() + self.icn.len())
+            + self.assembly.bytes()
+            + self.matrix.bytes()
+            + self.analyses.bytes()
+    }
+}
+
+thread_local! {
+    /// The pattern last factorized on this thread when no memory is installed: Ipopt
+    /// factorizes one pattern at every iteration of a solve, mostly under the ordering the
+    /// last factorization ended with, so its assembly and analysis are the same work again.
+    /// One pattern per thread, so solves on different threads share nothing.
+    static LAST_PATTERN: RefCell<Option<KeptPattern>> = const { RefCell::new(None) };
+}
+
+/// The kept state of this pattern, if the thread's last pattern or the installed memory's
+/// current pattern is this very one.
+pub(super) fn take_pattern(n: usize, irn: &[i32], icn: &[i32]) -> Option<KeptPattern> {
+    if let Some(kept) = LAST_PATTERN.with(|p| p.borrow_mut().take())
+        && kept.is_of(n, irn, icn)
+    {
+        return Some(kept);
+    }
+    INSTALLED.with(|m| m.borrow_mut().as_mut()?.take_pattern(n, irn, icn))
+}
+
+/// Keeps `pattern` for the next factorization: in the installed memory, under its current
+/// pattern, if there is one; else as the thread's last pattern.
+pub(super) fn keep_pattern(pattern: KeptPattern) {
+    let left = INSTALLED.with(|m| match m.borrow_mut().as_mut() {
+        Some(memory) => memory.keep_pattern(pattern),
+        None => Some(pattern),
+    });
+    if let Some(pattern) = left {
+        LAST_PATTERN.with(|p| *p.borrow_mut() = Some(pattern));
+    }
+}
+
+/// What was kept of each pattern (`N`, `IRN`, `ICN`) met: the ordering its last
+/// factorization ended with and, within a byte budget, its [`KeptPattern`].
+#[derive(Debug)]
+pub struct PatternMemory {
     entries: Vec<Entry>,
+    /// The bytes of kept patterns held at most.
+    budget: usize,
     /// The entry of the pattern under factorization (the last analysed).
     current: Option<usize>,
     /// Uses so far, to find the least recently used entry.
@@ -45,6 +138,7 @@ pub struct OrderingMemory {
 struct Entry {
     key: u64,
     ordering: Option<Ordering>,
+    pattern: Option<KeptPattern>,
     used: u64,
 }
 
@@ -57,10 +151,32 @@ fn key(n: usize, irn: &[i32], icn: &[i32]) -> u64 {
     h.finish()
 }
 
-impl OrderingMemory {
+impl Default for PatternMemory {
+    fn default() -> Self {
+        Self {
+            entries: Vec::new(),
+            budget: KEPT_PATTERN_BUDGET,
+            current: None,
+            clock: 0,
+            hits: 0,
+            misses: 0,
+        }
+    }
+}
+
+impl PatternMemory {
     /// An empty memory.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty memory that holds at most `bytes` of kept patterns.
+    #[cfg(test)]
+    pub fn with_pattern_budget(bytes: usize) -> Self {
+        Self {
+            budget: bytes,
+            ..Self::default()
+        }
     }
 
     /// Analyses that found an ordering for their pattern, and analyses that did not.
@@ -70,7 +186,7 @@ impl OrderingMemory {
     }
 
     /// The ordering last remembered for this pattern, if any; the pattern becomes the one
-    /// that [`OrderingMemory::remember`] stores for.
+    /// that [`PatternMemory::remember`] stores for.
     pub(super) fn recall(&mut self, n: usize, irn: &[i32], icn: &[i32]) -> Option<Ordering> {
         let key = key(n, irn, icn);
         self.clock += 1;
@@ -80,6 +196,7 @@ impl OrderingMemory {
                 let entry = Entry {
                     key,
                     ordering: None,
+                    pattern: None,
                     used: 0,
                 };
                 if self.entries.len() < CAPACITY {
@@ -104,6 +221,34 @@ impl OrderingMemory {
         ordering
     }
 
+    /// The current pattern's kept state, if it is of this very pattern.
+    fn take_pattern(&mut self, n: usize, irn: &[i32], icn: &[i32]) -> Option<KeptPattern> {
+        let entry = self.entries.get_mut(self.current?)?;
+        entry.pattern.take_if(|p| p.is_of(n, irn, icn))
+    }
+
+    /// Keeps `pattern` with the current pattern's entry, dropping the least recently used
+    /// entries' kept patterns past the budget; gives it back when there is no current entry.
+    fn keep_pattern(&mut self, pattern: KeptPattern) -> Option<KeptPattern> {
+        let Some(at) = self.current.filter(|&at| at < self.entries.len()) else {
+            return Some(pattern);
+        };
+        self.entries[at].pattern = Some(pattern);
+        let mut held: usize = self
+            .entries
+            .iter()
+            .filter_map(|e| e.pattern.as_ref().map(KeptPattern::bytes))
+            .sum();
+        while held > self.budget {
+            let oldest = (0..self.entries.len())
+                .filter(|&i| i != at && self.entries[i].pattern.is_some())
+                .min_by_key(|&i| self.entries[i].used);
+            let Some(oldest) = oldest else { break };
+            held -= self.entries[oldest].pattern.take().map_or(0, |p| p.bytes());
+        }
+        None
+    }
+
     /// Stores the ordering that a factorization of the current pattern ended with.
     pub(super) fn remember(&mut self, ordering: &Ordering) {
         if let Some(entry) = self.current.and_then(|at| self.entries.get_mut(at)) {
@@ -117,14 +262,14 @@ impl OrderingMemory {
 
 thread_local! {
     /// The memory of the solve running on this thread, if its caller gave one.
-    static INSTALLED: RefCell<Option<OrderingMemory>> = const { RefCell::new(None) };
+    static INSTALLED: RefCell<Option<PatternMemory>> = const { RefCell::new(None) };
 }
 
 /// Runs `solve` with `memory` installed on this thread: the MA27 entry points it calls start
 /// from, and update, the orderings remembered there. The memory is put back afterwards, also
 /// when `solve` unwinds.
-pub fn with_memory<R>(memory: &mut OrderingMemory, solve: impl FnOnce() -> R) -> R {
-    struct PutBack<'a>(&'a mut OrderingMemory, Option<OrderingMemory>);
+pub fn with_memory<R>(memory: &mut PatternMemory, solve: impl FnOnce() -> R) -> R {
+    struct PutBack<'a>(&'a mut PatternMemory, Option<PatternMemory>);
     impl Drop for PutBack<'_> {
         fn drop(&mut self) {
             if let Some(used) = INSTALLED.with(|m| m.replace(self.1.take())) {
@@ -138,12 +283,12 @@ pub fn with_memory<R>(memory: &mut OrderingMemory, solve: impl FnOnce() -> R) ->
     solve()
 }
 
-/// [`OrderingMemory::recall`] on the installed memory; `None` when there is none.
+/// [`PatternMemory::recall`] on the installed memory; `None` when there is none.
 pub(crate) fn recall(n: usize, irn: &[i32], icn: &[i32]) -> Option<Ordering> {
     INSTALLED.with(|m| m.borrow_mut().as_mut()?.recall(n, irn, icn))
 }
 
-/// [`OrderingMemory::remember`] on the installed memory, if any.
+/// [`PatternMemory::remember`] on the installed memory, if any.
 pub(crate) fn remember(ordering: &Ordering) {
     INSTALLED.with(|m| {
         if let Some(memory) = m.borrow_mut().as_mut() {

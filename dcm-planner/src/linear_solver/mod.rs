@@ -21,7 +21,7 @@
 //! first one a factor with many such rows is returned as it is (see
 //! `MAX_GROWN_ACCEPTED_DELAYS`). The pairing and the delays are kept in `IKEEP` for the
 //! next matrix, which is almost always alike, and, for a caller that installs an
-//! [`OrderingMemory`], for the next solve of the same pattern. A pivot that is still zero
+//! [`PatternMemory`], for the next solve of the same pattern. A pivot that is still zero
 //! once delayed means the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
 mod dense;
@@ -37,7 +37,7 @@ mod tests;
 pub use factor::Factor;
 pub use factor::{FactorError, FactorView};
 pub use matrix::SymmetricMatrix;
-pub use memory::{OrderingMemory, with_memory};
+pub use memory::{PatternMemory, with_memory};
 pub use ordering::Ordering;
 use std::mem::MaybeUninit;
 
@@ -253,6 +253,13 @@ impl AnalysisCache {
                 factor::Analysis::new(matrix, ordering)
             }
         }
+    }
+
+    /// The heap bytes it holds.
+    fn bytes(&self) -> usize {
+        self.0.as_ref().map_or(0, |(ordering, analysis)| {
+            ordering.bytes() + analysis.bytes()
+        })
     }
 
     /// Keeps `analysis`, made under `ordering`.

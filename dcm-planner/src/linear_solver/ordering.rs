@@ -21,6 +21,14 @@ pub struct Ordering {
 }
 
 impl Ordering {
+    /// The heap bytes it holds.
+    pub(super) fn bytes(&self) -> usize {
+        8 * self.perm.capacity()
+            + self.pair_start.capacity()
+            + self.forced.capacity()
+            + self.delayed.capacity()
+    }
+
     /// The same order with these rows' blocks moved after all others (in their order): a
     /// delay needs no new AMD ordering.
     pub fn delay(&self, rows: &[usize]) -> Ordering {

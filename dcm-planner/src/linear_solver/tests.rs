@@ -561,7 +561,7 @@ fn orderings_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
 
 #[test]
 fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solves() {
-    use linear_solver::{OrderingMemory, with_memory};
+    use linear_solver::{PatternMemory, with_memory};
     let mut rng = Rng(7);
     let (n, triplets) = kkt(&mut rng, 40, 15, 0.0);
     let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
@@ -574,7 +574,7 @@ fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solv
     assert!(made >= 1, "without a memory the first factorization orders");
 
     // A pattern met for the first time: a miss, and the very same work and solution.
-    let mut memory = OrderingMemory::new();
+    let mut memory = PatternMemory::new();
     let (first, made_first) = orderings_made(|| with_memory(&mut memory, || run(&values)));
     assert_eq!(memory.hits_and_misses(), (0, 1));
     assert_eq!(
@@ -633,7 +633,7 @@ fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solv
             delayed,
         };
         assert!(hint.is_valid(n));
-        let mut memory = OrderingMemory::new();
+        let mut memory = PatternMemory::new();
         memory.recall(n, &irn, &icn);
         memory.remember(&hint);
         let hinted = with_memory(&mut memory, || run(&values));
@@ -758,5 +758,53 @@ fn a_constraint_row_pairs_with_the_neighbour_that_makes_a_sound_block() {
         let mut x = b;
         factor.view().solve(&mut x, &mut [0.0; 4]);
         assert!(residual(&a, &x, &b) < 1e-14, "σ = {sigma:e}: {x:?}");
+    }
+}
+
+#[test]
+fn a_memory_keeps_each_patterns_assembly_and_analysis_within_its_budget() {
+    use linear_solver::{PatternMemory, with_memory};
+    let mut rng = Rng(13);
+    let (n, triplets) = kkt(&mut rng, 50, 20, 1e-8);
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    // Another pattern: the last entry moved.
+    let (mut irn2, mut icn2) = (irn.clone(), icn.clone());
+    let last = irn2.len() - 1;
+    (irn2[last], icn2[last]) = (1, n as i32);
+    let first: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let second: Vec<f64> = first.iter().map(|v| 2.0 * v).collect();
+    let b: Vec<f64> = (0..n).map(|i| 1.0 - (i as f64).sin()).collect();
+    let run = |irn: &[i32], icn: &[i32], values: &[f64]| {
+        ma27_run(n as i32, irn, icn, values, &b, 5.0, 5.0)
+    };
+    let alone = {
+        let (irn, icn, values, b) = (irn.clone(), icn.clone(), second.clone(), b.clone());
+        std::thread::spawn(move || ma27_run(n as i32, &irn, &icn, &values, &b, 5.0, 5.0))
+            .join()
+            .expect("no panic")
+    };
+    // Pattern 1, pattern 2, then pattern 1 again: with a memory, the first pattern's
+    // assembly and analysis wait in it while the second is solved (a thread keeps only its
+    // last pattern), and its next factorization needs no new analysis, bit for bit the fresh
+    // thread's solution.
+    for (budget, kept) in [(None, true), (Some(0), false)] {
+        let mut memory = budget.map_or_else(PatternMemory::new, PatternMemory::with_pattern_budget);
+        let (_, made) = analyses_made(|| with_memory(&mut memory, || run(&irn, &icn, &first)));
+        assert!(made >= 1);
+        let (_, made) = analyses_made(|| with_memory(&mut memory, || run(&irn2, &icn2, &first)));
+        assert!(made >= 1);
+        let (again, made) = analyses_made(|| with_memory(&mut memory, || run(&irn, &icn, &second)));
+        assert_eq!(memory.hits_and_misses(), (1, 2));
+        assert_eq!(
+            made == 0,
+            kept,
+            "budget {budget:?}: kept only within the budget"
+        );
+        assert_eq!(again.info_bd, alone.info_bd);
+        assert_eq!(
+            again.solution, alone.solution,
+            "budget {budget:?}: bit for bit"
+        );
     }
 }
