@@ -15,6 +15,14 @@ pub(crate) struct LowerTriangle {
 }
 
 impl LowerTriangle {
+    /// An empty triangle with room for `entries` entries.
+    pub fn with_capacity(entries: usize) -> Self {
+        Self {
+            entries: Vec::with_capacity(entries),
+            index: FxHashMap::with_capacity_and_hasher(entries, Default::default()),
+        }
+    }
+
     /// The number of the entry at `(a, b)` or `(b, a)`, added if new.
     pub fn slot(&mut self, a: usize, b: usize) -> usize {
         let key = (a.max(b), a.min(b));

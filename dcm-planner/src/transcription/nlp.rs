@@ -43,12 +43,14 @@ impl DcmNlp {
         row_offsets.push(rows);
         jacobian_offsets.push(entries);
 
-        let mut hessian = LowerTriangle::default();
-        let mut hessian_maps = Vec::new();
-        let structures = costs
+        let structures: Vec<Vec<(usize, usize)>> = costs
             .iter()
             .map(|c| c.hessian_structure())
-            .chain(constraints.iter().map(|c| c.hessian_structure()));
+            .chain(constraints.iter().map(|c| c.hessian_structure()))
+            .collect();
+        // Room for every entry at once: growing the index rehashed it a dozen times per NLP.
+        let mut hessian = LowerTriangle::with_capacity(structures.iter().map(Vec::len).sum());
+        let mut hessian_maps = Vec::with_capacity(structures.len());
         let mut longest = 0;
         for structure in structures {
             longest = longest.max(structure.len());
