@@ -20,10 +20,10 @@
 //!   dense block's rows again) as its work.
 //!
 //! Nothing is static: what is kept between calls (the last pattern's assembly and analysis,
-//! and a caller's [`PatternMemory`](super::PatternMemory)) sits on the calling thread, see
-//! [`memory`](super::memory), so solves on many threads share nothing. A panic never crosses into C:
-//! it is caught at each entry and reported as an error flag (`INFO(1) = −99`) or a NaN
-//! solution, which Ipopt treats as a failed step.
+//! and a caller's [`PatternMemory`](super::PatternMemory)) sits on the calling thread, so
+//! solves on many threads share nothing. A panic never crosses into C: it is caught at each
+//! entry and reported as an error flag (`INFO(1) = −99`) or a NaN solution, which Ipopt
+//! treats as a failed step.
 
 use super::FactorError;
 use super::factor::FactorView;

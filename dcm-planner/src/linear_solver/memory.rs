@@ -1,8 +1,9 @@
 //! What the factorizations keep between calls, all of it on the calling thread: the last
-//! pattern's assembly and analysis, and a caller's [`PatternMemory`] of patterns met across
-//! solves, for a caller that solves problems of the same structure again and again: a replanner over a receding window on a periodic gait meets
-//! each KKT pattern again one gait period later (a 20-step walk at 0.05 s: 384 replans, 99
-//! patterns, each back every 36 replans).
+//! pattern's assembly and analysis, and a caller's [`PatternMemory`] of the patterns met
+//! across solves, for a caller that solves problems of the same structure again and again:
+//! a replanner over a receding window on a periodic gait meets each KKT pattern again one
+//! gait period later (a 20-step walk at 0.05 s: 384 replans, 99 patterns, each back every 36
+//! replans).
 //!
 //! MA27's analysis leaves `IKEEP` without an order, so the first factorization of every
 //! solve pairs the rows and runs AMD afresh (a tenth of a windowed replan), and meets again
@@ -39,7 +40,7 @@ use std::hash::{Hash, Hasher};
 const CAPACITY: usize = 64;
 /// The bytes of kept patterns ([`KeptPattern`]) a memory holds at most: the least recently
 /// used patterns' are dropped past it (their orderings stay). A 2 s window at 0.05 s keeps
-/// about 0.4 MB per pattern, so a gait period of 36 patterns fits.
+/// 0.29 MB per pattern, so a gait period of 36 patterns (10 MB) fits.
 const KEPT_PATTERN_BUDGET: usize = 32 << 20;
 
 /// A pattern as its last factorization left it: the triplets' places, the assembled matrix
@@ -266,7 +267,7 @@ thread_local! {
 }
 
 /// Runs `solve` with `memory` installed on this thread: the MA27 entry points it calls start
-/// from, and update, the orderings remembered there. The memory is put back afterwards, also
+/// from, and update, the orderings and patterns kept there. The memory is put back afterwards, also
 /// when `solve` unwinds.
 pub fn with_memory<R>(memory: &mut PatternMemory, solve: impl FnOnce() -> R) -> R {
     struct PutBack<'a>(&'a mut PatternMemory, Option<PatternMemory>);
