@@ -338,7 +338,6 @@ impl Analysis {
         let size = |s: usize| block_start[s + 1] - block_start[s];
         let bsize: Vec<usize> = (0..ns).map(size).collect();
         let (nnzb, nval) = (l_ptr[ns], l_off[ns]);
-        let mut flag = vec![NONE; ns];
         // The integer layout: header, block starts, permutation, column pointers, row
         // blocks, value offsets; the reals: D⁻¹ blocks, then L. Every entry of `l_rows`,
         // `l_val` and `dinv` is written before it is read (a column's row blocks as they are
@@ -349,15 +348,11 @@ impl Analysis {
         let l_rows = &mut ints_front[rows_at..rows_at + nnzb];
         let (sparse_reals, dense_reals) = reals.split_at_mut(3 * ns + nval);
         let (dinv, l_val) = sparse_reals.split_at_mut(3 * ns);
-        // The Schur complement of the dense block, by rows, and what its diagonal was summed
-        // from.
-        let mut schur = vec![0.0f64; m * m];
-        let mut schur_magnitude = vec![0.0f64; m];
+        let mut schur = Schur::new(m, dense_start);
         // Numeric, one block row at a time.
         let mut fill = vec![0usize; ns]; // row blocks appended to each column so far
         let mut y = vec![0.0f64; 2 * n];
-        let mut pattern = vec![0usize; ns];
-        let mut stack = vec![0usize; ns];
+        let mut reach = Reach::new(ns);
         let growth_limit = 1.0 / pivot_tolerance.clamp(GROWTH_TOLERANCE_FLOOR, 0.5);
         // Rows whose column of L grew past the limit: the factor is still exact in exact
         // arithmetic, so it is kept unless the caller wants another try with them delayed.
@@ -390,39 +385,12 @@ impl Analysis {
             if bk == 2 {
                 magnitude[2] = magnitude[2].max(scales[perm[pk + 1]]);
             }
-            let mut top = ns;
-            flag[k] = k;
-            for &(row, c, v) in &column[col_ptr[k]..col_ptr[k + 1]] {
-                sweep.y[2 * row + c] += v;
-                let mut s = block_of[row];
-                let mut len = 0;
-                while flag[s] != k {
-                    stack[len] = s;
-                    len += 1;
-                    flag[s] = k;
-                    s = parent[s];
-                }
-                while len > 0 {
-                    len -= 1;
-                    top -= 1;
-                    pattern[top] = stack[len];
-                }
-            }
-            for &s in &pattern[top..ns] {
+            let entries = &column[col_ptr[k]..col_ptr[k + 1]];
+            for &s in reach.scatter(k, entries, block_of, parent, sweep.y) {
                 let bs = size(s);
                 let ps = block_start[s];
                 if s >= first_dense {
-                    // A dense row block: what is left of Y[s] is the Schur complement's entry
-                    // (every update to it came from sparse columns, which precede it).
-                    for m_ in 0..bs {
-                        for c in 0..bk {
-                            let v = std::mem::take(&mut sweep.y[2 * (ps + m_) + c]);
-                            let (i, j) = (ps + m_ - dense_start, pk + c - dense_start);
-                            schur[i * m + j] = v;
-                            schur[j * m + i] = v;
-                        }
-                        sweep.y[2 * (ps + m_) + 1] = 0.0;
-                    }
+                    schur.take_row_block(sweep.y, (ps, bs), (pk, bk));
                     continue;
                 }
                 let block = Block {
@@ -440,53 +408,21 @@ impl Analysis {
             }
             if k >= first_dense {
                 // The dense block's diagonal block, pivoted later with the rest of it.
-                let i = pk - dense_start;
-                schur[i * m + i] = d[0];
-                schur_magnitude[i] = magnitude[0];
-                if bk == 2 {
-                    schur[(i + 1) * m + i + 1] = d[2];
-                    schur[i * m + i + 1] = d[1];
-                    schur[(i + 1) * m + i] = d[1];
-                    schur_magnitude[i + 1] = magnitude[2];
-                }
+                schur.set_diagonal_block(pk, bk, d, magnitude);
                 continue;
             }
-            // The pivot.
-            if bk == 1 {
-                let pivot = d[0];
-                let row = perm[pk];
-                if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE)
-                {
-                    // A delayed row never gets here (it is in the dense block), so a bad
-                    // pivot is delayed, not singular. Go on with a stand-in pivot to find every bad pivot in one pass; this
-                    // factor is discarded.
-                    bad.push(row);
-                    dinv[3 * k..3 * k + 3].copy_from_slice(&[
-                        1.0 / magnitude[0].max(1.0),
-                        0.0,
-                        0.0,
-                    ]);
-                    continue;
+            match invert_pivot(bk, d, magnitude) {
+                Ok((inverse, negatives)) => {
+                    dinv[3 * k..3 * k + 3].copy_from_slice(&inverse);
+                    negative += negatives;
                 }
-                dinv[3 * k..3 * k + 3].copy_from_slice(&[1.0 / pivot, 0.0, 0.0]);
-                negative += usize::from(pivot < 0.0);
-            } else {
-                let (a, b, c) = (d[0], d[1], d[2]);
-                let det = a * c - b * b;
-                if !smaller_eigenvalue_is_above_round_off(a, b, c, magnitude) {
-                    bad.extend([perm[pk], perm[pk + 1]]);
-                    let stand_in = 1.0 / magnitude[0].max(magnitude[2]).max(1.0);
-                    dinv[3 * k..3 * k + 3].copy_from_slice(&[stand_in, 0.0, stand_in]);
-                    continue;
+                // A delayed row never gets here (it is in the dense block), so a bad pivot
+                // is delayed, not singular. The factorization goes on with a stand-in pivot
+                // to find every bad pivot in one pass; this factor is discarded.
+                Err(stand_in) => {
+                    dinv[3 * k..3 * k + 3].copy_from_slice(&stand_in);
+                    bad.extend_from_slice(&perm[pk..pk + bk]);
                 }
-                dinv[3 * k..3 * k + 3].copy_from_slice(&[c / det, -b / det, a / det]);
-                negative += if det < 0.0 {
-                    1
-                } else if a < 0.0 {
-                    2
-                } else {
-                    0
-                };
             }
         }
 
@@ -502,12 +438,39 @@ impl Analysis {
                 l: l_d,
                 dinv: dinv_d,
             };
-            negative += dense::factorize(m, &mut schur, &mut schur_magnitude, ZERO_PIVOT, &mut out)
+            let Schur {
+                mut values,
+                mut magnitude,
+                ..
+            } = schur;
+            negative += dense::factorize(m, &mut values, &mut magnitude, ZERO_PIVOT, &mut out)
                 .map_err(|e| FactorError::Singular {
                     rank: dense_start + e.rank,
                 })?;
         }
-        // Sizes checked against i32 above.
+        self.write_layout(ints_front, perm, negative);
+        grown.sort_unstable();
+        grown.dedup();
+        Ok(grown)
+    }
+
+    /// The integer layout's header (written last: it makes the factor valid), block starts,
+    /// permutation, column pointers and value offsets, around the row blocks written in
+    /// place. Sizes were checked against `i32` before.
+    fn write_layout(&self, ints_front: &mut [i32], perm: &[usize], negative: usize) {
+        let (n, ns) = (self.n, self.ns);
+        let (nnzb, nval) = (self.l_ptr[ns], self.l_off[ns]);
+        let mut at = HEADER;
+        for part in [&self.block_start[..], perm, &self.l_ptr[..]] {
+            for (slot, &v) in ints_front[at..at + part.len()].iter_mut().zip(part) {
+                *slot = v as i32;
+            }
+            at += part.len();
+        }
+        at += nnzb; // the row blocks, written in place
+        for (slot, &v) in ints_front[at..at + ns + 1].iter_mut().zip(&self.l_off) {
+            *slot = v as i32;
+        }
         let header = [
             MAGIC,
             n as i32,
@@ -515,24 +478,154 @@ impl Analysis {
             nnzb as i32,
             nval as i32,
             negative as i32,
-            m as i32,
-            first_dense as i32,
+            (n - self.dense_start) as i32,
+            self.first_dense as i32,
         ];
         ints_front[..HEADER].copy_from_slice(&header);
-        let mut at = HEADER;
-        for part in [&block_start[..], &perm[..], &l_ptr[..]] {
-            for (slot, &v) in ints_front[at..at + part.len()].iter_mut().zip(part) {
-                *slot = v as i32;
+    }
+}
+
+/// A pivot block's `D⁻¹` (three numbers) and its negative eigenvalues, or, when the pivot is
+/// zero to round-off in its place (`magnitude`: what its entries were summed from), a
+/// stand-in `D⁻¹` to go on with.
+#[inline(always)]
+fn invert_pivot(
+    bk: usize,
+    d: [f64; 3],
+    magnitude: [f64; 3],
+) -> Result<([f64; 3], usize), [f64; 3]> {
+    if bk == 1 {
+        let pivot = d[0];
+        if pivot.is_nan() || pivot.abs() <= ZERO_PIVOT * magnitude[0].max(f64::MIN_POSITIVE) {
+            return Err([1.0 / magnitude[0].max(1.0), 0.0, 0.0]);
+        }
+        return Ok(([1.0 / pivot, 0.0, 0.0], usize::from(pivot < 0.0)));
+    }
+    let (a, b, c) = (d[0], d[1], d[2]);
+    let det = a * c - b * b;
+    if !smaller_eigenvalue_is_above_round_off(a, b, c, magnitude) {
+        let stand_in = 1.0 / magnitude[0].max(magnitude[2]).max(1.0);
+        return Err([stand_in, 0.0, stand_in]);
+    }
+    let negatives = if det < 0.0 {
+        1
+    } else if a < 0.0 {
+        2
+    } else {
+        0
+    };
+    Ok(([c / det, -b / det, a / det], negatives))
+}
+
+/// The row pattern of each block row: the blocks whose columns update it, found by walking
+/// the elimination tree up from each entry (Davis's LDL), in topological order.
+struct Reach {
+    flag: Vec<usize>,
+    pattern: Vec<usize>,
+    stack: Vec<usize>,
+}
+
+impl Reach {
+    fn new(ns: usize) -> Self {
+        Self {
+            flag: vec![NONE; ns],
+            pattern: vec![0; ns],
+            stack: vec![0; ns],
+        }
+    }
+
+    /// Scatters block row `k`'s entries above its diagonal block (`(row position, column in
+    /// the block, value)`) into `y` and returns the blocks of its row pattern, each before
+    /// the ones it updates.
+    #[inline(always)]
+    fn scatter(
+        &mut self,
+        k: usize,
+        entries: &[(usize, usize, f64)],
+        block_of: &[usize],
+        parent: &[usize],
+        y: &mut [f64],
+    ) -> &[usize] {
+        let ns = self.pattern.len();
+        let (flag, pattern, stack) = (
+            &mut self.flag[..],
+            &mut self.pattern[..],
+            &mut self.stack[..],
+        );
+        let mut top = ns;
+        flag[k] = k;
+        for &(row, c, v) in entries {
+            y[2 * row + c] += v;
+            let mut s = block_of[row];
+            let mut len = 0;
+            while flag[s] != k {
+                stack[len] = s;
+                len += 1;
+                flag[s] = k;
+                s = parent[s];
             }
-            at += part.len();
+            while len > 0 {
+                len -= 1;
+                top -= 1;
+                pattern[top] = stack[len];
+            }
         }
-        at += nnzb; // the row blocks, written in place
-        for (slot, &v) in ints_front[at..at + ns + 1].iter_mut().zip(l_off.iter()) {
-            *slot = v as i32;
+        &pattern[top..ns]
+    }
+}
+
+/// The Schur complement of the trailing dense block, by rows (`m × m`, its rows from
+/// position `start`), and what its diagonal was summed from.
+struct Schur {
+    m: usize,
+    start: usize,
+    values: Vec<f64>,
+    magnitude: Vec<f64>,
+}
+
+impl Schur {
+    fn new(m: usize, start: usize) -> Self {
+        Self {
+            m,
+            start,
+            values: vec![0.0; m * m],
+            magnitude: vec![0.0; m],
         }
-        grown.sort_unstable();
-        grown.dedup();
-        Ok(grown)
+    }
+
+    /// A dense row block (at position `ps`, `bs` rows) of block row `k` (at `pk`, `bk`
+    /// rows): what is left of `Y[s]` is the Schur complement's entry (every update to it
+    /// came from sparse columns, which precede it); taken out of `y`, which is cleared.
+    fn take_row_block(
+        &mut self,
+        y: &mut [f64],
+        (ps, bs): (usize, usize),
+        (pk, bk): (usize, usize),
+    ) {
+        let (m, start) = (self.m, self.start);
+        for m_ in 0..bs {
+            for c in 0..bk {
+                let v = std::mem::take(&mut y[2 * (ps + m_) + c]);
+                let (i, j) = (ps + m_ - start, pk + c - start);
+                self.values[i * m + j] = v;
+                self.values[j * m + i] = v;
+            }
+            y[2 * (ps + m_) + 1] = 0.0;
+        }
+    }
+
+    /// The dense block's diagonal block at position `pk` (`bk` rows), pivoted later with the
+    /// rest of it.
+    fn set_diagonal_block(&mut self, pk: usize, bk: usize, d: [f64; 3], magnitude: [f64; 3]) {
+        let (m, i) = (self.m, pk - self.start);
+        self.values[i * m + i] = d[0];
+        self.magnitude[i] = magnitude[0];
+        if bk == 2 {
+            self.values[(i + 1) * m + i + 1] = d[2];
+            self.values[i * m + i + 1] = d[1];
+            self.values[(i + 1) * m + i] = d[1];
+            self.magnitude[i + 1] = magnitude[2];
+        }
     }
 }
 
