@@ -32,10 +32,10 @@ pub const COLUMNS: [&str; 22] = [
 /// Writes one record: the numbers, each as the shortest text that reads back to the same
 /// `f64` (ryu: a few times faster than `{:?}`, which was a tenth of a long simulation's
 /// process), then the text cells. Nothing is allocated per row.
-fn write_record<W: std::io::Write>(
+fn write_record<W: std::io::Write, S: AsRef<[u8]>>(
     w: &mut csv::Writer<W>,
     numbers: &[f64],
-    texts: &[String],
+    texts: &[S],
 ) -> Result<(), csv::Error> {
     let mut text = ryu::Buffer::new();
     for &v in numbers {
@@ -178,8 +178,17 @@ pub const SIMULATION_COLUMNS: [&str; 21] = [
 
 /// A simulation row's numbers and text cells, in [`SIMULATION_COLUMNS`]' order.
 fn simulation_cells(r: &SimulationRow) -> ([f64; 19], [String; 2]) {
+    let replan = if r.replan { "1" } else { "0" };
+    (
+        simulation_numbers(r),
+        [r.contacts.join("+"), replan.to_string()],
+    )
+}
+
+/// A simulation row's numbers, in the columns' order.
+fn simulation_numbers(r: &SimulationRow) -> [f64; 19] {
     let (c, v, d, dr, e) = (r.com, r.com_velocity, r.dcm, r.dcm_ref, r.ecmp);
-    let numbers = [
+    [
         r.t,
         c[0],
         c[1],
@@ -199,9 +208,7 @@ fn simulation_cells(r: &SimulationRow) -> ([f64; 19], [String; 2]) {
         e[1],
         e[2],
         r.lambda,
-    ];
-    let replan = if r.replan { "1" } else { "0" };
-    (numbers, [r.contacts.join("+"), replan.to_string()])
+    ]
 }
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
@@ -217,6 +224,8 @@ pub struct SimulationCsvWriter<W: std::io::Write> {
     /// Rows written.
     pub rows: usize,
     header: bool,
+    /// The contacts cell, rebuilt in place for each row (no allocation per row).
+    contacts: String,
 }
 
 impl<W: std::io::Write> SimulationCsvWriter<W> {
@@ -226,6 +235,7 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
             w: csv::Writer::from_writer(out),
             rows: 0,
             header: false,
+            contacts: String::new(),
         }
     }
     fn header(&mut self) -> Result<(), CsvError> {
@@ -237,10 +247,18 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
     }
     /// Writes one row; refuses a NaN or infinite number.
     pub fn row(&mut self, r: &SimulationRow) -> Result<(), CsvError> {
-        let (numbers, texts) = simulation_cells(r);
+        let numbers = simulation_numbers(r);
         check_finite(&SIMULATION_COLUMNS, &numbers)?;
         self.header()?;
-        write_record(&mut self.w, &numbers, &texts)?;
+        self.contacts.clear();
+        for (i, name) in r.contacts.iter().enumerate() {
+            if i > 0 {
+                self.contacts.push('+');
+            }
+            self.contacts.push_str(name);
+        }
+        let replan = if r.replan { "1" } else { "0" };
+        write_record(&mut self.w, &numbers, &[self.contacts.as_str(), replan])?;
         self.rows += 1;
         Ok(())
     }

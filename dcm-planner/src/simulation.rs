@@ -439,21 +439,37 @@ fn length(v: Vector3<f64>) -> f64 {
 
 /// The ground of the last instant asked for. The hulls change only when a contact does:
 /// made once per set of contacts, told apart by the identity of the plan's contacts (the
-/// plan is borrowed throughout).
+/// plan is borrowed throughout). An instant whose set is the last one's costs a pass over
+/// the contacts and no allocation.
 #[derive(Default)]
 struct GroundCache {
-    key: Option<Vec<*const crate::plan::Contact>>,
+    /// The last instant's contacts on the ground, in the plan's order (past the plan's end,
+    /// none: the last interval's contacts stand there whatever the time).
+    key: Vec<*const crate::plan::Contact>,
+    past_end: bool,
+    scratch: Vec<*const crate::plan::Contact>,
+    grid: Option<TimeGrid>,
     ground: Option<Ground>,
 }
 
 impl GroundCache {
     fn at(&mut self, plan: &Plan, t: f64) -> &Ground {
-        let on = contacts_at(plan, t);
-        let key: Vec<*const crate::plan::Contact> =
-            on.iter().map(|(_, c)| *c as *const _).collect();
-        if self.key.as_ref() != Some(&key) || self.ground.is_none() {
-            self.ground = Some(Ground::of(plan, &on));
-            self.key = Some(key);
+        let grid = *self
+            .grid
+            .get_or_insert_with(|| plan.grid().expect("validated"));
+        // As `contacts_at` tells them apart, but unsorted: the same set in the same order
+        // gives the same sorted contacts.
+        let past_end = t >= grid.end - TIME_EPSILON;
+        self.scratch.clear();
+        if !past_end {
+            let on = plan.feet.iter().flat_map(|f| f.contacts.iter());
+            self.scratch
+                .extend(on.filter(|c| c.is_active_at(t)).map(|c| c as *const _));
+        }
+        if self.ground.is_none() || past_end != self.past_end || self.scratch != self.key {
+            self.ground = Some(Ground::of(plan, &contacts_at(plan, t)));
+            std::mem::swap(&mut self.key, &mut self.scratch);
+            self.past_end = past_end;
         }
         self.ground.as_ref().expect("made above")
     }
@@ -632,6 +648,8 @@ pub fn simulate_streaming(
     // The plan's state at each instant, sampled into one node (no allocation per instant).
     let mut reference: TrajectoryNode = replanner.sample(grid.start);
     let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
+    // The contacts' names of each row, kept between rows (no allocation per row).
+    let mut names: Vec<String> = Vec::new();
     for j in 0..=steps {
         let t = round_time(grid.start + j as f64 * dt);
         while next_push < pushes.len() && pushes[next_push].t <= t + TIME_EPSILON {
@@ -693,12 +711,16 @@ pub fn simulate_streaming(
             ecmp: applied,
             ecmp_commanded: commanded,
             lambda,
-            contacts: ground.names.clone(),
+            contacts: {
+                names.clone_from(&ground.names);
+                std::mem::take(&mut names)
+            },
             replan: replanned,
         };
         sim.record(&row);
         last = Some((t, x, v));
         let stop = on_row(&row).is_break();
+        names = row.contacts;
         if ground.distance_outside(x) > FALL_DISTANCE {
             sim.fell_at = Some(t);
             break;
