@@ -176,16 +176,7 @@ pub const SIMULATION_COLUMNS: [&str; 21] = [
     "replan",
 ];
 
-/// A simulation row's numbers and text cells, in [`SIMULATION_COLUMNS`]' order.
-fn simulation_cells(r: &SimulationRow) -> ([f64; 19], [String; 2]) {
-    let replan = if r.replan { "1" } else { "0" };
-    (
-        simulation_numbers(r),
-        [r.contacts.join("+"), replan.to_string()],
-    )
-}
-
-/// A simulation row's numbers, in the columns' order.
+/// A simulation row's numbers, in [`SIMULATION_COLUMNS`]' order (its text cells follow).
 fn simulation_numbers(r: &SimulationRow) -> [f64; 19] {
     let (c, v, d, dr, e) = (r.com, r.com_velocity, r.dcm, r.dcm_ref, r.ecmp);
     [
@@ -213,7 +204,11 @@ fn simulation_numbers(r: &SimulationRow) -> [f64; 19] {
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
 pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
-    table(&SIMULATION_COLUMNS, sim.rows.iter().map(simulation_cells))
+    let mut writer = SimulationCsvWriter::new(Vec::new());
+    for row in &sim.rows {
+        writer.row(row)?;
+    }
+    writer.finish()
 }
 
 /// The simulation CSV written row by row as the simulation runs (its memory does not grow

@@ -249,8 +249,6 @@ contacts:
     - {position: [0.15, -0.07, 0.0], activation: 1.0, deactivation: 1.6}
 ";
 
-/// Runs a broken plan: exit 2, a message naming the file and `field`, with `line:column`
-/// when given, no panic text, and the existing output file untouched.
 /// The significant digits of a decimal number's text (`-0.00012e-3` has 2).
 fn significant_digits(text: &str) -> usize {
     let mantissa = text.split(['e', 'E']).next().unwrap_or("");
@@ -264,6 +262,8 @@ fn significant_digits(text: &str) -> usize {
     digits.len().max(1)
 }
 
+/// Runs a broken plan: exit 2, a message naming the file and `field`, with `line:column`
+/// when given, no panic text, and the existing output file untouched.
 fn rejects(yaml: &str, field: &str, position: Option<(u32, u32)>) {
     let dir = tempfile::tempdir().unwrap();
     let plan = dir.path().join("plan.yaml");

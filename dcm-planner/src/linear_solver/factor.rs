@@ -86,6 +86,8 @@ pub(crate) struct Analysis {
     first_dense: usize,
     dense_start: usize,
     block_start: Vec<usize>,
+    /// Each block's size (1 or 2), read at every update of a factorization.
+    block_size: Vec<usize>,
     block_of: Vec<usize>,
     /// `[a, b, c]` of each diagonal block `[[a, b], [b, c]]` of the permuted matrix.
     d0: Vec<[f64; 3]>,
@@ -227,12 +229,14 @@ impl Analysis {
             l_ptr[s + 1] = l_ptr[s] + count[s];
             l_off[s + 1] = l_off[s] + values[s];
         }
+        let block_size = (0..ns).map(size).collect();
         let mut analysis = Self {
             n,
             ns,
             first_dense,
             dense_start,
             block_start,
+            block_size,
             block_of,
             d0: vec![[0.0f64; 3]; ns],
             col_ptr,
@@ -250,6 +254,7 @@ impl Analysis {
     /// The heap bytes it holds.
     pub(super) fn bytes(&self) -> usize {
         let usizes = self.block_start.capacity()
+            + self.block_size.capacity()
             + self.block_of.capacity()
             + self.col_ptr.capacity()
             + self.parent.capacity()
@@ -323,6 +328,7 @@ impl Analysis {
             first_dense,
             dense_start,
             block_start,
+            block_size,
             block_of,
             d0,
             col_ptr,
@@ -335,8 +341,6 @@ impl Analysis {
         let (n, ns, first_dense, dense_start) = (*n, *ns, *first_dense, *dense_start);
         let m = n - dense_start;
         let perm = &ordering.perm;
-        let size = |s: usize| block_start[s + 1] - block_start[s];
-        let bsize: Vec<usize> = (0..ns).map(size).collect();
         let (nnzb, nval) = (l_ptr[ns], l_off[ns]);
         // The integer layout: header, block starts, permutation, column pointers, row
         // blocks, value offsets; the reals: D⁻¹ blocks, then L. Every entry of `l_rows`,
@@ -362,7 +366,7 @@ impl Analysis {
         let mut negative = 0usize;
         let mut sweep = Sweep {
             block_start,
-            bsize: &bsize,
+            bsize: block_size,
             l_ptr,
             l_off,
             perm,
@@ -374,7 +378,7 @@ impl Analysis {
             grown: &mut grown,
         };
         for k in 0..ns {
-            let bk = size(k);
+            let bk = block_size[k];
             let mut d = d0[k];
             // What each entry of the pivot block was summed from, in magnitude, and at least
             // its rows' largest original entry (round-off can also cancel inside the solve
@@ -387,7 +391,7 @@ impl Analysis {
             }
             let entries = &column[col_ptr[k]..col_ptr[k + 1]];
             for &s in reach.scatter(k, entries, block_of, parent, sweep.y) {
-                let bs = size(s);
+                let bs = block_size[s];
                 let ps = block_start[s];
                 if s >= first_dense {
                     schur.take_row_block(sweep.y, (ps, bs), (pk, bk));

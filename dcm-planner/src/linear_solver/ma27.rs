@@ -335,7 +335,8 @@ pub(crate) unsafe extern "C" fn ma27ad(
     // No order: IKEEP zeroed, and the permutation all zeros is not one (for n > 1), so MA27BD
     // makes its own; unless the caller's memory has one for this pattern (a hint: MA27BD
     // checks it against the values as it checks any order).
-    // SAFETY: IKEEP holds 3N writable values.
+    // SAFETY: IKEEP holds 3N writable values (MA27AD's contract), apart from IRN and ICN;
+    // zeroed here, then written only through this slice.
     let ikeep = unsafe { zeroed_mut(ikeep, len3) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         analyse(n, irn, icn, info);

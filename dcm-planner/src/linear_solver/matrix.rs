@@ -10,9 +10,9 @@ pub struct SymmetricMatrix {
     entries: Vec<(usize, usize, f64)>,
 }
 
-/// Where each triplet of a pattern goes in its [`SymmetricMatrix`]: the assembly of
-/// [`SymmetricMatrix::from_triplets`] written down once, so that the next values of the same
-/// pattern (Ipopt's next KKT matrix) are scattered in place, summed in the same order.
+/// Where each triplet of a pattern goes in its [`SymmetricMatrix`]: the assembly written
+/// down once ([`SymmetricMatrix::assemble`]), so that the next values of the same pattern
+/// (Ipopt's next KKT matrix) are scattered in place, summed in the same order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assembly {
     slots: Vec<Slot>,

@@ -20,7 +20,7 @@
 //! grew are delayed only when few, or once Ipopt has asked for a stricter threshold: at its
 //! first one a factor with many such rows is returned as it is (see
 //! `MAX_GROWN_ACCEPTED_DELAYS`). The pairing and the delays are kept in `IKEEP` for the
-//! next matrix, which is almost always alike, and, for a caller that installs an
+//! next matrix, which is almost always alike, and, for a caller that installs a
 //! [`PatternMemory`], for the next solve of the same pattern. A pivot that is still zero
 //! once delayed means the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
@@ -329,15 +329,14 @@ pub fn factorize_within(
     for _ in 0..ATTEMPTS {
         #[cfg(test)]
         ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
-        let analysis = analyses.analysis(matrix, ordering);
-        let (ints, reals) = analysis.factor_len();
-        let Some((int_room, real_room)) = storage.room(ints, reals) else {
-            analyses.keep(ordering, analysis);
-            return Err(FactorError::TooSmall { ints, reals });
-        };
-        let result =
-            analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room);
-        analyses.keep(ordering, analysis);
+        let result = factorize_once(
+            matrix,
+            ordering,
+            pivot_tolerance,
+            &scales,
+            storage,
+            analyses,
+        );
         let rows = match result {
             Ok(grown) if grown.is_empty() => return Ok(grown),
             Ok(grown)
@@ -376,13 +375,35 @@ pub fn factorize_within(
         None if n <= DENSE_FALLBACK => *ordering = ordering.delay(&(0..n).collect::<Vec<_>>()),
         None => return Err(FactorError::Singular { rank: 0 }),
     }
+    factorize_once(
+        matrix,
+        ordering,
+        pivot_tolerance,
+        &scales,
+        storage,
+        analyses,
+    )
+}
+
+/// One factorization of `matrix` under `ordering` into `storage` (nothing computed if it
+/// would not fit), from the pattern's kept analysis when it was made under this ordering;
+/// the analysis used is kept for the next one.
+fn factorize_once(
+    matrix: &SymmetricMatrix,
+    ordering: &Ordering,
+    pivot_tolerance: f64,
+    scales: &[f64],
+    storage: &mut impl FactorStorage,
+    analyses: &mut AnalysisCache,
+) -> Result<Vec<usize>, FactorError> {
     let analysis = analyses.analysis(matrix, ordering);
     let (ints, reals) = analysis.factor_len();
-    let Some((int_room, real_room)) = storage.room(ints, reals) else {
-        analyses.keep(ordering, analysis);
-        return Err(FactorError::TooSmall { ints, reals });
+    let result = match storage.room(ints, reals) {
+        Some((int_room, real_room)) => {
+            analysis.factorize_into(ordering, pivot_tolerance, scales, int_room, real_room)
+        }
+        None => Err(FactorError::TooSmall { ints, reals }),
     };
-    let result = analysis.factorize_into(ordering, pivot_tolerance, &scales, int_room, real_room);
     analyses.keep(ordering, analysis);
     result
 }

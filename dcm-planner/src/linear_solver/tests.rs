@@ -549,14 +549,19 @@ fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_f
     }
 }
 
+/// `run`'s result and how much it added to one of this thread's counters.
+fn counted<R>(
+    counter: &'static std::thread::LocalKey<std::cell::Cell<usize>>,
+    run: impl FnOnce() -> R,
+) -> (R, usize) {
+    let before = counter.with(|c| c.get());
+    let result = run();
+    (result, counter.with(|c| c.get()) - before)
+}
+
 /// Orderings made by `run` on this thread.
 fn orderings_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
-    let before = linear_solver::ORDERINGS_MADE.with(|c| c.get());
-    let result = run();
-    (
-        result,
-        linear_solver::ORDERINGS_MADE.with(|c| c.get()) - before,
-    )
+    counted(&linear_solver::ORDERINGS_MADE, run)
 }
 
 #[test]
@@ -646,12 +651,7 @@ fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solv
 
 /// Analyses made afresh by `run` on this thread.
 fn analyses_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
-    let before = linear_solver::ANALYSES_MADE.with(|c| c.get());
-    let result = run();
-    (
-        result,
-        linear_solver::ANALYSES_MADE.with(|c| c.get()) - before,
-    )
+    counted(&linear_solver::ANALYSES_MADE, run)
 }
 
 #[test]
