@@ -326,18 +326,20 @@ pub fn factorize_within(
     // later attempt does better (the arrays are shared by the attempts; the factorization is
     // deterministic).
     let mut kept: Option<Ordering> = None;
-    for _ in 0..ATTEMPTS {
-        #[cfg(test)]
-        ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
-        let result = factorize_once(
+    let mut factorize_under = |ordering: &Ordering| {
+        factorize_once(
             matrix,
             ordering,
             pivot_tolerance,
             &scales,
             storage,
             analyses,
-        );
-        let rows = match result {
+        )
+    };
+    for _ in 0..ATTEMPTS {
+        #[cfg(test)]
+        ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
+        let rows = match factorize_under(ordering) {
             Ok(grown) if grown.is_empty() => return Ok(grown),
             Ok(grown)
                 if pivot_tolerance <= FIRST_PIVOT_TOLERANCE
@@ -375,14 +377,7 @@ pub fn factorize_within(
         None if n <= DENSE_FALLBACK => *ordering = ordering.delay(&(0..n).collect::<Vec<_>>()),
         None => return Err(FactorError::Singular { rank: 0 }),
     }
-    factorize_once(
-        matrix,
-        ordering,
-        pivot_tolerance,
-        &scales,
-        storage,
-        analyses,
-    )
+    factorize_under(ordering)
 }
 
 /// One factorization of `matrix` under `ordering` into `storage` (nothing computed if it
