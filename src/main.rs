@@ -17,6 +17,14 @@ const VERSION: &str = concat!(
     ")"
 );
 
+// The process's allocator, for Rust and for Ipopt alike (the `override` feature replaces
+// `malloc` and `free` for every library in the process): Ipopt 3.11 makes and frees ~4 700
+// vectors and caches per replan, and mimalloc serves them in about half glibc's time (the
+// README's "Where a replan's time goes" measures it). Only the command's process: the library,
+// the Python module and the C library leave their host's allocator alone.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "dcm-plan", version = VERSION, about = "Plans DCM trajectories with a variable CoM height (3D-DCM, Ipopt)")]
 struct Cli {
