@@ -143,9 +143,11 @@ struct Entry {
     used: u64,
 }
 
-/// A pattern's key: std's SipHash with its fixed keys (the same on every run).
+/// A pattern's key: rustc's Fx hash (the same on every run; SipHash took 0.5 % of a
+/// windowed walk here). A collision costs no exactness: a recalled ordering is only a hint
+/// MA27AD checks, and a kept assembly is reused only after its whole pattern compares equal.
 fn key(n: usize, irn: &[i32], icn: &[i32]) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
+    let mut h = rustc_hash::FxHasher::default();
     n.hash(&mut h);
     irn.hash(&mut h);
     icn.hash(&mut h);

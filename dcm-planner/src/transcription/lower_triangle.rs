@@ -47,6 +47,15 @@ pub(crate) struct ConstantHessian {
 }
 
 impl ConstantHessian {
+    /// An empty matrix with room for `entries` entries (growing the index as terms arrive
+    /// rehashed it a dozen times per term of a 2 s window, every replan).
+    pub fn with_capacity(entries: usize) -> Self {
+        Self {
+            pattern: LowerTriangle::with_capacity(entries),
+            values: Vec::with_capacity(entries),
+        }
+    }
+
     /// Adds `v` at `(a, b)` (the same entry as `(b, a)`).
     pub fn add(&mut self, a: usize, b: usize, v: f64) {
         let at = self.pattern.slot(a, b);

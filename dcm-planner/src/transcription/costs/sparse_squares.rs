@@ -38,7 +38,8 @@ impl SparseSquares {
                 r
             })
             .collect();
-        let mut h = ConstantHessian::default();
+        let pairs = |r: &LinearResidual| r.terms.len() * (r.terms.len() + 1) / 2;
+        let mut h = ConstantHessian::with_capacity(residuals.iter().map(pairs).sum());
         for r in &residuals {
             for (a, &(i, ci)) in r.terms.iter().enumerate() {
                 // Each pair once: the lower triangle of 2w c cᵀ.

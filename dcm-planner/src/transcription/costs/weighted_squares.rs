@@ -30,7 +30,11 @@ impl WeightedSquares {
     /// The term `name` from `residuals`; zero-weight residuals are dropped.
     pub fn new(name: &'static str, residuals: impl IntoIterator<Item = Residual>) -> Self {
         let residuals: Vec<Residual> = residuals.into_iter().filter(|r| r.weight != 0.0).collect();
-        let mut h = ConstantHessian::default();
+        let entries = residuals
+            .iter()
+            .map(|r| 1 + 2 * usize::from(r.minus.is_some()))
+            .sum();
+        let mut h = ConstantHessian::with_capacity(entries);
         for r in &residuals {
             h.add(r.plus, r.plus, 2.0 * r.weight);
             if let Some(m) = r.minus {
