@@ -1,6 +1,6 @@
 //! Checks a plan before any solve, each failure naming the field a user must change.
 
-use super::{HEIGHT_EPSILON, Plan, round_time};
+use super::{HEIGHT_EPSILON, Plan, TimeGrid, round_time};
 use crate::geometry::{SupportRegion, is_convex_polygon};
 
 /// The default cap on the number of nodes `N + 1`: beyond it a horizon is taken as a mistake
@@ -143,8 +143,26 @@ impl Plan {
         self.validate_with_max_nodes(DEFAULT_MAX_NODES)
     }
 
-    /// Checks every value the planner relies on; `max_nodes` caps `N + 1`.
+    /// Checks every value the planner relies on; `max_nodes` caps `N + 1`. The checks run
+    /// in this order, the first failure reported: a later check may rely on an earlier one
+    /// (the grid on the contacts' times, the first eCMP on the support).
     pub fn validate_with_max_nodes(&self, max_nodes: usize) -> Result<(), ValidationError> {
+        self.check_scalars()?;
+        self.check_soles()?;
+        self.check_weights()?;
+        self.check_feet_and_contacts()?;
+        let grid = self.grid().expect("contacts exist");
+        self.check_grid(&grid, max_nodes)?;
+        self.check_support_covers_every_interval(&grid)?;
+        self.check_dcm_reference()?;
+        self.check_omega_limits_and_initial_state()?;
+        self.check_step_adjustment()?;
+        self.check_initial_ecmp(grid.start)
+    }
+
+    /// Heights, times, gravity and the support margin: positive where they must be, finite
+    /// and within range.
+    fn check_scalars(&self) -> Result<(), ValidationError> {
         positive("com_height", self.com_height)?;
         positive("sampling_time", self.sampling_time)?;
         positive("gravity", self.gravity)?;
@@ -161,6 +179,12 @@ impl Plan {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// Each sole in use (the plan's for feet without their own): finite, convex with area,
+    /// and not consumed by the support margin.
+    fn check_soles(&self) -> Result<(), ValidationError> {
         // The plan's sole matters only for feet without their own.
         let mut soles: Vec<(String, &super::Sole)> = Vec::new();
         if self.feet.iter().any(|f| f.sole.is_none()) {
@@ -194,7 +218,11 @@ impl Plan {
                 ));
             }
         }
+        Ok(())
+    }
 
+    /// The cost weights: finite and not negative.
+    fn check_weights(&self) -> Result<(), ValidationError> {
         let w = &self.weights;
         non_negative("weights.dcm_tracking", &w.dcm_tracking)?;
         non_negative("weights.dcm_terminal", &w.dcm_terminal)?;
@@ -202,7 +230,12 @@ impl Plan {
         non_negative("weights.dcm_rate", &w.dcm_rate)?;
         non_negative("weights.vrp_rate", &w.vrp_rate)?;
         non_negative("weights.omega_dot_rate", &[w.omega_dot_rate])?;
+        Ok(())
+    }
 
+    /// Feet named uniquely, at least one contact, each contact finite and within range, and
+    /// each foot's contacts in time order without overlap.
+    fn check_feet_and_contacts(&self) -> Result<(), ValidationError> {
         for (i, foot) in self.feet.iter().enumerate() {
             if foot.name.trim().is_empty() {
                 return Err(err("contacts", format!("foot {i} has an empty name")));
@@ -265,8 +298,11 @@ impl Plan {
                 }
             }
         }
+        Ok(())
+    }
 
-        let grid = self.grid().expect("contacts exist");
+    /// Enough intervals for the start and end conditions, and no more nodes than `max_nodes`.
+    fn check_grid(&self, grid: &TimeGrid, max_nodes: usize) -> Result<(), ValidationError> {
         if grid.intervals < MIN_INTERVALS {
             return Err(err(
                 "sampling_time",
@@ -290,6 +326,12 @@ impl Plan {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// No flight phase, and every interval with a contact on the ground throughout it; the
+    /// message names the phase that is too short or off the grid.
+    fn check_support_covers_every_interval(&self, grid: &TimeGrid) -> Result<(), ValidationError> {
         for phase in self.phases() {
             if phase.contacts.is_empty() {
                 return Err(err(
@@ -305,40 +347,9 @@ impl Plan {
         // Every interval needs a contact on the ground throughout it (spec §1): a phase
         // shorter than an interval, or off the grid so that no interval fits in it, leaves
         // an interval without one.
-        if let Some(k) = (0..grid.intervals).find(|&k| self.interval_contacts(&grid, k).is_empty())
-        {
+        if let Some(k) = (0..grid.intervals).find(|&k| self.interval_contacts(grid, k).is_empty()) {
             let (a, b) = (grid.time(k), grid.time(k + 1).min(grid.end));
-            let phases = self.phases();
-            let culprit = phases
-                .iter()
-                .filter(|p| p.end > a + super::TIME_EPSILON && p.start < b - super::TIME_EPSILON)
-                .min_by(|p, q| (p.end - p.start).total_cmp(&(q.end - q.start)));
-            let what = match culprit {
-                Some(p) => {
-                    let names: Vec<&str> = p.contacts.iter().map(|(n, _)| n.as_str()).collect();
-                    let kind = match names.len() {
-                        2 => "double support".to_string(),
-                        1 => format!("single support on `{}`", names[0]),
-                        n => format!("support on {n} contacts"),
-                    };
-                    if p.end - p.start < self.sampling_time {
-                        format!(
-                            "the {kind} from {} s to {} s is shorter than an interval ({} s)",
-                            round_time(p.start),
-                            round_time(p.end),
-                            self.sampling_time
-                        )
-                    } else {
-                        format!(
-                            "the {kind} from {} s to {} s is off the grid of {} s",
-                            round_time(p.start),
-                            round_time(p.end),
-                            self.sampling_time
-                        )
-                    }
-                }
-                None => "the contacts do not cover the horizon".to_string(),
-            };
+            let what = self.phase_leaving_a_gap(a, b);
             return Err(err(
                 "contacts",
                 format!(
@@ -346,7 +357,47 @@ impl Plan {
                 ),
             ));
         }
+        Ok(())
+    }
 
+    /// What leaves `[a, b)` without a contact on the ground throughout: the shortest phase
+    /// overlapping it, too short for an interval or off the grid.
+    fn phase_leaving_a_gap(&self, a: f64, b: f64) -> String {
+        let phases = self.phases();
+        let culprit = phases
+            .iter()
+            .filter(|p| p.end > a + super::TIME_EPSILON && p.start < b - super::TIME_EPSILON)
+            .min_by(|p, q| (p.end - p.start).total_cmp(&(q.end - q.start)));
+        match culprit {
+            Some(p) => {
+                let names: Vec<&str> = p.contacts.iter().map(|(n, _)| n.as_str()).collect();
+                let kind = match names.len() {
+                    2 => "double support".to_string(),
+                    1 => format!("single support on `{}`", names[0]),
+                    n => format!("support on {n} contacts"),
+                };
+                if p.end - p.start < self.sampling_time {
+                    format!(
+                        "the {kind} from {} s to {} s is shorter than an interval ({} s)",
+                        round_time(p.start),
+                        round_time(p.end),
+                        self.sampling_time
+                    )
+                } else {
+                    format!(
+                        "the {kind} from {} s to {} s is off the grid of {} s",
+                        round_time(p.start),
+                        round_time(p.end),
+                        self.sampling_time
+                    )
+                }
+            }
+            None => "the contacts do not cover the horizon".to_string(),
+        }
+    }
+
+    /// The DCM reference's samples: at least one, finite, at strictly increasing times.
+    fn check_dcm_reference(&self) -> Result<(), ValidationError> {
         if let Some(samples) = &self.dcm_reference {
             if samples.is_empty() {
                 return Err(err(
@@ -374,6 +425,12 @@ impl Plan {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The ω limits (above the problem's own floor, min < max), the initial state's values,
+    /// and the initial ω within the limits.
+    fn check_omega_limits_and_initial_state(&self) -> Result<(), ValidationError> {
         if let Some([lo, hi]) = self.limits.omega {
             finite("limits.omega", &[lo, hi])?;
             within("limits.omega", &[lo], MAX_SCALAR, "1/s")?;
@@ -417,13 +474,9 @@ impl Plan {
                 ));
             }
         }
-        self.check_step_adjustment()?;
-        self.check_initial_ecmp(grid.start)
+        Ok(())
     }
 
-    /// The initial conditions fix `r₀ = ξ_init − ξ̇_init/ω_init` (with `u₀ = 0`), hence the
-    /// first eCMP; it must lie in the first support, or no trajectory exists. The message
-    /// blames the value to change and, for a height mismatch, gives the `ω` that works.
     /// The step-adjustment boxes (spec §12): finite, within reach, each containing 0; the
     /// weight finite and > 0.
     fn check_step_adjustment(&self) -> Result<(), ValidationError> {
@@ -457,6 +510,9 @@ impl Plan {
         Ok(())
     }
 
+    /// The initial conditions fix `r₀ = ξ_init − ξ̇_init/ω_init` (with `u₀ = 0`), hence the
+    /// first eCMP; it must lie in the first support, or no trajectory exists. The message
+    /// blames the value to change and, for a height mismatch, gives the `ω` that works.
     fn check_initial_ecmp(&self, t0: f64) -> Result<(), ValidationError> {
         let dcm = self.initial_dcm().expect("contacts exist");
         let v = self.initial_dcm_velocity();
