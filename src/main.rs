@@ -454,77 +454,24 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         },
         ..PlannerSettings::default()
     };
-    let sim_settings = dcm_planner::simulation::SimulationSettings {
-        control_rate: args.control_rate,
-        settle: args.settle,
-        replan: !args.no_replan,
-        pushes: args.push.clone(),
-        replan_time_limit: args
-            .replan_time_limit
-            .map(std::time::Duration::from_secs_f64),
-        replan_horizon: args.replan_horizon,
-        replan_every: args.replan_every,
-        replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
-        check_replans: args.check_replans,
-        step_adjustment: args.step_adjustment,
-    };
-    // Bad flag values are exit 2 naming the flag, before anything is planned.
-    if plan.grid().is_some()
-        && let Err(e) = sim_settings.validate(&plan)
-    {
-        let flag = match e.field.as_str() {
-            "control_rate" => "--control-rate",
-            "settle" => "--settle",
-            "pushes" => "--push",
-            "replan_time_limit" => "--replan-time-limit",
-            "replan_horizon" => "--replan-horizon",
-            "replan_every" => "--replan-every",
-            other => other,
-        };
-        return Err(usage(format!("{flag}: {}", e.message)));
-    }
+    let sim_settings = simulation_settings(args, &plan)?;
     let find = |what: &str| outputs.iter().find(|o| o.what == what);
     let mut commit = files::Commit::default();
-    // The CSV is streamed as the simulation runs: into a staged file committed with the
-    // other outputs, straight into a FIFO or device, or to standard output.
-    let (sink, staged): (Box<dyn Write>, _) = match find("output") {
-        Some(o) => {
-            let (path, staged) = o.staging_path().map_err(usage)?;
-            let file = std::fs::OpenOptions::new()
-                .write(true)
-                .create(true)
-                .truncate(staged.is_some())
-                .open(&path)
-                .map_err(|e| usage(format!("output {}: {e}", o.given.display())))?;
-            (Box::new(std::io::BufWriter::new(file)), staged)
-        }
-        None => (
-            Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
-            None,
-        ),
-    };
+    let (sink, staged) = simulation_sink(find("output"))?;
     let mut writer = output::SimulationCsvWriter::new(sink);
     let mut write_error: Option<output::CsvError> = None;
-    // The plot gets every replan and push instant and at most ~20 000 rows in all.
-    let grid = plan.grid();
-    let expected_rows = grid.map_or(1.0, |g| (g.end - g.start + args.settle) * args.control_rate);
-    let stride = (expected_rows / PLOT_ROWS).ceil().max(1.0) as usize;
-    let mut plotted = Vec::new();
-    let mut last_row: Option<dcm_planner::simulation::SimulationRow> = None;
-    let mut index = 0usize;
+    let mut plotted = args
+        .plot
+        .as_ref()
+        .map(|_| PlottedRows::new(&plan, args.settle, args.control_rate));
     let result = dcm_planner::simulation::simulate_streaming(
         Planner::new(settings),
         &plan,
         &sim_settings,
         |row| {
-            if args.plot.is_some() {
-                if index.is_multiple_of(stride) || row.replan {
-                    plotted.push(row.clone());
-                } else {
-                    last_row = Some(row.clone());
-                }
+            if let Some(plotted) = plotted.as_mut() {
+                plotted.offer(row);
             }
-            index += 1;
             match writer.row(row) {
                 Ok(()) => std::ops::ControlFlow::Continue(()),
                 Err(e) => {
@@ -538,44 +485,11 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         code: messages::exit_code(&e),
         message: messages::simulation_failure(&plan_name, &e),
     })?;
-    let rows = writer.rows;
-    let to = find("output").map_or("standard output".to_string(), |o| {
-        format!("output {}", o.given.display())
-    });
-    let written = match write_error {
-        Some(e) => Err(e),
-        None => writer
-            .finish()
-            .and_then(|mut w| w.flush().map_err(|e| csv::Error::from(e).into())),
-    };
-    if let Err(e) = written {
-        let mut message = format!(
-            "{to}: {e}; the simulation CSV stopped after {rows} of its rows and is incomplete"
-        );
-        if find("output").is_some() {
-            message = format!("{to}: {e}; the simulation CSV was not written");
-        }
-        let others = [find("summary"), find("plot")];
-        let names: Vec<String> = others
-            .iter()
-            .flatten()
-            .map(|o| format!("{} {}", o.what, o.given.display()))
-            .collect();
-        if !names.is_empty() {
-            message.push_str(&format!(", nor {}", names.join(", ")));
-        }
-        return Err(Failure { code: 1, message });
-    }
+    finish_simulation_csv(writer, write_error, &find)?;
     if let Some(o) = find("output") {
         commit.adopt(o, staged);
     }
-    // The last row too, where the run ended (a fall), if the stride skipped it.
-    if let Some(last) = last_row
-        && plotted.last().is_none_or(|p| p.t != last.t)
-    {
-        plotted.push(last);
-    }
-    sim.rows = plotted;
+    sim.rows = plotted.map_or_else(Vec::new, PlottedRows::into_rows);
     if let Some(o) = find("summary") {
         commit
             .stage(o, output::simulation_summary(&sim, &plan_name))
@@ -591,7 +505,156 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     commit
         .commit()
         .map_err(|message| Failure { code: 1, message })?;
-    if !args.quiet {
+    report_simulation(&sim, &plan_name, args.quiet);
+    if let Some(at) = sim.fell_at {
+        return Err(Failure {
+            code: 3,
+            message: format!("{plan_name}: the robot fell at {at} s"),
+        });
+    }
+    Ok(())
+}
+
+/// The simulation's settings from the flags; a bad value is exit 2 naming its flag, before
+/// anything is planned.
+fn simulation_settings(
+    args: &SimulateArgs,
+    plan: &dcm_planner::plan::Plan,
+) -> Result<dcm_planner::simulation::SimulationSettings, Failure> {
+    let settings = dcm_planner::simulation::SimulationSettings {
+        control_rate: args.control_rate,
+        settle: args.settle,
+        replan: !args.no_replan,
+        pushes: args.push.clone(),
+        replan_time_limit: args
+            .replan_time_limit
+            .map(std::time::Duration::from_secs_f64),
+        replan_horizon: args.replan_horizon,
+        replan_every: args.replan_every,
+        replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
+        check_replans: args.check_replans,
+        step_adjustment: args.step_adjustment,
+    };
+    if plan.grid().is_some()
+        && let Err(e) = settings.validate(plan)
+    {
+        let flag = match e.field.as_str() {
+            "control_rate" => "--control-rate",
+            "settle" => "--settle",
+            "pushes" => "--push",
+            "replan_time_limit" => "--replan-time-limit",
+            "replan_horizon" => "--replan-horizon",
+            "replan_every" => "--replan-every",
+            other => other,
+        };
+        return Err(usage(format!("{flag}: {}", e.message)));
+    }
+    Ok(settings)
+}
+
+/// Where the simulation CSV streams as the simulation runs: a staged file committed with the
+/// other outputs, straight into a FIFO or device, or standard output.
+fn simulation_sink(
+    output: Option<&files::Output>,
+) -> Result<(Box<dyn Write>, Option<tempfile::TempPath>), Failure> {
+    match output {
+        Some(o) => {
+            let (path, staged) = o.staging_path().map_err(usage)?;
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(staged.is_some())
+                .open(&path)
+                .map_err(|e| usage(format!("output {}: {e}", o.given.display())))?;
+            Ok((Box::new(std::io::BufWriter::new(file)), staged))
+        }
+        None => Ok((
+            Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+            None,
+        )),
+    }
+}
+
+/// The rows the plot draws: every replan instant and at most ~20 000 rows in all, and the
+/// last row, where the run ended (a fall), if the stride skipped it.
+struct PlottedRows {
+    stride: usize,
+    index: usize,
+    rows: Vec<dcm_planner::simulation::SimulationRow>,
+    last: Option<dcm_planner::simulation::SimulationRow>,
+}
+
+impl PlottedRows {
+    fn new(plan: &dcm_planner::plan::Plan, settle: f64, control_rate: f64) -> Self {
+        let expected_rows = plan
+            .grid()
+            .map_or(1.0, |g| (g.end - g.start + settle) * control_rate);
+        Self {
+            stride: (expected_rows / PLOT_ROWS).ceil().max(1.0) as usize,
+            index: 0,
+            rows: Vec::new(),
+            last: None,
+        }
+    }
+
+    fn offer(&mut self, row: &dcm_planner::simulation::SimulationRow) {
+        if self.index.is_multiple_of(self.stride) || row.replan {
+            self.rows.push(row.clone());
+        } else {
+            self.last = Some(row.clone());
+        }
+        self.index += 1;
+    }
+
+    fn into_rows(mut self) -> Vec<dcm_planner::simulation::SimulationRow> {
+        if let Some(last) = self.last
+            && self.rows.last().is_none_or(|p| p.t != last.t)
+        {
+            self.rows.push(last);
+        }
+        self.rows
+    }
+}
+
+/// Flushes the streamed CSV; a write that failed, then or during the run, is exit 1 saying
+/// what was and was not written.
+fn finish_simulation_csv<'a>(
+    writer: output::SimulationCsvWriter<Box<dyn Write>>,
+    write_error: Option<output::CsvError>,
+    find: &dyn Fn(&str) -> Option<&'a files::Output>,
+) -> Result<(), Failure> {
+    let rows = writer.rows;
+    let to = find("output").map_or("standard output".to_string(), |o| {
+        format!("output {}", o.given.display())
+    });
+    let written = match write_error {
+        Some(e) => Err(e),
+        None => writer
+            .finish()
+            .and_then(|mut w| w.flush().map_err(|e| csv::Error::from(e).into())),
+    };
+    let Err(e) = written else {
+        return Ok(());
+    };
+    let mut message =
+        format!("{to}: {e}; the simulation CSV stopped after {rows} of its rows and is incomplete");
+    if find("output").is_some() {
+        message = format!("{to}: {e}; the simulation CSV was not written");
+    }
+    let names: Vec<String> = [find("summary"), find("plot")]
+        .iter()
+        .flatten()
+        .map(|o| format!("{} {}", o.what, o.given.display()))
+        .collect();
+    if !names.is_empty() {
+        message.push_str(&format!(", nor {}", names.join(", ")));
+    }
+    Err(Failure { code: 1, message })
+}
+
+/// The one-line outcome on standard error (unless quiet) and the first plan's warnings.
+fn report_simulation(sim: &dcm_planner::simulation::Simulation, plan_name: &str, quiet: bool) {
+    if !quiet {
         eprintln!(
             "dcm-plan: {plan_name}: {}, {} replans ({} failed), max DCM error {} m, {:.1} s simulated in {:.2} s",
             if sim.fell { "fell" } else { "upright" },
@@ -609,11 +672,4 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     for warning in &sim.first_plan_warnings {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
     }
-    if let Some(at) = sim.fell_at {
-        return Err(Failure {
-            code: 3,
-            message: format!("{plan_name}: the robot fell at {at} s"),
-        });
-    }
-    Ok(())
 }
