@@ -282,7 +282,8 @@ impl Planner {
     /// The NLP on `grid` with these supports and reference, from `start`; `end_at_rest`
     /// unless a receding window ends before the plan does (spec §11: then the terminal cost
     /// alone ends it, and `ω` is free there); with `adjustment`, the contacts it names may
-    /// move (spec §12).
+    /// move (spec §12). The NLP is its variables' box and start, its constraint sets and its
+    /// cost terms, each made below.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         &self,
@@ -304,7 +305,6 @@ impl Planner {
         let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
             .map(|k| reference.position(node_time(&grid, first_offset, k)))
             .collect();
-        let omega_init = plan.initial_omega();
         let displaced = adjustment.as_ref().map(|a| {
             DisplacedSupport::new(
                 layout,
@@ -317,31 +317,83 @@ impl Planner {
         let n = displaced
             .as_ref()
             .map_or(layout.len(), |s| s.variables_end());
+        let guess = self.variables(plan, layout, n, &regions, &reference_at_nodes, start_at);
+        let Variables {
+            mut lower,
+            mut upper,
+            mut start,
+        } = guess;
+        let mut adjustment = adjustment;
+        if let (Some(a), Some(set)) = (&mut adjustment, &displaced) {
+            a.initial_guess(set, &mut lower, &mut upper, &mut start);
+            a.mixing = set.mixing().to_vec();
+        }
+        let mut constraints =
+            constraint_sets(plan, layout, &grid, &regions, start_at, adjustment.as_ref());
+        if let Some(set) = displaced {
+            constraints.push(Box::new(set));
+        }
+        if end_at_rest {
+            constraints.push(Box::new(TerminalRest::new(layout, plan.initial_omega())));
+        }
+        let cost_terms = cost_terms(
+            plan,
+            layout,
+            &reference_at_nodes,
+            start_at,
+            adjustment.as_ref(),
+        );
+        let nlp = DcmNlp::new(lower, upper, start, constraints, cost_terms);
+        Transcription {
+            nlp,
+            layout,
+            grid,
+            regions,
+            reference,
+            reference_at_nodes,
+            first_offset,
+            adjustment,
+        }
+    }
+
+    /// The `n` variables' bounds (`ω` within the limits; between nodes the interval in
+    /// progress's inputs fixed) and start (the initial guess the settings name).
+    fn variables(
+        &self,
+        plan: &Plan,
+        layout: VariableLayout,
+        n: usize,
+        regions: &[SupportRegion],
+        reference_at_nodes: &[[f64; 3]],
+        start_at: Start,
+    ) -> Variables {
+        let intervals = layout.intervals;
         let mut lower = vec![f64::NEG_INFINITY; n];
         let mut upper = vec![f64::INFINITY; n];
+        let mut start = vec![0.0; n];
         let [omega_min, omega_max] = plan
             .limits
             .omega
             .unwrap_or([FREQUENCY_MINIMUM, f64::INFINITY]);
-        let mut start = vec![0.0; n];
+        let omega_init = plan.initial_omega();
         let rest_height = plan.gravity / (omega_init * omega_init);
         let (dcm_init, omega_start) = match start_at {
             Start::Initial => (plan.initial_dcm().expect("validated"), omega_init),
             Start::Measured { dcm, omega, .. } => (dcm, omega),
         };
-        for k in 0..=grid.intervals {
+        for k in 0..=intervals {
             lower[layout.omega(k)] = omega_min.max(FREQUENCY_MINIMUM);
             upper[layout.omega(k)] = omega_max;
             start[layout.omega(k)] = if k == 0 { omega_start } else { omega_init };
             let (dcm, vrp) = match self.settings.initial_guess {
                 InitialGuess::Reference => {
-                    let c = regions[k.min(grid.intervals - 1)].centre();
+                    let c = regions[k.min(intervals - 1)].centre();
                     (reference_at_nodes[k], [c[0], c[1], c[2] + rest_height])
                 }
                 InitialGuess::InitialState => (dcm_init, dcm_init),
             };
             start[layout.dcm(k)..layout.dcm(k) + 3].copy_from_slice(&dcm);
-            if k < grid.intervals {
+            if k < intervals {
                 start[layout.vrp(k)..layout.vrp(k) + 3].copy_from_slice(&vrp);
             }
         }
@@ -360,103 +412,10 @@ impl Planner {
             let u = layout.omega_dot(0);
             (lower[u], upper[u], start[u]) = (omega_dot, omega_dot, omega_dot);
         }
-        let mut adjustment = adjustment;
-        if let (Some(a), Some(set)) = (&mut adjustment, &displaced) {
-            a.initial_guess(set, &mut lower, &mut upper, &mut start);
-            a.mixing = set.mixing().to_vec();
-        }
-
-        let w = &plan.weights;
-        let first: Box<dyn ConstraintSet> = match start_at {
-            Start::Initial => Box::new(InitialConditions::new(
-                layout,
-                dcm_init,
-                omega_init,
-                plan.initial_dcm_velocity(),
-                matches!(regions[0], SupportRegion::Planar { .. }),
-            )),
-            Start::Measured { dcm, omega, .. } => Box::new(MeasuredStart::new(layout, dcm, omega)),
-        };
-        let constraints: Vec<Box<dyn ConstraintSet>> = vec![
-            first,
-            Box::new(DynamicsDefect::resumed(
-                layout,
-                grid.step,
-                plan.integrator,
-                first_offset,
-            )),
-            Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
-            Box::new(ContactSupport::except(
-                layout,
-                plan.gravity,
-                &regions,
-                first_offset,
-                &adjustment.as_ref().map(|a| a.nodes()).unwrap_or_default(),
-            )),
-        ];
-        let mut constraints = constraints;
-        if let Some(set) = displaced {
-            constraints.push(Box::new(set));
-        }
-        if end_at_rest {
-            constraints.push(Box::new(TerminalRest::new(layout, omega_init)));
-        }
-        let tracking: Box<dyn CostTerm> = match &adjustment {
-            None => Box::new(costs::dcm_tracking(
-                layout,
-                &reference_at_nodes,
-                w.dcm_tracking,
-                w.dcm_terminal,
-            )),
-            Some(a) => Box::new(costs::displaced_dcm_tracking(
-                layout,
-                &reference_at_nodes,
-                &a.sensitivity_variables(),
-                &a.sensitivity,
-                w.dcm_tracking,
-                w.dcm_terminal,
-            )),
-        };
-        let mut cost_terms: Vec<Box<dyn CostTerm>> = vec![
-            tracking,
-            Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
-            Box::new(costs::dcm_rate_from(
-                layout,
-                w.dcm_rate,
-                match start_at {
-                    Start::Measured { dcm_anchor, .. } => dcm_anchor,
-                    Start::Initial => None,
-                },
-            )),
-            Box::new(costs::vrp_rate(layout, w.vrp_rate)),
-            Box::new(costs::omega_dot_rate(layout, w.omega_dot_rate)),
-        ];
-        if let Start::Measured {
-            before: Some((vrp_before, omega_dot_before)),
-            ..
-        } = start_at
-        {
-            cost_terms.push(Box::new(costs::input_continuity(
-                layout,
-                vrp_before,
-                omega_dot_before,
-                w.vrp_rate,
-                w.omega_dot_rate,
-            )));
-        }
-        if let Some(a) = &adjustment {
-            cost_terms.push(Box::new(costs::step_displacement(&a.variables(), a.weight)));
-        }
-        let nlp = DcmNlp::new(lower, upper, start, constraints, cost_terms);
-        Transcription {
-            nlp,
-            layout,
-            grid,
-            regions,
-            reference,
-            reference_at_nodes,
-            first_offset,
-            adjustment,
+        Variables {
+            lower,
+            upper,
+            start,
         }
     }
 
@@ -596,6 +555,117 @@ impl Planner {
         trajectory.report.total_time = started.elapsed();
         Ok((trajectory, solution))
     }
+}
+
+/// A variable box and start point.
+struct Variables {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    start: Vec<f64>,
+}
+
+/// The constraint sets every horizon has: its start (the plan's initial state or the
+/// measured one), the dynamics, `ω`'s floor and the support of the contacts that do not
+/// move (the displaced ones are the step adjustment's own set).
+fn constraint_sets(
+    plan: &Plan,
+    layout: VariableLayout,
+    grid: &TimeGrid,
+    regions: &[SupportRegion],
+    start_at: Start,
+    adjustment: Option<&StepAdjustmentProblem>,
+) -> Vec<Box<dyn ConstraintSet>> {
+    let first_offset = match start_at {
+        Start::Initial => 0.0,
+        Start::Measured { first_offset, .. } => first_offset,
+    };
+    let first: Box<dyn ConstraintSet> = match start_at {
+        Start::Initial => Box::new(InitialConditions::new(
+            layout,
+            plan.initial_dcm().expect("validated"),
+            plan.initial_omega(),
+            plan.initial_dcm_velocity(),
+            matches!(regions[0], SupportRegion::Planar { .. }),
+        )),
+        Start::Measured { dcm, omega, .. } => Box::new(MeasuredStart::new(layout, dcm, omega)),
+    };
+    vec![
+        first,
+        Box::new(DynamicsDefect::resumed(
+            layout,
+            grid.step,
+            plan.integrator,
+            first_offset,
+        )),
+        Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
+        Box::new(ContactSupport::except(
+            layout,
+            plan.gravity,
+            regions,
+            first_offset,
+            &adjustment.map(|a| a.nodes()).unwrap_or_default(),
+        )),
+    ]
+}
+
+/// The cost terms (spec §1): tracking the reference (through the displaced contacts' knots
+/// with step adjustment), `ω̇`'s effort, the rates, and after a replan's start the rates that
+/// join the inputs in force before it; the displacements' cost with step adjustment.
+fn cost_terms(
+    plan: &Plan,
+    layout: VariableLayout,
+    reference_at_nodes: &[[f64; 3]],
+    start_at: Start,
+    adjustment: Option<&StepAdjustmentProblem>,
+) -> Vec<Box<dyn CostTerm>> {
+    let w = &plan.weights;
+    let tracking: Box<dyn CostTerm> = match adjustment {
+        None => Box::new(costs::dcm_tracking(
+            layout,
+            reference_at_nodes,
+            w.dcm_tracking,
+            w.dcm_terminal,
+        )),
+        Some(a) => Box::new(costs::displaced_dcm_tracking(
+            layout,
+            reference_at_nodes,
+            &a.sensitivity_variables(),
+            &a.sensitivity,
+            w.dcm_tracking,
+            w.dcm_terminal,
+        )),
+    };
+    let mut terms: Vec<Box<dyn CostTerm>> = vec![
+        tracking,
+        Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
+        Box::new(costs::dcm_rate_from(
+            layout,
+            w.dcm_rate,
+            match start_at {
+                Start::Measured { dcm_anchor, .. } => dcm_anchor,
+                Start::Initial => None,
+            },
+        )),
+        Box::new(costs::vrp_rate(layout, w.vrp_rate)),
+        Box::new(costs::omega_dot_rate(layout, w.omega_dot_rate)),
+    ];
+    if let Start::Measured {
+        before: Some((vrp_before, omega_dot_before)),
+        ..
+    } = start_at
+    {
+        terms.push(Box::new(costs::input_continuity(
+            layout,
+            vrp_before,
+            omega_dot_before,
+            w.vrp_rate,
+            w.omega_dot_rate,
+        )));
+    }
+    if let Some(a) = adjustment {
+        terms.push(Box::new(costs::step_displacement(&a.variables(), a.weight)));
+    }
+    terms
 }
 
 /// The plan with its contacts where the NLP solution `x` puts them (the plan itself without
