@@ -395,67 +395,8 @@ fn sole(sole_file: SoleFile, field: &str, at: &mut Locations) -> Result<Sole, (S
 }
 
 fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> {
-    let default_sole = match raw.foot {
-        Some(f) => {
-            let f = at.take("foot", f);
-            Some(sole(f, "foot", at)?)
-        }
-        None => None,
-    };
-    let mut own_soles: BTreeMap<String, Sole> = BTreeMap::new();
-    if let Some(soles) = raw.soles {
-        for (name, s) in at.take("soles", soles) {
-            let field = format!("soles.{name}");
-            let s = at.take(&field, s);
-            own_soles.insert(name, sole(s, &field, at)?);
-        }
-    }
-    let contacts = at.take("contacts", raw.contacts);
-    for name in own_soles.keys() {
-        if !contacts.contains_key(name) {
-            return Err((
-                format!("soles.{name}"),
-                format!("there is no foot `{name}` in `contacts`"),
-            ));
-        }
-    }
-    let mut feet = Vec::new();
-    for (name, list) in contacts {
-        let mut out = Vec::new();
-        for (i, c) in list.into_iter().enumerate() {
-            let p = format!("contacts.{name}[{i}]");
-            let c = at.take(&p, c);
-            out.push(Contact {
-                position: at.take(&format!("{p}.position"), c.position).0,
-                yaw: c.yaw.map_or(0.0, |y| at.take(&format!("{p}.yaw"), y)),
-                activation: at.take(&format!("{p}.activation"), c.activation),
-                deactivation: at.take(&format!("{p}.deactivation"), c.deactivation),
-                adjust: c.adjust.map(|a| {
-                    let a = at.take(&format!("{p}.adjust"), a);
-                    AdjustmentBox {
-                        x: at.take(&format!("{p}.adjust.x"), a.x),
-                        y: at.take(&format!("{p}.adjust.y"), a.y),
-                    }
-                }),
-            });
-        }
-        if !out.is_empty() {
-            let sole = own_soles.remove(&name);
-            if sole.is_none() && default_sole.is_none() {
-                return Err((
-                    "foot".into(),
-                    format!(
-                        "missing: give `foot` (the sole of every foot), or a sole for every foot in `soles` (`{name}` has none)"
-                    ),
-                ));
-            }
-            feet.push(Foot {
-                name,
-                contacts: out,
-                sole,
-            });
-        }
-    }
+    let (default_sole, own_soles) = soles(raw.foot, raw.soles, at)?;
+    let feet = feet(raw.contacts, own_soles, default_sole.is_some(), at)?;
     // The plan's sole serves the feet without their own; with none, any foot's sole stands
     // in (it is never used).
     let sole = match default_sole {
@@ -494,17 +435,7 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
         };
     }
     if let Some(list) = raw.dcm_reference {
-        let list = at.take("dcm_reference", list);
-        let mut samples = Vec::with_capacity(list.len());
-        for (i, sample) in list.into_iter().enumerate() {
-            let p = format!("dcm_reference[{i}]");
-            let sample = at.take(&p, sample);
-            samples.push(ReferenceSample {
-                t: at.take(&format!("{p}.t"), sample.t),
-                dcm: at.take(&format!("{p}.dcm"), sample.dcm).0,
-            });
-        }
-        plan.dcm_reference = Some(samples);
+        plan.dcm_reference = Some(dcm_reference(list, at));
     }
     if let Some(limits) = raw.limits {
         let limits = at.take("limits", limits);
@@ -523,29 +454,134 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
         });
     }
     if let Some(w) = raw.weights {
-        let w = at.take("weights", w);
-        let d = Weights::default();
-        let mut diag = |name: &str, v: Option<Spanned<WeightValue>>, default: [f64; 3]| {
-            v.map_or(default, |v| {
-                at.take(&format!("weights.{name}"), v).diagonal()
-            })
-        };
-        let dcm_tracking = diag("dcm_tracking", w.dcm_tracking, d.dcm_tracking);
-        let dcm_terminal = diag("dcm_terminal", w.dcm_terminal, d.dcm_terminal);
-        let dcm_rate = diag("dcm_rate", w.dcm_rate, d.dcm_rate);
-        let vrp_rate = diag("vrp_rate", w.vrp_rate, d.vrp_rate);
-        plan.weights = Weights {
-            dcm_tracking,
-            dcm_terminal,
-            omega_dot: w
-                .omega_dot
-                .map_or(d.omega_dot, |v| at.take("weights.omega_dot", v)),
-            dcm_rate,
-            vrp_rate,
-            omega_dot_rate: w
-                .omega_dot_rate
-                .map_or(d.omega_dot_rate, |v| at.take("weights.omega_dot_rate", v)),
-        };
+        plan.weights = weights(w, at);
     }
     Ok(plan)
+}
+
+/// The plan's sole (`foot`), if given, and the feet's own (`soles`), by foot name.
+#[allow(clippy::type_complexity)]
+fn soles(
+    foot: Option<Spanned<SoleFile>>,
+    soles: Option<Spanned<BTreeMap<String, Spanned<SoleFile>>>>,
+    at: &mut Locations,
+) -> Result<(Option<Sole>, BTreeMap<String, Sole>), (String, String)> {
+    let default_sole = match foot {
+        Some(f) => {
+            let f = at.take("foot", f);
+            Some(sole(f, "foot", at)?)
+        }
+        None => None,
+    };
+    let mut own_soles: BTreeMap<String, Sole> = BTreeMap::new();
+    if let Some(given) = soles {
+        for (name, s) in at.take("soles", given) {
+            let field = format!("soles.{name}");
+            let s = at.take(&field, s);
+            own_soles.insert(name, sole(s, &field, at)?);
+        }
+    }
+    Ok((default_sole, own_soles))
+}
+
+/// The feet with contacts, in name order, each with its own sole if it has one; every foot
+/// needs one when the plan gives none, and every own sole a foot.
+fn feet(
+    contacts: Spanned<BTreeMap<String, Vec<Spanned<ContactFile>>>>,
+    mut own_soles: BTreeMap<String, Sole>,
+    has_default_sole: bool,
+    at: &mut Locations,
+) -> Result<Vec<Foot>, (String, String)> {
+    let contacts = at.take("contacts", contacts);
+    for name in own_soles.keys() {
+        if !contacts.contains_key(name) {
+            return Err((
+                format!("soles.{name}"),
+                format!("there is no foot `{name}` in `contacts`"),
+            ));
+        }
+    }
+    let mut feet = Vec::new();
+    for (name, list) in contacts {
+        let mut out = Vec::new();
+        for (i, c) in list.into_iter().enumerate() {
+            let p = format!("contacts.{name}[{i}]");
+            let c = at.take(&p, c);
+            out.push(Contact {
+                position: at.take(&format!("{p}.position"), c.position).0,
+                yaw: c.yaw.map_or(0.0, |y| at.take(&format!("{p}.yaw"), y)),
+                activation: at.take(&format!("{p}.activation"), c.activation),
+                deactivation: at.take(&format!("{p}.deactivation"), c.deactivation),
+                adjust: c.adjust.map(|a| {
+                    let a = at.take(&format!("{p}.adjust"), a);
+                    AdjustmentBox {
+                        x: at.take(&format!("{p}.adjust.x"), a.x),
+                        y: at.take(&format!("{p}.adjust.y"), a.y),
+                    }
+                }),
+            });
+        }
+        if !out.is_empty() {
+            let sole = own_soles.remove(&name);
+            if sole.is_none() && !has_default_sole {
+                return Err((
+                    "foot".into(),
+                    format!(
+                        "missing: give `foot` (the sole of every foot), or a sole for every foot in `soles` (`{name}` has none)"
+                    ),
+                ));
+            }
+            feet.push(Foot {
+                name,
+                contacts: out,
+                sole,
+            });
+        }
+    }
+    Ok(feet)
+}
+
+/// The DCM reference's samples.
+fn dcm_reference(
+    list: Spanned<Vec<Spanned<ReferenceSampleFile>>>,
+    at: &mut Locations,
+) -> Vec<ReferenceSample> {
+    let list = at.take("dcm_reference", list);
+    let mut samples = Vec::with_capacity(list.len());
+    for (i, sample) in list.into_iter().enumerate() {
+        let p = format!("dcm_reference[{i}]");
+        let sample = at.take(&p, sample);
+        samples.push(ReferenceSample {
+            t: at.take(&format!("{p}.t"), sample.t),
+            dcm: at.take(&format!("{p}.dcm"), sample.dcm).0,
+        });
+    }
+    samples
+}
+
+/// The weights, each the default where not given.
+fn weights(w: Spanned<WeightsFile>, at: &mut Locations) -> Weights {
+    let w = at.take("weights", w);
+    let d = Weights::default();
+    let mut diag = |name: &str, v: Option<Spanned<WeightValue>>, default: [f64; 3]| {
+        v.map_or(default, |v| {
+            at.take(&format!("weights.{name}"), v).diagonal()
+        })
+    };
+    let dcm_tracking = diag("dcm_tracking", w.dcm_tracking, d.dcm_tracking);
+    let dcm_terminal = diag("dcm_terminal", w.dcm_terminal, d.dcm_terminal);
+    let dcm_rate = diag("dcm_rate", w.dcm_rate, d.dcm_rate);
+    let vrp_rate = diag("vrp_rate", w.vrp_rate, d.vrp_rate);
+    Weights {
+        dcm_tracking,
+        dcm_terminal,
+        omega_dot: w
+            .omega_dot
+            .map_or(d.omega_dot, |v| at.take("weights.omega_dot", v)),
+        dcm_rate,
+        vrp_rate,
+        omega_dot_rate: w
+            .omega_dot_rate
+            .map_or(d.omega_dot_rate, |v| at.take("weights.omega_dot_rate", v)),
+    }
 }
