@@ -180,6 +180,24 @@ enum IntegratorArg {
     Exact,
 }
 
+impl From<LinearSolverArg> for LinearSolver {
+    fn from(arg: LinearSolverArg) -> Self {
+        match arg {
+            LinearSolverArg::Native => LinearSolver::Native,
+            LinearSolverArg::Mumps => LinearSolver::Mumps,
+        }
+    }
+}
+
+impl From<IntegratorArg> for Integrator {
+    fn from(arg: IntegratorArg) -> Self {
+        match arg {
+            IntegratorArg::Euler => Integrator::Euler,
+            IntegratorArg::Exact => Integrator::Exact,
+        }
+    }
+}
+
 fn parse_rate(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
@@ -242,45 +260,14 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     )?;
     let find = |what: &str| outputs.iter().find(|o| o.what == what);
     let (mut plan, plan_name) = read_plan(&args.plan, args.max_nodes)?;
-    if let (Some(hz), Some(grid)) = (args.rate, plan.grid()) {
-        let rows = (grid.end - grid.start) * hz;
-        if rows > MAX_RATE_ROWS {
-            return Err(usage(format!(
-                "--rate {hz}: the horizon of {} s would give {rows:.0} rows, more than {MAX_RATE_ROWS:.0}",
-                grid.end - grid.start
-            )));
-        }
-    }
+    check_rate(args.rate, &plan)?;
     for warning in plan.plausibility_warnings() {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
     }
     if let Some(i) = args.integrator {
-        plan.integrator = match i {
-            IntegratorArg::Euler => Integrator::Euler,
-            IntegratorArg::Exact => Integrator::Exact,
-        };
+        plan.integrator = i.into();
     }
-
-    let mut settings = PlannerSettings {
-        max_nodes: args.max_nodes,
-        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
-        linear_solver: match args.linear_solver {
-            LinearSolverArg::Native => LinearSolver::Native,
-            LinearSolverArg::Mumps => LinearSolver::Mumps,
-        },
-        ..PlannerSettings::default()
-    };
-    let mut log_staged = None;
-    if let Some(log) = find("Ipopt log") {
-        let level = args.print_level;
-        let (path, staged) = log.staging_path().map_err(usage)?;
-        log_staged = staged;
-        let mut builder = settings.ipopt.to_builder().log_file(path, level);
-        if level >= 5 {
-            builder = builder.print_timing_statistics(true);
-        }
-        settings.ipopt = builder.build().map_err(|e| usage(e.to_string()))?;
-    }
+    let (settings, log_staged) = plan_settings(args, find("Ipopt log"))?;
     let planned = Planner::new(settings).plan(&plan);
     // Ipopt's log is kept whatever the outcome: it is what explains a failure.
     let mut commit = files::Commit::default();
@@ -303,29 +290,15 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             return Err(failure);
         }
     };
-
-    let integrator = match plan.integrator {
-        Integrator::Euler => "euler",
-        Integrator::Exact => "exact",
-    };
-    let csv = match args.rate {
-        None => output::csv(&trajectory),
-        Some(hz) => {
-            let grid = plan.grid().expect("planned");
-            let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
-            let samples: Vec<_> = (0..=rows)
-                .map(|j| {
-                    trajectory.sample(dcm_planner::plan::round_time(grid.start + j as f64 / hz))
-                })
-                .collect();
-            output::csv_rows(&samples)
-        }
-    }
-    .map_err(|e| Failure {
+    let csv = trajectory_csv(&plan, &trajectory, args.rate).map_err(|e| Failure {
         code: 1,
         message: format!("{plan_name}: {e}"),
     })?;
     if let Some(o) = find("summary") {
+        let integrator = match plan.integrator {
+            Integrator::Euler => "euler",
+            Integrator::Exact => "exact",
+        };
         commit
             .stage(o, output::summary(&trajectory, &plan_name, integrator))
             .map_err(usage)?;
@@ -338,11 +311,76 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         commit.stage(o, svg.into_bytes()).map_err(usage)?;
     }
     deliver(commit, find("output"), csv)?;
-    // Implausible figures are named even with -q: the trajectory may not be followable.
+    report_plan(&trajectory, &plan_name, args.quiet);
+    Ok(())
+}
+
+/// `--rate` may not ask for more than [`MAX_RATE_ROWS`] rows.
+fn check_rate(rate: Option<f64>, plan: &dcm_planner::plan::Plan) -> Result<(), Failure> {
+    if let (Some(hz), Some(grid)) = (rate, plan.grid()) {
+        let rows = (grid.end - grid.start) * hz;
+        if rows > MAX_RATE_ROWS {
+            return Err(usage(format!(
+                "--rate {hz}: the horizon of {} s would give {rows:.0} rows, more than {MAX_RATE_ROWS:.0}",
+                grid.end - grid.start
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The planner's settings from the flags, with Ipopt's log staged where it is asked for.
+fn plan_settings(
+    args: &PlanArgs,
+    log: Option<&files::Output>,
+) -> Result<(PlannerSettings, Option<tempfile::TempPath>), Failure> {
+    let mut settings = PlannerSettings {
+        max_nodes: args.max_nodes,
+        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
+        linear_solver: args.linear_solver.into(),
+        ..PlannerSettings::default()
+    };
+    let Some(log) = log else {
+        return Ok((settings, None));
+    };
+    let level = args.print_level;
+    let (path, staged) = log.staging_path().map_err(usage)?;
+    let mut builder = settings.ipopt.to_builder().log_file(path, level);
+    if level >= 5 {
+        builder = builder.print_timing_statistics(true);
+    }
+    settings.ipopt = builder.build().map_err(|e| usage(e.to_string()))?;
+    Ok((settings, staged))
+}
+
+/// The trajectory's CSV: its nodes, or dense output at `rate` Hz.
+fn trajectory_csv(
+    plan: &dcm_planner::plan::Plan,
+    trajectory: &dcm_planner::Trajectory,
+    rate: Option<f64>,
+) -> Result<Vec<u8>, output::CsvError> {
+    match rate {
+        None => output::csv(trajectory),
+        Some(hz) => {
+            let grid = plan.grid().expect("planned");
+            let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
+            let samples: Vec<_> = (0..=rows)
+                .map(|j| {
+                    trajectory.sample(dcm_planner::plan::round_time(grid.start + j as f64 / hz))
+                })
+                .collect();
+            output::csv_rows(&samples)
+        }
+    }
+}
+
+/// The trajectory's plausibility warnings (even with `-q`: the trajectory may not be
+/// followable) and, unless quiet, the one-line outcome on standard error.
+fn report_plan(trajectory: &dcm_planner::Trajectory, plan_name: &str, quiet: bool) {
     for warning in trajectory.plausibility().warnings() {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
     }
-    if !args.quiet {
+    if !quiet {
         let r = &trajectory.report;
         eprintln!(
             "dcm-plan: {plan_name}: {}, {} iterations, objective {:.9}, {} nodes, solve {:.1} ms, max violation {:.1e}, {} linear solver{}",
@@ -358,7 +396,6 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
                 .unwrap_or_default()
         );
     }
-    Ok(())
 }
 
 /// Checks every output before the plan is even read (spec §6): folders exist, no two outputs
@@ -442,16 +479,10 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     )?;
     let (mut plan, plan_name) = read_plan(&args.plan, DEFAULT_MAX_NODES)?;
     if let Some(i) = args.integrator {
-        plan.integrator = match i {
-            IntegratorArg::Euler => Integrator::Euler,
-            IntegratorArg::Exact => Integrator::Exact,
-        };
+        plan.integrator = i.into();
     }
     let settings = PlannerSettings {
-        linear_solver: match args.linear_solver {
-            LinearSolverArg::Native => LinearSolver::Native,
-            LinearSolverArg::Mumps => LinearSolver::Mumps,
-        },
+        linear_solver: args.linear_solver.into(),
         ..PlannerSettings::default()
     };
     let sim_settings = simulation_settings(args, &plan)?;
