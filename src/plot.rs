@@ -52,7 +52,73 @@ fn equal_scales(
         (cy - per_px * plot_h / 2.0)..(cy + per_px * plot_h / 2.0),
     )
 }
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+/// What drawing gives: `T`, or plotters' error.
+type Drawn<T> = Result<T, Box<dyn std::error::Error>>;
+type DrawResult = Drawn<()>;
+
+/// A legend entry: its text, colour and mark.
+type LegendEntry = (String, RGBColor, Mark);
+
+/// A top view's chart: x and y in metres at equal scales.
+type TopChart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The top view's chart over the ranges of `xs` and `ys`, with its caption and mesh.
+fn top_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    xs: impl Iterator<Item = f64>,
+    ys: impl Iterator<Item = f64>,
+) -> Drawn<TopChart<'a, 'b>> {
+    let (xr, yr) = equal_scales(xs, ys);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 20))
+        .margin(12)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    Ok(chart)
+}
+
+/// The closed outline of a sole's corners in the top view.
+fn outline(corners: &[[f64; 3]]) -> Vec<(f64, f64)> {
+    let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
+    poly.push(poly[0]);
+    poly
+}
+
+/// A footprint: filled lightly in its foot's colour, outlined in it.
+fn draw_footprint(chart: &mut TopChart, corners: &[[f64; 3]], color: RGBColor) -> DrawResult {
+    let poly = outline(corners);
+    chart.draw_series(std::iter::once(Polygon::new(
+        poly.clone(),
+        color.mix(0.15).filled(),
+    )))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        poly,
+        color.stroke_width(1),
+    )))?;
+    Ok(())
+}
+
+/// One legend entry per foot, in its colour.
+fn feet_entries(plan: &Plan) -> Vec<LegendEntry> {
+    plan.feet
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.name.clone(), FEET[i % FEET.len()], Mark::Patch))
+        .collect()
+}
 
 /// Renders the plot of `trajectory` planned for `plan` as SVG text.
 pub fn svg(plan: &Plan, trajectory: &Trajectory) -> Result<String, String> {
@@ -153,43 +219,16 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
         .iter()
         .flat_map(|(_, _, c)| c.iter().map(|p| p[1]))
         .chain(t.nodes.iter().flat_map(|n| [n.dcm[1], n.ecmp[1]]));
-    let (xr, yr) = equal_scales(xs, ys);
-
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            "Top view: footprints (numbered in order), DCM, VRP and eCMP",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .margin_right(LEGEND_WIDTH)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(xr, yr)?;
-    chart
-        .configure_mesh()
-        .x_desc("x [m]")
-        .y_desc("y [m]")
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
-
-    let mut entries: Vec<(String, RGBColor, Mark)> = plan
-        .feet
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.name.clone(), FEET[i % FEET.len()], Mark::Patch))
-        .collect();
+    let mut chart = top_chart(
+        area,
+        "Top view: footprints (numbered in order), DCM, VRP and eCMP",
+        xs,
+        ys,
+    )?;
+    let mut entries = feet_entries(plan);
     for (number, (foot, _, corners)) in prints.iter().enumerate() {
         let color = FEET[foot % FEET.len()];
-        let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
-        poly.push(poly[0]);
-        chart.draw_series(std::iter::once(Polygon::new(
-            poly.clone(),
-            color.mix(0.15).filled(),
-        )))?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            poly,
-            color.stroke_width(1),
-        )))?;
+        draw_footprint(&mut chart, corners, color)?;
         let n = corners.len() as f64;
         let centre = (
             corners.iter().map(|p| p[0]).sum::<f64>() / n,
@@ -244,7 +283,7 @@ enum Mark {
 
 /// The legend, drawn in the margin right of the chart (plotters' own legend stays inside
 /// the plotting area, over the data).
-fn legend(area: &Area, entries: &[(String, RGBColor, Mark)]) -> DrawResult {
+fn legend(area: &Area, entries: &[LegendEntry]) -> DrawResult {
     let (w, _) = area.dim_in_pixel();
     let x = w as i32 - LEGEND_WIDTH as i32 + 16;
     for (i, (name, color, mark)) in entries.iter().enumerate() {
@@ -398,9 +437,51 @@ fn simulation_top(
             f.contacts.iter().map(move |c| (i, c.sole_corners(sole)))
         })
         .collect();
-    // Where step adjustment moved a contact (spec §12): its landed footprint as well.
-    let landed: Vec<(usize, Vec<[f64; 3]>)> = plan
-        .contact_ids()
+    let landed = landed_footprints(plan, sim);
+    let xs = prints
+        .iter()
+        .chain(&landed)
+        .flat_map(|(_, c)| c.iter().map(|p| p[0]))
+        .chain(sim.rows.iter().map(|r| r.com.x));
+    let ys = prints
+        .iter()
+        .chain(&landed)
+        .flat_map(|(_, c)| c.iter().map(|p| p[1]))
+        .chain(sim.rows.iter().map(|r| r.com.y));
+    let mut chart = top_chart(
+        area,
+        "Simulation, top view: CoM, measured DCM, applied and commanded eCMP",
+        xs,
+        ys,
+    )?;
+    let mut entries = feet_entries(plan);
+    for (foot, corners) in &prints {
+        draw_footprint(&mut chart, corners, FEET[foot % FEET.len()])?;
+    }
+    for (foot, corners) in &landed {
+        chart.draw_series(std::iter::once(PathElement::new(
+            outline(corners),
+            FEET[foot % FEET.len()].stroke_width(3),
+        )))?;
+    }
+    if !landed.is_empty() {
+        entries.push((
+            "landed (stepped)".to_string(),
+            RGBColor(80, 80, 80),
+            Mark::Line(3),
+        ));
+    }
+    entries.extend(draw_simulated_motion(&mut chart, sim)?);
+    entries.extend(draw_pushes(&mut chart, sim, pushes)?);
+    legend(area, &entries)
+}
+
+/// Where step adjustment moved a contact (spec §12): its landed footprint, with its foot.
+fn landed_footprints(
+    plan: &Plan,
+    sim: &dcm_planner::simulation::Simulation,
+) -> Vec<(usize, Vec<[f64; 3]>)> {
+    plan.contact_ids()
         .into_iter()
         .zip(&sim.footholds)
         .filter(|(id, f)| f.position != plan.contact(*id).position)
@@ -415,68 +496,15 @@ fn simulation_top(
                 moved.sole_corners(foot.sole.as_ref().unwrap_or(&plan.sole)),
             )
         })
-        .collect();
-    let xs = prints
-        .iter()
-        .chain(&landed)
-        .flat_map(|(_, c)| c.iter().map(|p| p[0]))
-        .chain(sim.rows.iter().map(|r| r.com.x));
-    let ys = prints
-        .iter()
-        .chain(&landed)
-        .flat_map(|(_, c)| c.iter().map(|p| p[1]))
-        .chain(sim.rows.iter().map(|r| r.com.y));
-    let (xr, yr) = equal_scales(xs, ys);
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            "Simulation, top view: CoM, measured DCM, applied and commanded eCMP",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .margin_right(LEGEND_WIDTH)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(xr, yr)?;
-    chart
-        .configure_mesh()
-        .x_desc("x [m]")
-        .y_desc("y [m]")
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
-    let mut entries: Vec<(String, RGBColor, Mark)> = plan
-        .feet
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.name.clone(), FEET[i % FEET.len()], Mark::Patch))
-        .collect();
-    for (foot, corners) in &prints {
-        let color = FEET[foot % FEET.len()];
-        let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
-        poly.push(poly[0]);
-        chart.draw_series(std::iter::once(Polygon::new(
-            poly.clone(),
-            color.mix(0.15).filled(),
-        )))?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            poly,
-            color.stroke_width(1),
-        )))?;
-    }
-    for (foot, corners) in &landed {
-        let mut poly: Vec<(f64, f64)> = corners.iter().map(|p| (p[0], p[1])).collect();
-        poly.push(poly[0]);
-        chart.draw_series(std::iter::once(PathElement::new(
-            poly,
-            FEET[foot % FEET.len()].stroke_width(3),
-        )))?;
-    }
-    if !landed.is_empty() {
-        entries.push((
-            "landed (stepped)".to_string(),
-            RGBColor(80, 80, 80),
-            Mark::Line(3),
-        ));
-    }
+        .collect()
+}
+
+/// The CoM and measured DCM as lines, the applied eCMP as dots and, where it differs, the
+/// commanded one as crosses; their legend entries.
+fn draw_simulated_motion(
+    chart: &mut TopChart,
+    sim: &dcm_planner::simulation::Simulation,
+) -> Drawn<Vec<LegendEntry>> {
     let (orange, blue, magenta, red) = (
         RGBColor(230, 140, 0),
         RGBColor(0, 0, 255),
@@ -510,7 +538,21 @@ fn simulation_top(
                 )
             }),
     )?;
-    // Each push as an arrow from the CoM where it struck, 0.2 s of its velocity long.
+    Ok(vec![
+        ("CoM".to_string(), orange, Mark::Line(2)),
+        ("DCM (measured)".to_string(), blue, Mark::Line(1)),
+        ("eCMP applied".to_string(), magenta, Mark::Dot),
+        ("eCMP commanded".to_string(), red, Mark::Line(1)),
+    ])
+}
+
+/// Each push as an arrow from the CoM where it struck, 0.2 s of its velocity long; its
+/// legend entry.
+fn draw_pushes(
+    chart: &mut TopChart,
+    sim: &dcm_planner::simulation::Simulation,
+    pushes: &[dcm_planner::simulation::Push],
+) -> Drawn<Vec<LegendEntry>> {
     let black = RGBColor(0, 0, 0);
     for p in pushes {
         if let Some(r) = sim.rows.iter().find(|r| r.t >= p.t - 1e-9) {
@@ -525,14 +567,7 @@ fn simulation_top(
             chart.draw_series(std::iter::once(Circle::new(b, 4, black.filled())))?;
         }
     }
-    entries.extend([
-        ("CoM".to_string(), orange, Mark::Line(2)),
-        ("DCM (measured)".to_string(), blue, Mark::Line(1)),
-        ("eCMP applied".to_string(), magenta, Mark::Dot),
-        ("eCMP commanded".to_string(), red, Mark::Line(1)),
-        ("push (0.2 s)".to_string(), black, Mark::Line(3)),
-    ]);
-    legend(area, &entries)
+    Ok(vec![("push (0.2 s)".to_string(), black, Mark::Line(3))])
 }
 
 fn simulation_chart(
