@@ -200,6 +200,16 @@ pub(crate) enum Start {
     },
 }
 
+impl Start {
+    /// How far into its interval the first node lies (0 at a node).
+    fn first_offset(&self) -> f64 {
+        match *self {
+            Start::Initial => 0.0,
+            Start::Measured { first_offset, .. } => first_offset,
+        }
+    }
+}
+
 /// The NLP of a plan with what it was built from.
 pub struct Transcription {
     /// The NLP.
@@ -293,15 +303,12 @@ impl Planner {
         reference: DcmReference,
         start_at: Start,
         end_at_rest: bool,
-        adjustment: Option<StepAdjustmentProblem>,
+        mut adjustment: Option<StepAdjustmentProblem>,
     ) -> Transcription {
         let layout = VariableLayout {
             intervals: grid.intervals,
         };
-        let first_offset = match start_at {
-            Start::Initial => 0.0,
-            Start::Measured { first_offset, .. } => first_offset,
-        };
+        let first_offset = start_at.first_offset();
         let reference_at_nodes: Vec<[f64; 3]> = (0..=grid.intervals)
             .map(|k| reference.position(node_time(&grid, first_offset, k)))
             .collect();
@@ -317,13 +324,11 @@ impl Planner {
         let n = displaced
             .as_ref()
             .map_or(layout.len(), |s| s.variables_end());
-        let guess = self.variables(plan, layout, n, &regions, &reference_at_nodes, start_at);
         let Variables {
             mut lower,
             mut upper,
             mut start,
-        } = guess;
-        let mut adjustment = adjustment;
+        } = self.variables(plan, layout, n, &regions, &reference_at_nodes, start_at);
         if let (Some(a), Some(set)) = (&mut adjustment, &displaced) {
             a.initial_guess(set, &mut lower, &mut upper, &mut start);
             a.mixing = set.mixing().to_vec();
@@ -575,10 +580,7 @@ fn constraint_sets(
     start_at: Start,
     adjustment: Option<&StepAdjustmentProblem>,
 ) -> Vec<Box<dyn ConstraintSet>> {
-    let first_offset = match start_at {
-        Start::Initial => 0.0,
-        Start::Measured { first_offset, .. } => first_offset,
-    };
+    let first_offset = start_at.first_offset();
     let first: Box<dyn ConstraintSet> = match start_at {
         Start::Initial => Box::new(InitialConditions::new(
             layout,
