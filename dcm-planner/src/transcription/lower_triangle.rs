@@ -47,8 +47,8 @@ pub(crate) struct ConstantHessian {
 }
 
 impl ConstantHessian {
-    /// An empty matrix with room for `entries` entries (growing the index as terms arrive
-    /// rehashed it a dozen times per term of a 2 s window, every replan).
+    /// An empty matrix with room for `entries` entries (grown entry by entry, its index was
+    /// rehashed several times per cost term, for every NLP a replan builds).
     pub fn with_capacity(entries: usize) -> Self {
         Self {
             pattern: LowerTriangle::with_capacity(entries),
