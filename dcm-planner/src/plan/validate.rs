@@ -160,8 +160,8 @@ impl Plan {
         self.check_initial_ecmp(grid.start)
     }
 
-    /// Heights, times, gravity and the support margin: positive where they must be, finite
-    /// and within range.
+    /// The CoM height, the sampling time and gravity (positive, within range) and the
+    /// support margin (0 to 1 m).
     fn check_scalars(&self) -> Result<(), ValidationError> {
         positive("com_height", self.com_height)?;
         positive("sampling_time", self.sampling_time)?;
