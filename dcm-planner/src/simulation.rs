@@ -371,18 +371,30 @@ fn step(
     (y + e, vy)
 }
 
-/// The contacts on the ground at `t` (spec §8), or those of the last interval after `T`.
+/// The contacts active at `t`, in the plan's order; `None` from the plan's end `T` on, where
+/// the last interval's contacts stand whatever the time (spec §8). The one rule of which
+/// contacts stand, for [`contacts_at`] and the [`GroundCache`]'s key alike.
+fn standing_at<'p>(
+    plan: &'p Plan,
+    grid: &TimeGrid,
+    t: f64,
+) -> Option<impl Iterator<Item = (&'p crate::plan::Foot, &'p crate::plan::Contact)>> {
+    (t < grid.end - TIME_EPSILON).then(|| {
+        plan.feet
+            .iter()
+            .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+            .filter(move |(_, c)| c.is_active_at(t))
+    })
+}
+
+/// The contacts on the ground at `t` (spec §8), by foot name, or those of the last interval
+/// after `T`.
 fn contacts_at(plan: &Plan, t: f64) -> Vec<(&crate::plan::Foot, &crate::plan::Contact)> {
     let grid = plan.grid().expect("validated");
-    if t >= grid.end - TIME_EPSILON {
+    let Some(standing) = standing_at(plan, &grid, t) else {
         return plan.interval_contacts(&grid, grid.intervals - 1);
-    }
-    let mut on: Vec<_> = plan
-        .feet
-        .iter()
-        .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
-        .filter(|(_, c)| c.is_active_at(t))
-        .collect();
+    };
+    let mut on: Vec<_> = standing.collect();
     on.sort_by(|a, b| a.0.name.cmp(&b.0.name));
     on
 }
@@ -457,14 +469,13 @@ impl GroundCache {
         let grid = *self
             .grid
             .get_or_insert_with(|| plan.grid().expect("validated"));
-        // As `contacts_at` tells them apart, but unsorted: the same set in the same order
-        // gives the same sorted contacts.
-        let past_end = t >= grid.end - TIME_EPSILON;
+        // The standing contacts unsorted: the same set in the same order gives the same
+        // sorted contacts.
+        let standing = standing_at(plan, &grid, t);
+        let past_end = standing.is_none();
         self.scratch.clear();
-        if !past_end {
-            let on = plan.feet.iter().flat_map(|f| f.contacts.iter());
-            self.scratch
-                .extend(on.filter(|c| c.is_active_at(t)).map(|c| c as *const _));
+        if let Some(on) = standing {
+            self.scratch.extend(on.map(|(_, c)| c as *const _));
         }
         if self.ground.is_none() || past_end != self.past_end || self.scratch != self.key {
             self.ground = Some(Ground::of(plan, &contacts_at(plan, t)));
