@@ -47,6 +47,18 @@ fn write_record<W: std::io::Write, S: AsRef<[u8]>>(
     w.write_record(None::<&[u8]>)
 }
 
+/// The `contacts` cell of a row: the names joined by `+`, written into `cell` (cleared
+/// first, so a writer can reuse one buffer for every row).
+fn contacts_cell(names: &[String], cell: &mut String) {
+    cell.clear();
+    for (i, name) in names.iter().enumerate() {
+        if i > 0 {
+            cell.push('+');
+        }
+        cell.push_str(name);
+    }
+}
+
 /// Why the CSV was not made.
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
@@ -87,7 +99,9 @@ pub fn csv_rows(states: &[TrajectoryNode]) -> Result<Vec<u8>, CsvError> {
                 .chain(n.com)
                 .chain(n.com_velocity)
                 .collect();
-            (numbers, [n.contacts.join("+")])
+            let mut cell = String::new();
+            contacts_cell(&n.contacts, &mut cell);
+            (numbers, [cell])
         }),
     )
 }
@@ -245,13 +259,7 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
         let numbers = simulation_numbers(r);
         check_finite(&SIMULATION_COLUMNS, &numbers)?;
         self.header()?;
-        self.contacts.clear();
-        for (i, name) in r.contacts.iter().enumerate() {
-            if i > 0 {
-                self.contacts.push('+');
-            }
-            self.contacts.push_str(name);
-        }
+        contacts_cell(&r.contacts, &mut self.contacts);
         let replan = if r.replan { "1" } else { "0" };
         write_record(&mut self.w, &numbers, &[self.contacts.as_str(), replan])?;
         self.rows += 1;
