@@ -258,7 +258,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             (&args.ipopt_log, "Ipopt log"),
         ],
     )?;
-    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+    let find = |what: &str| output_named(&outputs, what);
     let (mut plan, plan_name) = read_plan(&args.plan, args.max_nodes)?;
     check_rate(args.rate, &plan)?;
     for warning in plan.plausibility_warnings() {
@@ -398,6 +398,11 @@ fn report_plan(trajectory: &dcm_planner::Trajectory, plan_name: &str, quiet: boo
     }
 }
 
+/// The output `what` (`"output"`, `"summary"`, …) among the checked ones, if it was asked for.
+fn output_named<'a>(outputs: &'a [files::Output], what: &str) -> Option<&'a files::Output> {
+    outputs.iter().find(|o| o.what == what)
+}
+
 /// Checks every output before the plan is even read (spec §6): folders exist, no two outputs
 /// and no output and the plan are one file. `-` or no `output` is standard output.
 fn check_outputs(
@@ -486,7 +491,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         ..PlannerSettings::default()
     };
     let sim_settings = simulation_settings(args, &plan)?;
-    let find = |what: &str| outputs.iter().find(|o| o.what == what);
+    let find = |what: &str| output_named(&outputs, what);
     let mut commit = files::Commit::default();
     let (sink, staged) = simulation_sink(find("output"))?;
     let mut writer = output::SimulationCsvWriter::new(sink);
@@ -516,7 +521,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
         code: messages::exit_code(&e),
         message: messages::simulation_failure(&plan_name, &e),
     })?;
-    finish_simulation_csv(writer, write_error, &find)?;
+    finish_simulation_csv(writer, write_error, &outputs)?;
     if let Some(o) = find("output") {
         commit.adopt(o, staged);
     }
@@ -649,11 +654,12 @@ impl PlottedRows {
 
 /// Flushes the streamed CSV; a write that failed, then or during the run, is exit 1 saying
 /// what was and was not written.
-fn finish_simulation_csv<'a>(
+fn finish_simulation_csv(
     writer: output::SimulationCsvWriter<Box<dyn Write>>,
     write_error: Option<output::CsvError>,
-    find: &dyn Fn(&str) -> Option<&'a files::Output>,
+    outputs: &[files::Output],
 ) -> Result<(), Failure> {
+    let find = |what: &str| output_named(outputs, what);
     let rows = writer.rows;
     let to = find("output").map_or("standard output".to_string(), |o| {
         format!("output {}", o.given.display())
