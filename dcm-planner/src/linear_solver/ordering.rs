@@ -127,12 +127,12 @@ pub fn match_pairs(
     let mut partner: Vec<Option<usize>> = vec![None; n];
     let mut rows: Vec<usize> = (0..n).filter(|&i| need[i]).collect();
     rows.sort_by_key(|&i| (ptr[i + 1] - ptr[i], i));
+    let diagonal = matrix.diagonal();
+    let score = |&(j, v): &(usize, f64)| v * v / v.max(diagonal[j].abs());
     for i in rows {
         if partner[i].is_some() {
             continue;
         }
-        let diagonal = matrix.diagonal();
-        let score = |&(j, v): &(usize, f64)| v * v / v.max(diagonal[j].abs());
         let best = adj[ptr[i]..ptr[i + 1]]
             .iter()
             .filter(|(j, v)| *j != i && partner[*j].is_none() && *v > 0.0)

@@ -649,6 +649,16 @@ fn a_memory_hands_a_pattern_met_before_its_last_ordering_and_any_hint_still_solv
     }
 }
 
+/// [`ma27_run`] (Ipopt's default room) on a thread of its own, where nothing is kept from an
+/// earlier call.
+fn ma27_run_alone(n: i32, irn: &[i32], icn: &[i32], values: &[f64], rhs: &[f64]) -> Ma27Run {
+    std::thread::scope(|s| {
+        s.spawn(|| ma27_run(n, irn, icn, values, rhs, 5.0, 5.0))
+            .join()
+            .expect("no panic")
+    })
+}
+
 /// Analyses made afresh by `run` on this thread.
 fn analyses_made<R>(run: impl FnOnce() -> R) -> (R, usize) {
     counted(&linear_solver::ANALYSES_MADE, run)
@@ -668,13 +678,6 @@ fn the_kept_assembly_and_analysis_of_a_pattern_change_no_bit_and_serve_only_that
     let run = |irn: &[i32], icn: &[i32], values: &[f64]| {
         ma27_run(n as i32, irn, icn, values, &b, 5.0, 5.0)
     };
-    // On a thread of its own, nothing is kept from an earlier call.
-    let fresh = |irn: Vec<i32>, icn: Vec<i32>, values: Vec<f64>| {
-        let b = b.clone();
-        std::thread::spawn(move || ma27_run(n as i32, &irn, &icn, &values, &b, 5.0, 5.0))
-            .join()
-            .expect("no panic")
-    };
 
     let _ = run(&irn, &icn, &first);
     // The same pattern again, other values: the assembly and the analysis are reused, and
@@ -684,7 +687,7 @@ fn the_kept_assembly_and_analysis_of_a_pattern_change_no_bit_and_serve_only_that
         made, 0,
         "the kept analysis serves the same pattern and ordering"
     );
-    let alone = fresh(irn.clone(), icn.clone(), second.clone());
+    let alone = ma27_run_alone(n as i32, &irn, &icn, &second, &b);
     assert_eq!(again.info_bd, alone.info_bd);
     assert_eq!(again.solution, alone.solution, "bit for bit");
 
@@ -695,7 +698,7 @@ fn the_kept_assembly_and_analysis_of_a_pattern_change_no_bit_and_serve_only_that
     (irn2[last], icn2[last]) = (1, n as i32);
     let (moved, made) = analyses_made(|| run(&irn2, &icn2, &second));
     assert!(made >= 1, "a changed pattern is analysed afresh");
-    let alone = fresh(irn2, icn2, second.clone());
+    let alone = ma27_run_alone(n as i32, &irn2, &icn2, &second, &b);
     assert_eq!(moved.solution, alone.solution, "bit for bit");
     // The same triplets in another order are another pattern too (the values come by
     // position).
@@ -778,12 +781,7 @@ fn a_memory_keeps_each_patterns_assembly_and_analysis_within_its_budget() {
     let run = |irn: &[i32], icn: &[i32], values: &[f64]| {
         ma27_run(n as i32, irn, icn, values, &b, 5.0, 5.0)
     };
-    let alone = {
-        let (irn, icn, values, b) = (irn.clone(), icn.clone(), second.clone(), b.clone());
-        std::thread::spawn(move || ma27_run(n as i32, &irn, &icn, &values, &b, 5.0, 5.0))
-            .join()
-            .expect("no panic")
-    };
+    let alone = ma27_run_alone(n as i32, &irn, &icn, &second, &b);
     // Pattern 1, pattern 2, then pattern 1 again: with a memory, the first pattern's
     // assembly and analysis wait in it while the second is solved (a thread keeps only its
     // last pattern), and its next factorization needs no new analysis, bit for bit the fresh
