@@ -21,8 +21,12 @@ target="${CARGO_TARGET_DIR:-$root/target}/release"
 
 install -d "$prefix/include" "$prefix/lib/pkgconfig" "$prefix/lib/cmake/dcm_planner"
 install -m 644 "$here/include/dcm_planner.h" "$prefix/include/"
+# Installed stripped of debug information (release builds carry it for profiling: 86 MB of
+# archive and 29 MB of shared library otherwise); `strip -g` keeps every symbol a link needs.
 install -m 755 "$target/libdcm_planner.so" "$prefix/lib/"
 install -m 644 "$target/libdcm_planner.a" "$prefix/lib/"
+strip --strip-unneeded "$prefix/lib/libdcm_planner.so"
+strip -g "$prefix/lib/libdcm_planner.a"
 
 # What a static link needs besides the archive: Ipopt (libipopt itself, which carries its own
 # MUMPS, LAPACK and BLAS) and the C++ and system libraries.

@@ -41,6 +41,10 @@ build_pkg_config() { # PREFIX OUTPUT [--static]
 }
 check "install" bash "$root/capi/install.sh" "$work/prefix"
 check "CMake build" build_cmake "$work/prefix" "$work/build"
+# The installed libraries carry no debug information (a release build's would be ~100 MB).
+stripped() { ! readelf -S "$work/prefix/lib/libdcm_planner.so" | grep -q '\.debug_' &&
+  ! readelf -S "$work/prefix/lib/libdcm_planner.a" 2>/dev/null | grep -q '\.debug_'; }
+check "installed libraries stripped" stripped
 check "CMake example runs" "$work/build/replan_loop" "$plan" "$work/c.csv"
 same_as_the_command() {
   cargo build --release --locked -q -p dcm-plan --manifest-path "$root/Cargo.toml" &&

@@ -483,12 +483,23 @@ fn messages_speak_of_the_plan_not_of_the_parser() {
 }
 
 #[test]
-fn every_yaml_block_of_the_readme_plans() {
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+fn every_yaml_block_of_the_readme_and_the_docs_plans() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages = vec![root.join("README.md")];
+    for entry in std::fs::read_dir(root.join("docs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            pages.push(path);
+        }
+    }
+    let text: String = pages
+        .iter()
+        .map(|page| std::fs::read_to_string(page).unwrap())
+        .collect::<Vec<_>>()
+        .join("\n");
     let mut blocks = Vec::new();
     let mut current: Option<String> = None;
-    for line in readme.lines() {
+    for line in text.lines() {
         match (&mut current, line.trim_start()) {
             (None, l) if l.starts_with("```yaml") => current = Some(String::new()),
             (Some(_), l) if l.starts_with("```") => blocks.push(current.take().unwrap()),
