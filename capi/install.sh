@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the C ABI (release) and installs it under PREFIX:
-#   PREFIX/include/dcm_planner.h
+#   PREFIX/include/dcm_planner.h, dcm_planner.hpp (C++17, header-only)
 #   PREFIX/lib/libdcm_planner.so, libdcm_planner.a
 #   PREFIX/lib/pkgconfig/dcm-planner.pc
 #   PREFIX/lib/cmake/dcm_planner/dcm_plannerConfig.cmake (+ ConfigVersion)
@@ -20,7 +20,7 @@ cargo build --release --locked -p dcm-planner-c --manifest-path "$root/Cargo.tom
 target="${CARGO_TARGET_DIR:-$root/target}/release"
 
 install -d "$prefix/include" "$prefix/lib/pkgconfig" "$prefix/lib/cmake/dcm_planner"
-install -m 644 "$here/include/dcm_planner.h" "$prefix/include/"
+install -m 644 "$here/include/dcm_planner.h" "$here/include/dcm_planner.hpp" "$prefix/include/"
 # Installed stripped of debug information (release builds carry it for profiling: 86 MB of
 # archive and 29 MB of shared library otherwise); `strip -g` keeps every symbol a link needs.
 install -m 755 "$target/libdcm_planner.so" "$prefix/lib/"

@@ -56,6 +56,25 @@ check "pkg-config build" build_pkg_config "$work/prefix" "$work/shared"
 check "pkg-config example runs" "$work/shared" "$plan"
 check "static build" build_pkg_config "$work/prefix" "$work/static" --static
 check "static example runs" "$work/static" "$plan"
+build_hpp_test() { # PREFIX OUTPUT
+  local pc="$1/lib/pkgconfig"
+  g++ -std=c++17 -Wall -Wextra -Werror "$root/capi/tests/hpp_errors.cpp" -o "$2" \
+    $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs dcm-planner)
+}
+# The README's C++ example, as printed there, builds and runs from the repository's root.
+build_readme_example() { # PREFIX OUTPUT
+  local pc="$1/lib/pkgconfig"
+  sed -n '/^```cpp$/,/^```$/p' "$root/README.md" | sed '1d;$d' >"$work/readme_example.cpp" &&
+    [ -s "$work/readme_example.cpp" ] &&
+    g++ -std=c++17 -Wall -Wextra -Werror "$work/readme_example.cpp" -o "$2" \
+      $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs dcm-planner)
+}
+check "README's C++ example builds" build_readme_example "$work/prefix" "$work/readme_example"
+check "README's C++ example runs" bash -c "cd '$root' && '$work/readme_example' | grep -q '^DCM '"
+check "C++ header builds" build_hpp_test "$work/prefix" "$work/hpp_errors"
+check "C++ header: errors carry their code and message" "$work/hpp_errors" "$plan"
+check "C++ header: valgrind memcheck" valgrind --error-exitcode=9 --leak-check=full \
+  --errors-for-leak-kinds=definite,indirect "$work/hpp_errors" "$plan"
 mv "$work/prefix" "$work/moved"
 check "relocated CMake build" build_cmake "$work/moved" "$work/build2"
 check "relocated example runs" "$work/build2/replan_loop" "$plan"

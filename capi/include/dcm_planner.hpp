@@ -1,0 +1,194 @@
+// dcm_planner.hpp — the DCM planner for C++17: owning, move-only types over the C ABI in
+// dcm_planner.h, and errors as exceptions carrying the C code and message. Header-only; link
+// the same library as C callers do (pkg-config dcm-planner, or CMake's dcm_planner::dcm_planner).
+//
+//   dcm::Plan plan = dcm::Plan::load("examples/plans/paper_stairs.yaml");
+//   dcm::Trajectory trajectory = plan.solve();
+//   DcmState s = trajectory.sample(1.0);
+//
+// Every call that can fail throws dcm::Error; nothing here fails silently. A Replanner's
+// trajectory() is a view that stays valid until the replanner's next replan.
+#ifndef DCM_PLANNER_HPP
+#define DCM_PLANNER_HPP
+
+#include <dcm_planner.h>
+
+#include <array>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace dcm {
+
+// A failed call: `code()` is the C ABI's (DCM_INVALID, DCM_NO_SOLUTION, ...), `what()` its
+// message from dcm_last_error().
+class Error : public std::runtime_error {
+ public:
+  Error(int code, const std::string &message) : std::runtime_error(message), code_(code) {}
+  int code() const noexcept { return code_; }
+
+ private:
+  int code_;
+};
+
+namespace detail {
+
+inline void check(int code) {
+  if (code != DCM_OK) {
+    const char *message = dcm_last_error();
+    throw Error(code, message != nullptr ? message : "dcm_planner: unknown error");
+  }
+}
+
+struct PlanFree {
+  void operator()(DcmPlan *p) const noexcept { dcm_plan_free(p); }
+};
+struct TrajectoryFree {
+  void operator()(DcmTrajectory *t) const noexcept { dcm_trajectory_free(t); }
+};
+struct ReplannerFree {
+  void operator()(DcmReplanner *r) const noexcept { dcm_replanner_free(r); }
+};
+
+}  // namespace detail
+
+using Vec3 = std::array<double, 3>;
+
+// A trajectory's read side, shared by an owned Trajectory and a Replanner's plan in force.
+class TrajectoryView {
+ public:
+  explicit TrajectoryView(const DcmTrajectory *raw) : raw_(raw) {}
+
+  // The number of nodes.
+  std::size_t size() const { return dcm_trajectory_len(raw_); }
+
+  // The state at node k (0 ≤ k < size()).
+  DcmState node(std::size_t k) const {
+    DcmState s{};
+    detail::check(dcm_trajectory_node(raw_, k, &s));
+    return s;
+  }
+
+  // The dense output at time t (s), within the trajectory's time span.
+  DcmState sample(double t) const {
+    DcmState s{};
+    detail::check(dcm_trajectory_sample(raw_, t, &s));
+    return s;
+  }
+
+  // The first and last nodes' times, s.
+  double start_time() const { return node(0).t; }
+  double end_time() const { return node(size() - 1).t; }
+
+  // Writes the nodes as `dcm-plan plan -o` does (atomically, through devices and links).
+  void write_csv(const std::string &path) const {
+    detail::check(dcm_trajectory_write_csv(raw_, path.c_str()));
+  }
+
+  const DcmTrajectory *raw() const noexcept { return raw_; }
+
+ private:
+  const DcmTrajectory *raw_;
+};
+
+// A planned trajectory, owned.
+class Trajectory : public TrajectoryView {
+ public:
+  explicit Trajectory(DcmTrajectory *raw) : TrajectoryView(raw), owned_(raw) {}
+
+ private:
+  std::unique_ptr<DcmTrajectory, detail::TrajectoryFree> owned_;
+};
+
+// How to solve: the C ABI's options with their defaults.
+struct SolveOptions {
+  double time_limit_s = 0.0;  // wall-time limit of a solve (of each replan), s; 0: none
+  int linear_solver = 0;      // 0: the native solver, 1: MUMPS (its solves take turns)
+
+  DcmSolveOptions to_c() const {
+    DcmSolveOptions o{};
+    o.time_limit_s = time_limit_s;
+    o.linear_solver = linear_solver;
+    return o;
+  }
+};
+
+// A footstep plan, validated.
+class Plan {
+ public:
+  // Loads a plan file (YAML); a bad file throws with its field, line and column.
+  static Plan load(const std::string &path) {
+    DcmPlan *raw = nullptr;
+    detail::check(dcm_plan_load(path.c_str(), &raw));
+    return Plan(raw);
+  }
+
+  // Parses a plan from YAML text.
+  static Plan parse(const std::string &yaml) {
+    DcmPlan *raw = nullptr;
+    detail::check(dcm_plan_parse(yaml.c_str(), &raw));
+    return Plan(raw);
+  }
+
+  // Plans the walk.
+  Trajectory solve(const SolveOptions &options = {}) const {
+    const DcmSolveOptions c = options.to_c();
+    DcmTrajectory *raw = nullptr;
+    detail::check(dcm_solve(raw_.get(), &c, &raw));
+    return Trajectory(raw);
+  }
+
+  const DcmPlan *raw() const noexcept { return raw_.get(); }
+
+ private:
+  explicit Plan(DcmPlan *raw) : raw_(raw) {}
+  std::unique_ptr<DcmPlan, detail::PlanFree> raw_;
+};
+
+// A plan held and replanned from measured states, as a walking controller does.
+class Replanner {
+ public:
+  explicit Replanner(const Plan &plan, const SolveOptions &options = {}) {
+    const DcmSolveOptions c = options.to_c();
+    DcmReplanner *raw = nullptr;
+    detail::check(dcm_replanner_new(plan.raw(), &c, &raw));
+    raw_.reset(raw);
+  }
+
+  // Replans from the CoM position (m) and velocity (m/s) measured at time t (s). On failure
+  // the plan in force stays in force.
+  void replan_at(double t, const Vec3 &com, const Vec3 &com_velocity) {
+    detail::check(dcm_replanner_replan_at(raw_.get(), t, com.data(), com_velocity.data()));
+  }
+
+  // Replans over a receding window of `horizon_s` seconds (0: the whole plan).
+  void set_horizon(double horizon_s) { detail::check(dcm_replanner_set_horizon(raw_.get(), horizon_s)); }
+
+  // Lets replans move the footholds not yet on the ground within the plan's boxes.
+  void set_step_adjustment(bool on) {
+    detail::check(dcm_replanner_set_step_adjustment(raw_.get(), on ? 1 : 0));
+  }
+
+  // Where every contact of the plan in force stands.
+  std::vector<DcmFoothold> footholds() const {
+    std::vector<DcmFoothold> all(dcm_replanner_foothold_count(raw_.get()));
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      detail::check(dcm_replanner_foothold(raw_.get(), i, &all[i]));
+    }
+    return all;
+  }
+
+  // The plan in force; valid until the next replan.
+  TrajectoryView trajectory() const { return TrajectoryView(dcm_replanner_trajectory(raw_.get())); }
+
+  DcmReplanner *raw() noexcept { return raw_.get(); }
+
+ private:
+  std::unique_ptr<DcmReplanner, detail::ReplannerFree> raw_;
+};
+
+}  // namespace dcm
+
+#endif  // DCM_PLANNER_HPP
