@@ -26,6 +26,7 @@ pub mod plan;
 pub mod plan_file;
 mod planner;
 pub mod reference;
+mod replan_info;
 mod replanner;
 pub mod scenarios;
 pub mod simulation;
@@ -37,6 +38,7 @@ pub mod verify;
 pub use planner::{
     FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
 };
+pub use replan_info::{ReplanInfo, ReplanOutcome};
 pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
 pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,

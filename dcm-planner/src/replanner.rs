@@ -13,6 +13,7 @@ use crate::linear_solver::{PatternMemory, with_memory};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
+use crate::replan_info::ReplanInfo;
 use crate::step_adjustment::StepAdjustmentProblem;
 use crate::transcription::DcmNlp;
 use crate::{PlanError, Planner, Trajectory};
@@ -79,6 +80,9 @@ pub struct Replanner {
     /// What the native solver kept of the KKT patterns met so far (orderings, assemblies,
     /// analyses): a window's patterns repeat with the gait.
     patterns: PatternMemory,
+    /// The figures of the latest replan, and whether the one running started warm.
+    last: Option<ReplanInfo>,
+    attempted_warm: bool,
 }
 
 /// What a replan's NLP stands on ([`Replanner::window`]).
@@ -167,6 +171,8 @@ impl Replanner {
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
             adjustment: None,
             patterns: PatternMemory::new(),
+            last: None,
+            attempted_warm: false,
             plan,
         })
     }
@@ -323,6 +329,29 @@ impl Replanner {
         self.replan_with(k, dcm, omega, true)
     }
 
+    /// The figures of the latest replan (`None` before the first): how it ended, Ipopt's
+    /// status and iterations, warm or cold, how long it took. A failed replan leaves the plan
+    /// in force, but not this.
+    pub fn last(&self) -> Option<ReplanInfo> {
+        self.last
+    }
+
+    /// Runs a replan and keeps its figures for [`Replanner::last`].
+    fn recorded(
+        &mut self,
+        replan: impl FnOnce(&mut Self) -> Result<Replan, PlanError>,
+    ) -> Result<Replan, PlanError> {
+        let started = Instant::now();
+        self.attempted_warm = false;
+        let result = replan(self);
+        self.last = Some(ReplanInfo::of(
+            &result,
+            self.attempted_warm,
+            started.elapsed(),
+        ));
+        result
+    }
+
     /// Replans at node `k` from the measured CoM `com` and CoM velocity `com_velocity` and
     /// the current `omega` (spec §8): the measured DCM is `com + com_velocity/omega`, and the
     /// new plan's first node carries `com` and `com_velocity` (its CoM is integrated from
@@ -334,9 +363,11 @@ impl Replanner {
         com_velocity: Vector3<f64>,
         omega: f64,
     ) -> Result<Replan, PlanError> {
-        check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
-        let dcm = com + com_velocity / omega;
-        self.replan_inner(k, 0.0, dcm, omega, true, Some(com.into()))
+        self.recorded(|s| {
+            check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
+            let dcm = com + com_velocity / omega;
+            s.replan_inner(k, 0.0, dcm, omega, true, Some(com.into()))
+        })
     }
 
     /// Replans at any instant `t` in `[t₀, T)` (spec §11) from the measured CoM `com`, CoM
@@ -355,11 +386,13 @@ impl Replanner {
         com_velocity: Vector3<f64>,
         omega: Option<f64>,
     ) -> Result<Replan, PlanError> {
-        let (k, offset) = self.locate(t)?;
-        let omega = omega.unwrap_or_else(|| self.sample(t).omega);
-        check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
-        let dcm = com + com_velocity / omega;
-        self.replan_inner(k, offset, dcm, omega, true, Some(com.into()))
+        self.recorded(|s| {
+            let (k, offset) = s.locate(t)?;
+            let omega = omega.unwrap_or_else(|| s.sample(t).omega);
+            check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
+            let dcm = com + com_velocity / omega;
+            s.replan_inner(k, offset, dcm, omega, true, Some(com.into()))
+        })
     }
 
     /// The grid interval `t` lies in and how far into it (0 within 1e-9 s of a node).
@@ -388,8 +421,10 @@ impl Replanner {
         omega: f64,
         warm: bool,
     ) -> Result<Replan, PlanError> {
-        check_state(&[("dcm", dcm)], omega)?;
-        self.replan_inner(k, 0.0, dcm, omega, warm, None)
+        self.recorded(|s| {
+            check_state(&[("dcm", dcm)], omega)?;
+            s.replan_inner(k, 0.0, dcm, omega, warm, None)
+        })
     }
 
     /// A replan whose node 0 lies `offset` into grid interval `k`.
@@ -488,6 +523,7 @@ impl Replanner {
             check: self.check,
         };
         let warm = guess.is_some();
+        self.attempted_warm = warm;
         let planner = &self.planner;
         let (trajectory, solution) = with_memory(&mut self.patterns, || {
             planner.solve(&solve_plan, &mut t, how)

@@ -12,9 +12,13 @@ humanoid walk from its footsteps (the iCub paper's planner, solved natively with
 See the README's Python section for the whole API.
 """
 
+import os
+from typing import Union
+
 from ._native import (
     Plan,
     Planner,
+    ReplanInfo,
     Replanner,
     Simulation,
     Trajectory,
@@ -24,13 +28,16 @@ from ._native import (
 )
 from .errors import InvalidPlan, InvalidReplan, NoSolution, PlanError, TimeLimitExceeded
 from .plotting import plot
+from .status import Status
 
 __all__ = [
     "Plan",
     "Planner",
     "Trajectory",
     "Replanner",
+    "ReplanInfo",
     "Simulation",
+    "Status",
     "plan",
     "simulate",
     "plot",
@@ -44,7 +51,8 @@ __all__ = [
 ]
 
 
-def plan(plan: Plan, **settings) -> Trajectory:
-    """Plans ``plan`` in one call: ``Planner(**settings).plan(plan)`` (``integrator``,
-    ``linear_solver``, ``time_limit``)."""
+def plan(plan: Union[Plan, str, "os.PathLike[str]", dict], **settings) -> Trajectory:
+    """Plans ``plan`` (a :class:`Plan`, a path to a plan file or a dict of the YAML schema) in
+    one call: ``Planner(**settings).plan(plan)`` (``integrator``, ``linear_solver``,
+    ``time_limit``, ``tolerance``, ``max_iterations``, ``ipopt_log``)."""
     return Planner(**settings).plan(plan)

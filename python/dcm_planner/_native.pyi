@@ -13,6 +13,7 @@ Vector = Union[Sequence[float], npt.ArrayLike]
 Array = npt.NDArray[np.float64]
 Times = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
 Push = Tuple[float, Tuple[float, float, float]]
+PlanLike = Union["Plan", str, os.PathLike[str], Dict[str, Any]]
 
 def ipopt_version() -> str: ...
 
@@ -47,14 +48,24 @@ class Planner:
         integrator: Optional[str] = None,
         linear_solver: str = "native",
         time_limit: Optional[float] = None,
+        *,
+        tolerance: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        ipopt_log: Optional[Union[str, os.PathLike[str]]] = None,
     ) -> None: ...
-    def plan(self, plan: Plan) -> Trajectory: ...
+    def plan(self, plan: PlanLike) -> Trajectory: ...
     @property
     def integrator(self) -> Optional[str]: ...
     @property
     def linear_solver(self) -> str: ...
     @property
     def time_limit(self) -> Optional[float]: ...
+    @property
+    def tolerance(self) -> float: ...
+    @property
+    def max_iterations(self) -> int: ...
+    @property
+    def ipopt_log(self) -> Optional[str]: ...
 
 class Trajectory:
     @property
@@ -91,10 +102,22 @@ class Trajectory:
     def __len__(self) -> int: ...
     def __reduce__(self) -> Tuple[Any, Tuple[bytes]]: ...
 
+class ReplanInfo:
+    @property
+    def outcome(self) -> str: ...
+    @property
+    def status(self) -> Optional[Any]: ...
+    @property
+    def iterations(self) -> Optional[int]: ...
+    @property
+    def warm(self) -> bool: ...
+    @property
+    def seconds(self) -> float: ...
+
 class Replanner:
     def __init__(
         self,
-        plan: Plan,
+        plan: PlanLike,
         planner: Optional[Planner] = None,
         *,
         horizon: Optional[float] = None,
@@ -113,6 +136,8 @@ class Replanner:
     step_adjustment: bool
     @property
     def footholds(self) -> List[Dict[str, Any]]: ...
+    @property
+    def last(self) -> Optional[ReplanInfo]: ...
     def replan_at(
         self, t: float, com: Vector, com_velocity: Vector, omega: Optional[float] = None
     ) -> Trajectory: ...
@@ -164,7 +189,7 @@ class Simulation:
     def __reduce__(self) -> Tuple[Any, Tuple[bytes]]: ...
 
 def simulate(
-    plan: Plan,
+    plan: PlanLike,
     pushes: Optional[Iterable[Push]] = None,
     replan: bool = True,
     control_rate: float = 1000.0,

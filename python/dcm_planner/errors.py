@@ -3,6 +3,8 @@
 
 from typing import Optional
 
+from .status import status_of
+
 __all__ = ["PlanError", "InvalidPlan", "InvalidReplan", "NoSolution", "TimeLimitExceeded"]
 
 
@@ -35,13 +37,13 @@ class InvalidReplan(PlanError, ValueError):
 
 
 class NoSolution(PlanError):
-    """Ipopt found no feasible or optimal trajectory; ``status`` is Ipopt's status name
-    (``"Infeasible_Problem_Detected"``, …) or ``None`` when the solve failed otherwise (the
-    independent check rejected the solution)."""
+    """Ipopt found no feasible or optimal trajectory; ``status`` is Ipopt's status, a
+    :class:`Status` (equal to its name, ``"Infeasible_Problem_Detected"``, …), or ``None``
+    when the solve failed otherwise (the independent check rejected the solution)."""
 
     def __init__(self, message: str, status: Optional[str] = None) -> None:
         super().__init__(message, status)
-        self.status = status
+        self.status = status_of(status)
 
 
 class TimeLimitExceeded(NoSolution):

@@ -24,6 +24,13 @@ pub(crate) fn integrator_name(i: ::planner::plan::Integrator) -> &'static str {
     }
 }
 
+/// Ipopt's status `s` as a `dcm_planner.Status` member (a name it does not know stays a
+/// string).
+pub(crate) fn status(py: Python<'_>, s: ::planner::ipopt::Status) -> PyResult<Py<PyAny>> {
+    let of = py.import("dcm_planner.status")?.getattr("status_of")?;
+    Ok(of.call1((s.ipopt_name(),))?.unbind())
+}
+
 /// The version of Ipopt the package runs on.
 #[pyfunction]
 fn ipopt_version() -> &'static str {
@@ -36,6 +43,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<planner::Planner>()?;
     m.add_class::<trajectory::Trajectory>()?;
     m.add_class::<replanner::Replanner>()?;
+    m.add_class::<replanner::ReplanInfo>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(ipopt_version, m)?)?;

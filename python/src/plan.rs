@@ -26,6 +26,24 @@ impl Plan {
     }
 }
 
+/// A plan where one is expected: a `Plan`, a path to a plan file (`str` or `os.PathLike`),
+/// or a dict of the YAML schema.
+pub(crate) fn any_plan(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Plan> {
+    if let Ok(plan) = obj.cast::<Plan>() {
+        return Ok(plan.get().clone());
+    }
+    if obj.is_instance_of::<PyDict>() {
+        return Plan::from_dict(py, obj);
+    }
+    if let Ok(path) = obj.extract::<PathBuf>() {
+        return Plan::load(py, path);
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "plan: expected a Plan, a path to a plan file or a dict, got {}",
+        obj.get_type().name()?
+    )))
+}
+
 fn loaded(
     py: Python<'_>,
     result: Result<planner::plan::Plan, PlanFileError>,

@@ -7,6 +7,7 @@ use planner::PlannerSettings;
 use planner::ipopt::LinearSolver;
 use planner::plan::Integrator;
 use pyo3::prelude::*;
+use std::path::PathBuf;
 use std::time::Duration;
 
 /// How plans are solved: the integrator (overriding the plan's), the sparse linear solver
@@ -15,7 +16,11 @@ use std::time::Duration;
 pub struct Planner {
     pub(crate) inner: planner::Planner,
     pub(crate) integrator: Option<Integrator>,
+    ipopt_log: Option<PathBuf>,
 }
+
+/// Ipopt's print level in `ipopt_log`: its usual iteration log.
+const IPOPT_LOG_LEVEL: i32 = 5;
 
 pub(crate) fn integrator(name: Option<&str>) -> PyResult<Option<Integrator>> {
     match name {
@@ -70,28 +75,62 @@ impl Planner {
 impl Planner {
     /// `integrator`: `"euler"`, `"exact"` or None (the plan's own); `linear_solver`:
     /// `"native"` (ours, lock-free) or `"mumps"` (its solves take turns); `time_limit`:
-    /// seconds per plan, or None.
+    /// seconds per plan, or None; `tolerance`: Ipopt's convergence tolerance (default
+    /// 1e-8); `max_iterations`: Ipopt's iteration cap (default 100); `ipopt_log`: a file
+    /// to write Ipopt's iteration log to (each solve replaces it), or None.
     #[new]
-    #[pyo3(signature = (integrator=None, linear_solver="native", time_limit=None))]
+    #[pyo3(signature = (integrator=None, linear_solver="native", time_limit=None, *, tolerance=None, max_iterations=None, ipopt_log=None))]
     fn py_new(
         integrator: Option<&str>,
         linear_solver: &str,
         time_limit: Option<f64>,
+        tolerance: Option<f64>,
+        max_iterations: Option<i64>,
+        ipopt_log: Option<PathBuf>,
     ) -> PyResult<Self> {
+        let defaults = PlannerSettings::default();
+        let mut ipopt = defaults.ipopt.to_builder();
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(errors::bad_argument(
+                    "tolerance",
+                    format!("expected a number > 0, got {tol}"),
+                ));
+            }
+            ipopt = ipopt.tol(tol);
+        }
+        if let Some(cap) = max_iterations {
+            let cap = i32::try_from(cap).ok().filter(|c| *c >= 1).ok_or_else(|| {
+                errors::bad_argument(
+                    "max_iterations",
+                    format!("expected a whole number from 1 to {}, got {cap}", i32::MAX),
+                )
+            })?;
+            ipopt = ipopt.max_iter(cap);
+        }
+        if let Some(path) = &ipopt_log {
+            ipopt = ipopt.log_file(path, IPOPT_LOG_LEVEL);
+        }
+        let ipopt = ipopt
+            .build()
+            .map_err(|e| errors::bad_argument("ipopt_log", e))?;
         let settings = PlannerSettings {
+            ipopt,
             linear_solver: self::linear_solver(linear_solver)?,
             time_limit: seconds("time_limit", time_limit)?,
-            ..PlannerSettings::default()
+            ..defaults
         };
         Ok(Self {
             inner: planner::Planner::new(settings),
             integrator: self::integrator(integrator)?,
+            ipopt_log,
         })
     }
 
     /// Plans `plan` (without the GIL); raises `NoSolution` (or `TimeLimitExceeded`) when
     /// Ipopt finds no trajectory.
-    fn plan(&self, py: Python<'_>, plan: &Plan) -> PyResult<Trajectory> {
+    fn plan(&self, py: Python<'_>, plan: &Bound<'_, PyAny>) -> PyResult<Trajectory> {
+        let plan = &crate::plan::any_plan(py, plan)?;
         let p = self.plan_for(plan);
         let solved = py.detach(|| self.inner.plan(&p.inner));
         match solved {
@@ -118,12 +157,32 @@ impl Planner {
         self.inner.settings().time_limit.map(|d| d.as_secs_f64())
     }
 
+    /// Ipopt's convergence tolerance.
+    #[getter]
+    fn tolerance(&self) -> f64 {
+        self.inner.settings().ipopt.tol()
+    }
+
+    /// Ipopt's iteration cap.
+    #[getter]
+    fn max_iterations(&self) -> i32 {
+        self.inner.settings().ipopt.max_iter()
+    }
+
+    /// The file Ipopt's log goes to, or None.
+    #[getter]
+    fn ipopt_log(&self) -> Option<PathBuf> {
+        self.ipopt_log.clone()
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "Planner(integrator={:?}, linear_solver={:?}, time_limit={:?})",
+            "Planner(integrator={:?}, linear_solver={:?}, time_limit={:?}, tolerance={:e}, max_iterations={})",
             self.integrator(),
             self.linear_solver(),
-            self.time_limit()
+            self.time_limit(),
+            self.tolerance(),
+            self.max_iterations()
         )
     }
 }

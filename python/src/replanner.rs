@@ -44,7 +44,7 @@ impl Replanner {
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         py: Python<'_>,
-        plan: &Plan,
+        plan: &Bound<'_, PyAny>,
         planner: Option<&Planner>,
         horizon: Option<f64>,
         time_limit: Option<f64>,
@@ -52,6 +52,7 @@ impl Replanner {
         check: bool,
         step_adjustment: bool,
     ) -> PyResult<Self> {
+        let plan = &crate::plan::any_plan(py, plan)?;
         let (solver, p) = match planner {
             Some(pl) => (pl.inner.clone(), pl.plan_for(plan)),
             None => (planner::Planner::default(), plan.clone()),
@@ -184,6 +185,19 @@ impl Replanner {
             .collect()
     }
 
+    /// The figures of the latest replan, or None before the first: a `ReplanInfo` with
+    /// `outcome` (`"took_over"`, `"not_solved"`, `"time_limit"`, `"verification"`,
+    /// `"refused"`, `"internal"`), `status` (a `Status`, or None when Ipopt did not report
+    /// one), `iterations` (or None when unknown), `warm` and `seconds`. A failed replan
+    /// leaves the plan in force, and says here how it failed.
+    #[getter]
+    fn last(&self, py: Python<'_>) -> PyResult<Option<ReplanInfo>> {
+        self.inner
+            .last()
+            .map(|info| ReplanInfo::new(py, info))
+            .transpose()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Replanner({:?}, horizon={:?}, in force: {})",
@@ -191,5 +205,54 @@ impl Replanner {
             self.inner.horizon(),
             self.current.get().__repr__()
         )
+    }
+}
+
+/// What the latest replan did (`Replanner.last`).
+#[pyclass(module = "dcm_planner", name = "ReplanInfo", frozen, get_all)]
+pub struct ReplanInfo {
+    /// How it ended: `"took_over"`, `"not_solved"`, `"time_limit"`, `"verification"`,
+    /// `"refused"` or `"internal"`.
+    outcome: &'static str,
+    /// Ipopt's status (`dcm_planner.Status`), or None.
+    status: Option<Py<PyAny>>,
+    /// Ipopt's iterations, or None.
+    iterations: Option<usize>,
+    /// Whether it started from the plan in force's solution.
+    warm: bool,
+    /// The whole replan call, s.
+    seconds: f64,
+}
+
+impl ReplanInfo {
+    fn new(py: Python<'_>, info: planner::ReplanInfo) -> PyResult<Self> {
+        let status = match info.status {
+            Some(s) => Some(crate::status(py, s)?),
+            None => None,
+        };
+        Ok(Self {
+            outcome: info.outcome.name(),
+            status,
+            iterations: info.iterations,
+            warm: info.warm,
+            seconds: info.time.as_secs_f64(),
+        })
+    }
+}
+
+#[pymethods]
+impl ReplanInfo {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let status = match &self.status {
+            Some(s) => s.bind(py).str()?.to_string(),
+            None => "None".into(),
+        };
+        Ok(format!(
+            "ReplanInfo(outcome={:?}, status={status}, iterations={:?}, warm={}, seconds={:.6})",
+            self.outcome,
+            self.iterations,
+            if self.warm { "True" } else { "False" },
+            self.seconds
+        ))
     }
 }

@@ -270,7 +270,7 @@ fn pushes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(f64, [f64; 3])>> {
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
-    plan: &Plan,
+    plan: &Bound<'_, PyAny>,
     pushes: Option<&Bound<'_, PyAny>>,
     replan: bool,
     control_rate: f64,
@@ -284,6 +284,7 @@ pub fn simulate(
     replan_max_iterations: Option<usize>,
     check_replans: bool,
 ) -> PyResult<Simulation> {
+    let plan = &crate::plan::any_plan(py, plan)?;
     let given = match pushes {
         Some(p) => self::pushes(p)?,
         None => Vec::new(),

@@ -72,9 +72,7 @@ def test_bad_settings_raise_value_errors_naming_them():
         with pytest.raises(ValueError, match=name):
             dp.Planner(**kwargs)
     with pytest.raises(TypeError):
-        dp.Planner(tolerance=1e-3)
-    with pytest.raises(TypeError):
-        dp.plan("examples/plans/paper_stairs.yaml")
+        dp.Planner(tol=1e-3)
 
 
 def test_an_infeasible_plan_raises_no_solution_with_the_commands_message_and_status():
