@@ -14,12 +14,14 @@ FEASIBLE = [p for p in PLANS if p.stem != "unstoppable_push"]
 
 
 def command() -> str:
-    """The `dcm-plan` binary: $DCM_PLAN, else the workspace's debug or release build."""
+    """The `dcm-plan` binary: $DCM_PLAN, else the workspace's debug or release build (in
+    $CARGO_TARGET_DIR when set)."""
     given = os.environ.get("DCM_PLAN")
     if given:
         return given
+    target = ROOT / os.environ.get("CARGO_TARGET_DIR", "target")
     for profile in ("debug", "release"):
-        candidate = ROOT / "target" / profile / "dcm-plan"
+        candidate = target / profile / "dcm-plan"
         if candidate.exists():
             return str(candidate)
     found = shutil.which("dcm-plan")
