@@ -1,10 +1,7 @@
-//! The `dcm-plan` command's parts: the YAML plan file, the CSV and JSON outputs, the plot.
-//! The planner itself is the `dcm-planner` crate.
+//! The `dcm-plan` command's parts: the plot. The planner, the YAML plan file, the CSV and
+//! JSON outputs and how they are written are the `dcm-planner` crate's.
 #![warn(missing_docs)]
 
-pub mod files;
-pub mod messages;
-pub mod output;
 pub mod plot;
 
 /// The YAML plan loader, which lives in the library (`dcm_planner::plan_file`).

@@ -2,7 +2,8 @@
 //! plan file, the CSV, the summary and the exit codes.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dcm_plan::{files, messages, output, plan_file, plot};
+use dcm_plan::{plan_file, plot};
+use dcm_planner::{export, messages, output};
 use dcm_planner::ipopt::LinearSolver;
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
 use dcm_planner::{Planner, PlannerSettings};
@@ -72,14 +73,14 @@ struct SimulateArgs {
     /// Wall-time limit of every replan, s (default: the plan's sampling time): a replan past
     /// it fails, is counted, and the plan in force stays.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
-    replan_time_limit: Option<f64>,
+    replan_time_limit: Option<std::time::Duration>,
     /// Each replan plans this many seconds ahead (a receding window, ended by a terminal cost
     /// when it stops before the plan does); default: the whole rest of the plan.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
     replan_horizon: Option<f64>,
     /// Replan every SECONDS at the control instants, between nodes too; default: at every
     /// node of the plan.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
     replan_every: Option<f64>,
     /// Caps the Ipopt iterations of every replan (a replan that reaches it fails and the plan
     /// in force stays).
@@ -159,7 +160,7 @@ struct PlanArgs {
     rate: Option<f64>,
     /// Wall-time limit for the plan, in seconds: a plan not solved by then exits 1.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
-    time_limit: Option<f64>,
+    time_limit: Option<std::time::Duration>,
     /// Cap on the number of nodes; longer horizons are rejected as mistakes.
     #[arg(long, default_value_t = DEFAULT_MAX_NODES)]
     max_nodes: usize,
@@ -211,11 +212,20 @@ const PLOT_ROWS: f64 = 20_000.0;
 /// Rows a `--rate` CSV may have: beyond, the rate (or the horizon) is taken as a mistake.
 const MAX_RATE_ROWS: f64 = 1e7;
 
-fn parse_time_limit(text: &str) -> Result<f64, String> {
+/// A time in seconds > 0 (the simulation's settings check its range).
+fn parse_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v < 1e9 => Ok(v),
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a number of seconds > 0, got `{text}`")),
     }
+}
+
+/// A time limit, by the library's rule (above 0, at most its bound).
+fn parse_time_limit(text: &str) -> Result<std::time::Duration, String> {
+    let seconds = text
+        .parse::<f64>()
+        .map_err(|_| format!("expected a number of seconds, got `{text}`"))?;
+    dcm_planner::time_limit::time_limit(seconds).map_err(|e| e.to_string())
 }
 
 /// A failure with its exit code (spec §4).
@@ -270,7 +280,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
     let (settings, log_staged) = plan_settings(args, find("Ipopt log"))?;
     let planned = Planner::new(settings).plan(&plan);
     // Ipopt's log is kept whatever the outcome: it is what explains a failure.
-    let mut commit = files::Commit::default();
+    let mut commit = output::Commit::default();
     if let Some(log) = find("Ipopt log") {
         commit.adopt(log, log_staged);
     }
@@ -300,7 +310,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             Integrator::Exact => "exact",
         };
         commit
-            .stage(o, output::summary(&trajectory, &plan_name, integrator))
+            .stage(o, export::summary(&trajectory, &plan_name, integrator))
             .map_err(usage)?;
     }
     if let Some(o) = find("plot") {
@@ -332,11 +342,11 @@ fn check_rate(rate: Option<f64>, plan: &dcm_planner::plan::Plan) -> Result<(), F
 /// The planner's settings from the flags, with Ipopt's log staged where it is asked for.
 fn plan_settings(
     args: &PlanArgs,
-    log: Option<&files::Output>,
+    log: Option<&output::Output>,
 ) -> Result<(PlannerSettings, Option<tempfile::TempPath>), Failure> {
     let mut settings = PlannerSettings {
         max_nodes: args.max_nodes,
-        time_limit: args.time_limit.map(std::time::Duration::from_secs_f64),
+        time_limit: args.time_limit,
         linear_solver: args.linear_solver.into(),
         ..PlannerSettings::default()
     };
@@ -358,9 +368,9 @@ fn trajectory_csv(
     plan: &dcm_planner::plan::Plan,
     trajectory: &dcm_planner::Trajectory,
     rate: Option<f64>,
-) -> Result<Vec<u8>, output::CsvError> {
+) -> Result<Vec<u8>, export::CsvError> {
     match rate {
-        None => output::csv(trajectory),
+        None => export::csv(trajectory),
         Some(hz) => {
             let grid = plan.grid().expect("planned");
             let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
@@ -369,7 +379,7 @@ fn trajectory_csv(
                     trajectory.sample(dcm_planner::plan::round_time(grid.start + j as f64 / hz))
                 })
                 .collect();
-            output::csv_rows(&samples)
+            export::csv_rows(&samples)
         }
     }
 }
@@ -399,7 +409,7 @@ fn report_plan(trajectory: &dcm_planner::Trajectory, plan_name: &str, quiet: boo
 }
 
 /// The output `what` (`"output"`, `"summary"`, …) among the checked ones, if it was asked for.
-fn output_named<'a>(outputs: &'a [files::Output], what: &str) -> Option<&'a files::Output> {
+fn output_named<'a>(outputs: &'a [output::Output], what: &str) -> Option<&'a output::Output> {
     outputs.iter().find(|o| o.what == what)
 }
 
@@ -409,30 +419,30 @@ fn check_outputs(
     plan: &std::path::Path,
     output: &Option<PathBuf>,
     others: &[(&Option<PathBuf>, &'static str)],
-) -> Result<Vec<files::Output>, Failure> {
+) -> Result<Vec<output::Output>, Failure> {
     let mut outputs = Vec::new();
     if !is_stdout(output) {
         outputs.push(
-            files::Output::check("output", output.as_deref().expect("a path")).map_err(usage)?,
+            output::Output::check("output", output.as_deref().expect("a path")).map_err(usage)?,
         );
     }
     for (path, what) in others {
         if let Some(p) = path {
-            outputs.push(files::Output::check(what, p).map_err(usage)?);
+            outputs.push(output::Output::check(what, p).map_err(usage)?);
         }
     }
     let plan_id = (plan.as_os_str() != "-")
-        .then(|| files::plan_identity(plan))
+        .then(|| output::plan_identity(plan))
         .flatten();
-    files::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
+    output::check_distinct(&outputs, plan_id.as_ref()).map_err(usage)?;
     Ok(outputs)
 }
 
 /// Writes the CSV to its file (with the staged outputs) or to standard output first: if
 /// standard output fails, nothing else is committed, and the message says so.
 fn deliver(
-    mut commit: files::Commit,
-    output: Option<&files::Output>,
+    mut commit: output::Commit,
+    output: Option<&output::Output>,
     csv: Vec<u8>,
 ) -> Result<(), Failure> {
     match output {
@@ -492,10 +502,10 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     };
     let sim_settings = simulation_settings(args, &plan)?;
     let find = |what: &str| output_named(&outputs, what);
-    let mut commit = files::Commit::default();
+    let mut commit = output::Commit::default();
     let (sink, staged) = simulation_sink(find("output"))?;
-    let mut writer = output::SimulationCsvWriter::new(sink);
-    let mut write_error: Option<output::CsvError> = None;
+    let mut writer = export::SimulationCsvWriter::new(sink);
+    let mut write_error: Option<export::CsvError> = None;
     let mut plotted = args
         .plot
         .as_ref()
@@ -528,7 +538,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     sim.rows = plotted.map_or_else(Vec::new, PlottedRows::into_rows);
     if let Some(o) = find("summary") {
         commit
-            .stage(o, output::simulation_summary(&sim, &plan_name))
+            .stage(o, export::simulation_summary(&sim, &plan_name))
             .map_err(usage)?;
     }
     if let Some(o) = find("plot") {
@@ -562,9 +572,7 @@ fn simulation_settings(
         settle: args.settle,
         replan: !args.no_replan,
         pushes: args.push.clone(),
-        replan_time_limit: args
-            .replan_time_limit
-            .map(std::time::Duration::from_secs_f64),
+        replan_time_limit: args.replan_time_limit,
         replan_horizon: args.replan_horizon,
         replan_every: args.replan_every,
         replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
@@ -591,7 +599,7 @@ fn simulation_settings(
 /// Where the simulation CSV streams as the simulation runs: a staged file committed with the
 /// other outputs, straight into a FIFO or device, or standard output.
 fn simulation_sink(
-    output: Option<&files::Output>,
+    output: Option<&output::Output>,
 ) -> Result<(Box<dyn Write>, Option<tempfile::TempPath>), Failure> {
     match output {
         Some(o) => {
@@ -655,9 +663,9 @@ impl PlottedRows {
 /// Flushes the streamed CSV; a write that failed, then or during the run, is exit 1 saying
 /// what was and was not written.
 fn finish_simulation_csv(
-    writer: output::SimulationCsvWriter<Box<dyn Write>>,
-    write_error: Option<output::CsvError>,
-    outputs: &[files::Output],
+    writer: export::SimulationCsvWriter<Box<dyn Write>>,
+    write_error: Option<export::CsvError>,
+    outputs: &[output::Output],
 ) -> Result<(), Failure> {
     let find = |what: &str| output_named(outputs, what);
     let rows = writer.rows;

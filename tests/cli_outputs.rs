@@ -365,8 +365,8 @@ fn a_plan_in_milliseconds_is_warned_about_and_never_writes_a_non_finite_number()
 fn a_trajectory_with_a_non_finite_number_is_not_made_into_csv() {
     let plan = dcm_planner::scenarios::standing_still();
     let mut t = dcm_planner::Planner::default().plan(&plan).unwrap();
-    assert!(dcm_plan::output::csv(&t).is_ok());
+    assert!(dcm_planner::export::csv(&t).is_ok());
     t.nodes[3].com[1] = f64::NAN;
-    let e = dcm_plan::output::csv(&t).unwrap_err().to_string();
+    let e = dcm_planner::export::csv(&t).unwrap_err().to_string();
     assert!(e.contains("com_y") && e.contains("NaN"), "{e}");
 }

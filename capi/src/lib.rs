@@ -21,6 +21,8 @@
 
 use nalgebra::Vector3;
 use planner::ipopt::LinearSolver;
+use planner::output::{self, WriteError};
+use planner::export;
 use planner::plan::{DEFAULT_MAX_NODES, Plan};
 use planner::{PlanError, Planner, PlannerSettings, Replanner, Trajectory, TrajectoryNode};
 use std::cell::RefCell;
@@ -122,15 +124,29 @@ impl From<PlanError> for Failure {
 /// Runs `body` at the boundary: its failure becomes the code and this thread's last error,
 /// a panic `DCM_NO_SOLUTION`.
 fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
-    let outcome = catch_unwind(AssertUnwindSafe(body));
-    let Failure(code, message) = match outcome {
-        Ok(Ok(())) => return DCM_OK,
-        Ok(Err(failure)) => failure,
-        Err(_) => Failure(DCM_NO_SOLUTION, "internal error (a panic, caught)".into()),
+    let failure = match guarded(Err(panicked()), body) {
+        Ok(()) => return DCM_OK,
+        Err(failure) => failure,
     };
+    let Failure(code, message) = failure;
     let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
-    LAST_ERROR.with(|e| *e.borrow_mut() = text);
+    // `try_with`: a thread being torn down has no last error to keep.
+    let _ = LAST_ERROR.try_with(|e| *e.borrow_mut() = text);
     code
+}
+
+fn panicked() -> Failure {
+    Failure(DCM_NO_SOLUTION, "internal error (a panic, caught)".into())
+}
+
+/// Runs `body` at the boundary of a function that returns a value, not a code: `fallback`
+/// if it panics (this thread's last error then says so).
+fn guarded<T>(fallback: T, body: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| {
+        let text = CString::new(panicked().1).unwrap_or_default();
+        let _ = LAST_ERROR.try_with(|e| *e.borrow_mut() = text);
+        fallback
+    })
 }
 
 /// `ptr` as a reference, or a `DCM_INVALID` naming `what`.
@@ -176,7 +192,7 @@ unsafe fn put<T>(out: *mut T, value: T) -> Result<(), Failure> {
 unsafe fn free<T>(ptr: *mut T) {
     if !ptr.is_null() {
         // SAFETY: guaranteed by the caller: made by Box::into_raw, freed once.
-        drop(unsafe { Box::from_raw(ptr) });
+        guarded((), || drop(unsafe { Box::from_raw(ptr) }));
     }
 }
 
@@ -184,12 +200,10 @@ fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failur
     let options = options.copied().unwrap_or_default();
     let time_limit = match options.time_limit_s {
         0.0 => None,
-        s if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),
-        s => {
-            return Err(invalid(format!(
-                "time_limit_s must be 0 (none) or > 0 s, got {s}"
-            )));
-        }
+        s => Some(
+            planner::time_limit::time_limit(s)
+                .map_err(|e| invalid(format!("time_limit_s (0: none): {e}")))?,
+        ),
     };
     let linear_solver = match options.linear_solver {
         0 => LinearSolver::Native,
@@ -234,22 +248,29 @@ fn finite(values: &[f64], what: &str) -> Result<(), Failure> {
 #[unsafe(no_mangle)]
 pub extern "C" fn dcm_version() -> *const c_char {
     static VERSION: std::sync::OnceLock<CString> = std::sync::OnceLock::new();
-    VERSION
-        .get_or_init(|| {
+    guarded(c"".as_ptr(), || {
+        VERSION
+            .get_or_init(|| {
             let text = format!(
                 "{} (Ipopt {})",
                 env!("CARGO_PKG_VERSION"),
                 planner::ipopt::ipopt_version()
             );
-            CString::new(text).unwrap_or_default()
-        })
-        .as_ptr()
+                CString::new(text).unwrap_or_default()
+            })
+            .as_ptr()
+    })
 }
 
 /// This thread's last failure, "" if none: valid until this thread's next failing call.
 #[unsafe(no_mangle)]
 pub extern "C" fn dcm_last_error() -> *const c_char {
-    LAST_ERROR.with(|e| e.borrow().as_ptr())
+    // A thread being torn down has no last error: "".
+    guarded(c"".as_ptr(), || {
+        LAST_ERROR
+            .try_with(|e| e.borrow().as_ptr())
+            .unwrap_or(c"".as_ptr())
+    })
 }
 
 /// Reads and validates the plan file at `path` (YAML, as the command reads it) into `*out`, to be freed with
@@ -261,6 +282,10 @@ pub extern "C" fn dcm_last_error() -> *const c_char {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_load(path: *const c_char, out: *mut *mut DcmPlan) -> c_int {
     boundary(|| {
+        // Checked first: a plan parsed for nowhere would leak.
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
         // SAFETY: the function's contract.
         let path = unsafe { text(path, "path") }?;
         let plan = planner::plan_file::load(Path::new(path), DEFAULT_MAX_NODES)
@@ -277,6 +302,10 @@ pub unsafe extern "C" fn dcm_plan_load(path: *const c_char, out: *mut *mut DcmPl
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmPlan) -> c_int {
     boundary(|| {
+        // Checked first: a plan parsed for nowhere would leak.
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
         // SAFETY: the function's contract.
         let yaml = unsafe { text(yaml, "yaml") }?;
         let plan = planner::plan_file::parse(yaml, "<string>", DEFAULT_MAX_NODES)
@@ -326,7 +355,7 @@ pub unsafe extern "C" fn dcm_solve(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_trajectory_len(tr: *const DcmTrajectory) -> usize {
     // SAFETY: the function's contract.
-    unsafe { tr.as_ref() }.map_or(0, |t| t.0.nodes.len())
+    guarded(0, || unsafe { tr.as_ref() }.map_or(0, |t| t.0.nodes.len()))
 }
 
 /// Node `k` (`0 ≤ k ≤ N`) into `*out`.
@@ -344,8 +373,8 @@ pub unsafe extern "C" fn dcm_trajectory_node(
         let tr = unsafe { get(tr, "tr") }?;
         let node = tr.0.nodes.get(k).ok_or_else(|| {
             invalid(format!(
-                "node {k} is out of range (0 to {})",
-                tr.0.nodes.len() - 1
+                "node {k} is out of range (the trajectory has {} nodes, from 0)",
+                tr.0.nodes.len()
             ))
         })?;
         // SAFETY: the function's contract.
@@ -373,8 +402,12 @@ pub unsafe extern "C" fn dcm_trajectory_sample(
     })
 }
 
-/// Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to `path`, replacing
-/// it atomically (a temporary file beside it, then a rename).
+/// Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to
+/// `path`, as the command writes its `-o`: a symbolic link is written through (it stays a
+/// link), a FIFO or device is written directly, a regular file is replaced atomically (a
+/// temporary file beside it, then a rename). `DCM_INVALID` when the path cannot be written
+/// (its folder does not exist, it is a folder) and nothing was touched; `DCM_NO_SOLUTION`
+/// when writing failed (a full disk, `/dev/full`): a regular file is then left as it was.
 ///
 /// # Safety
 /// `tr` is NULL or a live trajectory; `path` NULL or a NUL-terminated string.
@@ -386,18 +419,11 @@ pub unsafe extern "C" fn dcm_trajectory_write_csv(
     boundary(|| {
         // SAFETY: the function's contract.
         let (tr, path) = unsafe { (get(tr, "tr")?, text(path, "path")?) };
-        let bytes =
-            dcm_plan::output::csv(&tr.0).map_err(|e| Failure(DCM_NO_SOLUTION, e.to_string()))?;
-        let path = Path::new(path);
-        let folder = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let fail = |e: std::io::Error| invalid(format!("{}: {e}", path.display()));
-        let mut file = tempfile::NamedTempFile::new_in(folder).map_err(fail)?;
-        std::io::Write::write_all(&mut file, &bytes).map_err(fail)?;
-        file.persist(path).map_err(|e| fail(e.error))?;
-        Ok(())
+        let bytes = export::csv(&tr.0).map_err(|e| Failure(DCM_NO_SOLUTION, e.to_string()))?;
+        output::write("output", Path::new(path), bytes).map_err(|e| match e {
+            WriteError::Refused(m) => invalid(m),
+            WriteError::Failed(m) => Failure(DCM_NO_SOLUTION, m),
+        })
     })
 }
 
@@ -432,7 +458,9 @@ pub unsafe extern "C" fn dcm_replanner_new(
         let settings = settings(options)?;
         let limit = settings.time_limit;
         let mut replanner = Replanner::new(Planner::new(settings), plan.0.clone())?;
-        replanner.set_time_limit(limit);
+        replanner
+            .set_time_limit(limit)
+            .map_err(|e| invalid(format!("time_limit_s (0: none): {e}")))?;
         let trajectory = DcmTrajectory(replanner.trajectory().clone());
         let boxed = Box::new(DcmReplanner {
             replanner,
@@ -529,7 +557,9 @@ pub unsafe extern "C" fn dcm_replanner_set_step_adjustment(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_replanner_foothold_count(r: *const DcmReplanner) -> usize {
     // SAFETY: the function's contract.
-    unsafe { r.as_ref() }.map_or(0, |r| r.replanner.plan().contact_ids().len())
+    guarded(0, || {
+        unsafe { r.as_ref() }.map_or(0, |r| r.replanner.plan().contact_ids().len())
+    })
 }
 
 /// Where the plan in force puts contact `i` (0 ≤ i < `dcm_replanner_foothold_count`, foot
@@ -554,7 +584,10 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
                 ids.len()
             ))
         })?;
-        let f = r.replanner.foothold(i).expect("in range: checked above");
+        let f = r
+            .replanner
+            .foothold(i)
+            .ok_or_else(|| invalid(format!("foothold {i} is out of range")))?;
         let value = DcmFoothold {
             foot: id.foot,
             index: id.index,
@@ -574,7 +607,9 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_replanner_trajectory(r: *const DcmReplanner) -> *const DcmTrajectory {
     // SAFETY: the function's contract.
-    unsafe { r.as_ref() }.map_or(std::ptr::null(), |r| &r.trajectory)
+    guarded(std::ptr::null(), || {
+        unsafe { r.as_ref() }.map_or(std::ptr::null(), |r| &r.trajectory)
+    })
 }
 
 /// Frees a replanner (and the trajectory it lends); NULL does nothing.

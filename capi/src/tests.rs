@@ -53,12 +53,12 @@ fn nodes_and_the_csv_are_the_commands() {
             last_error()
         );
     }
-    // The command writes its CSV with this same writer (`dcm_plan::output::csv`, which
+    // The command writes its CSV with this same writer (`planner::export::csv`, which
     // the command's own tests hold to the spec): byte for byte.
     let ours_bytes = std::fs::read(&ours).unwrap();
     // SAFETY: a live trajectory.
     let t = unsafe { &(*tr).0 };
-    assert_eq!(ours_bytes, dcm_plan::output::csv(t).unwrap());
+    assert_eq!(ours_bytes, planner::export::csv(t).unwrap());
     // And the same plan through the library gives the same nodes.
     let direct = Planner::default()
         .plan(&planner::plan_file::load(&plans().join("paper_stairs.yaml"), 20_001).unwrap())
@@ -395,4 +395,135 @@ fn the_committed_header_is_the_generated_one() {
         "include/dcm_planner.h differs from the Rust: regenerate it with \
          `DCM_WRITE_HEADER=1 cargo test -p dcm-planner-c the_committed_header`"
     );
+}
+
+/// The state of `path` itself (not following links): a link, a FIFO, a file.
+fn kind(path: &Path) -> std::fs::FileType {
+    std::fs::symlink_metadata(path).unwrap().file_type()
+}
+
+#[test]
+fn the_csv_is_written_as_the_command_writes_its_outputs() {
+    use std::os::unix::fs::FileTypeExt;
+    let plan = load("paper_stairs.yaml");
+    let tr = solve(plan);
+    // SAFETY: a live trajectory.
+    let expected = export::csv(unsafe { &(*tr).0 }).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let write = |path: &Path| {
+        let path = c(path.to_str().unwrap());
+        // SAFETY: a live trajectory and a valid string.
+        unsafe { dcm_trajectory_write_csv(tr, path.as_ptr()) }
+    };
+    // A symbolic link is written through and stays a link.
+    let (target, link) = (dir.path().join("target.csv"), dir.path().join("link.csv"));
+    std::fs::write(&target, "old\n").unwrap();
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    assert_eq!(write(&link), DCM_OK, "{}", last_error());
+    assert!(kind(&link).is_symlink(), "the link was replaced");
+    assert_eq!(std::fs::read(&target).unwrap(), expected);
+    // A FIFO is written directly (a reader takes the bytes) and stays a FIFO.
+    let fifo = dir.path().join("fifo.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.unwrap().success(), "mkfifo");
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    assert_eq!(write(&fifo), DCM_OK, "{}", last_error());
+    assert_eq!(reader.join().unwrap(), expected);
+    assert!(kind(&fifo).is_fifo(), "the FIFO was replaced");
+    // A device that refuses the bytes is a failure, not DCM_OK, and stays a device.
+    let full = Path::new("/dev/full");
+    assert_eq!(write(full), DCM_NO_SOLUTION);
+    assert!(last_error().contains("/dev/full"), "{}", last_error());
+    assert!(kind(full).is_char_device(), "/dev/full was replaced");
+    // A folder that does not exist: invalid, nothing written.
+    assert_eq!(write(&dir.path().join("nowhere/out.csv")), DCM_INVALID);
+    assert!(last_error().contains("does not exist"), "{}", last_error());
+    // SAFETY: live objects, freed once.
+    unsafe {
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
+    let plan = load("standing_still.yaml");
+    for limit in [9.3e18, 1e300, f64::MAX, f64::INFINITY, -1.0, 1e9 + 1.0] {
+        let options = DcmSolveOptions {
+            time_limit_s: limit,
+            linear_solver: 0,
+        };
+        // SAFETY: a live plan, valid options and out-pointers.
+        let (solved, replanner) = unsafe {
+            (
+                dcm_solve(plan, &options, &mut null_mut()),
+                dcm_replanner_new(plan, &options, &mut null_mut()),
+            )
+        };
+        for (what, code) in [("dcm_solve", solved), ("dcm_replanner_new", replanner)] {
+            assert_eq!(code, DCM_INVALID, "{what} with {limit}: {}", last_error());
+            assert!(last_error().contains("at most 1e9 s"), "{}", last_error());
+        }
+    }
+    // The bound itself is a limit.
+    let options = DcmSolveOptions {
+        time_limit_s: 1e9,
+        linear_solver: 0,
+    };
+    let mut tr = null_mut();
+    // SAFETY: a live plan, valid options and out-pointer; the trajectory freed once.
+    unsafe {
+        assert_eq!(dcm_solve(plan, &options, &mut tr), DCM_OK, "{}", last_error());
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_plan_for_a_null_out_pointer_is_not_parsed() {
+    // Even an invalid plan is refused for its NULL out-pointer: nothing was parsed (so
+    // nothing can leak; capi/test.sh runs the valid case under valgrind).
+    let bad = c("sampling_time: -1\n");
+    let path = c(plans().join("paper_stairs.yaml").to_str().unwrap());
+    let missing = c("/nonexistent/plan.yaml");
+    // SAFETY: valid strings, NULL out-pointers.
+    unsafe {
+        for code in [
+            dcm_plan_parse(bad.as_ptr(), null_mut()),
+            dcm_plan_load(missing.as_ptr(), null_mut()),
+            dcm_plan_load(path.as_ptr(), null_mut()),
+        ] {
+            assert_eq!(code, DCM_INVALID);
+            assert_eq!(last_error(), "the output pointer is NULL");
+        }
+    }
+}
+
+#[test]
+fn a_panic_in_a_value_returning_function_or_a_free_is_caught() {
+    struct PanicsOnDrop;
+    impl Drop for PanicsOnDrop {
+        fn drop(&mut self) {
+            panic!("dropped");
+        }
+    }
+    assert_eq!(guarded(7usize, || panic!("inside")), 7);
+    assert!(last_error().contains("a panic, caught"), "{}", last_error());
+    // SAFETY: made by Box::into_raw, freed once.
+    unsafe { free(Box::into_raw(Box::new(PanicsOnDrop))) };
+    assert!(last_error().contains("a panic, caught"), "{}", last_error());
+    // An empty trajectory has no node to name as the last: no underflow.
+    let mut empty = solve(load("standing_still.yaml"));
+    // SAFETY: a live trajectory, used by this thread alone; freed once.
+    unsafe {
+        (*empty).0.nodes.clear();
+        assert_eq!(dcm_trajectory_len(empty), 0);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_trajectory_node(empty, 0, &mut s), DCM_INVALID);
+        assert!(last_error().contains("0 nodes"), "{}", last_error());
+        dcm_trajectory_free(std::mem::replace(&mut empty, null_mut()));
+    }
 }

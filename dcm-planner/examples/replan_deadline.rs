@@ -33,7 +33,8 @@ fn main() {
     let mut r = Replanner::new(Planner::new(settings), plan).unwrap();
     r.set_horizon(Some(2.0)).unwrap();
     r.set_check(false);
-    r.set_time_limit(Some(Duration::from_secs_f64(limit)));
+    r.set_time_limit(Some(Duration::from_secs_f64(limit)))
+        .expect("a time limit above 0 s and at most 1e9 s");
     let end = if log.is_some() { 0.7 } else { 90.0 };
     let mut replans = Vec::new();
     let mut t = 0.5;

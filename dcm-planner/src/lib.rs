@@ -16,11 +16,16 @@
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
 //! - [`Replanner`]: the plan held, replanned from measured states (spec §8);
 //!   [`simulation`]: the planner in a control loop on a simulated robot.
+//! - [`export`], [`output`], [`messages`]: the CSV and JSON outputs, how output files are
+//!   written and the words for a failure, as the command, the C API and Python share them.
 #![warn(missing_docs)]
 
+pub mod export;
 pub mod geometry;
 pub mod ipopt;
 mod linear_solver;
+pub mod messages;
+pub mod output;
 pub mod plan;
 #[cfg(feature = "yaml")]
 pub mod plan_file;
@@ -30,6 +35,7 @@ mod replanner;
 pub mod scenarios;
 pub mod simulation;
 mod step_adjustment;
+pub mod time_limit;
 mod trajectory;
 pub mod transcription;
 pub mod verify;

@@ -86,7 +86,9 @@ pub struct PlannerSettings {
     /// Where the solve starts.
     pub initial_guess: InitialGuess,
     /// Wall time for the whole plan call; a solve still running then stops
-    /// ([`PlanError::TimeLimit`]). `None`: no limit but Ipopt's iteration cap.
+    /// ([`PlanError::TimeLimit`]). `None`: no limit but Ipopt's iteration cap. Above 0 and
+    /// at most [`MAX_TIME_LIMIT_S`](crate::time_limit::MAX_TIME_LIMIT_S), else the plan is
+    /// refused ([`PlanError::Invalid`], field `time_limit`).
     pub time_limit: Option<Duration>,
     /// The sparse linear solver under Ipopt; overrides the one in `ipopt`. A native solve
     /// that fails as a linear-solver failure would ([`Status::ErrorInStepComputation`] and
@@ -464,6 +466,12 @@ impl Planner {
             time_limit,
             check: checked,
         } = how;
+        if let Some(limit) = time_limit {
+            crate::time_limit::check(limit).map_err(|e| ValidationError {
+                field: "time_limit".into(),
+                message: e.to_string(),
+            })?;
+        }
         let setup_time = started.elapsed();
         let base = base.unwrap_or(&self.settings.ipopt);
         let options = |solver: LinearSolver| {
@@ -472,7 +480,7 @@ impl Planner {
                 .build()
                 .map_err(|e| PlanError::Solver(e.into()))
         };
-        let deadline = time_limit.map(|limit| started + limit);
+        let deadline = time_limit.and_then(|limit| started.checked_add(limit));
         let solve = |solver: LinearSolver, nlp: &mut DcmNlp| {
             let options = options(solver)?;
             let mut s = Solver::new(&options);

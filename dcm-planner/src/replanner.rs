@@ -235,9 +235,18 @@ impl Replanner {
     /// The wall-time limit of every replan from now on (`None`: no limit; the first plan is
     /// not bound by it). A replan past it fails with [`PlanError::TimeLimit`] at its first
     /// derivative evaluation after the limit (building the NLP and Ipopt's set-up before the first
-    /// evaluation cannot be cut short), and the plan in force stays.
-    pub fn set_time_limit(&mut self, limit: Option<Duration>) {
+    /// evaluation cannot be cut short), and the plan in force stays. A limit of 0 or above
+    /// [`MAX_TIME_LIMIT_S`](crate::time_limit::MAX_TIME_LIMIT_S) is refused; the setting is
+    /// then unchanged.
+    pub fn set_time_limit(
+        &mut self,
+        limit: Option<Duration>,
+    ) -> Result<(), crate::time_limit::TimeLimitError> {
+        if let Some(l) = limit {
+            crate::time_limit::check(l)?;
+        }
         self.time_limit = limit;
+        Ok(())
     }
 
     /// Whether every replan from now on is re-checked by [`crate::verify::verify_replan`]

@@ -174,10 +174,8 @@ impl SimulationSettings {
                 ));
             }
         }
-        if let Some(limit) = self.replan_time_limit
-            && limit.is_zero()
-        {
-            return Err(err("replan_time_limit", "must be more than 0 s".into()));
+        if let Some(limit) = self.replan_time_limit {
+            crate::time_limit::check(limit).map_err(|e| err("replan_time_limit", e.to_string()))?;
         }
         for (field, value) in [
             ("replan_horizon", self.replan_horizon),
@@ -624,11 +622,18 @@ pub fn simulate_streaming(
     let wall = Instant::now();
     settings.validate(plan)?;
     let mut replanner = Replanner::new(planner, plan.clone())?;
-    replanner.set_time_limit(Some(
-        settings
-            .replan_time_limit
-            .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
-    ));
+    replanner
+        .set_time_limit(Some(
+            settings
+                .replan_time_limit
+                .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
+        ))
+        .map_err(|e| {
+            PlanError::Invalid(ValidationError {
+                field: "replan_time_limit".into(),
+                message: e.to_string(),
+            })
+        })?;
     replanner.set_horizon(settings.replan_horizon)?;
     replanner.set_max_iterations(settings.replan_max_iterations)?;
     replanner.set_check(settings.check_replans);

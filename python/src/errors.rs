@@ -1,7 +1,7 @@
 //! The library's errors as the package's exception classes (`dcm_planner/errors.py`), with
 //! the command's messages.
 
-use dcm_plan::messages;
+use planner::messages;
 use planner::PlanError;
 use planner::plan_file::PlanFileError;
 use pyo3::exceptions::{PyOSError, PyValueError};

@@ -42,14 +42,12 @@ pub(crate) fn linear_solver(name: &str) -> PyResult<LinearSolver> {
 
 /// A time limit in seconds, `None` for none.
 pub(crate) fn seconds(name: &str, value: Option<f64>) -> PyResult<Option<Duration>> {
-    match value {
-        None => Ok(None),
-        Some(s) if s.is_finite() && s > 0.0 && s < 1e9 => Ok(Some(Duration::from_secs_f64(s))),
-        Some(s) => Err(errors::bad_argument(
-            name,
-            format!("expected a number of seconds > 0 or None, got {s}"),
-        )),
-    }
+    value
+        .map(|s| {
+            planner::time_limit::time_limit(s)
+                .map_err(|e| errors::bad_argument(name, format!("{e} (or None: no limit)")))
+        })
+        .transpose()
 }
 
 impl Planner {

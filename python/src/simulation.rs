@@ -5,7 +5,7 @@ use crate::plan::Plan;
 use crate::planner::{integrator, linear_solver, seconds};
 use crate::trajectory::write_file;
 use crate::{convert, errors, pickle};
-use dcm_plan::output;
+use planner::export;
 use planner::PlannerSettings;
 use planner::simulation::{Push, SimulationRow, SimulationSettings};
 use pyo3::exceptions::{PyAttributeError, PyTypeError};
@@ -171,7 +171,7 @@ impl Simulation {
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &output::simulation_summary_value(&self.inner, &self.plan.name),
+            &export::simulation_summary_value(&self.inner, &self.plan.name),
         )
     }
 
@@ -196,7 +196,7 @@ impl Simulation {
     /// Writes the command's simulation CSV to `path`, replacing the file whole.
     fn to_csv(&self, path: PathBuf) -> PyResult<()> {
         let bytes =
-            output::simulation_csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
+            export::simulation_csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
         write_file(&path, bytes)
     }
 

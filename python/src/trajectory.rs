@@ -2,7 +2,7 @@
 //! and CSV.
 
 use crate::{convert, errors, pickle};
-use dcm_plan::{files, output};
+use planner::{export, output};
 use planner::TrajectoryNode;
 use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
@@ -252,7 +252,7 @@ impl Trajectory {
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &output::summary_value(&self.inner, &self.plan.name, self.integrator()),
+            &export::summary_value(&self.inner, &self.plan.name, self.integrator()),
         )
     }
 
@@ -299,7 +299,7 @@ impl Trajectory {
     /// Writes the command's CSV (a row per node) to `path`, replacing the file whole: a
     /// failure leaves what was there.
     fn to_csv(&self, path: PathBuf) -> PyResult<()> {
-        let bytes = output::csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
+        let bytes = export::csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
         write_file(&path, bytes)
     }
 
@@ -340,11 +340,9 @@ impl Trajectory {
     }
 }
 
-/// Writes `bytes` to `path` as the command writes its outputs (spec §6): the folder must
-/// exist, a regular file is replaced atomically.
+/// Writes `bytes` to `path` as the command writes its outputs: the folder must exist; a
+/// symbolic link is written through, a FIFO or device directly, a regular file replaced
+/// atomically.
 pub(crate) fn write_file(path: &std::path::Path, bytes: Vec<u8>) -> PyResult<()> {
-    let output = files::Output::check("output", path).map_err(errors::output_error)?;
-    let mut commit = files::Commit::default();
-    commit.stage(&output, bytes).map_err(errors::output_error)?;
-    commit.commit().map_err(errors::output_error)
+    output::write("output", path, bytes).map_err(|e| errors::output_error(e.to_string()))
 }

@@ -1,5 +1,5 @@
-//! Where the command's outputs go (spec §6): distinct files in existing folders, none of them
-//! the plan; symbolic links written through, FIFOs and devices written directly, regular
+//! The one rule for writing an output file, shared by the command, the C API and Python:
+//! distinct files in existing folders, none of them the plan; symbolic links written through, FIFOs and devices written directly, regular
 //! files replaced atomically; and nothing committed until every output is ready.
 
 use std::io::Write;
@@ -264,4 +264,27 @@ impl Commit {
         }
         Ok(())
     }
+}
+
+/// Why [`write`] wrote nothing.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum WriteError {
+    /// The path cannot be an output (its folder does not exist, it is a folder, a loop of
+    /// links): nothing was touched.
+    #[error("{0}")]
+    Refused(String),
+    /// Writing failed (a full disk, `/dev/full`, a closed reader): a regular file is left as
+    /// it was.
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// Writes `bytes` to `path` as one output named `what` (`"output"`, for messages): a
+/// symbolic link is written through (it stays a link), a FIFO or device is written directly,
+/// a regular file is replaced atomically (a temporary file beside it, then a rename).
+pub fn write(what: &'static str, path: &Path, bytes: Vec<u8>) -> Result<(), WriteError> {
+    let output = Output::check(what, path).map_err(WriteError::Refused)?;
+    let mut commit = Commit::default();
+    commit.stage(&output, bytes).map_err(WriteError::Failed)?;
+    commit.commit().map_err(WriteError::Failed)
 }

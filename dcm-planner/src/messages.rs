@@ -1,7 +1,7 @@
-//! The command's words for a plan or a simulation that failed, shared by its front ends (the
-//! command and the Python package) so that they say the same.
+//! The words for a plan or a simulation that failed, shared by the command, the C API and
+//! Python so that they say the same.
 
-use dcm_planner::PlanError;
+use crate::PlanError;
 
 /// Why the plan `plan_name` has no trajectory, as `dcm-plan plan` says it.
 pub fn plan_failure(plan_name: &str, e: &PlanError) -> String {
@@ -35,7 +35,7 @@ pub fn simulation_failure(plan_name: &str, e: &PlanError) -> String {
     }
 }
 
-/// The exit code of a failed plan (spec §4): 2 for an invalid plan, else 1.
+/// The command's exit code for a failed plan: 2 for an invalid plan, else 1.
 pub fn exit_code(e: &PlanError) -> u8 {
     match e {
         PlanError::Invalid(_) | PlanError::Load(_) | PlanError::InvalidReplan(_) => 2,

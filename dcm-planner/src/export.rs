@@ -1,9 +1,10 @@
-//! The trajectory CSV (spec §3) and the JSON summary.
+//! The outputs' contents: the trajectory CSV and the JSON summary, for a plan and for a
+//! simulation, byte for byte what the command, the C API and Python write.
 
-use dcm_planner::simulation::SimulationRow;
-use dcm_planner::{Trajectory, TrajectoryNode};
+use crate::simulation::SimulationRow;
+use crate::{Trajectory, TrajectoryNode};
 
-/// The CSV's columns, in the spec's order.
+/// The CSV's columns, in order.
 pub const COLUMNS: [&str; 22] = [
     "t",
     "dcm_x",
@@ -62,7 +63,7 @@ fn contacts_cell(names: &[String], cell: &mut String) {
 /// Why the CSV was not made.
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
-    /// A value is NaN or infinite (spec §6: such a result is not written).
+    /// A value is NaN or infinite (such a result is never written).
     #[error(
         "the trajectory holds a non-finite number ({value}) in column `{column}` at t = {t} s; nothing was written"
     )]
@@ -122,7 +123,7 @@ fn table<N: AsRef<[f64]>, T: AsRef<[String]>>(
         .map_err(|e| CsvError::Csv(e.into_error().into()))
 }
 
-/// The summary object: the spec's fields and a few more, as JSON text.
+/// The summary object, as JSON text.
 pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
     pretty(&summary_value(trajectory, plan_file, integrator))
 }
@@ -154,7 +155,7 @@ pub fn summary_value(
         "max_violation": r.max_violation,
         "integrator": integrator,
         "plan": plan_file,
-        "ipopt_version": dcm_planner::ipopt::ipopt_version(),
+        "ipopt_version": crate::ipopt::ipopt_version(),
         "linear_solver": r.linear_solver.name(),
         "omega_range": figures.omega_range,
         // JSON has no infinity: a CoM not above the eCMP anywhere is written as null.
@@ -165,7 +166,7 @@ pub fn summary_value(
     })
 }
 
-/// The simulation CSV's columns (spec §8).
+/// The simulation CSV's columns.
 pub const SIMULATION_COLUMNS: [&str; 21] = [
     "t",
     "com_x",
@@ -217,7 +218,7 @@ fn simulation_numbers(r: &SimulationRow) -> [f64; 19] {
 }
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
-pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
+pub fn simulation_csv(sim: &crate::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
     let mut writer = SimulationCsvWriter::new(Vec::new());
     for row in &sim.rows {
         writer.row(row)?;
@@ -285,14 +286,14 @@ fn check_finite(columns: &[&'static str], numbers: &[f64]) -> Result<(), CsvErro
     }
 }
 
-/// The simulation summary (spec §8's keys), as JSON text.
-pub fn simulation_summary(sim: &dcm_planner::simulation::Simulation, plan_file: &str) -> Vec<u8> {
+/// The simulation summary, as JSON text.
+pub fn simulation_summary(sim: &crate::simulation::Simulation, plan_file: &str) -> Vec<u8> {
     pretty(&simulation_summary_value(sim, plan_file))
 }
 
 /// [`simulation_summary`]'s object.
 pub fn simulation_summary_value(
-    sim: &dcm_planner::simulation::Simulation,
+    sim: &crate::simulation::Simulation,
     plan_file: &str,
 ) -> serde_json::Value {
     let secs = |d: Option<std::time::Duration>| d.map(|d| d.as_secs_f64());
