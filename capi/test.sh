@@ -57,5 +57,23 @@ check "relocated CMake build" build_cmake "$work/moved" "$work/build2"
 check "relocated example runs" "$work/build2/replan_loop" "$plan"
 check "valgrind memcheck" valgrind --error-exitcode=9 --leak-check=full \
   --errors-for-leak-kinds=definite,indirect "$work/build2/replan_loop" "$plan"
+null_out_pointers() { # PREFIX OUTPUT
+  local pc="$1/lib/pkgconfig"
+  gcc -std=c11 -Wall -Wextra -Werror "$root/capi/tests/null_out_pointers.c" -o "$2" \
+    $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs dcm-planner) &&
+    valgrind --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+      "$2" "$plan"
+}
+check "a plan for a NULL out-pointer is refused and leaks nothing (valgrind)" \
+  null_out_pointers "$work/moved" "$work/null_out"
+# The C library is built from the planner alone: not the command's crate, its flags, plot
+# or allocator (which would replace the host's malloc).
+not_the_command() {
+  local tree
+  tree="$(cargo tree --locked -e normal --prefix none --format '{p}' -p dcm-planner-c \
+    --manifest-path "$root/Cargo.toml")" || return 1
+  ! printf '%s\n' "$tree" | awk '{print $1}' | grep -xE 'dcm-plan|clap|plotters|mimalloc'
+}
+check "the C library does not link the command (cargo tree)" not_the_command
 echo "C/C++: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

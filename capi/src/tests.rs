@@ -527,3 +527,44 @@ fn a_panic_in_a_value_returning_function_or_a_free_is_caught() {
         dcm_trajectory_free(std::mem::replace(&mut empty, null_mut()));
     }
 }
+
+/// The crates linked into `package` (normal dependencies, as `cargo tree` resolves them).
+fn linked_crates(package: &str) -> Vec<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
+    let out = std::process::Command::new(cargo)
+        .args(["tree", "--offline", "--locked", "-e", "normal", "--prefix", "none"])
+        .args(["--format", "{p}", "-p", package, "--manifest-path"])
+        .arg(manifest)
+        .output()
+        .expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "cargo tree -p {package}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect()
+}
+
+#[test]
+fn the_c_library_and_the_python_module_are_built_without_the_command() {
+    for package in ["dcm-planner-c", "dcm-planner-python"] {
+        let crates = linked_crates(package);
+        assert!(
+            crates.iter().any(|c| c == "dcm-planner"),
+            "{package}: {crates:?}"
+        );
+        // The command's crate and what only the command needs (its flags, its plot, its
+        // allocator, which would replace a host's `malloc`).
+        for command_only in ["dcm-plan", "clap", "plotters", "mimalloc"] {
+            assert!(
+                !crates.iter().any(|c| c == command_only),
+                "{package} links {command_only}: {crates:?}"
+            );
+        }
+    }
+}
