@@ -14,6 +14,33 @@ pub struct DcmReference {
 }
 
 impl DcmReference {
+    /// Why this is not a spline [`DcmReference::through`] could have made (knots not
+    /// strictly increasing, lengths that differ, a number not finite), if it is not: for a
+    /// reference read back from bytes (a pickle), before it is sampled.
+    pub fn inconsistency(&self) -> Option<String> {
+        if self.times.is_empty()
+            || self.values.len() != self.times.len()
+            || self.curvature.len() != self.times.len()
+        {
+            return Some(format!(
+                "the DCM reference has {} knots, {} values and {} curvatures",
+                self.times.len(),
+                self.values.len(),
+                self.curvature.len()
+            ));
+        }
+        if !self.times.iter().all(|t| t.is_finite())
+            || self.times.windows(2).any(|w| !(w[0] < w[1]))
+        {
+            return Some("the DCM reference's knots are not finite and increasing".into());
+        }
+        let numbers = self.values.iter().chain(&self.curvature).flatten();
+        if !numbers.into_iter().all(|v| v.is_finite()) {
+            return Some("the DCM reference holds a number that is not finite".into());
+        }
+        None
+    }
+
     /// The spline through `(times[i], values[i])` (times strictly increasing) with velocity
     /// `start_velocity` at the first knot and `end_velocity` at the last.
     pub fn through(

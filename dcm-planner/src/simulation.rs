@@ -148,7 +148,10 @@ impl SimulationSettings {
             if !(push.t.is_finite() && push.velocity.iter().all(|v| v.is_finite())) {
                 return Err(err(
                     "pushes",
-                    format!("a push must be finite, got {push:?}"),
+                    format!(
+                        "a push must be finite, got one at t = {} s of velocity ({}, {}, {}) m/s",
+                        push.t, push.velocity[0], push.velocity[1], push.velocity[2]
+                    ),
                 ));
             }
             if push.t < grid.start - TIME_EPSILON {

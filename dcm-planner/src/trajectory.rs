@@ -380,6 +380,26 @@ impl Trajectory {
         }
     }
 
+    /// Why this trajectory could not have come from a solve (no node, node times not finite
+    /// and increasing, a number not finite, a reference that is no spline), if it could not:
+    /// for a trajectory read back from bytes (a pickle), before it is sampled.
+    pub fn inconsistency(&self) -> Option<String> {
+        if self.nodes.is_empty() {
+            return Some("the trajectory has no node".into());
+        }
+        if self.nodes.windows(2).any(|w| !(w[0].t < w[1].t)) || !self.nodes[0].t.is_finite() {
+            return Some("the trajectory's node times are not finite and increasing".into());
+        }
+        for (k, n) in self.nodes.iter().enumerate() {
+            let numbers = [n.dcm, n.dcm_ref, n.vrp, n.ecmp, n.com, n.com_velocity];
+            let finite = numbers.iter().flatten().chain([&n.omega, &n.omega_dot, &n.t]);
+            if !finite.into_iter().all(|v| v.is_finite()) {
+                return Some(format!("node {k} holds a number that is not finite"));
+            }
+        }
+        self.reference.inconsistency()
+    }
+
     /// The plausibility figures of the trajectory.
     pub fn plausibility(&self) -> Plausibility {
         let fold = |values: &mut dyn Iterator<Item = f64>| {

@@ -170,14 +170,33 @@ fn read_only(a: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
     Ok(a)
 }
 
-/// Three numbers (a list, tuple or array), or a `TypeError`/`ValueError` naming `name`.
+/// `obj` as a float64 numpy array, if it holds real numbers only: no bool, string, None,
+/// complex or object (numpy would read `True` as 1, `"1.0"` as 1, `None` as NaN and cut a
+/// complex number to its real part).
+fn real_array<'py>(obj: &Bound<'py, PyAny>) -> Option<Bound<'py, PyAny>> {
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() || obj.is_none() {
+        return None;
+    }
+    let numpy = obj.py().import("numpy").ok()?;
+    let array = numpy.call_method1("asarray", (obj,)).ok()?;
+    let kind: String = array.getattr("dtype").ok()?.getattr("kind").ok()?.extract().ok()?;
+    // Signed and unsigned integers and floats only.
+    if !matches!(kind.as_str(), "i" | "u" | "f") {
+        return None;
+    }
+    array.call_method1("astype", ("float64",)).ok()
+}
+
+/// Three real numbers (a list, tuple or array), or a `TypeError`/`ValueError` naming `name`.
 pub fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<nalgebra::Vector3<f64>> {
-    let v: Vec<f64> = obj.extract().map_err(|_| {
+    let expected = || {
         PyTypeError::new_err(format!(
-            "{name}: expected 3 numbers (x, y, z), got {}",
+            "{name}: expected 3 real numbers (x, y, z), got {}",
             type_name(obj)
         ))
-    })?;
+    };
+    let array = real_array(obj).ok_or_else(expected)?;
+    let v: Vec<f64> = array.call_method0("tolist")?.extract().map_err(|_| expected())?;
     match v.as_slice() {
         [x, y, z] => Ok(nalgebra::Vector3::new(*x, *y, *z)),
         _ => Err(PyValueError::new_err(format!(
@@ -195,32 +214,59 @@ pub enum Times {
     Many(Vec<f64>),
 }
 
-/// Reads [`Times`] from `obj`.
+/// Reads [`Times`] from `obj`: real numbers only (not a bool, a string, None or a complex
+/// number), none of them NaN.
 pub fn times(obj: &Bound<'_, PyAny>) -> PyResult<Times> {
-    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
-        return Ok(Times::One(obj.extract()?));
+    // One float or int (not a bool), read without numpy: sampling in a control loop.
+    if obj.is_instance_of::<PyFloat>()
+        || (obj.is_instance_of::<PyInt>() && !obj.is_instance_of::<PyBool>())
+    {
+        let t: f64 = obj.extract()?;
+        if t.is_nan() {
+            return Err(PyValueError::new_err("t: NaN is not a time"));
+        }
+        return Ok(Times::One(t));
     }
-    let numpy = obj.py().import("numpy")?;
-    let array = numpy
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| {
-            PyTypeError::new_err(format!(
-                "t: expected a float or a 1-D array of times, got {}",
-                type_name(obj)
-            ))
-        })?;
+    let array = real_array(obj).ok_or_else(|| {
+        PyTypeError::new_err(format!(
+            "t: expected a float or a 1-D array of times, got {}",
+            type_name(obj)
+        ))
+    })?;
     let ndim: usize = array.getattr("ndim")?.extract()?;
-    match ndim {
-        0 => Ok(Times::One(array.call_method0("item")?.extract()?)),
+    let times = match ndim {
+        0 => Times::One(array.call_method0("item")?.extract()?),
         1 => {
             // Any strides (a slice `x[::2]` is not contiguous).
             let a = array.cast::<PyArray1<f64>>()?;
-            Ok(Times::Many(a.readonly().as_array().to_vec()))
+            Times::Many(a.readonly().as_array().to_vec())
         }
-        n => Err(PyValueError::new_err(format!(
-            "t: expected a float or a 1-D array of times, got a {n}-D array"
-        ))),
+        n => {
+            return Err(PyValueError::new_err(format!(
+                "t: expected a float or a 1-D array of times, got a {n}-D array"
+            )));
+        }
+    };
+    let nan = match &times {
+        Times::One(t) => t.is_nan(),
+        Times::Many(ts) => ts.iter().any(|t| t.is_nan()),
+    };
+    if nan {
+        return Err(PyValueError::new_err("t: NaN is not a time"));
     }
+    Ok(times)
+}
+
+/// A count (`max_iterations`, a node `k`): an integer ≥ `least`, or a `ValueError` naming
+/// `name` (a negative one too, not an `OverflowError` that names nothing).
+pub fn count(name: &str, value: i64, least: i64) -> PyResult<usize> {
+    if value < least {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected an integer of at least {least}, got {value}"
+        )));
+    }
+    usize::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("{name}: {value} is too large")))
 }
 
 /// The column `name` of a table of `groups` (name, array): a group by its name, or one

@@ -65,3 +65,20 @@ pub fn bad_argument(name: &str, message: impl std::fmt::Display) -> PyErr {
 pub fn output_error(message: String) -> PyErr {
     PyOSError::new_err(message)
 }
+
+/// Delivers `warnings` about `name` (a plan's implausible units, a trajectory's implausible
+/// numbers, as the command prints them) through Python's `warnings` as `UserWarning`s, so
+/// that filters, `pytest.warns` and `-W error` apply.
+pub fn warn(py: Python<'_>, name: &str, warnings: &[String]) -> PyResult<()> {
+    for w in warnings {
+        let text = std::ffi::CString::new(format!("{name}: {w}").replace('\0', " "))
+            .unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &text,
+            1,
+        )?;
+    }
+    Ok(())
+}

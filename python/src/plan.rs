@@ -31,9 +31,11 @@ fn loaded(
     result: Result<planner::plan::Plan, PlanFileError>,
     name: String,
 ) -> PyResult<Plan> {
-    result
+    let plan = result
         .map(|p| Plan::new(p, name))
-        .map_err(|e| errors::invalid_plan_file(py, &e))
+        .map_err(|e| errors::invalid_plan_file(py, &e))?;
+    errors::warn(py, &plan.name, &plan.inner.plausibility_warnings())?;
+    Ok(plan)
 }
 
 #[pymethods]

@@ -93,7 +93,10 @@ impl Planner {
         let p = self.plan_for(plan);
         let solved = py.detach(|| self.inner.plan(&p.inner));
         match solved {
-            Ok(t) => Ok(Trajectory::new(t, p)),
+            Ok(t) => {
+                errors::warn(py, &plan.name, &t.plausibility().warnings())?;
+                Ok(Trajectory::new(t, p))
+            }
             Err(e) => Err(errors::plan_error(py, &plan.name, &e, false)),
         }
     }

@@ -48,7 +48,7 @@ impl Replanner {
         planner: Option<&Planner>,
         horizon: Option<f64>,
         time_limit: Option<f64>,
-        max_iterations: Option<usize>,
+        max_iterations: Option<i64>,
         check: bool,
         step_adjustment: bool,
     ) -> PyResult<Self> {
@@ -57,9 +57,9 @@ impl Replanner {
             None => (planner::Planner::default(), plan.clone()),
         };
         let limit = seconds("time_limit", time_limit)?;
-        if max_iterations == Some(0) {
-            return Err(errors::bad_argument("max_iterations", "must be at least 1"));
-        }
+        let max_iterations = max_iterations
+            .map(|n| convert::count("max_iterations", n, 1))
+            .transpose()?;
         let owned = (*p.inner).clone();
         let made = py.detach(move || {
             let mut r = planner::Replanner::new(solver, owned)?;
@@ -126,10 +126,11 @@ impl Replanner {
     fn replan(
         &mut self,
         py: Python<'_>,
-        k: usize,
+        k: i64,
         dcm: &Bound<'_, PyAny>,
         omega: f64,
     ) -> PyResult<Py<Trajectory>> {
+        let k = convert::count("k", k, 0)?;
         let dcm = convert::vector3(dcm, "dcm")?;
         let inner = &mut self.inner;
         let replanned = py.detach(|| inner.replan(k, dcm, omega));

@@ -281,9 +281,12 @@ pub fn simulate(
     replan_time_limit: Option<f64>,
     replan_horizon: Option<f64>,
     replan_every: Option<f64>,
-    replan_max_iterations: Option<usize>,
+    replan_max_iterations: Option<i64>,
     check_replans: bool,
 ) -> PyResult<Simulation> {
+    let replan_max_iterations = replan_max_iterations
+        .map(|n| convert::count("replan_max_iterations", n, 1))
+        .transpose()?;
     let given = match pushes {
         Some(p) => self::pushes(p)?,
         None => Vec::new(),
@@ -313,12 +316,6 @@ pub fn simulate(
     settings
         .validate(&p)
         .map_err(|e| errors::bad_argument(&e.field, e.message))?;
-    if replan_max_iterations == Some(0) {
-        return Err(errors::bad_argument(
-            "replan_max_iterations",
-            "must be at least 1",
-        ));
-    }
     let planner = planner::Planner::new(PlannerSettings {
         linear_solver: self::linear_solver(linear_solver)?,
         ..PlannerSettings::default()

@@ -335,7 +335,13 @@ impl Trajectory {
 
     #[classmethod]
     fn _from_state(_cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
-        let (plan, inner) = pickle::load(state)?;
+        let (plan, inner): (_, planner::Trajectory) = pickle::load(state)?;
+        // A corrupted pickle fails here, not later in `sample`.
+        if let Some(why) = inner.inconsistency() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "not a pickled dcm_planner object: {why}"
+            )));
+        }
         Ok(Self::new(inner, plan))
     }
 }

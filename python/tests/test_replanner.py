@@ -72,7 +72,7 @@ def test_bad_replans_raise_and_keep_the_plan_in_force():
         r.replan_at(1.0, state["com"], "fast")
     with pytest.raises(dp.InvalidReplan):
         r.replan(10**6, state["dcm"], 4.3)
-    with pytest.raises(OverflowError):
+    with pytest.raises(ValueError, match="^k: expected an integer of at least 0, got -1"):
         r.replan(-1, state["dcm"], 4.3)
 
 
