@@ -185,6 +185,19 @@ unsafe fn put<T>(out: *mut T, value: T) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Gives `value`, boxed, to the caller through `out`: boxed only once `out` is known to be
+/// non-NULL, so that a refused call leaks nothing.
+///
+/// # Safety
+/// `out` is NULL or valid for writes.
+unsafe fn give<T>(out: *mut *mut T, value: T) -> Result<(), Failure> {
+    if out.is_null() {
+        return Err(invalid("the output pointer is NULL"));
+    }
+    // SAFETY: `out` is non-NULL and valid for writes (the caller's contract).
+    unsafe { put(out, Box::into_raw(Box::new(value))) }
+}
+
 /// Frees what `Box::into_raw` gave out; NULL does nothing.
 ///
 /// # Safety
@@ -291,7 +304,7 @@ pub unsafe extern "C" fn dcm_plan_load(path: *const c_char, out: *mut *mut DcmPl
         let plan = planner::plan_file::load(Path::new(path), DEFAULT_MAX_NODES)
             .map_err(|e| invalid(e.to_string()))?;
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+        unsafe { give(out, DcmPlan(plan)) }
     })
 }
 
@@ -311,7 +324,7 @@ pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmP
         let plan = planner::plan_file::parse(yaml, "<string>", DEFAULT_MAX_NODES)
             .map_err(|e| invalid(e.to_string()))?;
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+        unsafe { give(out, DcmPlan(plan)) }
     })
 }
 
@@ -344,7 +357,7 @@ pub unsafe extern "C" fn dcm_solve(
         }
         let trajectory = Planner::new(settings(options)?).plan(&plan.0)?;
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(Box::new(DcmTrajectory(trajectory)))) }
+        unsafe { give(out, DcmTrajectory(trajectory)) }
     })
 }
 
@@ -462,12 +475,12 @@ pub unsafe extern "C" fn dcm_replanner_new(
             .set_time_limit(limit)
             .map_err(|e| invalid(format!("time_limit_s (0: none): {e}")))?;
         let trajectory = DcmTrajectory(replanner.trajectory().clone());
-        let boxed = Box::new(DcmReplanner {
+        let made = DcmReplanner {
             replanner,
             trajectory,
-        });
+        };
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(boxed)) }
+        unsafe { give(out, made) }
     })
 }
 

@@ -101,3 +101,37 @@ def test_one_replanner_used_from_two_threads_is_refused_not_raced():
         t.join()
     assert not other and replanned
     assert r.trajectory.t[0] == max(replanned)
+
+
+def test_a_second_user_during_a_replan_is_refused_with_an_error():
+    """The test above passes whether or not a refusal happened; this one asserts that one
+    does: while one thread replans (the GIL released), the replanner refuses another user
+    with a RuntimeError instead of racing. Retried until the other thread was seen mid-replan
+    (the outcome does not depend on timing: a replanner that never refuses fails)."""
+    r = dp.Replanner(dp.Plan.load(LONG))
+    planned = r.trajectory
+    refused, done, other = [], [], []
+    for attempt in range(200):
+        t = 1.0 + 0.05 * attempt
+        state = planned.sample(t)
+
+        def replan():
+            try:
+                done.append(r.replan_at(t, state["com"], state["com_velocity"]))
+            except Exception as e:  # noqa: BLE001
+                other.append(e)
+
+        worker = threading.Thread(target=replan)
+        worker.start()
+        while worker.is_alive() and not refused:
+            try:
+                r.first_node
+            except RuntimeError as e:
+                refused.append(e)
+        worker.join()
+        if refused:
+            break
+    assert not other, other
+    assert refused, "no second user was ever refused during a replan"
+    assert "borrow" in str(refused[0]).lower(), refused[0]
+    assert done and r.trajectory.t[0] == done[-1].t[0]
