@@ -195,14 +195,17 @@ int dcm_trajectory_node(const struct DcmTrajectory *tr, size_t k, struct DcmStat
 int dcm_trajectory_sample(const struct DcmTrajectory *tr, double t, struct DcmState *out);
 
 /*
- Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to `path`, replacing
- it atomically (a temporary file beside it, then a rename).
+ Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to
+ `path`, as the command writes its `-o`: a symbolic link is written through (it stays a
+ link), a FIFO or device is written directly, a regular file is replaced atomically (a
+ temporary file beside it, then a rename). `DCM_INVALID` when the path cannot be written
+ (its folder does not exist, it is a folder) and nothing was touched; `DCM_NO_SOLUTION`
+ when writing failed (a full disk, `/dev/full`): a regular file is then left as it was.
 
  # Safety
  `tr` is NULL or a live trajectory; `path` NULL or a NUL-terminated string.
  */
-int dcm_trajectory_write_csv(const struct DcmTrajectory *tr,
-                             const char *path);
+int dcm_trajectory_write_csv(const struct DcmTrajectory *tr, const char *path);
 
 /*
  Frees a trajectory; NULL does nothing. Not one lent by `dcm_replanner_trajectory`.
