@@ -3,10 +3,10 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use dcm_plan::{plan_file, plot};
-use dcm_planner::{export, messages, output};
 use dcm_planner::ipopt::LinearSolver;
 use dcm_planner::plan::{DEFAULT_MAX_NODES, Integrator};
 use dcm_planner::{Planner, PlannerSettings};
+use dcm_planner::{export, messages, output};
 use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;

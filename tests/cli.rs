@@ -1278,19 +1278,38 @@ fn bad_flag_values_exit_2_naming_the_flag_negative_ones_too() {
 fn a_time_limit_out_of_range_exits_2_stating_the_bound_never_a_panic() {
     let plan = example("standing_still.yaml");
     let plan = plan.to_str().unwrap();
-    for value in ["nan", "inf", "-1", "0", "1e300", "9.3e18", "1.7976931348623157e308"] {
-        for (sub, flag) in [("plan", "--time-limit"), ("simulate", "--replan-time-limit")] {
+    for value in [
+        "nan",
+        "inf",
+        "-1",
+        "0",
+        "1e300",
+        "9.3e18",
+        "1.7976931348623157e308",
+    ] {
+        for (sub, flag) in [
+            ("plan", "--time-limit"),
+            ("simulate", "--replan-time-limit"),
+        ] {
             let out = run(&[sub, plan, flag, value, "-o", "/dev/null"]);
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{sub} {flag} {value}: {err}");
             assert!(err.contains(flag), "{err}");
             assert!(err.contains("at most 1e9 s"), "the bound is stated: {err}");
-            assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
+            assert!(
+                !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+                "{err}"
+            );
         }
     }
     // The bound itself is a limit.
     let out = run(&["plan", plan, "--time-limit", "1e9", "-o", "/dev/null", "-q"]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]

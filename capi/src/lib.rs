@@ -20,9 +20,9 @@
 #![allow(clippy::missing_safety_doc)] // every function's `# Safety` is its pointer contract.
 
 use nalgebra::Vector3;
+use planner::export;
 use planner::ipopt::LinearSolver;
 use planner::output::{self, WriteError};
-use planner::export;
 use planner::plan::{DEFAULT_MAX_NODES, Plan};
 use planner::{PlanError, Planner, PlannerSettings, Replanner, Trajectory, TrajectoryNode};
 use std::cell::RefCell;
@@ -264,11 +264,11 @@ pub extern "C" fn dcm_version() -> *const c_char {
     guarded(c"".as_ptr(), || {
         VERSION
             .get_or_init(|| {
-            let text = format!(
-                "{} (Ipopt {})",
-                env!("CARGO_PKG_VERSION"),
-                planner::ipopt::ipopt_version()
-            );
+                let text = format!(
+                    "{} (Ipopt {})",
+                    env!("CARGO_PKG_VERSION"),
+                    planner::ipopt::ipopt_version()
+                );
                 CString::new(text).unwrap_or_default()
             })
             .as_ptr()

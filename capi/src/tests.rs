@@ -476,7 +476,12 @@ fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
     let mut tr = null_mut();
     // SAFETY: a live plan, valid options and out-pointer; the trajectory freed once.
     unsafe {
-        assert_eq!(dcm_solve(plan, &options, &mut tr), DCM_OK, "{}", last_error());
+        assert_eq!(
+            dcm_solve(plan, &options, &mut tr),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
         dcm_trajectory_free(tr);
         dcm_plan_free(plan);
     }
@@ -533,7 +538,15 @@ fn linked_crates(package: &str) -> Vec<String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
     let out = std::process::Command::new(cargo)
-        .args(["tree", "--offline", "--locked", "-e", "normal", "--prefix", "none"])
+        .args([
+            "tree",
+            "--offline",
+            "--locked",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+        ])
         .args(["--format", "{p}", "-p", package, "--manifest-path"])
         .arg(manifest)
         .output()

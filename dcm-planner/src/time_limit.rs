@@ -45,6 +45,9 @@ mod tests {
         assert!(check(Duration::from_secs(u64::MAX)).is_err());
         assert!(check(Duration::ZERO).is_err());
         let message = time_limit(1e300).unwrap_err().to_string();
-        assert!(message.contains("at most 1e9 s") && message.contains("1e300"), "{message}");
+        assert!(
+            message.contains("at most 1e9 s") && message.contains("1e300"),
+            "{message}"
+        );
     }
 }

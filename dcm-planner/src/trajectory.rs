@@ -392,7 +392,10 @@ impl Trajectory {
         }
         for (k, n) in self.nodes.iter().enumerate() {
             let numbers = [n.dcm, n.dcm_ref, n.vrp, n.ecmp, n.com, n.com_velocity];
-            let finite = numbers.iter().flatten().chain([&n.omega, &n.omega_dot, &n.t]);
+            let finite = numbers
+                .iter()
+                .flatten()
+                .chain([&n.omega, &n.omega_dot, &n.t]);
             if !finite.into_iter().all(|v| v.is_finite()) {
                 return Some(format!("node {k} holds a number that is not finite"));
             }

@@ -179,7 +179,13 @@ fn real_array<'py>(obj: &Bound<'py, PyAny>) -> Option<Bound<'py, PyAny>> {
     }
     let numpy = obj.py().import("numpy").ok()?;
     let array = numpy.call_method1("asarray", (obj,)).ok()?;
-    let kind: String = array.getattr("dtype").ok()?.getattr("kind").ok()?.extract().ok()?;
+    let kind: String = array
+        .getattr("dtype")
+        .ok()?
+        .getattr("kind")
+        .ok()?
+        .extract()
+        .ok()?;
     // Signed and unsigned integers and floats only.
     if !matches!(kind.as_str(), "i" | "u" | "f") {
         return None;
@@ -196,7 +202,10 @@ pub fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<nalgebra::Vector3
         ))
     };
     let array = real_array(obj).ok_or_else(expected)?;
-    let v: Vec<f64> = array.call_method0("tolist")?.extract().map_err(|_| expected())?;
+    let v: Vec<f64> = array
+        .call_method0("tolist")?
+        .extract()
+        .map_err(|_| expected())?;
     match v.as_slice() {
         [x, y, z] => Ok(nalgebra::Vector3::new(*x, *y, *z)),
         _ => Err(PyValueError::new_err(format!(

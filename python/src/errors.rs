@@ -1,8 +1,8 @@
 //! The library's errors as the package's exception classes (`dcm_planner/errors.py`), with
 //! the command's messages.
 
-use planner::messages;
 use planner::PlanError;
+use planner::messages;
 use planner::plan_file::PlanFileError;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -71,8 +71,8 @@ pub fn output_error(message: String) -> PyErr {
 /// that filters, `pytest.warns` and `-W error` apply.
 pub fn warn(py: Python<'_>, name: &str, warnings: &[String]) -> PyResult<()> {
     for w in warnings {
-        let text = std::ffi::CString::new(format!("{name}: {w}").replace('\0', " "))
-            .unwrap_or_default();
+        let text =
+            std::ffi::CString::new(format!("{name}: {w}").replace('\0', " ")).unwrap_or_default();
         PyErr::warn(
             py,
             &py.get_type::<pyo3::exceptions::PyUserWarning>(),

@@ -65,8 +65,7 @@ impl Replanner {
             let mut r = planner::Replanner::new(solver, owned)?;
             r.set_horizon(horizon)?;
             r.set_max_iterations(max_iterations)?;
-            r.set_time_limit(limit)
-                .expect("checked by `seconds` above");
+            r.set_time_limit(limit).expect("checked by `seconds` above");
             r.set_check(check);
             r.set_step_adjustment(step_adjustment);
             Ok::<_, planner::PlanError>(r)

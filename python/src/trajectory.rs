@@ -2,8 +2,8 @@
 //! and CSV.
 
 use crate::{convert, errors, pickle};
-use planner::{export, output};
 use planner::TrajectoryNode;
+use planner::{export, output};
 use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;

@@ -2,7 +2,6 @@
 
 import csv
 import io
-import math
 import pickle
 
 import numpy as np
@@ -144,7 +143,8 @@ def test_sample_gives_the_nodes_at_nodes_and_the_same_numbers_one_by_one_or_at_o
     # Before t0 and after T the end nodes; a list works as an array; NaN is no time at all.
     np.testing.assert_array_equal(t.sample(-1.0)["dcm"], t.dcm[0])
     np.testing.assert_array_equal(t.sample([10.0])["dcm"][0], t.dcm[-1])
-    assert math.isnan(t.sample(float("nan"))["omega"])
+    with pytest.raises(ValueError, match="NaN is not a time"):
+        t.sample(float("nan"))
     assert t.sample(np.float32(0.25))["t"] == pytest.approx(0.25)
     # Strided times (not contiguous) are the same times.
     np.testing.assert_array_equal(t.sample(times[::3])["com"], t.sample(times[::3].copy())["com"])
