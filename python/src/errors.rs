@@ -1,8 +1,8 @@
 //! The library's errors as the package's exception classes (`dcm_planner/errors.py`), with
 //! the command's messages.
 
-use dcm_plan::messages;
 use planner::PlanError;
+use planner::messages;
 use planner::plan_file::PlanFileError;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -64,4 +64,21 @@ pub fn bad_argument(name: &str, message: impl std::fmt::Display) -> PyErr {
 /// An output file that could not be written (nothing was: files are replaced whole).
 pub fn output_error(message: String) -> PyErr {
     PyOSError::new_err(message)
+}
+
+/// Delivers `warnings` about `name` (a plan's implausible units, a trajectory's implausible
+/// numbers, as the command prints them) through Python's `warnings` as `UserWarning`s, so
+/// that filters, `pytest.warns` and `-W error` apply.
+pub fn warn(py: Python<'_>, name: &str, warnings: &[String]) -> PyResult<()> {
+    for w in warnings {
+        let text =
+            std::ffi::CString::new(format!("{name}: {w}").replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &text,
+            1,
+        )?;
+    }
+    Ok(())
 }

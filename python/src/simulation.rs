@@ -5,8 +5,8 @@ use crate::plan::Plan;
 use crate::planner::{integrator, linear_solver, seconds};
 use crate::trajectory::write_file;
 use crate::{convert, errors, pickle};
-use dcm_plan::output;
 use planner::PlannerSettings;
+use planner::export;
 use planner::simulation::{Push, SimulationRow, SimulationSettings};
 use pyo3::exceptions::{PyAttributeError, PyTypeError};
 use pyo3::prelude::*;
@@ -171,7 +171,7 @@ impl Simulation {
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &output::simulation_summary_value(&self.inner, &self.plan.name),
+            &export::simulation_summary_value(&self.inner, &self.plan.name),
         )
     }
 
@@ -196,7 +196,7 @@ impl Simulation {
     /// Writes the command's simulation CSV to `path`, replacing the file whole.
     fn to_csv(&self, path: PathBuf) -> PyResult<()> {
         let bytes =
-            output::simulation_csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
+            export::simulation_csv(&self.inner).map_err(|e| errors::output_error(e.to_string()))?;
         write_file(&path, bytes)
     }
 
@@ -281,10 +281,13 @@ pub fn simulate(
     replan_time_limit: Option<f64>,
     replan_horizon: Option<f64>,
     replan_every: Option<f64>,
-    replan_max_iterations: Option<usize>,
+    replan_max_iterations: Option<i64>,
     check_replans: bool,
 ) -> PyResult<Simulation> {
     let plan = &crate::plan::any_plan(py, plan)?;
+    let replan_max_iterations = replan_max_iterations
+        .map(|n| convert::count("replan_max_iterations", n, 1))
+        .transpose()?;
     let given = match pushes {
         Some(p) => self::pushes(p)?,
         None => Vec::new(),
@@ -314,12 +317,6 @@ pub fn simulate(
     settings
         .validate(&p)
         .map_err(|e| errors::bad_argument(&e.field, e.message))?;
-    if replan_max_iterations == Some(0) {
-        return Err(errors::bad_argument(
-            "replan_max_iterations",
-            "must be at least 1",
-        ));
-    }
     let planner = planner::Planner::new(PlannerSettings {
         linear_solver: self::linear_solver(linear_solver)?,
         ..PlannerSettings::default()
