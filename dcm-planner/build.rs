@@ -4,6 +4,7 @@
 
 fn main() {
     println!("cargo::rerun-if-changed=src/ipopt/application.cpp");
+    println!("cargo::rerun-if-changed=src/ipopt/ipopt311_linear_solver.hpp");
     let mut build = cc::Build::new();
     build
         .cpp(true)

@@ -29,6 +29,7 @@ mod problem;
 mod solver;
 mod status;
 
+pub(crate) use application::NativeEntryPoints;
 pub use options::{LinearSolver, MuStrategy, OptionError, OptionValue, Options, OptionsBuilder};
 pub use problem::{EvalError, NlpProblem};
 pub use solver::{IterationStats, Solution, SolveError, Solver, WarmStart};

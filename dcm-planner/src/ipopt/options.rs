@@ -80,6 +80,11 @@ fn forbidden(name: &str) -> Option<&'static str> {
              contract",
         ),
         "option_file_name" => Some("use OptionsBuilder::options_file, whose file is checked"),
+        "max_cpu_time" => Some(
+            "Ipopt counts the CPU time of the whole process (every thread's solves), so it \
+             stops parallel solves early: use the wall-clock time limit \
+             (OptionsBuilder::max_wall_time or Solver::deadline)",
+        ),
         n if n.starts_with("hsllib") || n.starts_with("pardisolib") => {
             Some("no other linear-solver library may be loaded into the process")
         }
@@ -87,13 +92,66 @@ fn forbidden(name: &str) -> Option<&'static str> {
     }
 }
 
-/// The option names in an Ipopt options file: whitespace-separated `name value` pairs, `#`
-/// to the end of a line a comment (how Ipopt 3.11 reads it).
-fn options_file_names(text: &str) -> impl Iterator<Item = &str> {
-    text.lines()
-        .flat_map(|line| line.split('#').next().unwrap_or("").split_whitespace())
-        .step_by(2)
+/// The options Ipopt receives with their values fixed (an options file cannot replace them)
+/// and checks after reading the options file: [`forbidden`]'s names that are Ipopt 3.11
+/// options. `linear_solver` is fixed separately, to the solver chosen.
+pub(crate) const FIXED: [(&str, &str); 2] = [
+    ("linear_system_scaling", "none"),
+    ("dependency_detector", "none"),
+];
+
+/// An option value Ipopt accepts but that would load HSL code (MC19), or `None`. Ipopt 3.11's
+/// loader ends the process when the library is missing.
+pub(crate) fn forbidden_value(name: &str, value: &str) -> Option<&'static str> {
+    (name.eq_ignore_ascii_case("nlp_scaling_method")
+        && value.eq_ignore_ascii_case("equilibration-based"))
+    .then_some(
+        "equilibration-based scaling needs HSL's MC19, which Ipopt would load into the \
+         process (and without it, end the process)",
+    )
 }
+
+/// The names an options file may not set ([`forbidden`]'s), for Ipopt's reader to look for.
+pub(crate) const FORBIDDEN_IN_FILE: [&str; 5] = [
+    "linear_solver",
+    "linear_system_scaling",
+    "dependency_detector",
+    "option_file_name",
+    "max_cpu_time",
+];
+
+/// Why `name` may not be set: [`forbidden`] for any name the options file sets.
+pub(crate) fn why_forbidden(name: &str) -> &'static str {
+    forbidden(name).unwrap_or("it is set by the planner")
+}
+
+/// One option as Ipopt receives it; a `fixed` one cannot be replaced by the options file.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Setting {
+    pub(crate) name: String,
+    pub(crate) value: OptionValue,
+    pub(crate) fixed: bool,
+}
+
+impl Setting {
+    fn new(name: &str, value: OptionValue) -> Self {
+        Self {
+            name: name.to_string(),
+            value,
+            fixed: false,
+        }
+    }
+    fn fixed(name: &str, value: OptionValue) -> Self {
+        Self {
+            fixed: true,
+            ..Self::new(name, value)
+        }
+    }
+}
+
+/// Ipopt's own CPU-time limit, fixed out of reach: its clock is the process's (see
+/// [`forbidden`]); the wall-clock limit is the solver's deadline.
+const IPOPT_MAX_CPU_TIME: f64 = 1e20;
 
 /// Ipopt's barrier-parameter update strategy (`mu_strategy`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -125,6 +183,15 @@ impl LinearSolver {
             Self::Mumps => "mumps",
         }
     }
+
+    /// The value of Ipopt's `linear_solver` that selects it (the native solver is installed
+    /// in each problem as Ipopt's custom one).
+    pub(crate) fn ipopt_name(self) -> &'static str {
+        match self {
+            Self::Native => crate::linear_solver::ma27::IPOPT_LINEAR_SOLVER,
+            Self::Mumps => "mumps",
+        }
+    }
 }
 
 /// Validated solver settings. Build them with [`Options::builder`]; [`Options::default`]
@@ -143,7 +210,7 @@ pub struct Options {
     pub(crate) constr_viol_tol: f64,
     pub(crate) acceptable_tol: f64,
     pub(crate) max_iter: i32,
-    pub(crate) max_cpu_time: f64,
+    pub(crate) max_wall_time: Option<f64>,
     pub(crate) mu_strategy: MuStrategy,
     pub(crate) mu_init: f64,
     pub(crate) linear_solver: LinearSolver,
@@ -162,7 +229,7 @@ impl Default for Options {
             constr_viol_tol: 1e-4,
             acceptable_tol: 1e-6,
             max_iter: 3000,
-            max_cpu_time: 1e6,
+            max_wall_time: None,
             mu_strategy: MuStrategy::Monotone,
             mu_init: 0.1,
             linear_solver: LinearSolver::Native,
@@ -216,6 +283,10 @@ impl Options {
     pub fn linear_solver(&self) -> LinearSolver {
         self.linear_solver
     }
+    /// Wall-clock limit of one solve in seconds, if any ([`OptionsBuilder::max_wall_time`]).
+    pub fn max_wall_time(&self) -> Option<f64> {
+        self.max_wall_time
+    }
     /// Options passed through by name.
     pub fn raw(&self) -> &[(String, OptionValue)] {
         &self.raw
@@ -248,7 +319,9 @@ impl Options {
         positive("tol", self.tol)?;
         positive("constr_viol_tol", self.constr_viol_tol)?;
         positive("acceptable_tol", self.acceptable_tol)?;
-        positive("max_cpu_time", self.max_cpu_time)?;
+        if let Some(seconds) = self.max_wall_time {
+            positive("max_wall_time", seconds)?;
+        }
         positive("mu_init", self.mu_init)?;
         if self.max_iter < 0 {
             return Err(OptionError::OutOfRange {
@@ -282,6 +355,15 @@ impl Options {
                     reason,
                 });
             }
+            if let OptionValue::Str(v) = value
+                && let Some(reason) = forbidden_value(name, v)
+            {
+                return Err(OptionError::Forbidden {
+                    name: name.clone(),
+                    place: String::new(),
+                    reason,
+                });
+            }
             let bad_text = name.is_empty()
                 || name.contains('\0')
                 || matches!(value, OptionValue::Str(s) if s.contains('\0'));
@@ -295,10 +377,10 @@ impl Options {
         Ok(())
     }
 
-    /// The options file's text, checked like [`OptionsBuilder::raw`]'s names. Read at every
-    /// solve and handed to Ipopt as read (see `to_ipopt`), so a file changed after
-    /// [`OptionsBuilder::build`] is checked too.
-    pub(crate) fn checked_options_file(&self) -> Result<Option<String>, OptionError> {
+    /// The options file's text, read at every solve and handed to Ipopt as read (a private
+    /// copy, see `to_ipopt`): a file changed after [`OptionsBuilder::build`] is what Ipopt
+    /// reads and checks. Its names are checked by Ipopt's own reader (`solver.rs`).
+    pub(crate) fn options_file_text(&self) -> Result<Option<String>, OptionError> {
         let Some(path) = &self.options_file else {
             return Ok(None);
         };
@@ -310,55 +392,47 @@ impl Options {
         if text.contains('\0') {
             return Err(unreadable("it contains a NUL byte".into()));
         }
-        for name in options_file_names(&text) {
-            if let Some(reason) = forbidden(name) {
-                return Err(OptionError::Forbidden {
-                    name: name.to_string(),
-                    place: format!(" (options file {})", path.display()),
-                    reason,
-                });
-            }
-        }
         Ok(Some(text))
     }
 
+    /// Where the options file was given, for messages: " (options file F)".
+    pub(crate) fn options_file_place(&self) -> String {
+        self.options_file
+            .as_ref()
+            .map(|p| format!(" (options file {})", p.display()))
+            .unwrap_or_default()
+    }
+
     /// The options as Ipopt will receive them, in order (later entries win), with the path
-    /// of the checked copy of the options file, if any.
-    pub(crate) fn to_ipopt(
-        &self,
-        options_file: Option<&std::path::Path>,
-    ) -> Vec<(String, OptionValue)> {
+    /// of the private copy of the options file, if any.
+    pub(crate) fn to_ipopt(&self, options_file: Option<&std::path::Path>) -> Vec<Setting> {
         use OptionValue::*;
+        let yes_no = |on: bool| Str(if on { "yes" } else { "no" }.into());
         let mut out = vec![
-            ("print_level".to_string(), Int(self.print_level)),
+            Setting::new("print_level", Int(self.print_level)),
             // No "This program contains Ipopt" banner on stdout.
-            ("sb".to_string(), Str("yes".into())),
-            ("tol".to_string(), Num(self.tol)),
-            ("constr_viol_tol".to_string(), Num(self.constr_viol_tol)),
-            ("acceptable_tol".to_string(), Num(self.acceptable_tol)),
-            ("max_iter".to_string(), Int(self.max_iter)),
-            ("max_cpu_time".to_string(), Num(self.max_cpu_time)),
-            (
-                "mu_strategy".to_string(),
+            Setting::new("sb", Str("yes".into())),
+            Setting::new("tol", Num(self.tol)),
+            Setting::new("constr_viol_tol", Num(self.constr_viol_tol)),
+            Setting::new("acceptable_tol", Num(self.acceptable_tol)),
+            Setting::new("max_iter", Int(self.max_iter)),
+            Setting::fixed("max_cpu_time", Num(IPOPT_MAX_CPU_TIME)),
+            Setting::new(
+                "mu_strategy",
                 Str(match self.mu_strategy {
                     MuStrategy::Monotone => "monotone",
                     MuStrategy::Adaptive => "adaptive",
                 }
                 .into()),
             ),
-            ("mu_init".to_string(), Num(self.mu_init)),
-            (
-                "print_timing_statistics".to_string(),
-                Str(if self.print_timing_statistics {
-                    "yes"
-                } else {
-                    "no"
-                }
-                .into()),
+            Setting::new("mu_init", Num(self.mu_init)),
+            Setting::new(
+                "print_timing_statistics",
+                yes_no(self.print_timing_statistics),
             ),
         ];
         if self.expect_infeasible_problem {
-            out.push(("expect_infeasible_problem".to_string(), Str("yes".into())));
+            out.push(Setting::new("expect_infeasible_problem", yes_no(true)));
         }
         // Ipopt 3.11 silently reads `ipopt.opt` from the working directory unless told
         // otherwise; point it at the caller's file or at none (an empty name).
@@ -366,31 +440,34 @@ impl Options {
             .and_then(|path| path.to_str())
             .unwrap_or_default()
             .to_string();
-        out.push(("option_file_name".to_string(), Str(file)));
-        match self.linear_solver {
-            LinearSolver::Native => {
-                use crate::linear_solver::ma27::{
-                    IPOPT_INIT_FACTORS, IPOPT_INT_OPTIONS, IPOPT_OPTIONS,
-                };
-                out.extend(
-                    IPOPT_OPTIONS
-                        .iter()
-                        .map(|(name, value)| (name.to_string(), Str(value.to_string()))),
-                );
-                out.extend(
-                    IPOPT_INIT_FACTORS
-                        .iter()
-                        .map(|(name, value)| (name.to_string(), Num(*value))),
-                );
-                out.extend(
-                    IPOPT_INT_OPTIONS
-                        .iter()
-                        .map(|(name, value)| (name.to_string(), Int(*value))),
-                );
-            }
-            LinearSolver::Mumps => out.push(("linear_solver".to_string(), Str("mumps".into()))),
+        out.push(Setting::fixed("option_file_name", Str(file)));
+        out.push(Setting::fixed(
+            "linear_solver",
+            Str(self.linear_solver.ipopt_name().into()),
+        ));
+        out.extend(
+            FIXED
+                .iter()
+                .map(|(name, value)| Setting::fixed(name, Str(value.to_string()))),
+        );
+        if self.linear_solver == LinearSolver::Native {
+            use crate::linear_solver::ma27::{IPOPT_INIT_FACTORS, IPOPT_INT_OPTIONS};
+            out.extend(
+                IPOPT_INIT_FACTORS
+                    .iter()
+                    .map(|(name, value)| Setting::new(name, Num(*value))),
+            );
+            out.extend(
+                IPOPT_INT_OPTIONS
+                    .iter()
+                    .map(|(name, value)| Setting::new(name, Int(*value))),
+            );
         }
-        out.extend(self.raw.iter().cloned());
+        out.extend(
+            self.raw
+                .iter()
+                .map(|(name, value)| Setting::new(name, value.clone())),
+        );
         out
     }
 }
@@ -427,9 +504,12 @@ impl OptionsBuilder {
         self.options.max_iter = max_iter;
         self
     }
-    /// CPU-time limit in seconds (> 0).
-    pub fn max_cpu_time(mut self, seconds: f64) -> Self {
-        self.options.max_cpu_time = seconds;
+    /// Wall-clock limit of one solve in seconds (> 0): the solve stops as at a
+    /// [`Solver::deadline`](super::Solver::deadline) this long after it starts (the earlier of
+    /// the two wins). Ipopt's own `max_cpu_time` is refused: it counts the whole process's CPU
+    /// time, so solves on other threads would use it up.
+    pub fn max_wall_time(mut self, seconds: f64) -> Self {
+        self.options.max_wall_time = Some(seconds);
         self
     }
     /// Barrier update strategy.
@@ -465,10 +545,11 @@ impl OptionsBuilder {
         self
     }
     /// Reads an Ipopt options file. Without this, no options file is read, not even an
-    /// `ipopt.opt` in the working directory. The file is read at every solve and its names
-    /// are checked as [`OptionsBuilder::raw`]'s are ([`OptionError::Forbidden`]); Ipopt reads
-    /// a private copy of what was checked. Ipopt announces the file it reads on standard
-    /// output.
+    /// `ipopt.opt` in the working directory. The file is read at every solve, by Ipopt's own
+    /// reader, from a private copy; a solve whose file sets an option that
+    /// [`OptionsBuilder::raw`] refuses fails with [`OptionError::Forbidden`], and Ipopt is
+    /// given those options (the linear solver among them) so that no file can replace them.
+    /// Ipopt announces the file it reads on standard output.
     pub fn options_file(mut self, path: impl Into<PathBuf>) -> Self {
         self.options.options_file = Some(path.into());
         self
@@ -479,7 +560,8 @@ impl OptionsBuilder {
     /// option on standard output, which its C interface cannot silence: prefer the typed
     /// setters where they exist. Options that would break the thread-safety contract
     /// (`linear_solver`, `linear_system_scaling`, `dependency_detector`,
-    /// `option_file_name`, HSL or Pardiso libraries) are refused by
+    /// `option_file_name`, HSL or Pardiso libraries, `nlp_scaling_method
+    /// equilibration-based`) or count the process's CPU time (`max_cpu_time`) are refused by
     /// [`OptionsBuilder::build`] with [`OptionError::Forbidden`].
     pub fn raw(mut self, name: impl Into<String>, value: OptionValue) -> Self {
         self.options.raw.push((name.into(), value));

@@ -2,7 +2,7 @@
 //! points, the only place where the Ipopt layer's `unsafe` code lives.
 
 use super::application as app;
-use super::options::{LinearSolver, OptionError, OptionValue, Options};
+use super::options::{self as opts, LinearSolver, OptionError, OptionValue, Options, Setting};
 use super::problem::{EvalError, NlpProblem};
 use super::status::Status;
 use ipopt_sys as sys;
@@ -14,8 +14,19 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// Serialises the solves that use MUMPS: Ipopt 3.11 with sequential MUMPS is not
-/// thread-safe. Held from `CreateIpoptProblem` to `FreeIpoptProblem`.
+/// thread-safe. Taken when Ipopt, its options file read, says it will run MUMPS, and held
+/// until the problem (and MUMPS's state in it) is freed.
 static MUMPS_LOCK: Mutex<()> = Mutex::new(());
+
+#[cfg(test)]
+thread_local! {
+    /// The crate's own tests: the `linear_solver` Ipopt ran in this thread's last solve, and
+    /// whether that solve held the MUMPS lock.
+    pub(crate) static LAST_RUN: std::cell::RefCell<Option<(String, bool)>> =
+        const { std::cell::RefCell::new(None) };
+    /// The crate's own tests: skip the options-file check, to see what Ipopt itself does.
+    pub(crate) static SKIP_FILE_CHECK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
 
 thread_local! {
     /// Whether this thread is inside `IpoptSolve`: a solve started from a callback would
@@ -213,9 +224,9 @@ impl<'a> Solver<'a> {
 
     /// Stops the solve at the first derivative evaluation (gradient, Jacobian or Hessian
     /// values) or iteration that ends after `deadline` (wall time): within the iteration
-    /// under way. The solve then ends with [`Solution::timed_out`] set (Ipopt's status is
-    /// [`Status::UserRequestedStop`] at an iteration's end, else that of a failed
-    /// evaluation).
+    /// under way. The solve then ends with [`Solution::timed_out`] set and the status
+    /// [`Status::MaximumWallTimeExceeded`] (whether Ipopt stopped at an iteration's end or
+    /// gave up on a derivative it could not have).
     pub fn deadline(mut self, deadline: Instant) -> Self {
         self.deadline = Some(deadline);
         self
@@ -249,8 +260,8 @@ impl<'a> Solver<'a> {
         let (mut x, mut lambda, mut z_lower, mut z_upper) = self.start_point(problem, n, m)?;
         let start = x.clone();
 
-        let (c_options, log_file, _options_copy) = self.ipopt_options()?;
-
+        let (c_options, log_file, options_copy) = self.ipopt_options()?;
+        let deadline = self.effective_deadline();
         let mut state = CallbackState {
             problem,
             n,
@@ -265,25 +276,19 @@ impl<'a> Solver<'a> {
             evaluations: 0,
             gradient_x: vec![0.0; n],
             iterate_x: None,
-            deadline: self.deadline,
+            deadline,
             timed_out: false,
         };
 
         let mut objective = 0.0;
         let mut g = vec![0.0; m];
-        let guard = match self.options.linear_solver {
-            LinearSolver::Mumps => Some(
-                MUMPS_LOCK
-                    .lock()
-                    .unwrap_or_else(|poisoned| poisoned.into_inner()),
-            ),
-            LinearSolver::Native => {
-                crate::linear_solver::ma27::register();
-                None
-            }
+        let native = match self.options.linear_solver {
+            LinearSolver::Native => &raw const crate::linear_solver::ma27::ENTRY_POINTS,
+            LinearSolver::Mumps => std::ptr::null(),
         };
-        // SAFETY: the bound arrays have lengths n and m as declared; the problem copies them.
-        // The callbacks are `extern "C"` functions with the exact signatures of the typedefs.
+        // SAFETY: the bound arrays have lengths n and m as declared; the problem copies them
+        // and the entry points (a static, or null). The callbacks are `extern "C"` functions
+        // with the exact signatures of the typedefs.
         let handle = unsafe {
             app::dcm_ipopt_create(
                 n_i,
@@ -300,10 +305,10 @@ impl<'a> Solver<'a> {
                 Some(eval_jac_g::<P>),
                 Some(eval_h::<P>),
                 Some(intermediate::<P>),
+                native,
             )
         };
         if handle.is_null() {
-            drop(guard);
             return Err(SolveError::InvalidProblem(
                 "Ipopt refused to create the problem".into(),
             ));
@@ -311,12 +316,33 @@ impl<'a> Solver<'a> {
         let problem_handle = ProblemHandle(handle);
 
         configure(&problem_handle, &c_options, &log_file)?;
+        if let Some(copy) = &options_copy {
+            check_options_file(copy, self.options)?;
+        }
+        // SAFETY: a live handle.
+        let initialized = unsafe { app::dcm_ipopt_initialize(problem_handle.0) };
+        let guard = if initialized == sys::ApplicationReturnStatus::Solve_Succeeded {
+            let runs = what_ipopt_runs(&problem_handle, self.options)?;
+            let guard = (runs == "mumps").then(|| {
+                MUMPS_LOCK
+                    .lock()
+                    .unwrap_or_else(|poisoned| poisoned.into_inner())
+            });
+            #[cfg(test)]
+            LAST_RUN.with(|r| *r.borrow_mut() = Some((runs, guard.is_some())));
+            Some(guard)
+        } else {
+            None
+        };
         let started = Instant::now();
         // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
         // g, lambda: m). `state` outlives the call and is only touched through the
         // user-data pointer while Ipopt runs, one callback at a time.
-        let code = unsafe {
-            app::dcm_ipopt_solve(
+        let code = if guard.is_none() {
+            initialized
+        } else {
+            unsafe {
+                app::dcm_ipopt_solve(
                 problem_handle.0,
                 x.as_mut_ptr(),
                 g.as_mut_ptr(),
@@ -324,8 +350,9 @@ impl<'a> Solver<'a> {
                 lambda.as_mut_ptr(),
                 z_lower.as_mut_ptr(),
                 z_upper.as_mut_ptr(),
-                (&raw mut state).cast::<c_void>(),
-            )
+                    (&raw mut state).cast::<c_void>(),
+                )
+            }
         };
         let solve_time = started.elapsed();
         drop(problem_handle);
@@ -384,22 +411,35 @@ impl Solver<'_> {
         Ok((x, lambda, z_lower, z_upper))
     }
 
-    /// The options as C strings, the log file to open, and the private copy of the options
-    /// file (kept alive for the solve).
+    /// The earlier of the deadline and the end of the options' wall-clock limit from now.
+    fn effective_deadline(&self) -> Option<Instant> {
+        let limit = self
+            .options
+            .max_wall_time()
+            .and_then(|s| Duration::try_from_secs_f64(s).ok())
+            .and_then(|d| Instant::now().checked_add(d));
+        match (self.deadline, limit) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The options with their names as C strings, the log file to open, and the private copy
+    /// of the options file (kept alive for the solve).
     #[allow(clippy::type_complexity)]
     fn ipopt_options(
         &self,
     ) -> Result<
         (
-            Vec<(String, CString, OptionValue)>,
+            Vec<(Setting, CString)>,
             Option<(CString, i32)>,
             Option<tempfile::TempPath>,
         ),
         SolveError,
     > {
-        // Ipopt reads a private copy of the options file as it was checked, so a file changed
-        // between the check and Ipopt's read cannot bring in a refused option.
-        let options_copy = match self.options.checked_options_file()? {
+        // Ipopt reads a private copy of the options file, so a file changed between the check
+        // and Ipopt's read cannot bring in a refused option.
+        let options_copy = match self.options.options_file_text()? {
             Some(text) => {
                 let unwritable = |e: std::io::Error| OptionError::OptionsFile {
                     path: std::env::temp_dir(),
@@ -413,19 +453,21 @@ impl Solver<'_> {
         };
         let mut options = self.options.to_ipopt(options_copy.as_deref());
         if self.warm_start.is_some() {
-            options.push((
-                "warm_start_init_point".into(),
-                OptionValue::Str("yes".into()),
-            ));
+            options.push(Setting {
+                name: "warm_start_init_point".into(),
+                value: OptionValue::Str("yes".into()),
+                fixed: false,
+            });
         }
         let c_options = options
             .into_iter()
-            .map(|(name, value)| {
-                let c_name = CString::new(name.clone()).map_err(|_| OptionError::Rejected {
-                    name: name.clone(),
-                    value: value.to_string(),
-                })?;
-                Ok((name, c_name, value))
+            .map(|setting| {
+                let c_name =
+                    CString::new(setting.name.clone()).map_err(|_| OptionError::Rejected {
+                        name: setting.name.clone(),
+                        value: setting.value.to_string(),
+                    })?;
+                Ok((setting, c_name))
             })
             .collect::<Result<Vec<_>, OptionError>>()?;
         let log_file = match &self.options.log_file {
@@ -484,10 +526,12 @@ fn bounds<P: NlpProblem>(
 /// Passes the options to the problem and opens its log file.
 fn configure(
     problem_handle: &ProblemHandle,
-    c_options: &[(String, CString, OptionValue)],
+    c_options: &[(Setting, CString)],
     log_file: &Option<(CString, i32)>,
 ) -> Result<(), SolveError> {
-    for (name, c_name, value) in c_options {
+    for (setting, c_name) in c_options {
+        let Setting { name, value, fixed } = setting;
+        let fixed = sys::Bool::from(*fixed);
         // The options' strings are NUL-terminated and outlive the call (Ipopt copies them).
         // SAFETY: the handle is live and the strings valid, as said above.
         let accepted = unsafe {
@@ -501,13 +545,14 @@ fn configure(
                         problem_handle.0,
                         c_name.as_ptr(),
                         c_value.as_ptr(),
+                        fixed,
                     )
                 }
                 OptionValue::Num(v) => {
-                    app::dcm_ipopt_add_num_option(problem_handle.0, c_name.as_ptr(), *v)
+                    app::dcm_ipopt_add_num_option(problem_handle.0, c_name.as_ptr(), *v, fixed)
                 }
                 OptionValue::Int(v) => {
-                    app::dcm_ipopt_add_int_option(problem_handle.0, c_name.as_ptr(), *v)
+                    app::dcm_ipopt_add_int_option(problem_handle.0, c_name.as_ptr(), *v, fixed)
                 }
             }
         };
@@ -534,6 +579,82 @@ fn configure(
     Ok(())
 }
 
+/// Refuses an options file that sets an option the planner sets ([`opts::FORBIDDEN_IN_FILE`]),
+/// as Ipopt's own reader reads the file (its quotes and comments). Only for a clear message:
+/// those options are given to Ipopt fixed, so Ipopt would keep them anyway.
+fn check_options_file(copy: &std::path::Path, options: &Options) -> Result<(), SolveError> {
+    #[cfg(test)]
+    if SKIP_FILE_CHECK.with(|s| s.get()) {
+        return Ok(());
+    }
+    let path = CString::new(copy.as_os_str().as_encoded_bytes()).map_err(|_| {
+        OptionError::OptionsFile {
+            path: copy.to_path_buf(),
+            reason: "path contains NUL".into(),
+        }
+    })?;
+    let names: Vec<CString> = opts::FORBIDDEN_IN_FILE
+        .iter()
+        .map(|n| CString::new(*n).expect("option names have no NUL"))
+        .collect();
+    let pointers: Vec<*const std::os::raw::c_char> = names.iter().map(|n| n.as_ptr()).collect();
+    // SAFETY: NUL-terminated strings, `pointers.len()` of them, alive for the call.
+    let found = unsafe {
+        app::dcm_ipopt_options_file_sets(path.as_ptr(), pointers.as_ptr(), pointers.len() as i32)
+    };
+    match usize::try_from(found).ok().and_then(|i| opts::FORBIDDEN_IN_FILE.get(i)) {
+        Some(name) => Err(OptionError::Forbidden {
+            name: name.to_string(),
+            place: options.options_file_place(),
+            reason: opts::why_forbidden(name),
+        }
+        .into()),
+        None => Ok(()),
+    }
+}
+
+/// The value of a string option Ipopt will use (after initialisation).
+fn ipopt_value(problem_handle: &ProblemHandle, name: &str) -> Option<String> {
+    let key = CString::new(name).ok()?;
+    let mut out = [0 as std::os::raw::c_char; 64];
+    // SAFETY: live handle; NUL-terminated key; `out` has the length given.
+    let ok = unsafe {
+        app::dcm_ipopt_str_option(
+            problem_handle.0,
+            key.as_ptr(),
+            out.as_mut_ptr(),
+            out.len() as i32,
+        )
+    };
+    // SAFETY: on success the C side wrote a NUL-terminated string into `out`.
+    (ok != 0).then(|| unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }.to_string_lossy().into())
+}
+
+/// The linear solver Ipopt will run, read back from Ipopt after it read the options file;
+/// refuses the solve when it, or an option that loads code, is not what the planner set.
+fn what_ipopt_runs(problem_handle: &ProblemHandle, options: &Options) -> Result<String, SolveError> {
+    let refused = |name: &str, reason: &'static str| OptionError::Forbidden {
+        name: name.to_string(),
+        place: options.options_file_place(),
+        reason,
+    };
+    let asked = options.linear_solver.ipopt_name();
+    let runs = ipopt_value(problem_handle, "linear_solver").unwrap_or_default();
+    if !runs.eq_ignore_ascii_case(asked) {
+        return Err(refused("linear_solver", opts::why_forbidden("linear_solver")).into());
+    }
+    for (name, value) in opts::FIXED {
+        if !ipopt_value(problem_handle, name).is_some_and(|v| v.eq_ignore_ascii_case(value)) {
+            return Err(refused(name, opts::why_forbidden(name)).into());
+        }
+    }
+    let scaling = ipopt_value(problem_handle, "nlp_scaling_method").unwrap_or_default();
+    if let Some(reason) = opts::forbidden_value("nlp_scaling_method", &scaling) {
+        return Err(refused("nlp_scaling_method", reason).into());
+    }
+    Ok(asked.to_string())
+}
+
 /// The solution from Ipopt's values: for an ending that is not optimal, the last accepted
 /// iterate with its own objective and constraints.
 fn finish<P: NlpProblem>(
@@ -551,6 +672,13 @@ fn finish<P: NlpProblem>(
         z_upper,
         mut objective,
     } = values;
+    // A solve stopped by the deadline ends as Ipopt's wall-clock limit would (whichever way
+    // Ipopt itself gave up: a stop at an iteration's end, a derivative it could not have).
+    let status = if state.timed_out && !status.is_optimal() {
+        Status::MaximumWallTimeExceeded
+    } else {
+        status
+    };
     if !status.is_optimal() {
         // Ipopt 3.11 hands back the untouched start for some endings (a stopped solve):
         // report the last accepted iterate instead, with its own values.

@@ -2,6 +2,10 @@
 
 use ipopt_sys::ApplicationReturnStatus as C;
 
+/// The code of [`Status::MaximumWallTimeExceeded`]: Ipopt 3.14's `Maximum_WallTime_Exceeded`
+/// (3.11 never returns it).
+const WALL_TIME_CODE: i32 = -5;
+
 /// How an Ipopt solve ended: every `ApplicationReturnStatus` of Ipopt 3.11, and
 /// [`Status::Unknown`] for a code this crate does not know.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -27,8 +31,13 @@ pub enum Status {
     RestorationFailed,
     /// The linear solver failed on the step computation.
     ErrorInStepComputation,
-    /// `max_cpu_time` was reached.
+    /// Ipopt's `max_cpu_time` was reached (never, through [`Options`](super::Options): that
+    /// option is refused, since Ipopt counts the whole process's CPU time).
     MaximumCpuTimeExceeded,
+    /// The solve's wall-clock limit passed ([`Solver::deadline`](super::Solver::deadline),
+    /// [`OptionsBuilder::max_wall_time`](super::OptionsBuilder::max_wall_time)). Not a code of
+    /// Ipopt 3.11, which has no wall-clock limit; named as Ipopt 3.14 names its own (−5).
+    MaximumWallTimeExceeded,
     /// More equality constraints than variables.
     NotEnoughDegreesOfFreedom,
     /// The problem definition is invalid.
@@ -64,6 +73,7 @@ impl Status {
             C::Restoration_Failed => Self::RestorationFailed,
             C::Error_In_Step_Computation => Self::ErrorInStepComputation,
             C::Maximum_CpuTime_Exceeded => Self::MaximumCpuTimeExceeded,
+            WALL_TIME_CODE => Self::MaximumWallTimeExceeded,
             C::Not_Enough_Degrees_Of_Freedom => Self::NotEnoughDegreesOfFreedom,
             C::Invalid_Problem_Definition => Self::InvalidProblemDefinition,
             C::Invalid_Option => Self::InvalidOption,
@@ -111,6 +121,7 @@ impl Status {
             Self::RestorationFailed => "Restoration_Failed",
             Self::ErrorInStepComputation => "Error_In_Step_Computation",
             Self::MaximumCpuTimeExceeded => "Maximum_CpuTime_Exceeded",
+            Self::MaximumWallTimeExceeded => "Maximum_WallTime_Exceeded",
             Self::NotEnoughDegreesOfFreedom => "Not_Enough_Degrees_Of_Freedom",
             Self::InvalidProblemDefinition => "Invalid_Problem_Definition",
             Self::InvalidOption => "Invalid_Option",
@@ -153,6 +164,7 @@ mod tests {
             (-2, "Restoration_Failed"),
             (-3, "Error_In_Step_Computation"),
             (-4, "Maximum_CpuTime_Exceeded"),
+            (-5, "Maximum_WallTime_Exceeded"),
             (-10, "Not_Enough_Degrees_Of_Freedom"),
             (-11, "Invalid_Problem_Definition"),
             (-12, "Invalid_Option"),

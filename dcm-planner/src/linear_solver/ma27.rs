@@ -1,5 +1,8 @@
-//! The four MA27 entry points Ipopt calls once [`register`] has put them in its MA27 slot
-//! (`LSL_setMA27`), and the options that select them.
+//! The four MA27 entry points through which Ipopt uses the native solver, and the options that
+//! select them. They are given to each Ipopt problem that uses the native solver
+//! ([`ENTRY_POINTS`], `linear_solver custom`: application.cpp's `NativeSolver` calls them as
+//! Ipopt's own MA27 interface calls MA27); Ipopt's process-wide MA27 slot is never touched, so
+//! any other Ipopt user in the process asking for MA27 gets what it would get without us.
 //!
 //! The calling convention is MA27's (HSL): Fortran 1-based indices, entries in either
 //! triangle, duplicates summed, an index out of range ignored and flagged (`INFO(1) = 1`
@@ -39,10 +42,9 @@ const LEN_ICNTL: usize = 30;
 const LEN_CNTL: usize = 5;
 const LEN_INFO: usize = 20;
 
-/// The Ipopt options that make it call these entry points (after [`register`]):
-/// `linear_solver ma27`, and no scaling, which would ask for HSL's MC19.
-pub(crate) const IPOPT_OPTIONS: [(&str, &str); 2] =
-    [("linear_solver", "ma27"), ("linear_system_scaling", "none")];
+/// The Ipopt option that makes a problem call these entry points: `linear_solver custom`
+/// (application.cpp gives the problem's algorithm the native solver as its custom one).
+pub(crate) const IPOPT_LINEAR_SOLVER: &str = "custom";
 
 /// Ipopt's iterative refinement after every solve with our factor only when the residual asks
 /// for it (`residual_ratio_max`, 1e-10), not once at least (`min_refinement_steps` 1, the
@@ -68,16 +70,13 @@ pub(crate) fn fail_next_factorizations(count: usize) {
     FAIL_NEXT.with(|f| f.set(count));
 }
 
-/// Puts our entry points in Ipopt's MA27 slot, once per process (Ipopt then never loads
-/// HSL's library for MA27).
-pub(crate) fn register() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // SAFETY: the four functions have exactly the signatures of HSLLoader.h's typedefs;
-        // LSL_setMA27 only stores the pointers, and `Once` orders it before every solve.
-        unsafe { sys::LSL_setMA27(Some(ma27ad), Some(ma27bd), Some(ma27cd), Some(ma27id)) }
-    });
-}
+/// The entry points, as each Ipopt problem with the native solver is given them.
+pub(crate) static ENTRY_POINTS: crate::ipopt::NativeEntryPoints = crate::ipopt::NativeEntryPoints {
+    ma27id: Some(ma27id),
+    ma27ad: Some(ma27ad),
+    ma27bd: Some(ma27bd),
+    ma27cd: Some(ma27cd),
+};
 
 /// The pattern `(row, column)` of `IRN`/`ICN`, 0-based, and how many entries are out of range.
 fn pattern(n: usize, irn: &[i32], icn: &[i32]) -> (Vec<Option<(usize, usize)>>, usize) {
