@@ -508,6 +508,8 @@ fn options_that_would_break_thread_safety_are_refused() {
         "dependency_detector",
         "linear_system_scaling",
         "option_file_name",
+        "max_cpu_time",
+        "MAX_CPU_TIME",
     ] {
         match Options::builder()
             .raw(name, OptionValue::Str("mumps".into()))
@@ -541,6 +543,118 @@ fn options_that_would_break_thread_safety_are_refused() {
     }
 }
 
+/// Two options files that hide `linear_solver mumps` from a reader that splits lines on
+/// whitespace and cuts them at the first `#` (Ipopt reads `a#b` as one value and `"a b"` as
+/// one quoted value), with the output file `dir/a…` they would open.
+fn hidden_linear_solver_files(dir: &std::path::Path) -> [std::path::PathBuf; 2] {
+    let hash = dir.join("hash.opt");
+    std::fs::write(
+        &hash,
+        format!("output_file {}/a#b linear_solver mumps\n", dir.display()),
+    )
+    .unwrap();
+    let quoted = dir.join("quoted.opt");
+    std::fs::write(
+        &quoted,
+        format!(
+            "output_file \"{}/a b\"\nlinear_solver mumps\n",
+            dir.display()
+        ),
+    )
+    .unwrap();
+    [hash, quoted]
+}
+
+#[test]
+fn an_options_file_cannot_run_mumps_under_threads_however_it_hides_the_name() {
+    // Before, both files passed the check: the paper's stairs then ran MUMPS unlocked from
+    // 8 threads and the process died of a segmentation fault. Now Ipopt's own reader finds
+    // the name, and Ipopt is given the linear solver fixed (see the crate's own tests for
+    // what Ipopt runs when the file is not checked first).
+    let dir = tempfile::tempdir().unwrap();
+    let files = hidden_linear_solver_files(dir.path());
+    std::thread::scope(|scope| {
+        for k in 0..8 {
+            let file = &files[k % 2];
+            scope.spawn(move || {
+                let mut settings = dcm_planner::PlannerSettings::default();
+                settings.ipopt = settings
+                    .ipopt
+                    .to_builder()
+                    .options_file(file)
+                    .build()
+                    .unwrap();
+                let planner = dcm_planner::Planner::new(settings);
+                match planner.plan(&dcm_planner::scenarios::paper_stairs()) {
+                    Err(dcm_planner::PlanError::Solver(SolveError::Option(
+                        OptionError::Forbidden { name, place, .. },
+                    ))) => {
+                        assert_eq!(name, "linear_solver", "{}", file.display());
+                        assert!(place.contains(".opt"), "{place}");
+                    }
+                    other => panic!("{}: expected a refusal, got {other:?}", file.display()),
+                }
+            });
+        }
+    });
+    // Refused before Ipopt read the file: it opened no output file.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "{left:?}");
+}
+
+#[test]
+fn max_cpu_time_in_an_options_file_is_refused() {
+    // Ipopt's max_cpu_time counts the whole process's CPU time: with solves on other threads
+    // it fires early. The wall-clock limit is max_wall_time.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ipopt.opt");
+    std::fs::write(&path, "max_cpu_time 1e-9\n").unwrap();
+    let options = Options::builder().options_file(&path).build().unwrap();
+    match Solver::new(&options).solve(&mut Hs071) {
+        Err(SolveError::Option(OptionError::Forbidden { name, reason, .. })) => {
+            assert_eq!(name, "max_cpu_time");
+            assert!(reason.contains("max_wall_time"), "{reason}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_wall_time_limit_ends_the_solve_with_the_wall_time_status() {
+    for solver in SOLVERS {
+        let options = Options::builder()
+            .linear_solver(solver)
+            .max_wall_time(1e-9)
+            .build()
+            .unwrap();
+        match Solver::new(&options).solve(&mut Hs071) {
+            Err(SolveError::NotSolved { status, last }) => {
+                assert!(last.timed_out, "{solver:?}");
+                assert_eq!(status, Status::MaximumWallTimeExceeded, "{solver:?}");
+                assert_eq!(status.ipopt_name(), "Maximum_WallTime_Exceeded");
+            }
+            other => panic!("{solver:?}: expected a stopped solve, got {other:?}"),
+        }
+        // Long enough: no effect.
+        let options = Options::builder()
+            .linear_solver(solver)
+            .max_wall_time(1e6)
+            .build()
+            .unwrap();
+        let s = Solver::new(&options).solve(&mut Hs071).unwrap();
+        assert_eq!(s.status, Status::SolveSucceeded);
+    }
+    for bad in [0.0, -1.0, f64::NAN] {
+        assert!(
+            Options::builder().max_wall_time(bad).build().is_err(),
+            "{bad}"
+        );
+    }
+}
+
 #[test]
 fn a_deadline_passing_mid_solve_stops_it_in_the_iteration_under_way() {
     // Past the deadline the derivatives fail and Ipopt gives up at once. (When the values
@@ -569,8 +683,9 @@ fn a_deadline_passing_mid_solve_stops_it_in_the_iteration_under_way() {
         let text = std::fs::read_to_string(&log).unwrap();
         let _ = std::fs::remove_file(&log);
         match result {
-            Err(SolveError::NotSolved { last, .. }) => {
+            Err(SolveError::NotSolved { status, last }) => {
                 assert!(last.timed_out, "{solver:?}");
+                assert_eq!(status, Status::MaximumWallTimeExceeded, "{solver:?}");
                 assert!(last.history.iter().all(|h| !h.restoration), "{solver:?}");
                 assert_eq!(
                     text.matches("Cutting back alpha due to evaluation error")
@@ -594,8 +709,9 @@ fn a_deadline_already_passed_stops_the_solve_at_its_first_evaluation() {
             .deadline(std::time::Instant::now())
             .solve(&mut Hs071);
         match result {
-            Err(SolveError::NotSolved { last, .. }) => {
+            Err(SolveError::NotSolved { status, last }) => {
                 assert!(last.timed_out, "{solver:?}");
+                assert_eq!(status, Status::MaximumWallTimeExceeded, "{solver:?}");
                 assert_eq!(last.iterations, 0, "{solver:?}");
             }
             other => panic!("{solver:?}: expected a stopped solve, got {other:?}"),

@@ -84,7 +84,8 @@ unsafe extern "C" {
         count: i32,
     ) -> i32;
     /// Ipopt's `Initialize` (reads the options file): an `ApplicationReturnStatus`.
-    pub(crate) fn dcm_ipopt_initialize(problem: *mut Problem) -> sys::ApplicationReturnStatus::Type;
+    pub(crate) fn dcm_ipopt_initialize(problem: *mut Problem)
+    -> sys::ApplicationReturnStatus::Type;
     /// The value Ipopt will use for the string option `key`, after [`dcm_ipopt_initialize`],
     /// written NUL-terminated into `out` (`len` bytes): whether it fit.
     pub(crate) fn dcm_ipopt_str_option(

@@ -343,13 +343,13 @@ impl<'a> Solver<'a> {
         } else {
             unsafe {
                 app::dcm_ipopt_solve(
-                problem_handle.0,
-                x.as_mut_ptr(),
-                g.as_mut_ptr(),
-                &mut objective,
-                lambda.as_mut_ptr(),
-                z_lower.as_mut_ptr(),
-                z_upper.as_mut_ptr(),
+                    problem_handle.0,
+                    x.as_mut_ptr(),
+                    g.as_mut_ptr(),
+                    &mut objective,
+                    lambda.as_mut_ptr(),
+                    z_lower.as_mut_ptr(),
+                    z_upper.as_mut_ptr(),
                     (&raw mut state).cast::<c_void>(),
                 )
             }
@@ -602,7 +602,10 @@ fn check_options_file(copy: &std::path::Path, options: &Options) -> Result<(), S
     let found = unsafe {
         app::dcm_ipopt_options_file_sets(path.as_ptr(), pointers.as_ptr(), pointers.len() as i32)
     };
-    match usize::try_from(found).ok().and_then(|i| opts::FORBIDDEN_IN_FILE.get(i)) {
+    match usize::try_from(found)
+        .ok()
+        .and_then(|i| opts::FORBIDDEN_IN_FILE.get(i))
+    {
         Some(name) => Err(OptionError::Forbidden {
             name: name.to_string(),
             place: options.options_file_place(),
@@ -627,12 +630,19 @@ fn ipopt_value(problem_handle: &ProblemHandle, name: &str) -> Option<String> {
         )
     };
     // SAFETY: on success the C side wrote a NUL-terminated string into `out`.
-    (ok != 0).then(|| unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }.to_string_lossy().into())
+    (ok != 0).then(|| {
+        unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }
+            .to_string_lossy()
+            .into()
+    })
 }
 
 /// The linear solver Ipopt will run, read back from Ipopt after it read the options file;
 /// refuses the solve when it, or an option that loads code, is not what the planner set.
-fn what_ipopt_runs(problem_handle: &ProblemHandle, options: &Options) -> Result<String, SolveError> {
+fn what_ipopt_runs(
+    problem_handle: &ProblemHandle,
+    options: &Options,
+) -> Result<String, SolveError> {
     let refused = |name: &str, reason: &'static str| OptionError::Forbidden {
         name: name.to_string(),
         place: options.options_file_place(),
@@ -1060,4 +1070,96 @@ extern "C" fn intermediate<P: NlpProblem>(
         Ok(())
     });
     sys::Bool::from(ok == 1 && keep_going)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Solves the paper's stairs on this thread with `options`, the crate's options-file
+    /// check skipped: what Ipopt itself makes of the file.
+    fn solve_unchecked(
+        options: &Options,
+    ) -> (Result<Solution, SolveError>, Option<(String, bool)>) {
+        SKIP_FILE_CHECK.with(|s| s.set(true));
+        LAST_RUN.with(|r| *r.borrow_mut() = None);
+        let mut nlp = crate::Planner::default()
+            .transcribe(&crate::scenarios::paper_stairs())
+            .unwrap()
+            .nlp;
+        let result = Solver::new(options).solve(&mut nlp);
+        SKIP_FILE_CHECK.with(|s| s.set(false));
+        (result, LAST_RUN.with(|r| r.borrow_mut().take()))
+    }
+
+    #[test]
+    fn ipopt_keeps_the_planners_options_whatever_an_unchecked_options_file_says() {
+        // The file check is only for a clear message: without it, Ipopt itself keeps the
+        // linear solver and the options that would load code, and the MUMPS lock follows
+        // what Ipopt runs. Before, the same files (unchecked) made 8 threads run MUMPS
+        // unlocked: a segmentation fault.
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().display();
+        let write = |name: &str, text: String| {
+            let path = dir.path().join(name);
+            std::fs::write(&path, text).unwrap();
+            path
+        };
+        let files = [
+            write(
+                "hash.opt",
+                format!("output_file {d}/a#b linear_solver mumps\n"),
+            ),
+            write(
+                "quoted.opt",
+                format!("output_file \"{d}/a b\"\nlinear_solver mumps\n"),
+            ),
+            write(
+                "code.opt",
+                "linear_system_scaling mc19\ndependency_detector ma28\nmax_cpu_time 1e-9\n".into(),
+            ),
+        ];
+        std::thread::scope(|scope| {
+            for k in 0..8 {
+                let file = &files[k % files.len()];
+                scope.spawn(move || {
+                    for solver in [LinearSolver::Native, LinearSolver::Mumps] {
+                        let options = crate::PlannerSettings::default()
+                            .ipopt
+                            .to_builder()
+                            .linear_solver(solver)
+                            .options_file(file)
+                            .build()
+                            .unwrap();
+                        let (result, ran) = solve_unchecked(&options);
+                        let s = result.unwrap_or_else(|e| panic!("{solver:?} {file:?}: {e}"));
+                        assert!(s.status.is_optimal(), "{solver:?} {file:?}");
+                        let expected = (
+                            solver.ipopt_name().to_string(),
+                            solver == LinearSolver::Mumps,
+                        );
+                        assert_eq!(ran, Some(expected), "{file:?}");
+                    }
+                });
+            }
+        });
+    }
+
+    #[test]
+    fn an_option_read_back_that_would_load_hsl_code_is_refused() {
+        // nlp_scaling_method cannot be fixed (its other values are the caller's to choose):
+        // its value is read back after Ipopt read the file.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ipopt.opt");
+        std::fs::write(&path, "nlp_scaling_method equilibration-based\n").unwrap();
+        let options = Options::builder().options_file(&path).build().unwrap();
+        match solve_unchecked(&options) {
+            (Err(SolveError::Option(OptionError::Forbidden { name, .. })), None) => {
+                assert_eq!(name, "nlp_scaling_method")
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+        std::fs::write(&path, "nlp_scaling_method none\n").unwrap();
+        assert!(solve_unchecked(&options).0.is_ok());
+    }
 }
