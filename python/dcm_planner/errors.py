@@ -45,4 +45,5 @@ class NoSolution(PlanError):
 
 
 class TimeLimitExceeded(NoSolution):
-    """The solve ran out of its time limit (``status`` is ``"Maximum_CpuTime_Exceeded"``)."""
+    """The solve ran out of its time limit (``status`` is ``"Maximum_WallTime_Exceeded"``: the
+    limit is wall-clock time)."""

@@ -48,7 +48,10 @@ pub fn plan_error(py: Python<'_>, plan_name: &str, e: &PlanError, simulation: bo
         PlanError::TimeLimit { .. } => raise(
             py,
             "TimeLimitExceeded",
-            (message(), Some("Maximum_CpuTime_Exceeded")),
+            (
+                message(),
+                Some(planner::ipopt::Status::MaximumWallTimeExceeded.ipopt_name()),
+            ),
         ),
         PlanError::Verification(_) | PlanError::Solver(_) => {
             raise(py, "NoSolution", (message(), None::<&str>))

@@ -96,7 +96,7 @@ def test_a_time_limit_raises_time_limit_exceeded():
     with pytest.raises(dp.TimeLimitExceeded) as caught:
         dp.plan(plan, time_limit=1e-6)
     assert isinstance(caught.value, dp.NoSolution)
-    assert "time limit" in str(caught.value) and caught.value.status == "Maximum_CpuTime_Exceeded"
+    assert "time limit" in str(caught.value) and caught.value.status == "Maximum_WallTime_Exceeded"
 
 
 def test_arrays_are_read_only_float64_of_the_spec_shapes():
