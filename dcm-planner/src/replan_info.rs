@@ -45,8 +45,8 @@ impl ReplanOutcome {
 pub struct ReplanInfo {
     /// How it ended.
     pub outcome: ReplanOutcome,
-    /// Ipopt's status, when Ipopt ran to an end it reports (a solved replan, or one without
-    /// an optimum); `None` otherwise.
+    /// Ipopt's status, when Ipopt ran to an end it reports (a solved replan, one without an
+    /// optimum, or [`Status::MaximumWallTimeExceeded`] past the deadline); `None` otherwise.
     pub status: Option<Status>,
     /// Ipopt's iterations, when known (not for a refused replan or a rejected solution).
     pub iterations: Option<usize>,
@@ -69,7 +69,11 @@ impl ReplanInfo {
                 status, iterations, ..
             }) => (ReplanOutcome::NotSolved, Some(*status), Some(*iterations)),
             Err(PlanError::TimeLimit { iterations, .. }) => {
-                (ReplanOutcome::TimeLimit, None, Some(*iterations))
+                (
+                ReplanOutcome::TimeLimit,
+                Some(Status::MaximumWallTimeExceeded),
+                Some(*iterations),
+            )
             }
             Err(PlanError::Verification(_)) => (ReplanOutcome::Verification, None, None),
             Err(PlanError::InvalidReplan(_) | PlanError::Invalid(_)) => {

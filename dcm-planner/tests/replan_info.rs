@@ -75,6 +75,6 @@ fn a_replan_past_its_deadline_is_reported_as_such() {
     r.replan(12, Vector3::from(at.dcm), at.omega).unwrap_err();
     let last = r.last().unwrap();
     assert_eq!(last.outcome, ReplanOutcome::TimeLimit);
-    assert_eq!(last.status, None);
+    assert_eq!(last.status, Some(Status::MaximumWallTimeExceeded));
     assert!(last.iterations.is_some());
 }

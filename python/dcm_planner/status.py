@@ -5,7 +5,7 @@ from typing import Optional, Union
 
 __all__ = ["Status"]
 
-# Ipopt 3.11's ApplicationReturnStatus codes (IpReturnCodes_inc.h).
+# Ipopt 3.11's ApplicationReturnStatus codes (IpReturnCodes_inc.h), and 3.14's wall-time one.
 _CODES = {
     "Solve_Succeeded": 0,
     "Solved_To_Acceptable_Level": 1,
@@ -18,6 +18,7 @@ _CODES = {
     "Restoration_Failed": -2,
     "Error_In_Step_Computation": -3,
     "Maximum_CpuTime_Exceeded": -4,
+    "Maximum_WallTime_Exceeded": -5,
     "Not_Enough_Degrees_Of_Freedom": -10,
     "Invalid_Problem_Definition": -11,
     "Invalid_Option": -12,
@@ -47,6 +48,8 @@ class Status(str, enum.Enum):
     Restoration_Failed = "Restoration_Failed"
     Error_In_Step_Computation = "Error_In_Step_Computation"
     Maximum_CpuTime_Exceeded = "Maximum_CpuTime_Exceeded"
+    #: A wall-clock time limit passed (the planner's own limit; Ipopt 3.14's name and code).
+    Maximum_WallTime_Exceeded = "Maximum_WallTime_Exceeded"
     Not_Enough_Degrees_Of_Freedom = "Not_Enough_Degrees_Of_Freedom"
     Invalid_Problem_Definition = "Invalid_Problem_Definition"
     Invalid_Option = "Invalid_Option"
