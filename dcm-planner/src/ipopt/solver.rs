@@ -312,10 +312,12 @@ impl<'a> Solver<'a> {
 
         configure(&problem_handle, &c_options, &log_file)?;
         let started = Instant::now();
-        // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
-        // g, lambda: m). `state` outlives the call and is only touched through the
-        // user-data pointer while Ipopt runs, one callback at a time.
-        let code = unsafe {
+        // The native factorizations check the deadline too (a fatal error once it passes).
+        let (code, deadline_passed) = crate::linear_solver::during_solve(self.deadline, || {
+            // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
+            // g, lambda: m). `state` outlives the call and is only touched through the
+            // user-data pointer while Ipopt runs, one callback at a time.
+            unsafe {
             app::dcm_ipopt_solve(
                 problem_handle.0,
                 x.as_mut_ptr(),
@@ -326,7 +328,9 @@ impl<'a> Solver<'a> {
                 z_upper.as_mut_ptr(),
                 (&raw mut state).cast::<c_void>(),
             )
-        };
+            }
+        });
+        state.timed_out |= deadline_passed;
         let solve_time = started.elapsed();
         drop(problem_handle);
         drop(guard);

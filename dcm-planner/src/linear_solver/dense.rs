@@ -30,29 +30,55 @@ pub(crate) struct DenseFactorMut<'a> {
     pub dinv: &'a mut [f64],
 }
 
-/// Why the block has no factor: a column that is zero up to round-off.
+/// Why the block has no factor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Singular {
-    /// Pivots found before it.
-    pub rank: usize,
+pub(crate) enum Stopped {
+    /// A column is zero up to round-off.
+    Singular {
+        /// Pivots found before it.
+        rank: usize,
+    },
+    /// The solve's deadline passed ([`super::deadline`]).
+    DeadlinePassed,
+}
+
+/// Multiply-adds of the updates between two looks at the solve's deadline: a few
+/// milliseconds of work, against 25 ns for a look at the clock.
+const OPERATIONS_PER_DEADLINE_CHECK: usize = 1 << 22;
+
+/// The multiply-adds of factorizing an `m × m` block (`m³/3`, each update made once per
+/// pair of rows and mirrored).
+pub(crate) fn operations(m: usize) -> f64 {
+    let m = m as f64;
+    m * m * m / 3.0
 }
 
 /// Factorizes the symmetric `s` (`m × m`, by rows, both triangles; overwritten) into `out`.
 /// `magnitude[i]` is what row `i`'s diagonal was summed from: a column whose largest entry
 /// is below `zero_pivot` times it (updates here included) is zero up to round-off, and the
-/// block singular. Returns the number of negative eigenvalues.
+/// block singular. Returns the number of negative eigenvalues. The solve's deadline is
+/// checked every [`OPERATIONS_PER_DEADLINE_CHECK`] operations.
 pub(crate) fn factorize(
     m: usize,
     s: &mut [f64],
     magnitude: &mut [f64],
     zero_pivot: f64,
     out: &mut DenseFactorMut<'_>,
-) -> Result<usize, Singular> {
+) -> Result<usize, Stopped> {
     let mut perm: Vec<usize> = (0..m).collect();
     let at = |i: usize, j: usize| i * m + j;
     let mut negative = 0;
     let mut k = 0;
+    let mut since_check = 0usize;
     while k < m {
+        // The update of pivot k costs about (m − k)²/2 multiply-adds.
+        since_check += (m - k) * (m - k) / 2;
+        if since_check >= OPERATIONS_PER_DEADLINE_CHECK {
+            since_check = 0;
+            if super::deadline::passed() {
+                return Err(Stopped::DeadlinePassed);
+            }
+        }
         let absakk = s[at(k, k)].abs();
         let (imax, colmax) = (k + 1..m)
             .map(|i| (i, s[at(i, k)].abs()))
@@ -60,7 +86,7 @@ pub(crate) fn factorize(
         let noise = zero_pivot * magnitude[k].max(f64::MIN_POSITIVE);
         // Written so that a NaN is singular too.
         if absakk.max(colmax).is_nan() || absakk.max(colmax) <= noise {
-            return Err(Singular { rank: k });
+            return Err(Stopped::Singular { rank: k });
         }
         // Which pivot, and which row to bring to position k (and k + 1 for a pair).
         let (size, kp) = if absakk >= ALPHA * colmax {
@@ -91,7 +117,7 @@ pub(crate) fn factorize(
         if size == 1 {
             let d = s[at(k, k)];
             if d.is_nan() || d.abs() <= noise {
-                return Err(Singular { rank: k });
+                return Err(Stopped::Singular { rank: k });
             }
             negative += usize::from(d < 0.0);
             out.dinv[3 * k..3 * k + 3].copy_from_slice(&[1.0 / d, 0.0, 0.0]);
@@ -111,7 +137,7 @@ pub(crate) fn factorize(
             let det = a * c - b * b;
             // Bunch–Kaufman's choice makes |det| > (1 − α²) b², with |b| the column's largest entry.
             if !det.is_finite() || det.abs() <= zero_pivot * b * b {
-                return Err(Singular { rank: k });
+                return Err(Stopped::Singular { rank: k });
             }
             negative += if det < 0.0 {
                 1
@@ -210,7 +236,7 @@ impl DenseFactor<'_> {
 mod tests {
     use super::*;
 
-    fn run(m: usize, dense: &[f64]) -> Result<(usize, Vec<f64>), Singular> {
+    fn run(m: usize, dense: &[f64]) -> Result<(usize, Vec<f64>), Stopped> {
         let mut s = dense.to_vec();
         let mut magnitude: Vec<f64> = (0..m)
             .map(|i| (0..m).map(|j| dense[i * m + j].abs()).fold(0.0, f64::max))
@@ -250,11 +276,61 @@ mod tests {
     }
 
     #[test]
+    fn the_deadline_stops_the_block_within_a_few_million_operations() {
+        use super::super::deadline::{CHECKS_MADE, inject_after_checks};
+        // 600 rows: 3.6e7 operations, a look at the deadline every 4.2e6.
+        let m = 600;
+        let mut x = 1u64;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut a = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..=i {
+                let v = next();
+                a[i * m + j] = v;
+                a[j * m + i] = v;
+            }
+        }
+        let factorize = |a: &[f64]| {
+            let mut s = a.to_vec();
+            let mut magnitude = vec![1.0; m];
+            let (mut perm, mut kind) = (vec![0; m], vec![0; m]);
+            let (mut l, mut dinv) = (vec![0.0; m * m], vec![0.0; 3 * m]);
+            let mut out = DenseFactorMut {
+                perm: &mut perm,
+                kind: &mut kind,
+                l: &mut l,
+                dinv: &mut dinv,
+            };
+            factorize(m, &mut s, &mut magnitude, 1e-13, &mut out)
+        };
+        let counted = |checks: usize| {
+            inject_after_checks(checks);
+            let before = CHECKS_MADE.get();
+            let (result, passed) = super::super::during_solve(None, || factorize(&a));
+            (result, passed, CHECKS_MADE.get() - before)
+        };
+        let (result, passed, all) = counted(usize::MAX);
+        assert!(result.is_ok() && !passed);
+        assert!(all >= 4, "{all} checks");
+        // Passed at the third look: stopped there, not at the end.
+        let (result, passed, made) = counted(2);
+        assert_eq!(result.unwrap_err(), Stopped::DeadlinePassed);
+        assert!(passed);
+        assert_eq!(made, 3);
+    }
+
+    #[test]
     fn singular_blocks_are_singular() {
         assert_eq!(
             run(2, &[1.0, 1.0, 1.0, 1.0]).unwrap_err(),
-            Singular { rank: 1 }
+            Stopped::Singular { rank: 1 }
         );
-        assert_eq!(run(2, &[0.0; 4]).unwrap_err(), Singular { rank: 0 });
+        assert_eq!(
+            run(2, &[0.0; 4]).unwrap_err(),
+            Stopped::Singular { rank: 0 }
+        );
     }
 }

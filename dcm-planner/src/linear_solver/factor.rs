@@ -28,8 +28,18 @@ pub struct Factor {
     pub ints: Vec<i32>,
     /// `D⁻¹` blocks (three numbers each) and `L`'s values.
     pub reals: Vec<f64>,
-    /// Rows (not yet delayed) whose pivot let a column of `L` grow past `1/tolerance`.
-    pub grown: Vec<usize>,
+    /// Rows (not yet delayed) whose pivot let a column of `L` grow past `1/tolerance`, and
+    /// the largest `|L|` among them.
+    pub grown: Grown,
+}
+
+/// The rows whose column of `L` grew past `1/tolerance` in a factor, and how far.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Grown {
+    /// The rows, sorted.
+    pub rows: Vec<usize>,
+    /// The largest `|L|` in their columns (infinite for a NaN; 0 when there are none).
+    pub largest: f64,
 }
 
 /// Why a factorization gave no factor.
@@ -45,6 +55,12 @@ pub enum FactorError {
     },
     /// The factor's sizes exceed 32-bit indices.
     TooLarge,
+    /// No usable factor: the sparse attempts ran out, and a dense factorization of the whole
+    /// matrix would cost more than it is allowed (a failure of this solver, not a property of
+    /// the matrix).
+    NoFactor,
+    /// The solve's deadline passed during the factorization ([`super::deadline`]).
+    DeadlinePassed,
     /// The factor needs more room than it was given.
     TooSmall {
         /// Integers needed.
@@ -308,7 +324,7 @@ impl Analysis {
         scales: &[f64],
         ints: &mut [i32],
         reals: &mut [f64],
-    ) -> Result<Vec<usize>, FactorError> {
+    ) -> Result<Grown, FactorError> {
         let (n_ints, n_reals) = self.factor_len();
         if ints.len() < n_ints || reals.len() < n_reals {
             return Err(FactorError::TooSmall {
@@ -376,6 +392,7 @@ impl Analysis {
             l_val,
             fill: &mut fill,
             grown: &mut grown,
+            largest_growth: 0.0,
         };
         for k in 0..ns {
             let bk = block_size[k];
@@ -430,10 +447,13 @@ impl Analysis {
             }
         }
 
+        let largest = sweep.largest_growth;
         if !bad.is_empty() {
             return Err(FactorError::Delay(bad));
         }
         if m > 0 {
+            #[cfg(test)]
+            super::DENSE_BLOCKS_MADE.with(|c| c.set(c.get() + 1));
             let (perm_d, kind_d) = dense_ints[..2 * m].split_at_mut(m);
             let (l_d, dinv_d) = dense_reals[..m * m + 3 * m].split_at_mut(m * m);
             let mut out = dense::DenseFactorMut {
@@ -448,14 +468,20 @@ impl Analysis {
                 ..
             } = schur;
             negative += dense::factorize(m, &mut values, &mut magnitude, ZERO_PIVOT, &mut out)
-                .map_err(|e| FactorError::Singular {
-                    rank: dense_start + e.rank,
+                .map_err(|e| match e {
+                    dense::Stopped::Singular { rank } => FactorError::Singular {
+                        rank: dense_start + rank,
+                    },
+                    dense::Stopped::DeadlinePassed => FactorError::DeadlinePassed,
                 })?;
         }
         self.write_layout(ints_front, perm, negative);
         grown.sort_unstable();
         grown.dedup();
-        Ok(grown)
+        Ok(Grown {
+            rows: grown,
+            largest,
+        })
     }
 
     /// The integer layout's header (written last: it makes the factor valid), block starts,
@@ -650,6 +676,8 @@ struct Sweep<'a> {
     fill: &'a mut [usize],
     /// Rows whose column of `L` grew past the limit.
     grown: &'a mut Vec<usize>,
+    /// The largest `|L|` of those rows' columns.
+    largest_growth: f64,
 }
 
 /// Block row `k` taking the update of block column `s`, whose `D⁻¹` block is `dinv`.
@@ -699,6 +727,7 @@ impl Sweep<'_> {
             ref mut l_val,
             ref mut fill,
             ref mut grown,
+            ref mut largest_growth,
         } = *self;
         let ps = block_start[s];
         // ys = Y[s] (BS × BK), then cleared.
@@ -811,6 +840,10 @@ impl Sweep<'_> {
                 .any(|v| v.is_nan() || v.abs() > growth_limit)
         }) {
             grown.extend_from_slice(&perm[ps..ps + BS]);
+            for v in lks[..BK].iter().flat_map(|row| &row[..BS]) {
+                let size = if v.is_nan() { f64::INFINITY } else { v.abs() };
+                *largest_growth = largest_growth.max(size);
+            }
         }
         let mut upd = [[0.0f64; 2]; 2];
         for (c, row) in upd.iter_mut().enumerate().take(BK) {

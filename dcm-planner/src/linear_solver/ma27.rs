@@ -15,7 +15,9 @@
 //! - `MA27BD` (factorization) reads `IKEEP` and the values at the start of `A`, factorizes
 //!   (ordering and pairing rows as the values demand, written back to `IKEEP`), and stores the
 //!   factor in `IW` and `A`: `INFO(1) = −3`/`−4` with the size needed in `INFO(2)` when they
-//!   are too small, `3` for a singular matrix, the negative eigenvalues in `INFO(15)`.
+//!   are too small, `3` for a singular matrix, the negative eigenvalues in `INFO(15)`; a
+//!   fatal code when no factor could be made ([`NO_FACTOR`]) or the solve's deadline passed
+//!   ([`DEADLINE_PASSED`]).
 //! - `MA27CD` (solve) reads only `A` and `IW`, and uses `W` (`MAXFRT` reals: `n`, and the
 //!   dense block's rows again) as its work.
 //!
@@ -35,6 +37,14 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// `INFO(1)` for a failure inside this solver (a caught panic, sizes beyond 32-bit).
 pub(crate) const INTERNAL_ERROR: i32 = -99;
+/// `INFO(1)` when this solver found no usable factor of a matrix that need not be singular
+/// (the dense block it would take costs too much). Ipopt treats every `INFO(1)` but 0, 3,
+/// −3, −4 and −5 as a fatal error and stops (`Error_In_Step_Computation`), where a "singular"
+/// (3) would have it regularise the matrix over and over.
+pub(crate) const NO_FACTOR: i32 = -98;
+/// `INFO(1)` once the solve's deadline has passed: fatal too, so Ipopt stops within the
+/// factorization under way, and the solve reports its time limit.
+pub(crate) const DEADLINE_PASSED: i32 = -97;
 const LEN_ICNTL: usize = 30;
 const LEN_CNTL: usize = 5;
 const LEN_INFO: usize = 20;
@@ -57,7 +67,7 @@ pub(crate) const IPOPT_INIT_FACTORS: [(&str, f64); 2] =
 
 #[cfg(test)]
 thread_local! {
-    static FAIL_NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    static FAIL_NEXT: std::cell::Cell<(usize, i32)> = const { std::cell::Cell::new((0, 0)) };
 }
 
 /// Fault injection for the crate's own tests (it does not exist in a build for users): the
@@ -65,7 +75,45 @@ thread_local! {
 /// a broken solver would. Ipopt runs its linear solver on the thread that called the solve.
 #[cfg(test)]
 pub(crate) fn fail_next_factorizations(count: usize) {
-    FAIL_NEXT.with(|f| f.set(count));
+    fail_next_factorizations_with(count, INTERNAL_ERROR);
+}
+
+/// [`fail_next_factorizations`] with the answer `INFO(1) = code`.
+#[cfg(test)]
+pub(crate) fn fail_next_factorizations_with(count: usize, code: i32) {
+    FAIL_NEXT.with(|f| f.set((count, code)));
+}
+
+/// A matrix MA27BD was given and what it answered, as the crate's own tests capture them
+/// ([`capture_matrices`]).
+#[cfg(test)]
+#[derive(Debug, Clone)]
+pub(crate) struct Captured {
+    pub n: usize,
+    /// The pattern, 1-based as Ipopt gives it.
+    pub irn: Vec<i32>,
+    pub icn: Vec<i32>,
+    pub values: Vec<f64>,
+    /// `CNTL(1)`.
+    pub pivot_tolerance: f64,
+    /// `INFO(1)` and `INFO(15)` of the answer.
+    pub info: (i32, i32),
+}
+
+#[cfg(test)]
+thread_local! {
+    static CAPTURED: std::cell::RefCell<Option<Vec<Captured>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `run` and returns, with its result, every matrix MA27BD was given on this thread
+/// meanwhile (the tests' way to the real KKT matrices of a solve).
+#[cfg(test)]
+pub(crate) fn capture_matrices<R>(run: impl FnOnce() -> R) -> (R, Vec<Captured>) {
+    let outer = CAPTURED.with(|c| c.replace(Some(Vec::new())));
+    let result = run();
+    let captured = CAPTURED.with(|c| c.replace(outer)).unwrap_or_default();
+    (result, captured)
 }
 
 /// Puts our entry points in Ipopt's MA27 slot, once per process (Ipopt then never loads
@@ -215,6 +263,8 @@ fn factorize(
             info[0] = 3;
             info[1] = i32::try_from(rank).unwrap_or(i32::MAX);
         }
+        Err(FactorError::NoFactor) => info[0] = NO_FACTOR,
+        Err(FactorError::DeadlinePassed) => info[0] = DEADLINE_PASSED,
         Err(FactorError::Delay(_) | FactorError::TooLarge) => info[0] = INTERNAL_ERROR,
     }
     None
@@ -389,11 +439,6 @@ pub(crate) unsafe extern "C" fn ma27bd(
         // SAFETY: IW has LIW ≥ 1 writable entries.
         unsafe { iw.write(0) };
     }
-    #[cfg(test)]
-    if FAIL_NEXT.with(|f| f.replace(f.get().saturating_sub(1))) > 0 {
-        info[0] = INTERNAL_ERROR;
-        return;
-    }
     if n < 1 {
         info[0] = -1;
         return;
@@ -418,7 +463,28 @@ pub(crate) unsafe extern "C" fn ma27bd(
             ints_mut(ikeep, len3),
         )
     };
+    #[cfg(test)]
+    let captured = CAPTURED.with(|c| {
+        c.borrow().is_some().then(|| Captured {
+            n: n as usize,
+            irn: irn.to_vec(),
+            icn: icn.to_vec(),
+            // SAFETY: A's first NZ values are the matrix's (MA27BD's contract).
+            values: unsafe { super::assume_init(&mut a[..nz as usize]) }.to_vec(),
+            pivot_tolerance: u,
+            info: (0, 0),
+        })
+    });
+    #[cfg(test)]
+    let (failing, code) = FAIL_NEXT.get();
+    #[cfg(test)]
+    FAIL_NEXT.set((failing.saturating_sub(1), code));
     let outcome = catch_unwind(AssertUnwindSafe(|| {
+        #[cfg(test)]
+        if failing > 0 {
+            info[0] = code;
+            return None;
+        }
         factorize(n, irn, icn, a, iw, ikeep, u, info)
     }));
     match outcome {
@@ -426,6 +492,11 @@ pub(crate) unsafe extern "C" fn ma27bd(
         Ok(Some(front)) => unsafe { *maxfrt = front },
         Ok(None) => {}
         Err(_) => info[0] = INTERNAL_ERROR,
+    }
+    #[cfg(test)]
+    if let Some(mut captured) = captured {
+        captured.info = (info[0], info[14]);
+        CAPTURED.with(|c| c.borrow_mut().as_mut().map(|all| all.push(captured)));
     }
 }
 

@@ -119,6 +119,19 @@ pub(super) fn keep_pattern(pattern: KeptPattern) {
     }
 }
 
+/// Drops the thread's last pattern (at the end of a solve: a thread in a pool would otherwise
+/// hold a long plan's assembly and analysis, megabytes, until it solves again). An installed
+/// memory keeps its own.
+pub(super) fn forget_last_pattern() {
+    LAST_PATTERN.with(|p| p.borrow_mut().take());
+}
+
+/// The heap bytes of the thread's last pattern (0: none kept).
+#[cfg(test)]
+pub(crate) fn last_pattern_bytes() -> usize {
+    LAST_PATTERN.with(|p| p.borrow().as_ref().map_or(0, KeptPattern::bytes))
+}
+
 /// What was kept of each pattern (`N`, `IRN`, `ICN`) met: the ordering its last
 /// factorization ended with and, within a byte budget, its [`KeptPattern`].
 #[derive(Debug)]
@@ -188,6 +201,15 @@ impl PatternMemory {
         (self.hits, self.misses)
     }
 
+    /// The heap bytes of the patterns it keeps.
+    #[cfg(test)]
+    pub fn kept_bytes(&self) -> usize {
+        self.entries
+            .iter()
+            .filter_map(|e| e.pattern.as_ref().map(KeptPattern::bytes))
+            .sum()
+    }
+
     /// The ordering last remembered for this pattern, if any; the pattern becomes the one
     /// that [`PatternMemory::remember`] stores for.
     pub(super) fn recall(&mut self, n: usize, irn: &[i32], icn: &[i32]) -> Option<Ordering> {
@@ -218,7 +240,11 @@ impl PatternMemory {
         self.current = Some(at);
         let ordering = self.entries[at].ordering.clone();
         match ordering {
-            Some(_) => self.hits += 1,
+            Some(_) => {
+                self.hits += 1;
+                #[cfg(test)]
+                super::ORDERINGS_RECALLED.with(|c| c.set(c.get() + 1));
+            }
             None => self.misses += 1,
         }
         ordering

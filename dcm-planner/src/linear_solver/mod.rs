@@ -24,6 +24,7 @@
 //! [`PatternMemory`], for the next solve of the same pattern. A pivot that is still zero
 //! once delayed means the matrix is singular, and is reported so (MA27's `INFO(1) = 3`).
 
+mod deadline;
 mod dense;
 pub mod factor;
 pub mod ma27;
@@ -35,11 +36,12 @@ mod tests;
 
 #[cfg(test)]
 pub use factor::Factor;
-pub use factor::{FactorError, FactorView};
+pub use factor::{FactorError, FactorView, Grown};
 pub use matrix::SymmetricMatrix;
 pub use memory::{PatternMemory, with_memory};
 pub use ordering::Ordering;
 use std::mem::MaybeUninit;
+use std::time::Instant;
 
 /// Diagonals below this fraction of their row's largest entry get a partner before any
 /// factorization: the constraint rows of a KKT matrix (zero or `−δ_c`).
@@ -51,16 +53,24 @@ const ATTEMPTS: usize = 8;
 /// delayed row adds a row of fill at the end.
 const MAX_DELAYED: usize = 16;
 /// At Ipopt's first threshold (`CNTL(1)` ≤ [`FIRST_PIVOT_TOLERANCE`]) a factor whose `L`
-/// grew past `1/CNTL(1)` in more rows than this (or `n/1000`, if larger) is returned as it is
-/// rather than redone with those rows delayed. It is exact in exact arithmetic; delaying
-/// hundreds of rows to the end makes a dense trailing block (on the 1280-interval walk, 286
-/// rows made the factor 5× larger and 20× slower, 300 of a 515 ms solve, for the same
-/// iterations and optimum). Ipopt's iterative refinement judges the solves, and when they
-/// are not accurate enough it raises `CNTL(1)`, and then the rows are delayed.
+/// grew past `1/CNTL(1)` in more rows than this (or `n/1000`, if larger), but nowhere past
+/// [`GROWTH_CAP`], is returned as it is rather than redone with those rows delayed. It is
+/// exact in exact arithmetic; delaying hundreds of rows to the end makes a dense trailing
+/// block (on the 1280-interval walk, 286 rows made the factor 5× larger and 20× slower, 300
+/// of a 515 ms solve, for the same iterations and optimum). Ipopt's iterative refinement
+/// judges the solves, and when they are not accurate enough it raises `CNTL(1)`, and then the
+/// rows are delayed.
 const MAX_GROWN_ACCEPTED_DELAYS: usize = 16;
-/// The largest matrix factorized as one dense block when the sparse attempts run out
-/// (2000² reals are 32 MB; a KKT matrix of ours never comes near: at most a few delays).
-const DENSE_FALLBACK: usize = 2000;
+/// No factor with an entry of `L` larger than this is ever returned: past it the round-off of
+/// the elimination (`ε·|L|²` relative to the matrix) can reach the small eigenvalues of a
+/// late-barrier KKT matrix and change the inertia read from `D`. Such rows are delayed, and
+/// if the attempts run out the matrix goes to the dense block, whose pivots bound the growth.
+const GROWTH_CAP: f64 = 1e10;
+/// The largest dense block factorized, in multiply-adds (`m³/3`, [`dense::operations`]):
+/// about a second here, a block of 1442 rows. Past it a factorization gives up
+/// ([`FactorError::NoFactor`]), which Ipopt takes as a fatal error, rather than run for
+/// many seconds (a KKT matrix of ours needs at most a few dozen delayed rows).
+const DENSE_BLOCK_OPERATIONS: f64 = 1e9;
 /// Ipopt's `ma27_pivtol` default, the threshold of its first try at every matrix.
 const FIRST_PIVOT_TOLERANCE: f64 = 1e-8;
 
@@ -74,7 +84,7 @@ pub fn pattern_ordering(matrix: &SymmetricMatrix) -> Ordering {
 /// [`ma27`]), starting from `ordering` and pairing rows as the values demand;
 /// `ordering` is left as the one the factor used, to start the next matrix from.
 #[cfg(test)]
-pub fn factorize(
+pub(crate) fn factorize(
     matrix: &SymmetricMatrix,
     ordering: &mut Ordering,
     pivot_tolerance: f64,
@@ -203,6 +213,12 @@ thread_local! {
     pub(crate) static ORDERINGS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
     /// The analyses made afresh (not taken from an [`AnalysisCache`]) on this thread.
     pub(crate) static ANALYSES_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// The dense blocks factorized (factors with delayed rows) on this thread.
+    pub(crate) static DENSE_BLOCKS_MADE: std::cell::Cell<usize> =
+        const { std::cell::Cell::new(0) };
+    /// The orderings an installed [`PatternMemory`] recalled on this thread.
+    pub(crate) static ORDERINGS_RECALLED: std::cell::Cell<usize> =
+        const { std::cell::Cell::new(0) };
 }
 
 /// Pairs the rows `forced` asks partners for and orders them afresh, keeping `delayed`. A
@@ -276,19 +292,95 @@ impl AnalysisCache {
 
 /// [`factorize`] into `storage`: a factor that would not fit is not computed
 /// ([`FactorError::TooSmall`], with the sizes it needs). Returns the rows whose column of `L`
-/// grew past `1/pivot_tolerance` in the factor written. `analyses` holds the last analysis of
-/// `matrix`'s pattern, if the caller kept one, and receives the one this factorization used.
+/// grew past `1/pivot_tolerance` in the factor written (never past [`GROWTH_CAP`]).
+/// `analyses` holds the last analysis of `matrix`'s pattern, if the caller kept one, and
+/// receives the one this factorization used. The solve's deadline is checked before every
+/// attempt and inside the dense block ([`FactorError::DeadlinePassed`]).
 pub fn factorize_within(
     matrix: &SymmetricMatrix,
     ordering: &mut Ordering,
     pivot_tolerance: f64,
     storage: &mut impl FactorStorage,
     analyses: &mut AnalysisCache,
-) -> Result<Vec<usize>, FactorError> {
+) -> Result<Grown, FactorError> {
     #[cfg(test)]
     ATTEMPTS_MADE.with(|a| a.borrow_mut().push(0));
+    if deadline::passed() {
+        return Err(FactorError::DeadlinePassed);
+    }
     let n = matrix.n();
     let scales = matrix.row_scales();
+    prepare_ordering(matrix, ordering, &scales);
+    // A usable factor with growth under the cap, by its ordering: factorized again into
+    // `storage` if no later attempt does better (the arrays are shared by the attempts; the
+    // factorization is deterministic).
+    let mut kept: Option<Ordering> = None;
+    let mut factorize_under = |ordering: &Ordering| {
+        factorize_once(
+            matrix,
+            ordering,
+            pivot_tolerance,
+            &scales,
+            storage,
+            analyses,
+        )
+    };
+    for attempt in 0..ATTEMPTS {
+        if attempt > 0 && deadline::passed() {
+            return Err(FactorError::DeadlinePassed);
+        }
+        if dense_operations(ordering) > DENSE_BLOCK_OPERATIONS {
+            break;
+        }
+        #[cfg(test)]
+        ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
+        let rows = match factorize_under(ordering) {
+            Ok(grown) if grown.rows.is_empty() => return Ok(grown),
+            Ok(grown)
+                if grown.largest <= GROWTH_CAP
+                    && pivot_tolerance <= FIRST_PIVOT_TOLERANCE
+                    && grown.rows.len() > MAX_GROWN_ACCEPTED_DELAYS.max(n / 1000) =>
+            {
+                return Ok(grown);
+            }
+            // Usable, with growth: kept in case delaying its rows does not do better.
+            Ok(grown) => {
+                if grown.largest <= GROWTH_CAP {
+                    kept = Some(ordering.clone());
+                }
+                grown.rows
+            }
+            Err(FactorError::Delay(rows)) => rows,
+            Err(e) => return Err(e),
+        };
+        *ordering = pair_or_delay(matrix, ordering, rows);
+    }
+    if deadline::passed() {
+        return Err(FactorError::DeadlinePassed);
+    }
+    // Out of attempts: the factor with growth under the cap if there was one, else every row
+    // in the dense block, whose pivots are chosen by their values (singular only if the
+    // matrix is), if that is affordable.
+    match kept {
+        Some(o) => *ordering = o,
+        None if dense::operations(n) <= DENSE_BLOCK_OPERATIONS => {
+            *ordering = ordering.delay(&(0..n).collect::<Vec<_>>());
+        }
+        None => return Err(FactorError::NoFactor),
+    }
+    factorize_under(ordering)
+}
+
+/// The multiply-adds of `ordering`'s dense block (its delayed rows).
+fn dense_operations(ordering: &Ordering) -> f64 {
+    dense::operations(ordering.delayed.iter().filter(|d| **d).count())
+}
+
+/// Makes `ordering` one for `matrix`: from the pattern if it is none, with every row of a
+/// small diagonal (`scales`: the rows' largest entries) paired, and its delays forgotten
+/// once they have piled up.
+fn prepare_ordering(matrix: &SymmetricMatrix, ordering: &mut Ordering, scales: &[f64]) {
+    let n = matrix.n();
     let small: Vec<usize> = (0..n)
         .filter(|&i| matrix.diagonal()[i].abs() <= SMALL_DIAGONAL * scales[i])
         .collect();
@@ -322,62 +414,47 @@ pub fn factorize_within(
         };
         *ordering = pair_and_order(matrix, forced, delayed);
     }
-    // A usable factor with growth, by its ordering: factorized again into `storage` if no
-    // later attempt does better (the arrays are shared by the attempts; the factorization is
-    // deterministic).
-    let mut kept: Option<Ordering> = None;
-    let mut factorize_under = |ordering: &Ordering| {
-        factorize_once(
-            matrix,
-            ordering,
-            pivot_tolerance,
-            &scales,
-            storage,
-            analyses,
-        )
-    };
-    for _ in 0..ATTEMPTS {
-        #[cfg(test)]
-        ATTEMPTS_MADE.with(|a| *a.borrow_mut().last_mut().expect("counted") += 1);
-        let rows = match factorize_under(ordering) {
-            Ok(grown) if grown.is_empty() => return Ok(grown),
-            Ok(grown)
-                if pivot_tolerance <= FIRST_PIVOT_TOLERANCE
-                    && grown.len() > MAX_GROWN_ACCEPTED_DELAYS.max(n / 1000) =>
-            {
-                return Ok(grown);
+}
+
+/// The ordering for the next attempt after `rows` were found wanting: a bad 1×1 pivot gets a
+/// partner if it has none yet; a bad pair is delayed.
+fn pair_or_delay(matrix: &SymmetricMatrix, ordering: &Ordering, rows: Vec<usize>) -> Ordering {
+    let partner = ordering.partners();
+    let (unpaired, paired): (Vec<usize>, Vec<usize>) = rows
+        .into_iter()
+        .partition(|&i| partner[i].is_none() && !ordering.forced[i]);
+    if unpaired.is_empty() {
+        return ordering.delay(&paired);
+    }
+    let mut forced = ordering.forced.clone();
+    for &i in &unpaired {
+        forced[i] = true;
+    }
+    pair_and_order(matrix, forced, ordering.delayed.clone()).delay(&paired)
+}
+
+/// Runs one Ipopt solve (`solve`) with `deadline` on this thread, where the factorizations it
+/// makes check it ([`factorize_within`]); returns `solve`'s result and whether the deadline
+/// passed during a factorization (which then answered with a fatal error, ending the solve).
+/// Afterwards the thread keeps nothing of the solve: the last pattern's assembly and analysis
+/// (megabytes for a long plan, on every thread of a pool that ever solved) are dropped; a
+/// [`PatternMemory`] installed around the solve keeps what it holds, for its caller.
+pub(crate) fn during_solve<R>(deadline: Option<Instant>, solve: impl FnOnce() -> R) -> (R, bool) {
+    /// Puts the thread back as it was, also when `solve` unwinds.
+    struct End(Option<(Option<deadline::DeadlineState>, bool)>);
+    impl Drop for End {
+        fn drop(&mut self) {
+            if let Some(before) = self.0.take() {
+                deadline::restore(before);
             }
-            // Usable, with growth: kept in case delaying its rows does not do better.
-            Ok(grown) => {
-                kept = Some(ordering.clone());
-                grown
-            }
-            Err(FactorError::Delay(rows)) => rows,
-            Err(e) => return Err(e),
-        };
-        // A bad 1×1 pivot gets a partner if it has none yet; a bad pair is delayed.
-        let partner = ordering.partners();
-        let (unpaired, paired): (Vec<usize>, Vec<usize>) = rows
-            .into_iter()
-            .partition(|&i| partner[i].is_none() && !ordering.forced[i]);
-        if unpaired.is_empty() {
-            *ordering = ordering.delay(&paired);
-        } else {
-            let mut forced = ordering.forced.clone();
-            for &i in &unpaired {
-                forced[i] = true;
-            }
-            *ordering = pair_and_order(matrix, forced, ordering.delayed.clone()).delay(&paired);
+            memory::forget_last_pattern();
         }
     }
-    // Out of attempts: the factor with growth if there was one, else every row in the
-    // dense block, whose pivots are chosen by their values (singular only if the matrix is).
-    match kept {
-        Some(o) => *ordering = o,
-        None if n <= DENSE_FALLBACK => *ordering = ordering.delay(&(0..n).collect::<Vec<_>>()),
-        None => return Err(FactorError::Singular { rank: 0 }),
-    }
-    factorize_under(ordering)
+    let mut end = End(Some(deadline::install(deadline)));
+    let result = solve();
+    let passed = end.0.take().is_some_and(deadline::restore);
+    drop(end);
+    (result, passed)
 }
 
 /// One factorization of `matrix` under `ordering` into `storage` (nothing computed if it
@@ -390,7 +467,7 @@ fn factorize_once(
     scales: &[f64],
     storage: &mut impl FactorStorage,
     analyses: &mut AnalysisCache,
-) -> Result<Vec<usize>, FactorError> {
+) -> Result<Grown, FactorError> {
     let analysis = analyses.analysis(matrix, ordering);
     let (ints, reals) = analysis.factor_len();
     let result = match storage.room(ints, reals) {

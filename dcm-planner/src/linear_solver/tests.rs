@@ -339,6 +339,31 @@ fn ma27_run(
     liw_factor: f64,
     la_factor: f64,
 ) -> Ma27Run {
+    ma27_run_inner(n, irn, icn, values, rhs, (liw_factor, la_factor), None)
+}
+
+/// [`ma27_run`] with Ipopt's default room and `ikeep` written into `IKEEP` after the
+/// analysis (as a caller with an order of its own would).
+fn ma27_run_from(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    values: &[f64],
+    rhs: &[f64],
+    ikeep: &[i32],
+) -> Ma27Run {
+    ma27_run_inner(n, irn, icn, values, rhs, (5.0, 5.0), Some(ikeep))
+}
+
+fn ma27_run_inner(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    values: &[f64],
+    rhs: &[f64],
+    (liw_factor, la_factor): (f64, f64),
+    order: Option<&[i32]>,
+) -> Ma27Run {
     let mut nz = irn.len() as i32;
     let (mut irn, mut icn) = (irn.to_vec(), icn.to_vec());
     let mut icntl = [0i32; 30];
@@ -374,6 +399,9 @@ fn ma27_run(
             &mut ops,
         )
     };
+    if let Some(order) = order {
+        ikeep.copy_from_slice(order);
+    }
     let mut info_bd = [GARBAGE_INT; 20];
     let mut liw = ((info_ad[5] as f64) * liw_factor) as i32;
     let mut la = (nz).max(((info_ad[4] as f64) * la_factor) as i32);
@@ -484,16 +512,16 @@ fn the_ma27_calling_convention_holds() {
     assert_eq!(ma27_run(0, &[], &[], &[], &[], 5.0, 5.0).info_ad[0], -1);
 }
 
-/// `blocks` copies of `[[1, 1, 0], [1, 1 + 1e-10, 1], [0, 1, 1]]` on the diagonal: in the
-/// natural order each middle pivot is 1e-10, so the entry of `L` below it is 1e10.
-fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
+/// `blocks` copies of `[[1, 1, 0], [1, 1 + ε, 1], [0, 1, 1]]` on the diagonal: in the
+/// natural order each middle pivot is about `ε`, so the entry of `L` below it is `1/ε`.
+fn growing_blocks_by(blocks: usize, epsilon: f64) -> Vec<(usize, usize, f64)> {
     (0..blocks)
         .flat_map(|b| {
             let o = 3 * b;
             [
                 (o, o, 1.0),
                 (o + 1, o, 1.0),
-                (o + 1, o + 1, 1.0 + 1e-10),
+                (o + 1, o + 1, 1.0 + epsilon),
                 (o + 2, o + 1, 1.0),
                 (o + 2, o + 2, 1.0),
             ]
@@ -501,14 +529,23 @@ fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
         .collect()
 }
 
-#[test]
-fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_for_more() {
-    let natural = |n: usize| Ordering {
+/// [`growing_blocks_by`] with `ε = 1e-10`: `L` grows to 1e10, under the cap.
+fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
+    growing_blocks_by(blocks, 1e-10)
+}
+
+/// The natural order of `n` rows, nothing paired or delayed.
+fn natural(n: usize) -> Ordering {
+    Ordering {
         perm: (0..n).collect(),
         pair_start: vec![false; n],
         forced: vec![false; n],
         delayed: vec![false; n],
-    };
+    }
+}
+
+#[test]
+fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_for_more() {
     for (blocks, tolerance, delays) in [
         // 40 grown rows at Ipopt's first threshold: the factor as it is, nothing delayed.
         (40, 1e-8, false),
@@ -529,7 +566,7 @@ fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_f
             "{blocks} blocks at {tolerance:e}: {delayed} delayed"
         );
         assert_eq!(
-            factor.grown.is_empty(),
+            factor.grown.rows.is_empty(),
             delays,
             "{blocks} blocks at {tolerance:e}"
         );
@@ -805,4 +842,163 @@ fn a_memory_keeps_each_patterns_assembly_and_analysis_within_its_budget() {
             "budget {budget:?}: bit for bit"
         );
     }
+}
+
+#[test]
+fn a_factor_grown_past_the_cap_is_never_returned_as_it_is() {
+    // L grows to 1e12 in 40 rows: past the cap even at Ipopt's first threshold, where 40
+    // rows grown to 1e10 are kept as they are (above). Delayed, and exact.
+    for tolerance in [1e-8, 1e-6] {
+        let triplets = growing_blocks_by(40, 1e-12);
+        let n = triplets.len() / 5 * 3;
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        let mut ordering = natural(n);
+        let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance).unwrap();
+        assert!(ordering.delayed.iter().filter(|d| **d).count() >= 40, "{tolerance:e}");
+        assert!(factor.grown.largest <= super::GROWTH_CAP, "{:e}", factor.grown.largest);
+        let a = dense(n, &triplets);
+        assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut x = b.clone();
+        factor.view().solve(&mut x, &mut vec![0.0; n]);
+        let r = residual(&a, &x, &b);
+        assert!(r < 1e-14, "{tolerance:e}: residual {r:e}");
+    }
+}
+
+/// Runs `run` as a solve with a deadline that passes at the check after `checks` checks;
+/// returns its result, whether the deadline passed, and the checks made.
+fn with_counted_deadline<R>(checks: usize, run: impl FnOnce() -> R) -> (R, bool, usize) {
+    use super::deadline::CHECKS_MADE;
+    super::deadline::inject_after_checks(checks);
+    let before = CHECKS_MADE.get();
+    let (result, passed) = super::during_solve(None, run);
+    (result, passed, CHECKS_MADE.get() - before)
+}
+
+#[test]
+fn the_deadline_stops_a_factorization_before_an_attempt() {
+    use super::ATTEMPTS_MADE;
+    // Four grown rows at the first threshold: paired, then delayed, so a few attempts.
+    let triplets = growing_blocks(4);
+    let matrix = SymmetricMatrix::from_triplets(12, triplets.iter().copied());
+    let factorize = || linear_solver::factorize(&matrix, &mut natural(12), 1e-8);
+    ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+    let (result, passed, _) = with_counted_deadline(usize::MAX, factorize);
+    assert!(result.is_ok() && !passed);
+    let all = ATTEMPTS_MADE.with(|a| a.take())[0];
+    assert!(all >= 2, "{all} attempts");
+    // Passed at the start: no attempt; after the first: no second one, and so on.
+    for checks in 0..all {
+        let (result, passed, made) = with_counted_deadline(checks, factorize);
+        assert_eq!(result.unwrap_err(), FactorError::DeadlinePassed);
+        assert!(passed);
+        assert_eq!(made, checks + 1);
+        assert_eq!(ATTEMPTS_MADE.with(|a| a.take()), [checks]);
+    }
+    // Through MA27BD: a fatal code of its own, which Ipopt does not take for "singular".
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let (run, passed, _) = with_counted_deadline(0, || {
+        ma27_run(12, &irn, &icn, &values, &[1.0; 12], 5.0, 5.0)
+    });
+    assert!(passed);
+    assert_eq!(run.info_bd[0], ma27::DEADLINE_PASSED);
+    assert!(run.solution.iter().all(|v| *v == 1.0), "no solve without a factor");
+}
+
+#[test]
+fn no_affordable_factor_is_a_fatal_error_not_singular() {
+    // 1500 rows grow past the cap: delaying them all would make a dense block of 1500 rows
+    // (1.1e9 operations), and the whole matrix (4500 rows) as one dense block costs more
+    // still. Nothing is singular here; the solver has no factor to give.
+    let triplets = growing_blocks_by(1500, 1e-12);
+    let n = 4500;
+    let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+    let result = linear_solver::factorize(&matrix, &mut natural(n), 1e-8);
+    assert_eq!(result.unwrap_err(), FactorError::NoFactor);
+    // A fifth of it is factorized (400 rows delayed, a small dense block).
+    let small = growing_blocks_by(400, 1e-12);
+    let matrix = SymmetricMatrix::from_triplets(1200, small.iter().copied());
+    let factor = linear_solver::factorize(&matrix, &mut natural(1200), 1e-8).unwrap();
+    assert_eq!(factor.view().negative_eigenvalues(), 400);
+    // Through MA27BD, given the natural order in IKEEP: INFO(1) is the fatal NO_FACTOR, not
+    // the "singular" 3 that would have Ipopt regularise the matrix over and over.
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let natural_ikeep: Vec<i32> = (0..n as i32).chain(vec![0; 2 * n]).collect();
+    let run = ma27_run_from(n as i32, &irn, &icn, &values, &vec![1.0; n], &natural_ikeep);
+    assert_eq!(run.info_bd[0], ma27::NO_FACTOR);
+}
+
+/// The inertia of symmetric `a` from the eigenvalues of `S A S`, `S` the diagonal of
+/// `1/√(largest |a_ij| of row i)` (Sylvester: the same inertia), where a KKT matrix scaled
+/// over 24 orders of magnitude has its eigenvalues within a few of 1: negatives, and the
+/// smallest `|λ|` of the scaled matrix (how conclusive the count is).
+fn scaled_negatives(a: &DMatrix<f64>) -> (usize, f64) {
+    let n = a.nrows();
+    let s: Vec<f64> = (0..n)
+        .map(|i| 1.0 / a.row(i).amax().max(f64::MIN_POSITIVE).sqrt())
+        .collect();
+    let scaled = DMatrix::from_fn(n, n, |i, j| s[i] * a[(i, j)] * s[j]);
+    negatives(&scaled)
+}
+
+#[test]
+fn the_stairs_late_barrier_kkt_matrices_get_their_eigenvalues_inertia() {
+    let (planned, captured) =
+        ma27::capture_matrices(|| crate::Planner::default().plan(&crate::scenarios::paper_stairs()));
+    planned.expect("the stairs plan");
+    // The last third of Ipopt's factorizations: near the optimum, the barrier's Σ = z/s spans
+    // from tiny (inactive bounds) to huge (active ones).
+    let late = &captured[captured.len() * 2 / 3..];
+    assert!(late.len() >= 5, "{} factorizations", captured.len());
+    let (mut smallest_sigma, mut largest_sigma) = (f64::INFINITY, 0.0f64);
+    let mut checked = 0;
+    for (k, c) in late.iter().enumerate() {
+        let triplets: Vec<(usize, usize, f64)> = (c.irn.iter().zip(&c.icn).zip(&c.values))
+            .map(|((&r, &col), &v)| (r as usize - 1, col as usize - 1, v))
+            .collect();
+        let n = c.n;
+        let a = dense(n, &triplets);
+        for i in 0..n {
+            let d = a[(i, i)].abs();
+            if d > 0.0 {
+                smallest_sigma = smallest_sigma.min(d);
+                largest_sigma = largest_sigma.max(d);
+            }
+        }
+        let (reference, conclusive) = scaled_negatives(&a);
+        assert!(conclusive > 1e-12, "matrix {k}: scaled |λ| ≥ {conclusive:e}");
+        // What Ipopt was told.
+        assert_eq!(c.info.0, 0, "matrix {k}");
+        assert_eq!(c.info.1 as usize, reference, "matrix {k}: Ipopt's inertia");
+        // Again from the pattern's order and the natural one, at the threshold Ipopt used
+        // and at stricter ones: the same inertia, and solves that leave a small residual.
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        for start in [linear_solver::pattern_ordering(&matrix), natural(n)] {
+            for tolerance in [c.pivot_tolerance, 1e-6, 1e-4] {
+                let mut ordering = start.clone();
+                let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance)
+                    .unwrap_or_else(|e| panic!("matrix {k} at {tolerance:e}: {e:?}"));
+                assert_eq!(
+                    factor.view().negative_eigenvalues(),
+                    reference,
+                    "matrix {k} at {tolerance:e}"
+                );
+                assert!(factor.grown.largest <= super::GROWTH_CAP);
+                let b: Vec<f64> = (0..n).map(|i| ((i * 7 + k) as f64).sin()).collect();
+                let mut x = b.clone();
+                factor.view().solve(&mut x, &mut vec![0.0; n]);
+                let r = residual(&a, &x, &b);
+                eprintln!("matrix {k} n {n} tol {tolerance:e} growth {:e} residual {r:e}", factor.grown.largest);
+                assert!(r <= 1e-10, "matrix {k} at {tolerance:e}: residual {r:e}");
+            }
+        }
+        checked += 1;
+    }
+    eprintln!("sigma {smallest_sigma:e} .. {largest_sigma:e}, {checked} checked");
+    assert!(smallest_sigma <= 1e-8 && largest_sigma >= 1e12, "{smallest_sigma:e} .. {largest_sigma:e}");
 }
