@@ -335,12 +335,14 @@ impl<'a> Solver<'a> {
             None
         };
         let started = Instant::now();
-        // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
-        // g, lambda: m). `state` outlives the call and is only touched through the
-        // user-data pointer while Ipopt runs, one callback at a time.
-        let code = if guard.is_none() {
-            initialized
+        // The native factorizations check the deadline too (a fatal error once it passes).
+        let (code, deadline_passed) = if guard.is_none() {
+            (initialized, false)
         } else {
+            crate::linear_solver::during_solve(self.deadline, || {
+            // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
+            // g, lambda: m). `state` outlives the call and is only touched through the
+            // user-data pointer while Ipopt runs, one callback at a time.
             unsafe {
                 app::dcm_ipopt_solve(
                     problem_handle.0,
@@ -353,7 +355,9 @@ impl<'a> Solver<'a> {
                     (&raw mut state).cast::<c_void>(),
                 )
             }
+            })
         };
+        state.timed_out |= deadline_passed;
         let solve_time = started.elapsed();
         drop(problem_handle);
         drop(guard);

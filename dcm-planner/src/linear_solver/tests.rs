@@ -339,6 +339,31 @@ fn ma27_run(
     liw_factor: f64,
     la_factor: f64,
 ) -> Ma27Run {
+    ma27_run_inner(n, irn, icn, values, rhs, (liw_factor, la_factor), None)
+}
+
+/// [`ma27_run`] with Ipopt's default room and `ikeep` written into `IKEEP` after the
+/// analysis (as a caller with an order of its own would).
+fn ma27_run_from(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    values: &[f64],
+    rhs: &[f64],
+    ikeep: &[i32],
+) -> Ma27Run {
+    ma27_run_inner(n, irn, icn, values, rhs, (5.0, 5.0), Some(ikeep))
+}
+
+fn ma27_run_inner(
+    n: i32,
+    irn: &[i32],
+    icn: &[i32],
+    values: &[f64],
+    rhs: &[f64],
+    (liw_factor, la_factor): (f64, f64),
+    order: Option<&[i32]>,
+) -> Ma27Run {
     let mut nz = irn.len() as i32;
     let (mut irn, mut icn) = (irn.to_vec(), icn.to_vec());
     let mut icntl = [0i32; 30];
@@ -374,6 +399,9 @@ fn ma27_run(
             &mut ops,
         )
     };
+    if let Some(order) = order {
+        ikeep.copy_from_slice(order);
+    }
     let mut info_bd = [GARBAGE_INT; 20];
     let mut liw = ((info_ad[5] as f64) * liw_factor) as i32;
     let mut la = (nz).max(((info_ad[4] as f64) * la_factor) as i32);
@@ -484,16 +512,16 @@ fn the_ma27_calling_convention_holds() {
     assert_eq!(ma27_run(0, &[], &[], &[], &[], 5.0, 5.0).info_ad[0], -1);
 }
 
-/// `blocks` copies of `[[1, 1, 0], [1, 1 + 1e-10, 1], [0, 1, 1]]` on the diagonal: in the
-/// natural order each middle pivot is 1e-10, so the entry of `L` below it is 1e10.
-fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
+/// `blocks` copies of `[[1, 1, 0], [1, 1 + ε, 1], [0, 1, 1]]` on the diagonal: in the
+/// natural order each middle pivot is about `ε`, so the entry of `L` below it is `1/ε`.
+fn growing_blocks_by(blocks: usize, epsilon: f64) -> Vec<(usize, usize, f64)> {
     (0..blocks)
         .flat_map(|b| {
             let o = 3 * b;
             [
                 (o, o, 1.0),
                 (o + 1, o, 1.0),
-                (o + 1, o + 1, 1.0 + 1e-10),
+                (o + 1, o + 1, 1.0 + epsilon),
                 (o + 2, o + 1, 1.0),
                 (o + 2, o + 2, 1.0),
             ]
@@ -501,14 +529,23 @@ fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
         .collect()
 }
 
-#[test]
-fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_for_more() {
-    let natural = |n: usize| Ordering {
+/// [`growing_blocks_by`] with `ε = 1e-10`: `L` grows to 1e10, under the cap.
+fn growing_blocks(blocks: usize) -> Vec<(usize, usize, f64)> {
+    growing_blocks_by(blocks, 1e-10)
+}
+
+/// The natural order of `n` rows, nothing paired or delayed.
+fn natural(n: usize) -> Ordering {
+    Ordering {
         perm: (0..n).collect(),
         pair_start: vec![false; n],
         forced: vec![false; n],
         delayed: vec![false; n],
-    };
+    }
+}
+
+#[test]
+fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_for_more() {
     for (blocks, tolerance, delays) in [
         // 40 grown rows at Ipopt's first threshold: the factor as it is, nothing delayed.
         (40, 1e-8, false),
@@ -529,7 +566,7 @@ fn many_grown_rows_are_kept_at_the_first_threshold_and_delayed_when_ipopt_asks_f
             "{blocks} blocks at {tolerance:e}: {delayed} delayed"
         );
         assert_eq!(
-            factor.grown.is_empty(),
+            factor.grown.rows.is_empty(),
             delays,
             "{blocks} blocks at {tolerance:e}"
         );
@@ -804,5 +841,426 @@ fn a_memory_keeps_each_patterns_assembly_and_analysis_within_its_budget() {
             again.solution, alone.solution,
             "budget {budget:?}: bit for bit"
         );
+    }
+}
+
+#[test]
+fn a_factor_grown_past_the_cap_is_never_returned_as_it_is() {
+    // L grows to 1e12 in 40 rows: past the cap even at Ipopt's first threshold, where 40
+    // rows grown to 1e10 are kept as they are (above). Delayed, and exact.
+    for tolerance in [1e-8, 1e-6] {
+        let triplets = growing_blocks_by(40, 1e-12);
+        let n = triplets.len() / 5 * 3;
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        let mut ordering = natural(n);
+        let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance).unwrap();
+        assert!(
+            ordering.delayed.iter().filter(|d| **d).count() >= 40,
+            "{tolerance:e}"
+        );
+        assert!(
+            factor.grown.largest <= super::GROWTH_CAP,
+            "{:e}",
+            factor.grown.largest
+        );
+        let a = dense(n, &triplets);
+        assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut x = b.clone();
+        factor.view().solve(&mut x, &mut vec![0.0; n]);
+        let r = residual(&a, &x, &b);
+        assert!(r < 1e-14, "{tolerance:e}: residual {r:e}");
+    }
+}
+
+/// Runs `run` as a solve with a deadline that passes at the check after `checks` checks;
+/// returns its result, whether the deadline passed, and the checks made.
+fn with_counted_deadline<R>(checks: usize, run: impl FnOnce() -> R) -> (R, bool, usize) {
+    use super::deadline::CHECKS_MADE;
+    super::deadline::inject_after_checks(checks);
+    let before = CHECKS_MADE.get();
+    let (result, passed) = super::during_solve(None, run);
+    (result, passed, CHECKS_MADE.get() - before)
+}
+
+#[test]
+fn the_deadline_stops_a_factorization_before_an_attempt() {
+    use super::ATTEMPTS_MADE;
+    // Four grown rows at the first threshold: paired, then delayed, so a few attempts.
+    let triplets = growing_blocks(4);
+    let matrix = SymmetricMatrix::from_triplets(12, triplets.iter().copied());
+    let factorize = || linear_solver::factorize(&matrix, &mut natural(12), 1e-8);
+    ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+    let (result, passed, _) = with_counted_deadline(usize::MAX, factorize);
+    assert!(result.is_ok() && !passed);
+    let all = ATTEMPTS_MADE.with(|a| a.take())[0];
+    assert!(all >= 2, "{all} attempts");
+    // Passed at the start: no attempt; after the first: no second one, and so on.
+    for checks in 0..all {
+        let (result, passed, made) = with_counted_deadline(checks, factorize);
+        assert_eq!(result.unwrap_err(), FactorError::DeadlinePassed);
+        assert!(passed);
+        assert_eq!(made, checks + 1);
+        assert_eq!(ATTEMPTS_MADE.with(|a| a.take()), [checks]);
+    }
+    // Through MA27BD: a fatal code of its own, which Ipopt does not take for "singular".
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let (run, passed, _) = with_counted_deadline(0, || {
+        ma27_run(12, &irn, &icn, &values, &[1.0; 12], 5.0, 5.0)
+    });
+    assert!(passed);
+    assert_eq!(run.info_bd[0], ma27::DEADLINE_PASSED);
+    assert!(
+        run.solution.iter().all(|v| *v == 1.0),
+        "no solve without a factor"
+    );
+}
+
+#[test]
+fn no_affordable_factor_is_a_fatal_error_not_singular() {
+    // 1500 rows grow past the cap: delaying them all would make a dense block of 1500 rows
+    // (1.1e9 operations), and the whole matrix (4500 rows) as one dense block costs more
+    // still. Nothing is singular here; the solver has no factor to give.
+    let triplets = growing_blocks_by(1500, 1e-12);
+    let n = 4500;
+    let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+    let result = linear_solver::factorize(&matrix, &mut natural(n), 1e-8);
+    assert_eq!(result.unwrap_err(), FactorError::NoFactor);
+    // A fifth of it is factorized (400 rows delayed, a small dense block).
+    let small = growing_blocks_by(400, 1e-12);
+    let matrix = SymmetricMatrix::from_triplets(1200, small.iter().copied());
+    let factor = linear_solver::factorize(&matrix, &mut natural(1200), 1e-8).unwrap();
+    assert_eq!(factor.view().negative_eigenvalues(), 400);
+    // Through MA27BD, given the natural order in IKEEP: INFO(1) is the fatal NO_FACTOR, not
+    // the "singular" 3 that would have Ipopt regularise the matrix over and over.
+    let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+    let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+    let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+    let natural_ikeep: Vec<i32> = (0..n as i32).chain(vec![0; 2 * n]).collect();
+    let run = ma27_run_from(n as i32, &irn, &icn, &values, &vec![1.0; n], &natural_ikeep);
+    assert_eq!(run.info_bd[0], ma27::NO_FACTOR);
+}
+
+/// The inertia of symmetric `a` from the eigenvalues of `S A S`, `S` the diagonal of
+/// `1/√(largest |a_ij| of row i)` (Sylvester: the same inertia), where a KKT matrix scaled
+/// over 24 orders of magnitude has its eigenvalues within a few of 1: negatives, and the
+/// smallest `|λ|` of the scaled matrix (how conclusive the count is).
+fn scaled_negatives(a: &DMatrix<f64>) -> (usize, f64) {
+    let n = a.nrows();
+    let s: Vec<f64> = (0..n)
+        .map(|i| 1.0 / a.row(i).amax().max(f64::MIN_POSITIVE).sqrt())
+        .collect();
+    let scaled = DMatrix::from_fn(n, n, |i, j| s[i] * a[(i, j)] * s[j]);
+    negatives(&scaled)
+}
+
+#[test]
+fn the_stairs_late_barrier_kkt_matrices_get_their_eigenvalues_inertia() {
+    let (planned, captured) = ma27::capture_matrices(|| {
+        crate::Planner::default().plan(&crate::scenarios::paper_stairs())
+    });
+    planned.expect("the stairs plan");
+    // The last third of Ipopt's factorizations: near the optimum, the barrier's Σ = z/s spans
+    // from tiny (inactive bounds) to huge (active ones).
+    let late = &captured[captured.len() * 2 / 3..];
+    assert!(late.len() >= 5, "{} factorizations", captured.len());
+    let (mut smallest_sigma, mut largest_sigma) = (f64::INFINITY, 0.0f64);
+    let mut checked = 0;
+    for (k, c) in late.iter().enumerate() {
+        let triplets: Vec<(usize, usize, f64)> = (c.irn.iter().zip(&c.icn).zip(&c.values))
+            .map(|((&r, &col), &v)| (r as usize - 1, col as usize - 1, v))
+            .collect();
+        let n = c.n;
+        let a = dense(n, &triplets);
+        for i in 0..n {
+            let d = a[(i, i)].abs();
+            if d > 0.0 {
+                smallest_sigma = smallest_sigma.min(d);
+                largest_sigma = largest_sigma.max(d);
+            }
+        }
+        let (reference, conclusive) = scaled_negatives(&a);
+        assert!(
+            conclusive > 1e-12,
+            "matrix {k}: scaled |λ| ≥ {conclusive:e}"
+        );
+        // What Ipopt was told.
+        assert_eq!(c.info.0, 0, "matrix {k}");
+        assert_eq!(c.info.1 as usize, reference, "matrix {k}: Ipopt's inertia");
+        // Again from the pattern's order and the natural one, at the threshold Ipopt used
+        // and at stricter ones: the same inertia, and solves that leave a small residual.
+        let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
+        for start in [linear_solver::pattern_ordering(&matrix), natural(n)] {
+            for tolerance in [c.pivot_tolerance, 1e-6, 1e-4] {
+                let mut ordering = start.clone();
+                let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance)
+                    .unwrap_or_else(|e| panic!("matrix {k} at {tolerance:e}: {e:?}"));
+                assert_eq!(
+                    factor.view().negative_eigenvalues(),
+                    reference,
+                    "matrix {k} at {tolerance:e}"
+                );
+                assert!(factor.grown.largest <= super::GROWTH_CAP);
+                let b: Vec<f64> = (0..n).map(|i| ((i * 7 + k) as f64).sin()).collect();
+                let mut x = b.clone();
+                factor.view().solve(&mut x, &mut vec![0.0; n]);
+                let r = residual(&a, &x, &b);
+                eprintln!(
+                    "matrix {k} n {n} tol {tolerance:e} growth {:e} residual {r:e}",
+                    factor.grown.largest
+                );
+                assert!(r <= 1e-10, "matrix {k} at {tolerance:e}: residual {r:e}");
+            }
+        }
+        checked += 1;
+    }
+    eprintln!("sigma {smallest_sigma:e} .. {largest_sigma:e}, {checked} checked");
+    assert!(
+        smallest_sigma <= 1e-8 && largest_sigma >= 1e12,
+        "{smallest_sigma:e} .. {largest_sigma:e}"
+    );
+}
+
+#[test]
+fn a_solve_leaves_no_pattern_on_its_thread_unless_a_memory_keeps_it() {
+    use crate::ipopt::{IterationStats, LinearSolver, Options, Solver};
+    use linear_solver::{PatternMemory, memory::last_pattern_bytes, with_memory};
+    let nlp = || {
+        crate::Planner::default()
+            .transcribe(&crate::scenarios::paper_stairs())
+            .expect("a valid plan")
+            .nlp
+    };
+    let options = Options::builder()
+        .linear_solver(LinearSolver::Native)
+        .build()
+        .unwrap();
+    // During the solve the thread keeps the stairs' pattern (its assembly and analysis, for
+    // the next iteration); once the solve has ended, nothing.
+    let mut during = 0;
+    let mut observe = |_: &IterationStats| {
+        during = during.max(last_pattern_bytes());
+        true
+    };
+    Solver::new(&options)
+        .on_iteration(&mut observe)
+        .solve(&mut nlp())
+        .expect("solved");
+    assert!(during > 100_000, "{during} bytes kept during the solve");
+    assert_eq!(last_pattern_bytes(), 0, "kept after the solve");
+    // Around an installed memory, the memory keeps it (for its caller's next solve), the
+    // thread nothing.
+    let mut memory = PatternMemory::new();
+    with_memory(&mut memory, || Solver::new(&options).solve(&mut nlp())).expect("solved");
+    assert!(
+        memory.kept_bytes() > 100_000,
+        "{} bytes",
+        memory.kept_bytes()
+    );
+    assert_eq!(last_pattern_bytes(), 0);
+    // Also when the solve fails.
+    crate::linear_solver::ma27::fail_next_factorizations(3);
+    let _ = Solver::new(&options).solve(&mut nlp());
+    crate::linear_solver::ma27::fail_next_factorizations(0);
+    assert_eq!(last_pattern_bytes(), 0);
+}
+
+#[test]
+fn a_deadline_passing_inside_a_factorization_ends_the_plan_there_with_its_time_limit() {
+    use super::ATTEMPTS_MADE;
+    use super::deadline::{CHECKS_MADE, inject_after_checks};
+    use crate::{PlanError, Planner, scenarios};
+    let plan = scenarios::paper_stairs();
+    // The plan's own solve takes the counted deadline (no wall-clock limit is set).
+    let counted_plan = |checks: usize| {
+        inject_after_checks(checks);
+        let before = CHECKS_MADE.get();
+        let planned = Planner::default().plan(&plan);
+        (planned, CHECKS_MADE.get() - before)
+    };
+    // The whole plan, never passing: the checks its factorizations make.
+    ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+    let (planned, all) = counted_plan(usize::MAX);
+    planned.expect("planned");
+    let factorizations = ATTEMPTS_MADE.with(|a| a.take()).len();
+    assert!(
+        all >= 10 && factorizations >= 10,
+        "{all} checks, {factorizations} factorizations"
+    );
+    // Passing at the middle check: the factorization under way stops there, Ipopt stops at
+    // its fatal answer (no second factorization is tried), the plan reports its time limit
+    // and does not start again with MUMPS.
+    let (planned, made) = counted_plan(all / 2);
+    assert_eq!(made, all / 2 + 1, "checks until the deadline passed");
+    assert!(
+        matches!(planned, Err(PlanError::TimeLimit { .. })),
+        "{planned:?}"
+    );
+    let attempts = ATTEMPTS_MADE.with(|a| a.take());
+    assert!(
+        attempts.len() < factorizations,
+        "{} of {factorizations}",
+        attempts.len()
+    );
+    // The factorization under way when it passed and the one Ipopt still asks for after a
+    // fatal answer: both answered without an attempt (no check either: `made` above).
+    let refused = attempts.iter().rev().take_while(|&&a| a == 0).count();
+    assert!(
+        (1..=2).contains(&refused),
+        "{refused} factorizations refused: {attempts:?}"
+    );
+}
+
+#[test]
+fn big_problems_pair_delay_use_dense_blocks_and_recall_orderings_alike_on_eight_threads() {
+    use crate::{Planner, scenarios};
+    // Real KKT matrices of the stairs (981 rows, constraint rows with zero diagonals that
+    // need partners), a matrix whose growth delays 120 rows into a dense block, and the
+    // stairs' matrices again around a pattern memory that recalls their orderings.
+    let (planned, captured) =
+        ma27::capture_matrices(|| Planner::default().plan(&scenarios::paper_stairs()));
+    planned.expect("planned");
+    let picked: Vec<&ma27::Captured> = [0, captured.len() / 2, captured.len() - 1]
+        .iter()
+        .map(|&k| &captured[k])
+        .collect();
+    let grown = growing_blocks_by(40, 1e-12);
+    let to_ma27 = |t: &[(usize, usize, f64)]| -> (Vec<i32>, Vec<i32>, Vec<f64>) {
+        (
+            t.iter().map(|t| t.0 as i32 + 1).collect(),
+            t.iter().map(|t| t.1 as i32 + 1).collect(),
+            t.iter().map(|t| t.2).collect(),
+        )
+    };
+    let (g_irn, g_icn, g_values) = to_ma27(&grown);
+    #[derive(Debug, PartialEq)]
+    struct Work {
+        solutions: Vec<(i32, i32, Vec<f64>)>,
+        paired: usize,
+        dense_blocks: usize,
+        recalled: usize,
+        again: Vec<(i32, i32, Vec<f64>)>,
+    }
+    let work = || {
+        let mut solutions = Vec::new();
+        let mut paired = 0;
+        let (_, dense_blocks) = counted(&linear_solver::DENSE_BLOCKS_MADE, || {
+            for c in &picked {
+                let b: Vec<f64> = (0..c.n).map(|i| (i as f64).cos()).collect();
+                let run = ma27_run(c.n as i32, &c.irn, &c.icn, &c.values, &b, 5.0, 5.0);
+                solutions.push((run.info_bd[0], run.info_bd[14], run.solution));
+                let triplets = (c.irn.iter().zip(&c.icn).zip(&c.values))
+                    .map(|((&r, &col), &v)| (r as usize - 1, col as usize - 1, v));
+                let matrix = SymmetricMatrix::from_triplets(c.n, triplets);
+                let mut ordering = linear_solver::pattern_ordering(&matrix);
+                linear_solver::factorize(&matrix, &mut ordering, c.pivot_tolerance).unwrap();
+                paired += ordering.partners().iter().flatten().count();
+            }
+            let run = ma27_run(120, &g_irn, &g_icn, &g_values, &[1.0; 120], 5.0, 5.0);
+            solutions.push((run.info_bd[0], run.info_bd[14], run.solution));
+        });
+        // The same matrices again around a pattern memory (a replanner's): the first misses,
+        // the others (the same pattern) recall its ordering, and the answers do not change.
+        let mut memory = linear_solver::PatternMemory::new();
+        let (again, recalled) = counted(&linear_solver::ORDERINGS_RECALLED, || {
+            picked
+                .iter()
+                .map(|c| {
+                    let b: Vec<f64> = (0..c.n).map(|i| (i as f64).cos()).collect();
+                    let run = linear_solver::with_memory(&mut memory, || {
+                        ma27_run(c.n as i32, &c.irn, &c.icn, &c.values, &b, 5.0, 5.0)
+                    });
+                    (run.info_bd[0], run.info_bd[14], run.solution)
+                })
+                .collect::<Vec<_>>()
+        });
+        for (with, without) in again.iter().zip(&solutions) {
+            assert_eq!((with.0, with.1), (without.0, without.1));
+            let gap = with
+                .2
+                .iter()
+                .zip(&without.2)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let size = without.2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!(gap <= 1e-8 * size, "{gap:e} of {size:e}");
+        }
+        Work {
+            solutions,
+            paired,
+            dense_blocks,
+            recalled,
+            again,
+        }
+    };
+    let reference = std::thread::scope(|s| s.spawn(work).join().expect("no panic"));
+    assert!(reference.paired > 0, "no pairs");
+    assert!(reference.dense_blocks >= 1, "no dense block");
+    assert!(
+        reference.recalled >= 2,
+        "{} orderings recalled",
+        reference.recalled
+    );
+    assert!(
+        reference.solutions.iter().all(|s| s.0 == 0),
+        "{:?}",
+        reference.solutions.iter().map(|s| s.0).collect::<Vec<_>>()
+    );
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8).map(|_| s.spawn(|| [work(), work()])).collect();
+        for (i, h) in handles.into_iter().enumerate() {
+            for (round, w) in h.join().expect("no panic").into_iter().enumerate() {
+                assert!(w == reference, "thread {i} round {round}");
+            }
+        }
+    });
+}
+
+#[test]
+fn a_matrix_with_a_nan_or_an_infinity_gets_no_factor() {
+    // One entry of a sound KKT matrix made NaN or infinite, on the diagonal of a variable, of
+    // a constraint row, and off it: no factor and no solve, whatever the ordering meets
+    // first (the inertia of such a matrix means nothing, and a factor of it would hand
+    // Ipopt a step of NaNs as if it were one).
+    let mut rng = Rng(23);
+    let (n, triplets) = kkt(&mut rng, 30, 10, 0.0);
+    let sound = {
+        let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+        let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+        let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+        ma27_run(n as i32, &irn, &icn, &values, &vec![1.0; n], 5.0, 5.0)
+    };
+    assert_eq!(sound.info_bd[0], 0, "the sound matrix has a factor");
+    let variable_diagonal = triplets
+        .iter()
+        .position(|t| t.0 == t.1 && t.0 < 30)
+        .unwrap();
+    let constraint = triplets.iter().position(|t| t.0 >= 30 && t.1 < 30).unwrap();
+    let off_diagonal = triplets
+        .iter()
+        .position(|t| t.0 != t.1 && t.0 < 30)
+        .unwrap();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for at in [
+            variable_diagonal,
+            constraint,
+            off_diagonal,
+            triplets.len() - 1,
+        ] {
+            let mut t = triplets.clone();
+            t[at].2 = bad;
+            let irn: Vec<i32> = t.iter().map(|t| t.0 as i32 + 1).collect();
+            let icn: Vec<i32> = t.iter().map(|t| t.1 as i32 + 1).collect();
+            let values: Vec<f64> = t.iter().map(|t| t.2).collect();
+            let run = ma27_run(n as i32, &irn, &icn, &values, &vec![1.0; n], 5.0, 5.0);
+            assert_eq!(run.info_bd[0], 3, "{bad} at {:?}: INFO(1)", t[at]);
+            assert!(
+                run.solution.iter().all(|v| *v == 1.0),
+                "{bad} at {:?}: solved",
+                t[at]
+            );
+        }
     }
 }
