@@ -69,8 +69,9 @@ struct SimulateArgs {
     /// Time simulated after the plan's end, s.
     #[arg(long, default_value_t = 2.0, value_name = "SECONDS", value_parser = parse_settle, allow_hyphen_values = true)]
     settle: f64,
-    /// Wall-time limit of every replan, s (default: the plan's sampling time): a replan past
-    /// it fails, is counted, and the plan in force stays.
+    /// Wall-time limit of every replan, s (default: none, so that the outcome does not depend
+    /// on the machine's load; the iteration cap is then the deadline): a replan past it
+    /// fails, is counted, and the plan in force stays.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     replan_time_limit: Option<f64>,
     /// Each replan plans this many seconds ahead (a receding window, ended by a terminal cost
@@ -81,16 +82,17 @@ struct SimulateArgs {
     /// node of the plan.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     replan_every: Option<f64>,
-    /// Caps the Ipopt iterations of every replan (a replan that reaches it fails and the plan
-    /// in force stays).
+    /// Caps the Ipopt iterations of every replan (default: Ipopt's 3000; a replan that reaches
+    /// it fails and the plan in force stays).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3000))]
     replan_max_iterations: Option<u32>,
     /// Re-check every replan with the independent check (the first plan always is).
     #[arg(long)]
     check_replans: bool,
     /// Replans may move the next footsteps within the plan's `step_adjustment` box (default
-    /// ±0.15 m along the foot, ±0.08 m across, weight 10) or a contact's own `adjust`; the
-    /// feet land where the plan in force puts them.
+    /// ±0.15 m along the foot, ±0.08 m across, weight 1) or a contact's own `adjust`, the
+    /// soles kept apart and the feet in the air moved no faster than `max_speed`; the feet
+    /// land where the plan in force puts them (docs/step_adjustment.md).
     #[arg(long)]
     step_adjustment: bool,
     /// The sparse linear solver under Ipopt.

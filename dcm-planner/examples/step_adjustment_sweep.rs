@@ -98,7 +98,11 @@ fn main() {
         .nth(2)
         .map_or(0.15, |r| r.parse().expect("a reach in m"));
     let with_weight = |mut plan: Plan, bounds| {
-        plan.step_adjustment = Some(StepAdjustment { bounds, weight });
+        plan.step_adjustment = Some(StepAdjustment {
+            bounds,
+            weight,
+            ..StepAdjustment::default()
+        });
         plan
     };
     let walk = with_weight(

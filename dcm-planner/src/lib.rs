@@ -35,7 +35,8 @@ pub mod transcription;
 pub mod verify;
 
 pub use planner::{
-    FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
+    FREQUENCY_MINIMUM, InitialGuess, PENALTY_PER_WEIGHT, PlanError, Planner, PlannerSettings,
+    Transcription,
 };
 pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
 pub use trajectory::{

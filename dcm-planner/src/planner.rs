@@ -9,12 +9,21 @@ use crate::reference::DcmReference;
 use crate::step_adjustment::StepAdjustmentProblem;
 use crate::trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};
 use crate::transcription::constraints::{
-    ContactSupport, DisplacedSupport, DynamicsDefect, InitialConditions, MeasuredStart,
-    PendulumFrequency, TerminalRest,
+    ContactSupport, DisplacedSupport, DisplacementSplit, DynamicsDefect, InitialConditions,
+    MeasuredStart, PendulumFrequency, SoleClearance, TerminalRest,
 };
 use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
-use crate::verify::{Verification, verify, verify_footholds, verify_replan};
+use crate::verify::{FootholdRules, Verification, verify, verify_footholds, verify_replan};
 use std::time::{Duration, Instant};
+
+/// The exact penalty on a displacement per unit of `step_adjustment.weight` (1/m): `weight`
+/// is the price of moving a contact by 10 cm. The quadratic part is `weight·‖d‖²`. The
+/// penalty must exceed what moving a foot is worth to an undisturbed plan (the multipliers
+/// of the support rows the eCMP rides), and the lower it is the earlier a pushed robot steps:
+/// measured on a 6-step walk at 0.1 s, weight 1, an undisturbed replan moved a foot 2.6 cm
+/// at a penalty of 1/m and 2.2 cm at 2/m, none at 10/m; the 6-step walk at 0.05 s pushed by
+/// 0.75 m/s at 2.8 s recovered at 10/m and 20/m, fell at 100/m.
+pub const PENALTY_PER_WEIGHT: f64 = 10.0;
 
 /// Lower bound on `ω` and on `ω² − ω̇` (spec §1).
 pub const FREQUENCY_MINIMUM: f64 = 1e-3;
@@ -335,8 +344,10 @@ impl Planner {
         }
         let mut constraints =
             constraint_sets(plan, layout, &grid, &regions, start_at, adjustment.as_ref());
-        if let Some(set) = displaced {
+        if let (Some(set), Some(a)) = (displaced, &adjustment) {
             constraints.push(Box::new(set));
+            constraints.push(Box::new(DisplacementSplit::new(a.splits())));
+            constraints.push(Box::new(SoleClearance::new(a.clearance.clone())));
         }
         if end_at_rest {
             constraints.push(Box::new(TerminalRest::new(layout, plan.initial_omega())));
@@ -550,7 +561,14 @@ impl Planner {
                 Some((dcm, omega)) => verify_replan(&landed, &trajectory, dcm, omega),
             };
             if let Some(a) = &t.adjustment {
-                check.footholds = verify_footholds(plan, &a.base, &landed, t.node_time(0));
+                let before = plan.displaced(&a.in_force);
+                let rules = FootholdRules {
+                    t_start: a.t_start,
+                    landing_lock: a.landing_lock,
+                };
+                check.footholds = check
+                    .footholds
+                    .max(verify_footholds(plan, &before, &landed, rules));
             }
             if check.max() > self.settings.verify_tolerance {
                 return Err(PlanError::Verification(check));
@@ -610,9 +628,10 @@ fn constraint_sets(
     ]
 }
 
-/// The cost terms (spec §1): tracking the reference (through the displaced contacts' knots
-/// with step adjustment), `ω̇`'s effort, the rates, and after a replan's start the rates that
-/// join the inputs in force before it; the displacements' cost with step adjustment.
+/// The cost terms (spec §1): tracking the reference, `ω̇`'s effort, the rates, and after a
+/// replan's start the rates that join the inputs in force before it; the displacements'
+/// price with step adjustment (the reference does not follow them: see
+/// [`crate::step_adjustment`]).
 fn cost_terms(
     plan: &Plan,
     layout: VariableLayout,
@@ -621,24 +640,13 @@ fn cost_terms(
     adjustment: Option<&StepAdjustmentProblem>,
 ) -> Vec<Box<dyn CostTerm>> {
     let w = &plan.weights;
-    let tracking: Box<dyn CostTerm> = match adjustment {
-        None => Box::new(costs::dcm_tracking(
-            layout,
-            reference_at_nodes,
-            w.dcm_tracking,
-            w.dcm_terminal,
-        )),
-        Some(a) => Box::new(costs::displaced_dcm_tracking(
-            layout,
-            reference_at_nodes,
-            &a.sensitivity_variables(),
-            &a.sensitivity,
-            w.dcm_tracking,
-            w.dcm_terminal,
-        )),
-    };
     let mut terms: Vec<Box<dyn CostTerm>> = vec![
-        tracking,
+        Box::new(costs::dcm_tracking(
+            layout,
+            reference_at_nodes,
+            w.dcm_tracking,
+            w.dcm_terminal,
+        )),
         Box::new(costs::omega_dot_effort(layout, w.omega_dot)),
         Box::new(costs::dcm_rate_from(
             layout,
@@ -665,7 +673,11 @@ fn cost_terms(
         )));
     }
     if let Some(a) = adjustment {
-        terms.push(Box::new(costs::step_displacement(&a.variables(), a.weight)));
+        terms.push(Box::new(costs::step_displacement(
+            a.splits(),
+            a.weight * PENALTY_PER_WEIGHT,
+            a.weight,
+        )));
     }
     terms
 }
@@ -696,11 +708,6 @@ fn trajectory_from_solution(
         .collect();
     let omega: Vec<f64> = (0..=n).map(|k| x[l.omega(k)]).collect();
     let com = integrate_com(&times, &dcm, &omega, com0);
-    // With displaced contacts the reference moved with them: the plan's own, where they are.
-    let reference = match &t.adjustment {
-        Some(_) => DcmReference::for_plan(plan).expect("validated"),
-        None => t.reference.clone(),
-    };
     let nodes = (0..=n)
         .map(|k| {
             let ki = k.min(n - 1);
@@ -722,10 +729,7 @@ fn trajectory_from_solution(
             TrajectoryNode {
                 t: times[k],
                 dcm: dcm[k],
-                dcm_ref: match &t.adjustment {
-                    Some(_) => reference.position(times[k]),
-                    None => t.reference_at_nodes[k],
-                },
+                dcm_ref: t.reference_at_nodes[k],
                 omega: omega[k],
                 omega_dot: u,
                 vrp,
@@ -740,6 +744,6 @@ fn trajectory_from_solution(
         nodes,
         report,
         integrator: plan.integrator,
-        reference,
+        reference: t.reference.clone(),
     }
 }

@@ -13,8 +13,8 @@ use crate::linear_solver::{PatternMemory, with_memory};
 use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
-use crate::step_adjustment::StepAdjustmentProblem;
-use crate::transcription::DcmNlp;
+use crate::step_adjustment::{AdjustmentStart, StepAdjustmentProblem, VARIABLES_PER_CONTACT};
+use crate::transcription::{DcmNlp, VariableLayout};
 use crate::{PlanError, Planner, Trajectory};
 use nalgebra::Vector3;
 use std::time::{Duration, Instant};
@@ -76,6 +76,8 @@ pub struct Replanner {
     displacements: Vec<[f64; 2]>,
     /// The step adjustment of the plan in force's NLP, if it had one.
     adjustment: Option<StepAdjustmentProblem>,
+    /// A contact landing sooner than this (s) after a replan's start does not move.
+    landing_lock: f64,
     /// What the native solver kept of the KKT patterns met so far (orderings, assemblies,
     /// analyses): a window's patterns repeat with the gait.
     patterns: PatternMemory,
@@ -166,18 +168,33 @@ impl Replanner {
             step_adjustment: false,
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
             adjustment: None,
+            landing_lock: 0.0,
             patterns: PatternMemory::new(),
             plan,
         })
     }
 
-    /// Whether replans from now on may move the contacts that activate after their start
-    /// (spec §12), each within its box (the contact's `adjust` or the plan's
-    /// `step_adjustment`, by default ±0.15 m along the foot and ±0.08 m across), at the cost
-    /// `weight·‖d‖²`; the reference follows the moved contacts. Off by default; the first plan
-    /// never moves a contact.
+    /// Whether replans from now on may move the contacts that activate after their start,
+    /// each within its box (the contact's `adjust` or the plan's `step_adjustment`, by
+    /// default ±0.15 m along the foot and ±0.08 m across), at the cost
+    /// `weight·(|d|₁ + ‖d‖²)` (an exact penalty: undisturbed, nothing moves), the soles of
+    /// different feet on the ground together kept `clearance` apart and a contact moved at
+    /// most `max_speed·Δ` when it lands `Δ` s after the replan. The reference keeps the
+    /// contacts not yet landed as written. Off by default; the first plan never moves a
+    /// contact.
     pub fn set_step_adjustment(&mut self, on: bool) {
         self.step_adjustment = on;
+    }
+
+    /// With step adjustment, a contact landing sooner than `period` s after a replan's start
+    /// stays where the plan in force puts it (a control loop gives its control period: the
+    /// foot lands before the next command). Default 0.
+    pub fn set_landing_lock(&mut self, period: f64) {
+        self.landing_lock = if period.is_finite() {
+            period.max(0.0)
+        } else {
+            0.0
+        };
     }
 
     /// Whether replans may move contacts ([`Replanner::set_step_adjustment`]).
@@ -455,7 +472,7 @@ impl Replanner {
         let planned = self.sample(crate::plan::round_time(t_start)).dcm;
         let off_plan = (Vector3::from(planned) - dcm).norm() > WARM_START_RADIUS;
         let guess = if warm && !off_plan {
-            self.shifted(k, &t.nlp, t.adjustment.as_ref())
+            self.shifted(k, &t.nlp, t.layout, t.adjustment.as_ref())
         } else {
             None
         };
@@ -588,24 +605,17 @@ impl Replanner {
                 landed: None,
             };
         }
-        let node_times: Vec<f64> = (0..=grid.intervals)
-            .map(|i| {
-                if i == 0 {
-                    crate::plan::round_time(t_start)
-                } else {
-                    grid.time(i)
-                }
-            })
-            .collect();
         let adjustment = if self.step_adjustment {
-            StepAdjustmentProblem::new(
-                &self.plan,
-                &self.displacements,
-                grid,
-                &node_times,
-                t_start,
-                8 * grid.intervals + 4,
-            )
+            let start = AdjustmentStart {
+                displacements: &self.displacements,
+                t_start: crate::plan::round_time(t_start),
+                landing_lock: self.landing_lock,
+                first_variable: VariableLayout {
+                    intervals: grid.intervals,
+                }
+                .len(),
+            };
+            StepAdjustmentProblem::new(&self.plan, grid, start)
         } else {
             None
         };
@@ -635,6 +645,7 @@ impl Replanner {
         &self,
         k: usize,
         next: &DcmNlp,
+        next_layout: VariableLayout,
         adjustment: Option<&StepAdjustmentProblem>,
     ) -> Option<WarmStart> {
         use crate::ipopt::NlpProblem;
@@ -644,12 +655,17 @@ impl Replanner {
             (None, None) => next.shifted_multipliers(&self.nlp, &s.lambda, shift)?,
             _ => next.shifted_multipliers_where_rows_match(&self.nlp, &s.lambda, shift),
         };
-        // Node `shift` of the plan in force starts the new variables (node-major layout, 8
-        // per node, 4 at the last); a longer window repeats the last node and the last
-        // interval's inputs of the plan in force.
+        // Node `shift` of the plan in force starts the new variables; a longer window
+        // repeats the last node and the last interval's inputs of the plan in force.
         let old_intervals = self.trajectory.nodes.len() - 1;
+        let (old_layout, new_layout) = (
+            VariableLayout {
+                intervals: old_intervals,
+            },
+            next_layout,
+        );
         let new_len = next.num_variables();
-        let node_len = adjustment.map_or(new_len, |a| a.first_variable());
+        let node_len = new_layout.len();
         let mut x = vec![0.0; new_len];
         next.initial_point(&mut x);
         let (mut z_lower, mut z_upper) = (vec![0.0; new_len], vec![0.0; new_len]);
@@ -659,19 +675,20 @@ impl Replanner {
             z_upper[to] = s.z_upper[from];
         };
         for p in 0..node_len {
-            let (node, q) = (shift + p / 8, p % 8);
-            let node = if q < 4 {
-                node.min(old_intervals)
+            let (node, slot) = new_layout.node_and_slot(p);
+            let node = if VariableLayout::is_state_slot(slot) {
+                (shift + node).min(old_intervals)
             } else {
-                node.min(old_intervals - 1)
+                (shift + node).min(old_intervals - 1)
             };
-            copy(p, 8 * node + q);
+            copy(p, old_layout.at(node, slot));
         }
         if let (Some(new), Some(old)) = (adjustment, &self.adjustment) {
             for a in &new.adjustable {
                 if let Some(b) = old.adjustable.iter().find(|b| b.id == a.id) {
-                    copy(a.variable, b.variable);
-                    copy(a.variable + 1, b.variable + 1);
+                    for i in 0..VARIABLES_PER_CONTACT {
+                        copy(a.variable + i, b.variable + i);
+                    }
                 }
             }
             for &(node, first, count) in &new.mixing {

@@ -62,15 +62,18 @@ pub struct SimulationSettings {
     pub replan: bool,
     /// Pushes.
     pub pushes: Vec<Push>,
-    /// The wall-time limit of every replan; `None`: the plan's sampling time. A replan past
-    /// it fails (counted) and the plan in force stays.
+    /// The wall-time limit of every replan; `None` (the default): none, so that the outcome
+    /// does not depend on the machine's load (the replans' deadline is then their iteration
+    /// cap, [`SimulationSettings::replan_max_iterations`]). A replan past it fails (counted)
+    /// and the plan in force stays.
     pub replan_time_limit: Option<Duration>,
     /// The replans' receding window, s (spec §11); `None`: the whole rest of the plan.
     pub replan_horizon: Option<f64>,
     /// Replan every this many seconds at the control instants (spec §11: at any instant);
     /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2` (spec §8).
     pub replan_every: Option<f64>,
-    /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap).
+    /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap, Ipopt's
+    /// `max_iter`).
     pub replan_max_iterations: Option<usize>,
     /// Re-check every replan with the independent check (the first plan always is); off by
     /// default in the control loop (spec §11).
@@ -274,9 +277,44 @@ pub struct Simulation {
     pub sim_time: f64,
     /// Wall time of the whole simulation.
     pub wall_time: Duration,
+    /// The deadline every replan had.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub replan_deadline: ReplanDeadline,
     /// Every contact of the plan where it landed (spec §12; as written without step
     /// adjustment); a contact the simulation did not reach, where the last plan put it.
     pub footholds: Vec<Foothold>,
+}
+
+/// What ends a replan that takes too long: its iteration cap (the default: the outcome of a
+/// simulation does not depend on the machine's load) or, when asked for, a wall-clock limit
+/// too.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReplanDeadline {
+    /// The iteration cap of every replan.
+    pub iterations: usize,
+    /// The wall-clock limit of every replan, if any.
+    pub wall_clock: Option<Duration>,
+}
+
+impl ReplanDeadline {
+    fn of(settings: &SimulationSettings, planner: &Planner) -> Self {
+        Self {
+            iterations: settings
+                .replan_max_iterations
+                .unwrap_or_else(|| planner.settings().ipopt.max_iter().max(0) as usize),
+            wall_clock: settings.replan_time_limit,
+        }
+    }
+
+    /// `wall_clock` when a wall-clock limit applies, else `iterations`.
+    pub fn kind(&self) -> &'static str {
+        if self.wall_clock.is_some() {
+            "wall_clock"
+        } else {
+            "iterations"
+        }
+    }
 }
 
 /// The eCMP and `λ` applied for a commanded eCMP: the commanded ones when the eCMP lies in
@@ -623,12 +661,11 @@ pub fn simulate_streaming(
 ) -> Result<Simulation, PlanError> {
     let wall = Instant::now();
     settings.validate(plan)?;
+    let dt = 1.0 / settings.control_rate;
+    let replan_deadline = ReplanDeadline::of(settings, &planner);
     let mut replanner = Replanner::new(planner, plan.clone())?;
-    replanner.set_time_limit(Some(
-        settings
-            .replan_time_limit
-            .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
-    ));
+    replanner.set_time_limit(settings.replan_time_limit);
+    replanner.set_landing_lock(dt);
     replanner.set_horizon(settings.replan_horizon)?;
     replanner.set_max_iterations(settings.replan_max_iterations)?;
     replanner.set_check(settings.check_replans);
@@ -640,7 +677,6 @@ pub fn simulate_streaming(
     let first_plan_warnings = first.plausibility().warnings();
     let grid = plan.grid().expect("validated");
     let g = plan.gravity;
-    let dt = 1.0 / settings.control_rate;
     let steps = (((grid.end - grid.start) + settings.settle) * settings.control_rate + 1e-9).floor()
         as usize;
     let mut x = Vector3::from(plan.initial_dcm().expect("validated"));
@@ -653,6 +689,7 @@ pub fn simulate_streaming(
         cold_solve_time,
         cold_iterations,
         first_plan_warnings,
+        replan_deadline,
         ..Simulation::default()
     };
     let mut grounds = GroundCache::default();

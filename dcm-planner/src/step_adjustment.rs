@@ -1,16 +1,24 @@
-//! The step-adjustment part of one replan (spec §12): which contacts may move, their
-//! displacement variables and boxes, the supports of the intervals they stand in, and how the
-//! DCM reference moves with them.
+//! The step-adjustment part of one replan: which contacts may move, their displacement
+//! variables and boxes, the supports of the intervals they stand in, the pairs of soles
+//! kept apart, and the price of moving.
 //!
 //! A contact may move when it activates after the replan's start, stands in an interval of
-//! the replan's window and its box is not pinned; every other contact stays where it is
-//! (landed, or as the plan in force put it). Displacements are in the contact's foot frame,
-//! from the position as written.
+//! the replan's window, and its box, narrowed by how fast a foot may be moved before it
+//! lands, leaves it room; every other contact stays where it is (landed, or as the plan in
+//! force put it). Displacements are in the contact's foot frame, from the position as
+//! written. The DCM reference does not follow the displacements (moving its knots with `d`
+//! would reward moving the feet towards the DCM): it is the reference of the contacts that
+//! stay where they are, the adjustable ones as written, and moves only with a contact that
+//! has landed.
 
-use crate::geometry::SupportRegion;
+use crate::geometry::{SupportRegion, widest_gap};
 use crate::plan::{AdjustmentBox, ContactId, Plan, TIME_EPSILON, TimeGrid};
-use crate::reference::DcmReference;
-use crate::transcription::constraints::{DisplacedInterval, DisplacedSupport, SupportSole};
+use crate::transcription::constraints::{
+    ClearanceRow, DisplacedInterval, DisplacedSupport, Split, SupportSole,
+};
+
+/// The variables of each adjustable contact: `dx, dy`, then `d⁺x, d⁺y, d⁻x, d⁻y`.
+pub(crate) const VARIABLES_PER_CONTACT: usize = 6;
 
 /// A contact that may move in this replan.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,16 +26,46 @@ pub(crate) struct Adjustable {
     pub id: ContactId,
     /// Its place in [`Plan::contact_ids`] (and in the displacements).
     pub number: usize,
-    /// Index of its `dx` in the NLP (`dy` follows).
+    /// Index of its `dx` in the NLP (`dy` follows, then the split parts).
     pub variable: usize,
+    /// Its box, narrowed to what the largest speed allows from the plan in force's
+    /// displacement.
     pub bounds: AdjustmentBox,
     /// Where the solve starts: the plan in force's displacement.
     pub start: [f64; 2],
 }
 
+impl Adjustable {
+    /// The splits `d = d⁺ − d⁻` of its two axes.
+    fn splits(&self) -> [Split; 2] {
+        let v = self.variable;
+        [0, 1].map(|axis| Split {
+            value: v + axis,
+            plus: v + 2 + axis,
+            minus: v + 4 + axis,
+        })
+    }
+}
+
+/// What a replan's step adjustment is told by its replanner.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AdjustmentStart<'a> {
+    /// Every contact's displacement under the plan in force ([`Plan::contact_ids`] order).
+    pub displacements: &'a [[f64; 2]],
+    /// The replan's instant, s.
+    pub t_start: f64,
+    /// A contact landing sooner than this after `t_start` (s: a control period) stays where
+    /// the plan in force puts it.
+    pub landing_lock: f64,
+    /// The first index after the node variables.
+    pub first_variable: usize,
+}
+
 /// The step adjustment of one replan's NLP.
 #[derive(Debug, Clone)]
 pub(crate) struct StepAdjustmentProblem {
+    /// Every contact's displacement under the plan in force, before this replan.
+    pub in_force: Vec<[f64; 2]>,
     /// The displacement of every contact ([`Plan::contact_ids`] order) that this replan
     /// keeps: the adjustable ones are at zero here, their variables add to it.
     pub fixed: Vec<[f64; 2]>,
@@ -35,9 +73,13 @@ pub(crate) struct StepAdjustmentProblem {
     pub base: Plan,
     pub adjustable: Vec<Adjustable>,
     pub intervals: Vec<DisplacedInterval>,
-    /// Per adjustable variable (`dx`, `dy` of each contact in turn): `∂ξ*_k/∂d` at each node.
-    pub sensitivity: Vec<Vec<[f64; 3]>>,
+    /// One row per pair of soles of different feet on the ground together, one of which
+    /// may move.
+    pub clearance: Vec<ClearanceRow>,
     pub weight: f64,
+    /// [`AdjustmentStart::t_start`] and [`AdjustmentStart::landing_lock`], for the check.
+    pub t_start: f64,
+    pub landing_lock: f64,
     /// The first displacement variable (the node variables' end).
     first_variable: usize,
     /// The displaced-support set's mixing variables `(interval, first, soles)`, once the NLP
@@ -46,43 +88,46 @@ pub(crate) struct StepAdjustmentProblem {
 }
 
 impl StepAdjustmentProblem {
-    /// The adjustment of a replan on `grid` (the window, its nodes at `node_times`) starting
-    /// at `t_start`, with the contacts displaced by `displacements` so far; its variables
-    /// from index `first_variable` on. `None` when no contact may move.
-    pub fn new(
-        plan: &Plan,
-        displacements: &[[f64; 2]],
-        grid: &TimeGrid,
-        node_times: &[f64],
-        t_start: f64,
-        first_variable: usize,
-    ) -> Option<Self> {
+    /// The adjustment of a replan on `grid` (the window) from `start`. `None` when no
+    /// contact may move.
+    pub fn new(plan: &Plan, grid: &TimeGrid, start: AdjustmentStart) -> Option<Self> {
         let ids = plan.contact_ids();
+        let settings = plan.step_adjustment_or_default();
         let in_window = |id: ContactId| {
             let c = plan.contact(id);
             c.activation < grid.end - TIME_EPSILON && c.deactivation > grid.start + TIME_EPSILON
         };
         let mut adjustable = Vec::new();
-        let mut fixed = displacements.to_vec();
+        let mut fixed = start.displacements.to_vec();
         for (i, &id) in ids.iter().enumerate() {
-            let bounds = plan.adjustment_box(id);
-            if plan.contact(id).activation > t_start + TIME_EPSILON
-                && in_window(id)
-                && !bounds.is_pinned()
-            {
-                let d = displacements[i];
-                adjustable.push(Adjustable {
-                    id,
-                    number: i,
-                    variable: first_variable + 2 * adjustable.len(),
-                    bounds,
-                    start: [
-                        d[0].clamp(bounds.x[0], bounds.x[1]),
-                        d[1].clamp(bounds.y[0], bounds.y[1]),
-                    ],
-                });
-                fixed[i] = [0.0, 0.0];
+            let ahead = plan.contact(id).activation - start.t_start;
+            if ahead <= TIME_EPSILON || !in_window(id) {
+                continue;
             }
+            let d = start.displacements[i];
+            let bounds = reachable(plan.adjustment_box(id), d, settings.max_speed, {
+                if ahead < start.landing_lock - TIME_EPSILON {
+                    0.0
+                } else {
+                    ahead
+                }
+            });
+            if bounds.x[0] == bounds.x[1] && bounds.y[0] == bounds.y[1] {
+                // No room to move: it stays where the plan in force (clamped to its box) has it.
+                fixed[i] = [bounds.x[0], bounds.y[0]];
+                continue;
+            }
+            adjustable.push(Adjustable {
+                id,
+                number: i,
+                variable: start.first_variable + VARIABLES_PER_CONTACT * adjustable.len(),
+                bounds,
+                start: [
+                    d[0].clamp(bounds.x[0], bounds.x[1]),
+                    d[1].clamp(bounds.y[0], bounds.y[1]),
+                ],
+            });
+            fixed[i] = [0.0, 0.0];
         }
         if adjustable.is_empty() {
             return None;
@@ -91,39 +136,32 @@ impl StepAdjustmentProblem {
         let intervals = (0..grid.intervals)
             .filter_map(|k| displaced_interval(&base, grid, k, &adjustable))
             .collect();
-        let sensitivity = reference_sensitivity(&base, &adjustable, node_times);
+        let clearance = clearance_rows(plan, &fixed, &adjustable, settings.clearance);
         Some(Self {
+            in_force: start.displacements.to_vec(),
             fixed,
             base,
             adjustable,
             intervals,
-            sensitivity,
-            weight: plan.step_adjustment_or_default().weight,
-            first_variable,
+            clearance,
+            weight: settings.weight,
+            t_start: start.t_start,
+            landing_lock: start.landing_lock,
+            first_variable: start.first_variable,
             mixing: Vec::new(),
         })
     }
 
-    /// The first displacement variable.
-    pub fn first_variable(&self) -> usize {
-        self.first_variable
-    }
-
     /// One past the displacement variables.
     pub fn displacements_end(&self) -> usize {
-        self.adjustable.last().map_or(0, |a| a.variable + 2)
+        self.first_variable + VARIABLES_PER_CONTACT * self.adjustable.len()
     }
 
-    /// The index of each adjustable contact's `dx`.
-    pub fn variables(&self) -> Vec<usize> {
-        self.adjustable.iter().map(|a| a.variable).collect()
-    }
-
-    /// Every variable of the displacements, `dx` and `dy` in turn.
-    pub fn sensitivity_variables(&self) -> Vec<usize> {
+    /// The split of every displacement, contact by contact, `x` then `y`.
+    pub fn splits(&self) -> Vec<Split> {
         self.adjustable
             .iter()
-            .flat_map(|a| [a.variable, a.variable + 1])
+            .flat_map(Adjustable::splits)
             .collect()
     }
 
@@ -133,8 +171,8 @@ impl StepAdjustmentProblem {
     }
 
     /// Bounds and start of the displacement variables (the box; the plan in force's
-    /// displacement) and of `set`'s mixing variables (`λ_j ∈ [0, 1]` from `1/m`, `w_j` at
-    /// `λ_j` times the centre of the displaced sole `j`).
+    /// displacement, split into its parts, `d⁺, d⁻ ≥ 0`) and of `set`'s mixing variables
+    /// (`λ_j ∈ [0, 1]` from `1/m`, `w_j` at `λ_j` times the centre of the displaced sole `j`).
     pub fn initial_guess(
         &self,
         set: &DisplacedSupport,
@@ -143,13 +181,15 @@ impl StepAdjustmentProblem {
         start: &mut [f64],
     ) {
         for a in &self.adjustable {
-            for (i, ([lo, hi], d)) in [a.bounds.x, a.bounds.y]
+            for (split, ([lo, hi], d)) in a
+                .splits()
                 .into_iter()
-                .zip(a.start)
-                .enumerate()
+                .zip([a.bounds.x, a.bounds.y].into_iter().zip(a.start))
             {
-                (lower[a.variable + i], upper[a.variable + i]) = (lo, hi);
-                start[a.variable + i] = d;
+                (lower[split.value], upper[split.value], start[split.value]) = (lo, hi, d);
+                (lower[split.plus], upper[split.plus], start[split.plus]) = (0.0, hi, d.max(0.0));
+                (lower[split.minus], upper[split.minus], start[split.minus]) =
+                    (0.0, -lo, (-d).max(0.0));
             }
         }
         for (&(node, first, count), interval) in set
@@ -182,6 +222,68 @@ impl StepAdjustmentProblem {
         }
         out
     }
+}
+
+/// The part of `bounds` (foot frame) that a contact displaced by `d` now may reach at
+/// `max_speed` in `ahead` seconds, per axis; `d` itself (clamped to the box) when there is
+/// none. Never empty: `d`, clamped, lies in both.
+fn reachable(bounds: AdjustmentBox, d: [f64; 2], max_speed: f64, ahead: f64) -> AdjustmentBox {
+    let reach = max_speed * ahead;
+    let axis = |[lo, hi]: [f64; 2], d: f64| {
+        let d = d.clamp(lo, hi);
+        [(d - reach).max(lo), (d + reach).min(hi)]
+    };
+    AdjustmentBox {
+        x: axis(bounds.x, d[0]),
+        y: axis(bounds.y, d[1]),
+    }
+}
+
+/// The clearance rows (see [`crate::transcription::constraints::SoleClearance`]): one per
+/// pair of contacts of different feet on the ground together of which one may move, along
+/// the axis that separates their soles as written, keeping `min(gap_written, clearance)`.
+fn clearance_rows(
+    plan: &Plan,
+    fixed: &[[f64; 2]],
+    adjustable: &[Adjustable],
+    clearance: f64,
+) -> Vec<ClearanceRow> {
+    let ids = plan.contact_ids();
+    let moving = |i: usize| adjustable.iter().find(|a| a.number == i);
+    let mut rows = Vec::new();
+    for a in adjustable {
+        for (j, &other) in ids.iter().enumerate() {
+            // A pair of two adjustable contacts once, from the first of them.
+            if moving(j).is_some_and(|b| b.number < a.number) {
+                continue;
+            }
+            if plan.down_together(a.id, other).is_none() {
+                continue;
+            }
+            let (n, gap) = widest_gap(&plan.footprint(other), &plan.footprint(a.id));
+            // The gap grows with `n·R_a d_a` (`a` beyond `other` along `n`) and shrinks with
+            // `n·R_other d_other`.
+            let along = |id: ContactId| {
+                let c = plan.contact(id);
+                c.frame_displacement(n)
+            };
+            let mut terms = Vec::new();
+            let mut lower = gap.min(clearance) - gap;
+            for (id, number, sign) in [(a.id, a.number, 1.0), (other, j, -1.0)] {
+                let m = along(id);
+                match moving(number) {
+                    Some(b) => {
+                        terms.push((b.variable, sign * m[0]));
+                        terms.push((b.variable + 1, sign * m[1]));
+                    }
+                    None => lower -= sign * (m[0] * fixed[number][0] + m[1] * fixed[number][1]),
+                }
+            }
+            terms.retain(|&(_, c)| c != 0.0);
+            rows.push(ClearanceRow { terms, lower });
+        }
+    }
+    rows
 }
 
 /// Interval `k`'s support when one of its contacts may move.
@@ -223,106 +325,24 @@ fn displaced_interval(
     Some(DisplacedInterval { node: k, soles })
 }
 
-/// `∂ξ*(t)/∂d` at each of `node_times`, per displacement variable: the reference is a spline
-/// linear in its knots and the knots are linear in the contacts' positions, so a unit
-/// displacement's change is the derivative, exactly (up to round-off). A plan with its own
-/// `dcm_reference` does not move it.
-fn reference_sensitivity(
-    base: &Plan,
-    adjustable: &[Adjustable],
-    node_times: &[f64],
-) -> Vec<Vec<[f64; 3]>> {
-    let zero = || vec![[0.0; 3]; node_times.len()];
-    if base.dcm_reference.is_some() {
-        return adjustable.iter().flat_map(|_| [zero(), zero()]).collect();
-    }
-    let at = |plan: &Plan| -> Vec<[f64; 3]> {
-        let r = DcmReference::for_plan(plan).expect("validated");
-        node_times.iter().map(|&t| r.position(t)).collect()
-    };
-    let reference = at(base);
-    let ids = base.contact_ids();
-    let mut out = Vec::with_capacity(2 * adjustable.len());
-    for a in adjustable {
-        for unit in [[1.0, 0.0], [0.0, 1.0]] {
-            let mut d = vec![[0.0; 2]; ids.len()];
-            d[a.number] = unit;
-            let moved = at(&base.displaced(&d));
-            out.push(
-                moved
-                    .iter()
-                    .zip(&reference)
-                    .map(|(m, r)| std::array::from_fn(|j| m[j] - r[j]))
-                    .collect(),
-            );
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenarios;
 
-    /// The tracking cost's `ξ*(0) + G d` is the reference of the plan with the contacts
-    /// moved by `d`, at every node, for any `d` (the knots are linear in `d`, the spline in
-    /// the knots), turned feet and stairs included.
+    /// The speed limit narrows the box around the plan in force's displacement, never
+    /// beyond the box, and pins a contact with no time left.
     #[test]
-    fn the_reference_moves_with_the_displacements_exactly() {
-        let mut turning = scenarios::Walk {
-            steps: 4,
-            yaw_per_step: 0.3,
-            ..scenarios::Walk::default()
-        }
-        .plan();
-        turning.sampling_time = 0.05;
-        for plan in [turning, scenarios::paper_stairs()] {
-            let grid = plan.grid().unwrap();
-            let times: Vec<f64> = (0..=grid.intervals).map(|k| grid.time(k)).collect();
-            let ids = plan.contact_ids();
-            let mut landed = vec![[0.0; 2]; ids.len()];
-            landed[0] = [0.01, -0.02];
-            let a = StepAdjustmentProblem::new(
-                &plan,
-                &landed,
-                &grid,
-                &times,
-                0.5,
-                8 * grid.intervals + 4,
-            )
-            .expect("contacts activate after 0.5 s");
-            assert!(a.adjustable.len() >= 2);
-            let base = DcmReference::for_plan(&a.base).unwrap();
-            let mut d = a.fixed.clone();
-            let mut values = Vec::new();
-            for (j, adj) in a.adjustable.iter().enumerate() {
-                let i = ids.iter().position(|&id| id == adj.id).unwrap();
-                d[i] = [0.03 * (j as f64 + 1.0), -0.04 + 0.01 * j as f64];
-                values.extend(d[i]);
-            }
-            let moved = DcmReference::for_plan(&plan.displaced(&d)).unwrap();
-            let mut worst: f64 = 0.0;
-            for (k, &t) in times.iter().enumerate() {
-                let predicted: [f64; 3] = std::array::from_fn(|c| {
-                    base.position(t)[c]
-                        + a.sensitivity
-                            .iter()
-                            .zip(&values)
-                            .map(|(s, v)| s[k][c] * v)
-                            .sum::<f64>()
-                });
-                let actual = moved.position(t);
-                for (p, m) in predicted.iter().zip(actual) {
-                    worst = worst.max((p - m).abs());
-                }
-            }
-            assert!(worst < 1e-12, "the linear model is off by {worst:e}");
-            // And the displacements move it (the test is not vacuous).
-            let apart = (0..times.len())
-                .map(|k| (moved.position(times[k])[0] - base.position(times[k])[0]).abs())
-                .fold(0.0, f64::max);
-            assert!(apart > 0.01);
-        }
+    fn a_foot_reaches_what_its_speed_allows_within_its_box() {
+        let b = AdjustmentBox {
+            x: [-0.15, 0.15],
+            y: [-0.08, 0.08],
+        };
+        let r = reachable(b, [0.1, 0.0], 1.0, 0.02);
+        assert_eq!(r.x, [0.1 - 0.02, 0.1 + 0.02]);
+        assert_eq!(r.y, [-0.02, 0.02]);
+        let r = reachable(b, [0.14, -0.07], 1.0, 0.3);
+        assert_eq!((r.x, r.y), ([-0.15, 0.15], [-0.08, 0.08]));
+        let r = reachable(b, [0.05, 0.01], 1.0, 0.0);
+        assert_eq!((r.x, r.y), ([0.05, 0.05], [0.01, 0.01]));
     }
 }

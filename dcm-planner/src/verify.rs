@@ -19,8 +19,9 @@ pub struct Verification {
     pub frequency: f64,
     /// The reported eCMP against the one recomputed from the VRP, ω and ω̇.
     pub ecmp: f64,
-    /// With step adjustment (spec §12): how far a contact left its box, moved in height or
-    /// yaw, or a contact already on the ground moved (m, rad).
+    /// With step adjustment: how far a contact left its box, moved in height or yaw, moved
+    /// faster than allowed, came closer to another foot than allowed, or a contact already on
+    /// the ground moved (m, rad).
     pub footholds: f64,
     /// The node `k` where the eCMP is farthest outside its support.
     pub support_node: usize,
@@ -185,49 +186,171 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
 /// and starts at the measured `dcm` and `omega` instead of the plan's initial state (its
 /// first inputs and DCM velocity are free). For a replan with step adjustment (spec §12)
 /// pass the plan with its contacts where the replan put them
-/// ([`crate::Replanner::landed_plan`]): the supports are recomputed from the moved soles;
-/// [`verify_footholds`] checks the moves themselves (the planner's own check runs both).
+/// ([`crate::Replanner::landed_plan`]): the supports are recomputed from the moved soles, and
+/// no two soles of different feet on the ground together may overlap (`footholds`);
+/// [`verify_footholds`] checks the moves themselves against the box, the clearance and the
+/// speed (the planner's own check runs both).
 pub fn verify_replan(
     plan: &Plan,
     trajectory: &Trajectory,
     dcm: [f64; 3],
     omega: f64,
 ) -> Verification {
-    check(plan, trajectory, Some((dcm, omega)))
+    let mut v = check(plan, trajectory, Some((dcm, omega)));
+    v.footholds = soles_overlap(plan);
+    v
 }
 
-/// How far the contacts of `moved` stray from what step adjustment allows (spec §12), from
-/// `written` (the plan as written) and `before` (the contacts where they were before a replan
-/// starting at `t_start`): every displacement, in its contact's foot frame, inside the
-/// contact's box (its own `adjust` or the plan's), heights and yaws as written, and every
-/// contact activated by `t_start` where it was. The largest excess, m or rad (0 when all
-/// hold). The plans must have the same feet and contacts.
-pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, t_start: f64) -> f64 {
-    let default = written.step_adjustment.unwrap_or_default().bounds;
+/// When a replan with step adjustment started, and how soon before a landing a contact may
+/// no longer move (a control period; 0 outside a control loop).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootholdRules {
+    /// The replan's instant, s.
+    pub t_start: f64,
+    /// A contact landing sooner than this after `t_start` (s) may not move.
+    pub landing_lock: f64,
+}
+
+/// How far the contacts of `moved` stray from what step adjustment allows, from `written`
+/// (the plan as written) and `before` (the contacts where the plan in force put them before
+/// a replan starting at `rules.t_start`), m or rad (0 when every rule holds):
+/// - **box**: every displacement, in its contact's foot frame, inside the contact's box
+///   (its own `adjust` or the plan's), heights and yaws as written; every contact activated
+///   by `t_start` where it was;
+/// - **feet apart**: two contacts of different feet on the ground together at least
+///   `min(gap_written, clearance)` apart along the axis that separates their soles as
+///   written by the widest gap;
+/// - **speed**: a contact landing `Δ` s after `t_start` at most `max_speed·Δ` (per axis of
+///   its foot frame) from where it was, and not at all when `Δ < rules.landing_lock`.
+///
+/// The plans must have the same feet and contacts.
+pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: FootholdRules) -> f64 {
+    let settings = written.step_adjustment.unwrap_or_default();
     let mut worst: f64 = 0.0;
     for ((w, b), m) in written.feet.iter().zip(&before.feet).zip(&moved.feet) {
         for ((cw, cb), cm) in w.contacts.iter().zip(&b.contacts).zip(&m.contacts) {
-            let world = [
-                cm.position[0] - cw.position[0],
-                cm.position[1] - cw.position[1],
-            ];
-            let (s, c) = cw.yaw.sin_cos();
-            let d = [c * world[0] + s * world[1], -s * world[0] + c * world[1]];
-            let bounds = cw.adjust.unwrap_or(default);
-            let out = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
+            let d = in_foot_frame(cw.yaw, cm.position, cw.position);
+            let bounds = cw.adjust.unwrap_or(settings.bounds);
             worst = worst
-                .max(out(d[0], bounds.x))
-                .max(out(d[1], bounds.y))
+                .max(outside(d[0], bounds.x))
+                .max(outside(d[1], bounds.y))
                 .max((cm.position[2] - cw.position[2]).abs())
                 .max((cm.yaw - cw.yaw).abs());
-            if cw.activation <= t_start + 1e-9 {
+            let ahead = cw.activation - rules.t_start;
+            if ahead <= 1e-9 {
                 for i in 0..3 {
                     worst = worst.max((cm.position[i] - cb.position[i]).abs());
+                }
+                continue;
+            }
+            let reach = if ahead < rules.landing_lock - 1e-9 {
+                0.0
+            } else {
+                settings.max_speed * ahead
+            };
+            let step = in_foot_frame(cw.yaw, cm.position, cb.position);
+            worst = worst.max(outside(step[0], [-reach, reach]));
+            worst = worst.max(outside(step[1], [-reach, reach]));
+        }
+    }
+    for (a, b) in feet_together(written) {
+        let (wa, wb) = (sole_outline(written, a), sole_outline(written, b));
+        let (n, gap_written) = widest_separation(&wa, &wb);
+        let gap = gap_along(&sole_outline(moved, a), &sole_outline(moved, b), n);
+        worst = worst.max(gap_written.min(settings.clearance) - gap);
+    }
+    worst
+}
+
+/// How far `v` lies outside `[lo, hi]`.
+fn outside(v: f64, [lo, hi]: [f64; 2]) -> f64 {
+    (lo - v).max(v - hi).max(0.0)
+}
+
+/// `p − q` in the frame of a foot turned by `yaw` (x, y).
+fn in_foot_frame(yaw: f64, p: [f64; 3], q: [f64; 3]) -> [f64; 2] {
+    let world = [p[0] - q[0], p[1] - q[1]];
+    let (s, c) = yaw.sin_cos();
+    [c * world[0] + s * world[1], -s * world[0] + c * world[1]]
+}
+
+/// Every pair of contacts (foot index, contact index) of different feet on the ground at a
+/// common instant.
+fn feet_together(plan: &Plan) -> Vec<((usize, usize), (usize, usize))> {
+    let all: Vec<(usize, usize)> = plan
+        .feet
+        .iter()
+        .enumerate()
+        .flat_map(|(f, foot)| (0..foot.contacts.len()).map(move |i| (f, i)))
+        .collect();
+    let mut out = Vec::new();
+    for (i, &a) in all.iter().enumerate() {
+        for &b in &all[i + 1..] {
+            let (ca, cb) = (&plan.feet[a.0].contacts[a.1], &plan.feet[b.0].contacts[b.1]);
+            if a.0 != b.0
+                && ca.activation.max(cb.activation) < ca.deactivation.min(cb.deactivation) - 1e-9
+            {
+                out.push((a, b));
+            }
+        }
+    }
+    out
+}
+
+/// The world corners `(x, y)` of a contact's sole as it touches the ground.
+fn sole_outline(plan: &Plan, (f, i): (usize, usize)) -> Vec<[f64; 2]> {
+    let foot = &plan.feet[f];
+    let c = &foot.contacts[i];
+    let (s, co) = c.yaw.sin_cos();
+    foot.sole
+        .as_ref()
+        .unwrap_or(&plan.sole)
+        .corners
+        .iter()
+        .map(|q| {
+            [
+                c.position[0] + co * q[0] - s * q[1],
+                c.position[1] + s * q[0] + co * q[1],
+            ]
+        })
+        .collect()
+}
+
+/// `min_{q∈b} n·q − max_{p∈a} n·p`.
+fn gap_along(a: &[[f64; 2]], b: &[[f64; 2]], n: [f64; 2]) -> f64 {
+    let dot = |p: &[f64; 2]| n[0] * p[0] + n[1] * p[1];
+    let lowest_b = b.iter().map(dot).fold(f64::INFINITY, f64::min);
+    let highest_a = a.iter().map(dot).fold(f64::NEG_INFINITY, f64::max);
+    lowest_b - highest_a
+}
+
+/// The widest gap between two convex polygons over both ways of every edge's normal (the
+/// separating axis theorem: negative exactly when they overlap), and its direction.
+fn widest_separation(a: &[[f64; 2]], b: &[[f64; 2]]) -> ([f64; 2], f64) {
+    let mut best = ([1.0, 0.0], f64::NEG_INFINITY);
+    for poly in [a, b] {
+        for (i, p) in poly.iter().enumerate() {
+            let q = poly[(i + 1) % poly.len()];
+            let (ex, ey) = (q[0] - p[0], q[1] - p[1]);
+            let l = ex.hypot(ey);
+            for n in [[ey / l, -ex / l], [-ey / l, ex / l]] {
+                let gap = gap_along(a, b, n);
+                if l > 0.0 && gap > best.1 {
+                    best = (n, gap);
                 }
             }
         }
     }
-    worst
+    best
+}
+
+/// How deep the soles of two feet on the ground together overlap anywhere in `plan` (m, 0
+/// when none does).
+fn soles_overlap(plan: &Plan) -> f64 {
+    feet_together(plan)
+        .into_iter()
+        .map(|(a, b)| -widest_separation(&sole_outline(plan, a), &sole_outline(plan, b)).1)
+        .fold(0.0, f64::max)
 }
 
 fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>) -> Verification {

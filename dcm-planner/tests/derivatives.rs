@@ -9,8 +9,9 @@ use dcm_planner::geometry::SupportRegion;
 use dcm_planner::ipopt::NlpProblem;
 use dcm_planner::plan::Integrator;
 use dcm_planner::transcription::constraints::{
-    ContactSupport, DisplacedInterval, DisplacedSupport, DynamicsDefect, InitialConditions,
-    MeasuredStart, PendulumFrequency, SupportSole, TerminalRest,
+    ClearanceRow, ContactSupport, DisplacedInterval, DisplacedSupport, DisplacementSplit,
+    DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency, SoleClearance, Split,
+    SupportSole, TerminalRest,
 };
 use dcm_planner::transcription::costs::WeightedSquares;
 use dcm_planner::transcription::{ConstraintSet, CostTerm, Scalar, VariableLayout, costs};
@@ -413,50 +414,44 @@ fn displaced_support_matches_dual_numbers() {
 }
 
 #[test]
-fn step_adjustment_cost_terms_match_dual_numbers() {
-    let n = LAYOUT.len() + 4;
-    let reference: Vec<[f64; 3]> = (0..=LAYOUT.intervals)
-        .map(|k| [0.1 * k as f64, -0.02, 0.53])
-        .collect();
-    let variables = [
-        LAYOUT.len(),
-        LAYOUT.len() + 1,
-        LAYOUT.len() + 2,
-        LAYOUT.len() + 3,
-    ];
-    // ∂ξ*/∂d: x and y only (the knots' heights do not move), one exact zero.
-    let sensitivity: Vec<Vec<[f64; 3]>> = (0..4)
-        .map(|v| {
-            (0..=LAYOUT.intervals)
-                .map(|k| {
-                    [
-                        0.1 * (v + k) as f64,
-                        if v == 1 { 0.0 } else { 0.05 * k as f64 },
-                        0.0,
-                    ]
-                })
-                .collect()
+fn step_adjustment_sets_match_dual_numbers() {
+    // Two contacts' displacements (dx, dy, d⁺x, d⁺y, d⁻x, d⁻y each) after the node variables.
+    let first = LAYOUT.len();
+    let n = first + 12;
+    let splits: Vec<Split> = [first, first + 6]
+        .into_iter()
+        .flat_map(|v| {
+            [0, 1].map(|axis| Split {
+                value: v + axis,
+                plus: v + 2 + axis,
+                minus: v + 4 + axis,
+            })
         })
         .collect();
     check_cost_term_with(
-        &costs::displaced_dcm_tracking(
-            LAYOUT,
-            &reference,
-            &variables,
-            &sensitivity,
-            [1.0, 2.0, 3.0],
-            [4.0, 5.0, 6.0],
-        ),
-        LAYOUT,
-        n,
-        21,
-    );
-    check_cost_term_with(
-        &costs::step_displacement(&[LAYOUT.len(), LAYOUT.len() + 2], 10.0),
+        &costs::step_displacement(splits.clone(), 10.0, 0.5),
         LAYOUT,
         n,
         22,
     );
+    check_constraint_set_with(&DisplacementSplit::new(splits), LAYOUT, n, 23);
+    // A pair with both contacts moving (one turned), and one beside a contact that stays.
+    let clearance = SoleClearance::new(vec![
+        ClearanceRow {
+            terms: vec![
+                (first, 0.6),
+                (first + 1, -0.8),
+                (first + 6, -1.0),
+                (first + 7, 1e-3),
+            ],
+            lower: -0.04,
+        },
+        ClearanceRow {
+            terms: vec![(first + 7, 1.0)],
+            lower: 0.0,
+        },
+    ]);
+    check_constraint_set_with(&clearance, LAYOUT, n, 24);
 }
 
 /// The assembled NLP of a real plan equals the sum of its parts, each proven above: gradient,

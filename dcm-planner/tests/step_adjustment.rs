@@ -5,7 +5,7 @@
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
 use dcm_planner::simulation::{Push, SimulationSettings, simulate};
-use dcm_planner::verify::verify_footholds;
+use dcm_planner::verify::{FootholdRules, verify_footholds};
 use dcm_planner::{Foothold, Planner, Replanner, scenarios};
 use nalgebra::Vector3;
 
@@ -63,7 +63,7 @@ fn with_every_contact_pinned_a_replan_is_the_one_on_fixed_footsteps() {
     let mut pinned = walk();
     pinned.step_adjustment = Some(StepAdjustment {
         bounds: AdjustmentBox::PINNED,
-        weight: 10.0,
+        ..StepAdjustment::default()
     });
     // Also through a contact's own box overriding a wide plan box.
     let mut own = walk();
@@ -94,9 +94,10 @@ fn a_push_moves_the_swing_foot_its_way_within_its_box() {
     let plan = walk();
     let bounds = plan.step_adjustment_or_default().bounds;
     let written = swing_foot(&replanner(&plan, false).footholds()).position;
+    // Pushes that make moving worth more than the exact penalty.
     for (push, axis, sign) in [
-        (Vector3::new(0.5, 0.0, 0.0), 0, 1.0),
-        (Vector3::new(0.0, -0.2, 0.0), 1, -1.0),
+        (Vector3::new(0.8, 0.0, 0.0), 0, 1.0),
+        (Vector3::new(0.0, -0.35, 0.0), 1, -1.0),
     ] {
         let mut r = replanner(&plan, true);
         r.set_check(true);
@@ -140,6 +141,14 @@ fn contacts_on_the_ground_never_move_again() {
     assert!(seen.iter().all(|s| s.is_some()));
 }
 
+/// The rules of a replan at `t_start` outside a control loop.
+fn at(t_start: f64) -> FootholdRules {
+    FootholdRules {
+        t_start,
+        landing_lock: 0.0,
+    }
+}
+
 #[test]
 fn the_check_of_footholds_catches_every_way_to_break_them() {
     let plan = walk();
@@ -151,25 +160,46 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
     let mut d = vec![[0.0; 2]; ids.len()];
     d[swing] = [0.1, -0.05];
     let moved = plan.displaced(&d);
-    assert_eq!(verify_footholds(&plan, &plan, &moved, 2.8), 0.0);
+    assert_eq!(verify_footholds(&plan, &plan, &moved, at(2.8)), 0.0);
     // Out of its box (x ≤ 0.15).
     d[swing] = [0.2, 0.0];
     let out = plan.displaced(&d);
-    assert!((verify_footholds(&plan, &plan, &out, 2.8) - 0.05).abs() < 1e-12);
+    assert!((verify_footholds(&plan, &plan, &out, at(2.8)) - 0.05).abs() < 1e-12);
     // Already on the ground at the replan's start: it may not move at all.
     d[swing] = [0.01, 0.0];
-    assert!(verify_footholds(&plan, &plan, &plan.displaced(&d), 3.2) > 0.009);
+    assert!(verify_footholds(&plan, &plan, &plan.displaced(&d), at(3.2)) > 0.009);
     // Pinned by its own box.
     let mut pinned = plan.clone();
     pinned.feet[ids[swing].foot].contacts[ids[swing].index].adjust = Some(AdjustmentBox::PINNED);
-    assert!(verify_footholds(&pinned, &pinned, &pinned.displaced(&d), 2.8) > 0.009);
+    assert!(verify_footholds(&pinned, &pinned, &pinned.displaced(&d), at(2.8)) > 0.009);
     // Height and yaw stay.
     let mut lifted = moved.clone();
     lifted.feet[ids[swing].foot].contacts[ids[swing].index].position[2] += 0.01;
-    assert!(verify_footholds(&plan, &plan, &lifted, 2.8) > 0.009);
+    assert!(verify_footholds(&plan, &plan, &lifted, at(2.8)) > 0.009);
     let mut turned = moved.clone();
     turned.feet[ids[swing].foot].contacts[ids[swing].index].yaw += 0.1;
-    assert!(verify_footholds(&plan, &plan, &turned, 2.8) > 0.09);
+    assert!(verify_footholds(&plan, &plan, &turned, at(2.8)) > 0.09);
+    // Faster than 1 m/s: 0.12 m in the 0.1 s before it lands.
+    d[swing] = [0.12, 0.0];
+    let fast = plan.displaced(&d);
+    assert!((verify_footholds(&plan, &plan, &fast, at(3.0)) - 0.02).abs() < 1e-9);
+    assert_eq!(verify_footholds(&plan, &plan, &fast, at(2.8)), 0.0);
+    // Within a control period of its landing it may not move at all.
+    d[swing] = [0.001, 0.0];
+    let late = plan.displaced(&d);
+    let rules = FootholdRules {
+        t_start: 3.099,
+        landing_lock: 0.002,
+    };
+    assert!(verify_footholds(&plan, &plan, &late, rules) > 0.0009);
+    assert!(verify_footholds(&plan, &plan, &late, at(3.099)) < 1e-12);
+    // Towards the left foot it stands beside (3.1–3.4 s, 6 cm apart as written): within
+    // 2 cm of it, the sole 2 cm over it.
+    d[swing] = [0.0, 0.08];
+    let over = plan.displaced(&d);
+    assert!((verify_footholds(&plan, &plan, &over, at(2.8)) - 0.04).abs() < 1e-9);
+    d[swing] = [0.0, 0.04];
+    assert!(verify_footholds(&plan, &plan, &plan.displaced(&d), at(2.8)) < 1e-12);
 }
 
 #[test]
@@ -234,7 +264,7 @@ fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
             x: [-0.02, 0.02],
             y: [-0.08, 0.08],
         },
-        weight: 10.0,
+        ..StepAdjustment::default()
     });
     for (plan, t, push) in [
         (stairs, 1.03, Vector3::new(0.05, -0.15, 0.0)),
@@ -260,9 +290,9 @@ fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
             .filter(|(f, (_, c))| f.position != c.position)
             .count();
         assert!(moved >= 1, "nothing moved: the check was not put to work");
-        // The trajectory's reference is the moved plan's.
-        let landed = r.landed_plan();
-        let reference = dcm_planner::reference::DcmReference::for_plan(&landed).unwrap();
+        // The trajectory's reference is the plan's with only the contacts that had landed
+        // by the replan moved (none here): moving the knots with the feet would reward moving.
+        let reference = dcm_planner::reference::DcmReference::for_plan(&plan).unwrap();
         for node in &replan.trajectory.nodes {
             let expected = reference.position(node.t);
             for (mine, theirs) in node.dcm_ref.iter().zip(expected) {
@@ -277,7 +307,7 @@ fn turned_off_after_a_move_the_feet_stay_where_the_plan_in_force_put_them() {
     let plan = walk();
     let mut r = replanner(&plan, true);
     r.set_check(true);
-    replan_pushed(&mut r, 56, Vector3::new(0.5, 0.0, 0.0));
+    replan_pushed(&mut r, 56, Vector3::new(0.8, 0.0, 0.0));
     let moved = r.footholds();
     assert!(swing_foot(&moved).position[0] > 0.48);
     r.set_step_adjustment(false);
@@ -301,5 +331,120 @@ fn turned_off_after_a_move_the_feet_stay_where_the_plan_in_force_put_them() {
             dcm_planner::verify::verify_replan(&landed, &replan.trajectory, dcm.into(), s.omega);
         assert!(check.support <= 1e-6, "node {k}: {check}");
         assert_eq!(r.footholds(), moved);
+    }
+}
+
+/// The bundled push-recovery plan (6 steps at 0.05 s, weight 10, a contact's own box).
+fn push_recovery() -> Plan {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/plans/push_recovery.yaml"
+    );
+    dcm_planner::plan_file::load(std::path::Path::new(path), 20_001).unwrap()
+}
+
+/// A 6-step flat walk at 0.1 s with a wide box and a low weight: the quadratic price alone
+/// moved its feet together until the soles overlapped.
+fn wide_box_walk() -> Plan {
+    let mut plan = scenarios::Walk {
+        steps: 6,
+        ..scenarios::Walk::default()
+    }
+    .plan();
+    plan.step_adjustment = Some(StepAdjustment {
+        bounds: AdjustmentBox {
+            x: [-0.2, 0.2],
+            y: [-0.1, 0.1],
+        },
+        weight: 1.0,
+        ..StepAdjustment::default()
+    });
+    plan
+}
+
+/// How far the footholds of `r` are from where `plan` wrote them, m.
+fn moved_from_written(plan: &Plan, footholds: &[Foothold]) -> f64 {
+    footholds
+        .iter()
+        .zip(plan.contacts())
+        .flat_map(|(f, (_, c))| (0..3).map(move |i| (f.position[i] - c.position[i]).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn undisturbed_a_replan_moves_nothing_and_reproduces_the_plan() {
+    for (name, plan) in [
+        ("push_recovery", push_recovery()),
+        ("wide box", wide_box_walk()),
+    ] {
+        let grid = plan.grid().unwrap();
+        let first = replanner(&plan, false).trajectory().clone();
+        // Single and double supports, at nodes and between them.
+        for t in [
+            grid.time(grid.intervals / 4),
+            grid.time(grid.intervals / 3) + 0.3 * grid.step,
+            grid.time(grid.intervals / 2),
+            grid.time(2 * grid.intervals / 3) + 0.5 * grid.step,
+        ] {
+            let from_the_plan = |adjust: bool| {
+                let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+                r.set_step_adjustment(adjust);
+                r.set_check(true);
+                let s = r.sample(t);
+                let replan = r
+                    .replan_at(t, s.com.into(), s.com_velocity.into(), None)
+                    .unwrap();
+                (replan, r.footholds())
+            };
+            let (replan, footholds) = from_the_plan(true);
+            let moved = moved_from_written(&plan, &footholds);
+            assert!(moved <= 1e-6, "{name} at {t} s: a foot moved {moved:e} m");
+            // The remainder as a replan on fixed footsteps has it, and both near the plan.
+            let (fixed, _) = from_the_plan(false);
+            let mut worst: f64 = 0.0;
+            let mut off_plan: f64 = 0.0;
+            for (node, same) in replan.trajectory.nodes.iter().zip(&fixed.trajectory.nodes) {
+                let planned = first.sample(node.t);
+                off_plan = off_plan.max((node.dcm[0] - planned.dcm[0]).abs());
+                for i in 0..3 {
+                    worst = worst
+                        .max((node.dcm[i] - same.dcm[i]).abs())
+                        .max((node.vrp[i] - same.vrp[i]).abs());
+                }
+                worst = worst.max((node.omega - same.omega).abs());
+            }
+            assert!(
+                worst <= 1e-6,
+                "{name} at {t} s: {worst:e} off the fixed replan"
+            );
+            assert!(
+                off_plan <= 1e-4,
+                "{name} at {t} s: {off_plan:e} off the plan"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_unpushed_walk_with_step_adjustment_lands_every_foot_where_it_was_written() {
+    for (name, plan) in [
+        ("push_recovery", push_recovery()),
+        ("wide box", wide_box_walk()),
+    ] {
+        for horizon in [None, Some(2.0)] {
+            let settings = SimulationSettings {
+                replan_horizon: horizon,
+                step_adjustment: true,
+                ..SimulationSettings::default()
+            };
+            let sim = simulate(Planner::default(), &plan, &settings).unwrap();
+            assert!(!sim.fell, "{name}: fell at {:?}", sim.fell_at);
+            assert_eq!(sim.replan_failures, 0, "{name}");
+            let moved = moved_from_written(&plan, &sim.footholds);
+            assert!(
+                moved <= 1e-3,
+                "{name}, window {horizon:?}: a foot landed {moved} m off"
+            );
+        }
     }
 }

@@ -7,8 +7,10 @@
 
 mod hull2d;
 mod hull3d;
+mod separation;
 mod support;
 
 pub use hull2d::{convex_hull_2d, is_convex_polygon, polygon_area};
 pub use hull3d::convex_hull_3d;
+pub use separation::{extent, gap_along, widest_gap};
 pub use support::{HalfSpace, SupportRegion};

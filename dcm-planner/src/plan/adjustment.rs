@@ -1,7 +1,7 @@
 //! Step adjustment (spec §12): how far the replanner may move the contacts not yet on the
 //! ground, and the plan with its contacts moved.
 
-use super::{Contact, Plan};
+use super::{Contact, Plan, TIME_EPSILON};
 
 /// A box of displacements in a contact's foot frame: `x` along the foot (forward), `y`
 /// across it (left), each `[min, max]` in m with `min ≤ 0 ≤ max`. `[0, 0]` on both pins the
@@ -34,24 +34,39 @@ impl AdjustmentBox {
 }
 
 /// The plan's step adjustment: the box of every contact without its own
-/// ([`Contact::adjust`]) and the weight of `‖d‖²` in the cost.
+/// ([`Contact::adjust`]), the price of moving a contact, how close the soles of two feet
+/// may come and how fast a foot in the air may be moved.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepAdjustment {
     /// The default box.
     pub bounds: AdjustmentBox,
-    /// The cost's `weight·‖d‖²` (> 0).
+    /// The cost's `weight·(|d|₁ + ‖d‖²)` (> 0); its exact part `weight·|d|₁` keeps `d = 0`
+    /// until moving lowers the rest of the cost by more than `weight` per metre.
     pub weight: f64,
+    /// The gap (m, 0 to 1) kept between the soles of two feet on the ground together, along
+    /// the axis that separates them as written (or their written gap, if smaller).
+    pub clearance: f64,
+    /// How fast (m/s, per axis of the foot frame) a replan may move a contact before it
+    /// lands: one landing `Δ` s after the replan moves at most `max_speed·Δ`.
+    pub max_speed: f64,
 }
 
+/// The default [`StepAdjustment::clearance`], m.
+pub const DEFAULT_CLEARANCE: f64 = 0.02;
+/// The default [`StepAdjustment::max_speed`], m/s.
+pub const DEFAULT_MAX_SPEED: f64 = 1.0;
+
 impl Default for StepAdjustment {
-    /// The spec's example, used when a plan without `step_adjustment` is replanned with it.
+    /// The defaults, used when a plan without `step_adjustment` is replanned with it.
     fn default() -> Self {
         Self {
             bounds: AdjustmentBox {
                 x: [-0.15, 0.15],
                 y: [-0.08, 0.08],
             },
-            weight: 10.0,
+            weight: 1.0,
+            clearance: DEFAULT_CLEARANCE,
+            max_speed: DEFAULT_MAX_SPEED,
         }
     }
 }
@@ -116,6 +131,47 @@ impl Plan {
         self.contact(id)
             .adjust
             .unwrap_or(self.step_adjustment_or_default().bounds)
+    }
+
+    /// Every pair of contacts of different feet that are on the ground at a common instant
+    /// (the foot landing beside the one standing included), each pair once, with the
+    /// instant both are first down.
+    pub fn contacts_together(&self) -> Vec<(ContactId, ContactId, f64)> {
+        let ids = self.contact_ids();
+        let mut out = Vec::new();
+        for (i, &a) in ids.iter().enumerate() {
+            for &b in &ids[i + 1..] {
+                if let Some(from) = self.down_together(a, b) {
+                    out.push((a, b, from));
+                }
+            }
+        }
+        out
+    }
+
+    /// When contacts `a` and `b`, of different feet, are both first on the ground, if they
+    /// ever are together.
+    pub fn down_together(&self, a: ContactId, b: ContactId) -> Option<f64> {
+        let (ca, cb) = (self.contact(a), self.contact(b));
+        let from = ca.activation.max(cb.activation);
+        (a.foot != b.foot && from < ca.deactivation.min(cb.deactivation) - TIME_EPSILON)
+            .then_some(from)
+    }
+
+    /// The contact's sole as it touches the ground (without the support margin), its
+    /// corners `(x, y)` in the world.
+    pub fn footprint(&self, id: ContactId) -> Vec<[f64; 2]> {
+        let foot = &self.feet[id.foot];
+        self.contact(id)
+            .sole_corners(foot.sole.as_ref().unwrap_or(&self.sole))
+            .iter()
+            .map(|c| [c[0], c[1]])
+            .collect()
+    }
+
+    /// The contact's place in the plan file, `contacts.left[1]`.
+    pub fn contact_field(&self, id: ContactId) -> String {
+        format!("contacts.{}[{}]", self.feet[id.foot].name, id.index)
     }
 
     /// The plan with each contact moved by its foot-frame displacement (one per

@@ -5,7 +5,9 @@ mod adjustment;
 mod phases;
 mod validate;
 
-pub use adjustment::{AdjustmentBox, ContactId, StepAdjustment};
+pub use adjustment::{
+    AdjustmentBox, ContactId, DEFAULT_CLEARANCE, DEFAULT_MAX_SPEED, StepAdjustment,
+};
 pub use phases::{ContactPhase, TimeGrid, round_time};
 pub use validate::{
     DEFAULT_MAX_NODES, MAX_COORDINATE, MAX_SCALAR, MAX_TIME, MAX_WEIGHT, MIN_INTERVALS,

@@ -51,6 +51,8 @@ pub const MAX_TIME: f64 = 1e5;
 pub const MAX_SCALAR: f64 = 1e3;
 /// The largest weight.
 pub const MAX_WEIGHT: f64 = 1e12;
+/// Soles that overlap by more than this (m) are refused; touching ones are not.
+pub const SOLE_OVERLAP_TOLERANCE: f64 = 1e-9;
 
 /// `finite`, and every value at most `limit` in magnitude.
 fn within(field: &str, values: &[f64], limit: f64, unit: &str) -> Result<(), ValidationError> {
@@ -157,6 +159,7 @@ impl Plan {
         self.check_dcm_reference()?;
         self.check_omega_limits_and_initial_state()?;
         self.check_step_adjustment()?;
+        self.check_soles_apart()?;
         self.check_initial_ecmp(grid.start)
     }
 
@@ -477,8 +480,8 @@ impl Plan {
         Ok(())
     }
 
-    /// The step-adjustment boxes (spec §12): finite, within reach, each containing 0; the
-    /// weight finite and > 0.
+    /// The step-adjustment boxes: finite, within reach, each containing 0; the weight and
+    /// the largest speed finite and > 0; the clearance from 0 to 1 m.
     fn check_step_adjustment(&self) -> Result<(), ValidationError> {
         let check_box = |field: &str, b: &super::AdjustmentBox| {
             for (axis, [lo, hi]) in [("x", b.x), ("y", b.y)] {
@@ -499,12 +502,46 @@ impl Plan {
             check_box("step_adjustment", &s.bounds)?;
             positive("step_adjustment.weight", s.weight)?;
             within("step_adjustment.weight", &[s.weight], MAX_WEIGHT, "")?;
+            finite("step_adjustment.clearance", &[s.clearance])?;
+            if !(0.0..=1.0).contains(&s.clearance) {
+                return Err(err(
+                    "step_adjustment.clearance",
+                    format!("must be a distance from 0 to 1 m, got {}", s.clearance),
+                ));
+            }
+            positive("step_adjustment.max_speed", s.max_speed)?;
+            within(
+                "step_adjustment.max_speed",
+                &[s.max_speed],
+                MAX_SCALAR,
+                "m/s",
+            )?;
         }
         for foot in &self.feet {
             for (i, c) in foot.contacts.iter().enumerate() {
                 if let Some(b) = &c.adjust {
                     check_box(&format!("contacts.{}[{i}].adjust", foot.name), b)?;
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// The soles of different feet on the ground at a common instant do not overlap (they
+    /// may touch): a robot cannot stand on its own foot.
+    fn check_soles_apart(&self) -> Result<(), ValidationError> {
+        for (a, b, from) in self.contacts_together() {
+            let (_, gap) = crate::geometry::widest_gap(&self.footprint(a), &self.footprint(b));
+            if gap < -SOLE_OVERLAP_TOLERANCE {
+                return Err(err(
+                    self.contact_field(b),
+                    format!(
+                        "its sole overlaps the sole of {} by {:.4} m while both are on the ground (from {} s): the feet would stand on each other",
+                        self.contact_field(a),
+                        -gap,
+                        round_time(from)
+                    ),
+                ));
             }
         }
         Ok(())

@@ -211,7 +211,14 @@ pub fn to_value(plan: &Plan) -> Value {
     if let Some(s) = plan.step_adjustment {
         entries.push((
             "step_adjustment",
-            adjustment_box(&s.bounds, vec![("weight", number(s.weight))]),
+            adjustment_box(
+                &s.bounds,
+                vec![
+                    ("weight", number(s.weight)),
+                    ("clearance", number(s.clearance)),
+                    ("max_speed", number(s.max_speed)),
+                ],
+            ),
         ));
     }
     map(entries)

@@ -77,6 +77,10 @@ struct StepAdjustmentFile {
     x: Spanned<[f64; 2]>,
     y: Spanned<[f64; 2]>,
     weight: Spanned<f64>,
+    #[serde(default)]
+    clearance: Option<Spanned<f64>>,
+    #[serde(default)]
+    max_speed: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -451,6 +455,12 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
                 y: at.take("step_adjustment.y", s.y),
             },
             weight: at.take("step_adjustment.weight", s.weight),
+            clearance: s.clearance.map_or(crate::plan::DEFAULT_CLEARANCE, |c| {
+                at.take("step_adjustment.clearance", c)
+            }),
+            max_speed: s.max_speed.map_or(crate::plan::DEFAULT_MAX_SPEED, |v| {
+                at.take("step_adjustment.max_speed", v)
+            }),
         });
     }
     if let Some(w) = raw.weights {

@@ -31,6 +31,22 @@ impl VariableLayout {
         debug_assert!(k < self.intervals);
         Self::STRIDE * k + 7
     }
+    /// Node `k`'s variable `slot` (`0..8`: `ξ` x, y, z, `ω`, `r` x, y, z, `u`; `0..4` at the
+    /// last node): the accessors above by number.
+    pub fn at(&self, k: usize, slot: usize) -> usize {
+        debug_assert!(slot < Self::STRIDE && (k < self.intervals || slot < 4));
+        Self::STRIDE * k + slot
+    }
+    /// The node and slot of variable `p` ([`VariableLayout::at`]'s inverse).
+    pub fn node_and_slot(&self, p: usize) -> (usize, usize) {
+        debug_assert!(p < self.len());
+        (p / Self::STRIDE, p % Self::STRIDE)
+    }
+    /// Whether `slot` is of a node's state (`ξ`, `ω`, which the last node has too) rather
+    /// than of its interval's inputs.
+    pub fn is_state_slot(slot: usize) -> bool {
+        slot < 4
+    }
     /// Number of variables, `8N + 4`.
     pub fn len(&self) -> usize {
         Self::STRIDE * self.intervals + 4
