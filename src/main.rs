@@ -302,7 +302,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             Integrator::Exact => "exact",
         };
         commit
-            .stage(o, output::summary(&trajectory, &plan_name, integrator))
+            .stage(o, output::summary(&trajectory, &plan, &plan_name, integrator))
             .map_err(usage)?;
     }
     if let Some(o) = find("plot") {
@@ -710,5 +710,12 @@ fn report_simulation(sim: &dcm_planner::simulation::Simulation, plan_name: &str,
     }
     for warning in &sim.first_plan_warnings {
         eprintln!("dcm-plan: {plan_name}: warning: {warning}");
+    }
+    if sim.implausible_replans > 0 {
+        eprintln!(
+            "dcm-plan: {plan_name}: warning: {} replans look implausible, the first: {}",
+            sim.implausible_replans,
+            sim.first_implausible_replan.join("; ")
+        );
     }
 }

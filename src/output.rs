@@ -1,6 +1,7 @@
 //! The trajectory CSV (spec §3) and the JSON summary.
 
 use dcm_planner::simulation::SimulationRow;
+use dcm_planner::plan::Plan;
 use dcm_planner::{Trajectory, TrajectoryNode};
 
 /// The CSV's columns, in the spec's order.
@@ -123,8 +124,8 @@ fn table<N: AsRef<[f64]>, T: AsRef<[String]>>(
 }
 
 /// The summary object: the spec's fields and a few more, as JSON text.
-pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
-    pretty(&summary_value(trajectory, plan_file, integrator))
+pub fn summary(trajectory: &Trajectory, plan: &Plan, plan_file: &str, integrator: &str) -> Vec<u8> {
+    pretty(&summary_value(trajectory, plan, plan_file, integrator))
 }
 
 fn pretty(value: &serde_json::Value) -> Vec<u8> {
@@ -134,13 +135,18 @@ fn pretty(value: &serde_json::Value) -> Vec<u8> {
 }
 
 /// [`summary`]'s object.
+/// `implausible` lists what looks implausible in the plan (units, gait) and in the
+/// trajectory's figures.
 pub fn summary_value(
     trajectory: &Trajectory,
+    plan: &Plan,
     plan_file: &str,
     integrator: &str,
 ) -> serde_json::Value {
     let r = &trajectory.report;
     let figures = trajectory.plausibility();
+    let mut implausible = plan.plausibility_warnings();
+    implausible.extend(figures.warnings());
     serde_json::json!({
         "status": r.status.ipopt_name(),
         "objective": r.objective,
@@ -160,7 +166,7 @@ pub fn summary_value(
         // JSON has no infinity: a CoM not above the eCMP anywhere is written as null.
         "friction_ratio_max": figures.friction_ratio_max.is_finite().then_some(figures.friction_ratio_max),
         "com_height_above_support": figures.com_height_above_support,
-        "implausible": figures.warnings(),
+        "implausible": implausible,
         "linear_solver_fallback": r.fallback_from.map(|s| s.ipopt_name()),
     })
 }
@@ -300,6 +306,8 @@ pub fn simulation_summary_value(
         "fell": sim.fell,
         "fell_at_s": sim.fell_at,
         "implausible": sim.first_plan_warnings,
+        "implausible_replans": sim.implausible_replans,
+        "first_implausible_replan": sim.first_implausible_replan,
         "replans": sim.replans,
         "replan_failures": sim.replan_failures,
         "replan_time_median_s": secs(sim.replan_time_median()),

@@ -1472,6 +1472,26 @@ fn step_adjustment_in_the_yaml_is_validated_and_its_misuse_located() {
         None,
     );
     rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, clearance: 1.5}\n"),
+        "step_adjustment.clearance",
+        Some((10, 79)),
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, clearance: -0.01}\n"),
+        "step_adjustment.clearance",
+        Some((10, 79)),
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, max_speed: -1}\n"),
+        "step_adjustment.max_speed",
+        Some((10, 79)),
+    );
+    rejects(
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, max_speed: .nan}\n"),
+        "step_adjustment.max_speed",
+        Some((10, 79)),
+    );
+    rejects(
         &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1, z: [0, 0]}\n"),
         "step_adjustment.z",
         None,
@@ -1492,6 +1512,41 @@ fn step_adjustment_in_the_yaml_is_validated_and_its_misuse_located() {
         "contacts.right[1].adjust.y",
         None,
     );
+}
+
+#[test]
+fn soles_of_two_feet_overlapping_while_both_stand_are_refused_and_a_long_step_warned_about() {
+    // The right foot lands at 1.0 s half on the left sole, which stands until 1.6 s.
+    let overlapping = GOOD.replace("[0.15, -0.07, 0.0], activation: 1.0", "[0.05, 0.03, 0.0], activation: 1.0");
+    rejects(&overlapping, "contacts.right[1]", Some((9, 7)));
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.yaml");
+    std::fs::write(&plan, &overlapping).unwrap();
+    let out = run(&["plan", plan.to_str().unwrap(), "-o", "/dev/null"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("overlaps the sole of contacts.left[0]") && err.contains("from 1 s"),
+        "names both contacts and the instant: {err}"
+    );
+    // Beside it, 2 cm apart, is a valid plan.
+    let beside = GOOD.replace("[0.15, -0.07, 0.0], activation: 1.0", "[0.05, -0.01, 0.0], activation: 1.0");
+    std::fs::write(&plan, &beside).unwrap();
+    let out = run(&["plan", plan.to_str().unwrap(), "-o", "/dev/null"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    // A 1.2 m step is planned, and warned about in the summary and on standard error.
+    let long = GOOD.replace("[0.15, -0.07, 0.0], activation: 1.0", "[1.2, -0.07, 0.0], activation: 1.0");
+    std::fs::write(&plan, &long).unwrap();
+    let summary = dir.path().join("s.json");
+    let out = run(&["plan", plan.to_str().unwrap(), "-o", "/dev/null", "--summary", summary.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
+    let implausible = s["implausible"].to_string();
+    for text in [err.to_string(), implausible] {
+        assert!(
+            text.contains("`contacts.right[1]` is a step of 1.200 m from `contacts.right[0]`"),
+            "{text}"
+        );
+    }
 }
 
 #[test]

@@ -177,7 +177,7 @@ impl Replanner {
     /// Whether replans from now on may move the contacts that activate after their start,
     /// each within its box (the contact's `adjust` or the plan's `step_adjustment`, by
     /// default ±0.15 m along the foot and ±0.08 m across), at the cost
-    /// `weight·(|d|₁ + ‖d‖²)` (an exact penalty: undisturbed, nothing moves), the soles of
+    /// `weight·(10·|d|₁ + ‖d‖²)` (an exact penalty: undisturbed, nothing moves), the soles of
     /// different feet on the ground together kept `clearance` apart and a contact moved at
     /// most `max_speed·Δ` when it lands `Δ` s after the replan. The reference keeps the
     /// contacts not yet landed as written. Off by default; the first plan never moves a

@@ -267,8 +267,16 @@ pub struct Simulation {
     pub cold_solve_time: Duration,
     /// The first plan's iterations.
     pub cold_iterations: usize,
-    /// What looks implausible in the first plan ([`Trajectory::plausibility`]).
+    /// What looks implausible in the plan ([`Plan::plausibility_warnings`]: units, gait)
+    /// and in the first plan's figures ([`Trajectory::plausibility`]).
     pub first_plan_warnings: Vec<String>,
+    /// Replans that took over with figures that look implausible (checked as the first
+    /// plan's are).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub implausible_replans: usize,
+    /// What looked implausible in the first of them, each warning naming its instant.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub first_implausible_replan: Vec<String>,
     /// Largest `‖ξ − ξ_ref‖`.
     pub max_dcm_error: f64,
     /// Largest distance between the commanded and the applied eCMP.
@@ -283,6 +291,24 @@ pub struct Simulation {
     /// Every contact of the plan where it landed (spec §12; as written without step
     /// adjustment); a contact the simulation did not reach, where the last plan put it.
     pub footholds: Vec<Foothold>,
+}
+
+impl Simulation {
+    /// Counts a replan made at `t` whose trajectory looks implausible, keeping the first
+    /// one's warnings.
+    fn count_plausibility(&mut self, t: f64, trajectory: &Trajectory) {
+        let warnings = trajectory.plausibility().warnings();
+        if warnings.is_empty() {
+            return;
+        }
+        self.implausible_replans += 1;
+        if self.first_implausible_replan.is_empty() {
+            self.first_implausible_replan = warnings
+                .into_iter()
+                .map(|w| format!("the replan at {} s: {w}", round_time(t)))
+                .collect();
+        }
+    }
 }
 
 /// What ends a replan that takes too long: its iteration cap (the default: the outcome of a
@@ -583,6 +609,7 @@ fn replan(
         Ok(r) => {
             sim.replans += 1;
             sim.replan_iterations.push(r.iterations);
+            sim.count_plausibility(t, &r.trajectory);
             true
         }
         Err(_) => {
@@ -674,7 +701,8 @@ pub fn simulate_streaming(
     let mut landed = plan.clone();
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
-    let first_plan_warnings = first.plausibility().warnings();
+    let mut first_plan_warnings = plan.plausibility_warnings();
+    first_plan_warnings.extend(first.plausibility().warnings());
     let grid = plan.grid().expect("validated");
     let g = plan.gravity;
     let steps = (((grid.end - grid.start) + settings.settle) * settings.control_rate + 1e-9).floor()

@@ -259,7 +259,7 @@ fn pushes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(f64, [f64; 3])>> {
 /// of the CoM; `replan`: replan at every node (else track the first plan); `control_rate`,
 /// Hz; `settle`: time simulated after the plan's end, s; `integrator`: overrides the plan's;
 /// `step_adjustment`: replans may move the next footsteps within their boxes and the feet
-/// land where the plan in force puts them (SPEC §12; `summary["footholds"]` says where).
+/// land where the plan in force puts them (`summary["footholds"]` says where).
 /// The keyword-only settings are the command's `--replan-*` flags (`replan_time_limit=None`:
 /// no wall-clock deadline, so the outcome does not depend on the machine's load).
 #[pyfunction]

@@ -40,8 +40,9 @@ impl AdjustmentBox {
 pub struct StepAdjustment {
     /// The default box.
     pub bounds: AdjustmentBox,
-    /// The cost's `weight·(|d|₁ + ‖d‖²)` (> 0); its exact part `weight·|d|₁` keeps `d = 0`
-    /// until moving lowers the rest of the cost by more than `weight` per metre.
+    /// The cost's `weight·(10·|d|₁ + ‖d‖²)` (> 0, `d` in m): moving a contact by 10 cm costs
+    /// at least `weight`. Its exact part keeps `d = 0` until moving lowers the rest of the
+    /// cost by more than `10·weight` per metre.
     pub weight: f64,
     /// The gap (m, 0 to 1) kept between the soles of two feet on the ground together, along
     /// the axis that separates them as written (or their written gap, if smaller).

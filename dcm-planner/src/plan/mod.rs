@@ -2,12 +2,14 @@
 //! `dcm-plan` command builds it from YAML.
 
 mod adjustment;
+mod gait;
 mod phases;
 mod validate;
 
 pub use adjustment::{
     AdjustmentBox, ContactId, DEFAULT_CLEARANCE, DEFAULT_MAX_SPEED, StepAdjustment,
 };
+pub use gait::PLAUSIBLE_STEP_PER_COM_HEIGHT;
 pub use phases::{ContactPhase, TimeGrid, round_time};
 pub use validate::{
     DEFAULT_MAX_NODES, MAX_COORDINATE, MAX_SCALAR, MAX_TIME, MAX_WEIGHT, MIN_INTERVALS,

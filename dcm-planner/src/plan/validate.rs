@@ -86,7 +86,8 @@ fn non_negative(field: &str, values: &[f64]) -> Result<(), ValidationError> {
 
 impl Plan {
     /// Values that are valid but implausible for a walking robot, most likely a unit
-    /// mistake (millimetres for metres, milliseconds for seconds, degrees for radians).
+    /// mistake (millimetres for metres, milliseconds for seconds, degrees for radians), and
+    /// gaits a robot is unlikely to walk ([`Plan::gait_warnings`]).
     /// The planner plans them anyway; the command prints these on standard error.
     pub fn plausibility_warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -137,6 +138,7 @@ impl Plan {
                 self.gravity
             ));
         }
+        out.extend(self.gait_warnings());
         out
     }
 
