@@ -1,23 +1,29 @@
-//! The largest push the simulated robot recovers with step adjustment (spec §12) and on
+//! The largest push the simulated robot recovers with step adjustment and on
 //! fixed footsteps: same controller, gains, window and deadline, only the replanner's
 //! setting differs. Pushes at mid single support of a flat 6-step walk (forward, and sideways
 //! towards the swing foot) and of the paper's stairs (treads limiting `x`). For each case the
 //! push grows in steps of 0.05 m/s until the first fall, then in steps of 0.01 m/s from the
 //! last one recovered; the largest recovered is reported, with where the swing foot landed.
-//! Every run is checked: every foothold inside its box, every row's applied eCMP inside the
-//! support of the landed contacts on the ground then (it panics otherwise).
+//! Every run is checked: every foothold inside its box, the soles of two feet on the ground
+//! together kept `clearance` apart along the axis separating them as written, every row's
+//! applied eCMP inside the support of the landed contacts on the ground then (it panics
+//! otherwise). First, each plan walked unpushed with step adjustment: how far its footholds
+//! landed from the plan.
 //!
 //! `cargo run --release -p dcm-planner --example step_adjustment_sweep [WEIGHT [REACH]]`:
 //! `REACH` (m, default 0.15) bounds the walk's forward displacement, `x: [-0.15, REACH]`.
 
-use dcm_planner::geometry::SupportRegion;
+use dcm_planner::geometry::{SupportRegion, gap_along, widest_gap};
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::simulation::{Push, Simulation, SimulationSettings, simulate};
 use dcm_planner::{Planner, scenarios};
 use nalgebra::Vector3;
 
-/// Every foothold inside its box and every row's eCMP inside the landed support, to 1e-9.
-fn check_landing(plan: &Plan, sim: &Simulation) {
+/// Every foothold inside its box, the soles of two feet on the ground together at least
+/// `min(gap_written, clearance)` apart along the axis separating them as written, and every
+/// row's eCMP inside the landed support, to 1e-9. Returns the smallest gap between two soles
+/// on the ground together and the longest step, as landed (m).
+fn check_landing(plan: &Plan, sim: &Simulation) -> (f64, f64) {
     let mut landed = plan.clone();
     for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
         let c = plan.contact(id);
@@ -29,6 +35,28 @@ fn check_landing(plan: &Plan, sim: &Simulation) {
         );
         landed.feet[id.foot].contacts[id.index].position = f.position;
     }
+    let clearance = plan.step_adjustment_or_default().clearance;
+    let mut closest = f64::INFINITY;
+    for (a, b, _) in plan.contacts_together() {
+        let (n, written) = widest_gap(&plan.footprint(a), &plan.footprint(b));
+        let gap = gap_along(&landed.footprint(a), &landed.footprint(b), n);
+        assert!(
+            gap >= written.min(clearance) - 1e-9,
+            "{} and {}: {gap} m apart, {written} m as written",
+            plan.contact_field(a),
+            plan.contact_field(b)
+        );
+        closest = closest.min(widest_gap(&landed.footprint(a), &landed.footprint(b)).1);
+    }
+    let longest = landed
+        .feet
+        .iter()
+        .flat_map(|foot| {
+            foot.contacts.windows(2).map(|w| {
+                (w[1].position[0] - w[0].position[0]).hypot(w[1].position[1] - w[0].position[1])
+            })
+        })
+        .fold(0.0, f64::max);
     let end = plan.grid().expect("valid").end;
     let mut supports: std::collections::HashMap<Vec<usize>, SupportRegion> = Default::default();
     for row in &sim.rows {
@@ -54,6 +82,7 @@ fn check_landing(plan: &Plan, sim: &Simulation) {
             row.t
         );
     }
+    (closest, longest)
 }
 
 fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
@@ -69,6 +98,17 @@ fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Si
     let sim = simulate(Planner::default(), plan, &settings).expect("a valid plan");
     check_landing(plan, &sim);
     sim
+}
+
+/// How far the footholds of an unpushed run landed from where they were written, m.
+fn unpushed_moves(plan: &Plan) -> f64 {
+    let sim = run(plan, 1.0, Vector3::x(), 0.0, true);
+    assert!(!sim.fell, "unpushed, the robot fell");
+    sim.footholds
+        .iter()
+        .zip(plan.contacts())
+        .flat_map(|(f, (_, c))| (0..3).map(move |i| (f.position[i] - c.position[i]).abs()))
+        .fold(0.0, f64::max)
 }
 
 /// The largest push recovered (every coarser step below it recovered too), and its run.
@@ -134,8 +174,14 @@ fn main() {
         ("paper stairs", &stairs, 1.0, -Vector3::y(), "sideways"),
     ];
     println!("weight {weight}, the walk's box x [-0.15, {reach}] y [-0.08, 0.08] m");
+    for (name, plan) in [("6-step walk", &walk), ("paper stairs", &stairs)] {
+        println!(
+            "{name}, unpushed with step adjustment: footholds within {:.2e} m of the plan",
+            unpushed_moves(plan)
+        );
+    }
     println!(
-        "plan          push      fixed (m/s)  adjusted (m/s)  ratio  swing foot landed at (adjusted)"
+        "plan          push      fixed (m/s)  adjusted (m/s)  ratio  closest soles (m)  longest step (m)  swing foot landed at (adjusted)"
     );
     for (name, plan, t, direction, label) in cases {
         let (fixed, _) = largest(plan, t, direction, false);
@@ -154,8 +200,9 @@ fn main() {
                 )
             })
             .unwrap_or_default();
+        let (closest, longest) = check_landing(plan, &sim);
         println!(
-            "{name:<12}  {label:<8}  {fixed:<11.2}  {adjusted:<14.2}  {:<5.2}  {landed}",
+            "{name:<12}  {label:<8}  {fixed:<11.2}  {adjusted:<14.2}  {:<5.2}  {closest:<17.3}  {longest:<16.3}  {landed}",
             adjusted / fixed
         );
     }

@@ -167,15 +167,20 @@ pub fn turning_walk() -> Plan {
     .plan()
 }
 
-/// Side-stepping to the left, 0.1 m per step.
+/// Side-stepping 0.1 m to the right: the right foot leads (the walk's first swing foot),
+/// then the left one follows to stand beside it, so that the soles never overlap.
 pub fn lateral_step() -> Plan {
-    Walk {
+    let mut plan = Walk {
         steps: 2,
         step_length: 0.0,
-        lateral_step: 0.1,
+        lateral_step: -0.1,
         ..Walk::default()
     }
-    .plan()
+    .plan();
+    let right = plan.feet[1].contacts[1].position;
+    let left = plan.feet[0].contacts.last_mut().expect("two contacts");
+    left.position[1] = right[1] + Walk::default().step_width;
+    plan
 }
 
 /// Standing still: one double support of 2 s.

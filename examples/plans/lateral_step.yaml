@@ -7,7 +7,7 @@ foot:
 contacts:
   left:
     - {position: [0, 0.07, 0], yaw: 0, activation: 0, deactivation: 1.6}
-    - {position: [0, 0.27, 0], yaw: 0, activation: 2.2, deactivation: 3.1}
+    - {position: [0, -0.03, 0], yaw: 0, activation: 2.2, deactivation: 3.1}
   right:
     - {position: [0, -0.07, 0], yaw: 0, activation: 0, deactivation: 0.7}
-    - {position: [0, 0.03, 0], yaw: 0, activation: 1.3, deactivation: 3.1}
+    - {position: [0, -0.17, 0], yaw: 0, activation: 1.3, deactivation: 3.1}
