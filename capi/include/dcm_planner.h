@@ -251,7 +251,7 @@ int dcm_replanner_set_horizon(struct DcmReplanner *r, double horizon_s);
 /*
  Whether replans from now on may move the contacts not yet on the ground (SPEC §12): `on`
  non-zero for yes (within the plan's `step_adjustment` box or a contact's own `adjust`;
- by default ±0.15 m along the foot, ±0.08 m across, weight 10), 0 for no (the default).
+ by default ±0.15 m along the foot, ±0.08 m across, weight 1), 0 for no (the default).
 
  # Safety
  `r` is NULL or a live replanner, used by this thread alone.

@@ -5,7 +5,9 @@ integrator: euler
 foot:
   corners: [[0.1, 0.04], [-0.1, 0.04], [-0.1, -0.04], [0.1, -0.04]]
 # Replans with step adjustment (`dcm-plan simulate --step-adjustment`) may move every contact
-# not yet on the ground within this box (m, in its foot frame), at the cost weight·‖d‖².
+# not yet on the ground within this box (m, in its foot frame), at the cost
+# weight·(10·|d|₁ + ‖d‖²), the soles kept `clearance` apart (default 0.02 m) and a foot in the
+# air moved no faster than `max_speed` (default 1 m/s).
 step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 10.0}
 contacts:
   left:
