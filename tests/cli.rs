@@ -1439,6 +1439,11 @@ fn simulate_replans_between_nodes_over_a_window() {
     let (s, rows) = simulate_to_files("paper_stairs.yaml", &args, 0);
     assert_eq!(s["replans"], 77, "every 0.05 s before 3.9 s");
     assert_eq!(s["replan_failures"], 0);
+    // By default the deadline is the iteration cap, no wall clock: the summary says so.
+    assert_eq!(s["replan_deadline"], "iterations");
+    assert_eq!(s["replan_max_iterations"], 3000);
+    assert!(s["replan_time_limit_s"].is_null());
+    assert_eq!(s["implausible_replans"], 0);
     let replanned: Vec<f64> = rows
         .iter()
         .filter(|r| r[20] == "1")
@@ -1601,6 +1606,8 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
     let (code, adjusted) = simulate(true);
     assert_eq!((code, adjusted["fell"].as_bool()), (Some(0), Some(false)));
     assert_eq!(adjusted["replan_failures"].as_u64(), Some(0));
+    assert_eq!(adjusted["replan_deadline"], "wall_clock");
+    assert_eq!(adjusted["replan_time_limit_s"].as_f64(), Some(5.0));
     assert!(
         std::fs::read_to_string(&svg)
             .unwrap()

@@ -826,6 +826,35 @@ pub fn simulate_streaming(
 mod tests {
     use super::*;
 
+    /// A replan that took over with implausible figures is counted, its warnings kept and
+    /// dated; a plausible one is not counted.
+    #[test]
+    fn implausible_replans_are_counted_and_the_first_one_told() {
+        let plan = crate::scenarios::flat_walk();
+        let good = Planner::default().plan(&plan).unwrap();
+        let mut sim = Simulation::default();
+        sim.count_plausibility(0.5, &good);
+        assert_eq!(sim.implausible_replans, 0);
+        assert!(sim.first_implausible_replan.is_empty());
+        // ω of 25 1/s (a CoM 1.6 cm high), as noisy measured states drifted it.
+        let mut drifted = good.clone();
+        for n in &mut drifted.nodes {
+            n.omega = 25.0;
+        }
+        sim.count_plausibility(1.25, &drifted);
+        let mut worse = drifted.clone();
+        for n in &mut worse.nodes {
+            n.omega = 30.0;
+        }
+        sim.count_plausibility(1.5, &worse);
+        assert_eq!(sim.implausible_replans, 2);
+        let first = sim.first_implausible_replan.join("\n");
+        assert!(
+            first.starts_with("the replan at 1.25 s: ω ranges over [25.000, 25.000] 1/s"),
+            "{first}"
+        );
+    }
+
     #[test]
     fn the_plant_step_is_exact() {
         // Against a fine RK4 of ẍ = λ (x − e) − g ẑ.

@@ -1,5 +1,5 @@
 //! Gaits that are valid but that a robot is unlikely to walk: steps longer than its legs
-//! reach, and double supports too short for the time grid to see.
+//! reach, double supports too short for the time grid to see, and crossed legs.
 
 use super::{Contact, Plan, round_time};
 
@@ -15,6 +15,36 @@ impl Plan {
     pub fn gait_warnings(&self) -> Vec<String> {
         let mut out = self.long_steps();
         out.extend(self.short_double_supports());
+        out.extend(self.crossed_feet());
+        out
+    }
+
+    /// Feet named `left` and `right` on the ground together with the left one's origin to
+    /// the right of the right one's (in the right foot's frame): crossed legs.
+    fn crossed_feet(&self) -> Vec<String> {
+        let index = |name: &str| self.feet.iter().position(|f| f.name == name);
+        let (Some(l), Some(r)) = (index("left"), index("right")) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for (i, left) in self.feet[l].contacts.iter().enumerate() {
+            for (j, right) in self.feet[r].contacts.iter().enumerate() {
+                let from = left.activation.max(right.activation);
+                if from >= left.deactivation.min(right.deactivation) - super::TIME_EPSILON {
+                    continue;
+                }
+                let (s, c) = right.yaw.sin_cos();
+                let across = -s * (left.position[0] - right.position[0])
+                    + c * (left.position[1] - right.position[1]);
+                if across < 0.0 {
+                    out.push(format!(
+                        "`contacts.left[{i}]` stands {:.3} m to the right of `contacts.right[{j}]` (from {} s): the legs would cross",
+                        -across,
+                        round_time(from)
+                    ));
+                }
+            }
+        }
         out
     }
 
@@ -89,5 +119,15 @@ mod tests {
         right.activation -= early;
         let w = short.gait_warnings().join("\n");
         assert!(w.contains("lasts 0.05 s, less than sampling_time (0.1 s)"), "{w}");
+        // The left foot's second contact 0.1 m to the right of the right foot's second one,
+        // the soles apart (2 cm across), while both stand: crossed legs.
+        let mut crossed = walk.clone();
+        let right = crossed.feet[1].contacts[1].position;
+        crossed.feet[0].contacts[1].position[1] = right[1] - 0.1;
+        let w = crossed.gait_warnings().join("\n");
+        assert!(
+            w.contains("`contacts.left[1]` stands 0.100 m to the right of `contacts.right[1]`"),
+            "{w}"
+        );
     }
 }
