@@ -1,6 +1,7 @@
 //! The outputs' contents: the trajectory CSV and the JSON summary, for a plan and for a
 //! simulation, byte for byte what the command, the C API and Python write.
 
+use crate::plan::Plan;
 use crate::simulation::SimulationRow;
 use crate::{Trajectory, TrajectoryNode};
 
@@ -124,8 +125,8 @@ fn table<N: AsRef<[f64]>, T: AsRef<[String]>>(
 }
 
 /// The summary object, as JSON text.
-pub fn summary(trajectory: &Trajectory, plan_file: &str, integrator: &str) -> Vec<u8> {
-    pretty(&summary_value(trajectory, plan_file, integrator))
+pub fn summary(trajectory: &Trajectory, plan: &Plan, plan_file: &str, integrator: &str) -> Vec<u8> {
+    pretty(&summary_value(trajectory, plan, plan_file, integrator))
 }
 
 fn pretty(value: &serde_json::Value) -> Vec<u8> {
@@ -134,14 +135,18 @@ fn pretty(value: &serde_json::Value) -> Vec<u8> {
     text
 }
 
-/// [`summary`]'s object.
+/// [`summary`]'s object. `implausible` lists what looks implausible in the plan (units,
+/// gait) and in the trajectory's figures.
 pub fn summary_value(
     trajectory: &Trajectory,
+    plan: &Plan,
     plan_file: &str,
     integrator: &str,
 ) -> serde_json::Value {
     let r = &trajectory.report;
     let figures = trajectory.plausibility();
+    let mut implausible = plan.plausibility_warnings();
+    implausible.extend(figures.warnings());
     serde_json::json!({
         "status": r.status.ipopt_name(),
         "objective": r.objective,
@@ -161,7 +166,7 @@ pub fn summary_value(
         // JSON has no infinity: a CoM not above the eCMP anywhere is written as null.
         "friction_ratio_max": figures.friction_ratio_max.is_finite().then_some(figures.friction_ratio_max),
         "com_height_above_support": figures.com_height_above_support,
-        "implausible": figures.warnings(),
+        "implausible": implausible,
         "linear_solver_fallback": r.fallback_from.map(|s| s.ipopt_name()),
     })
 }
@@ -301,11 +306,16 @@ pub fn simulation_summary_value(
         "fell": sim.fell,
         "fell_at_s": sim.fell_at,
         "implausible": sim.first_plan_warnings,
+        "implausible_replans": sim.implausible_replans,
+        "first_implausible_replan": sim.first_implausible_replan,
         "replans": sim.replans,
         "replan_failures": sim.replan_failures,
         "replan_time_median_s": secs(sim.replan_time_median()),
         "replan_time_max_s": secs(sim.replan_times.iter().max().copied()),
         "replan_iterations_median": sim.replan_iterations_median(),
+        "replan_deadline": sim.replan_deadline.kind(),
+        "replan_max_iterations": sim.replan_deadline.iterations,
+        "replan_time_limit_s": secs(sim.replan_deadline.wall_clock),
         "cold_solve_time_s": sim.cold_solve_time.as_secs_f64(),
         "cold_iterations": sim.cold_iterations,
         "max_dcm_error": sim.max_dcm_error,

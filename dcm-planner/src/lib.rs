@@ -42,7 +42,8 @@ pub mod transcription;
 pub mod verify;
 
 pub use planner::{
-    FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
+    FREQUENCY_MINIMUM, InitialGuess, PENALTY_PER_WEIGHT, PlanError, Planner, PlannerSettings,
+    Transcription,
 };
 pub use replan_info::{ReplanInfo, ReplanOutcome};
 pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};

@@ -62,15 +62,18 @@ pub struct SimulationSettings {
     pub replan: bool,
     /// Pushes.
     pub pushes: Vec<Push>,
-    /// The wall-time limit of every replan; `None`: the plan's sampling time. A replan past
-    /// it fails (counted) and the plan in force stays.
+    /// The wall-time limit of every replan; `None` (the default): none, so that the outcome
+    /// does not depend on the machine's load (the replans' deadline is then their iteration
+    /// cap, [`SimulationSettings::replan_max_iterations`]). A replan past it fails (counted)
+    /// and the plan in force stays.
     pub replan_time_limit: Option<Duration>,
     /// The replans' receding window, s (spec §11); `None`: the whole rest of the plan.
     pub replan_horizon: Option<f64>,
     /// Replan every this many seconds at the control instants (spec §11: at any instant);
     /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2` (spec §8).
     pub replan_every: Option<f64>,
-    /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap).
+    /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap, Ipopt's
+    /// `max_iter`).
     pub replan_max_iterations: Option<usize>,
     /// Re-check every replan with the independent check (the first plan always is); off by
     /// default in the control loop (spec §11).
@@ -265,8 +268,16 @@ pub struct Simulation {
     pub cold_solve_time: Duration,
     /// The first plan's iterations.
     pub cold_iterations: usize,
-    /// What looks implausible in the first plan ([`Trajectory::plausibility`]).
+    /// What looks implausible in the plan ([`Plan::plausibility_warnings`]: units, gait)
+    /// and in the first plan's figures ([`Trajectory::plausibility`]).
     pub first_plan_warnings: Vec<String>,
+    /// Replans that took over with figures that look implausible (checked as the first
+    /// plan's are).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub implausible_replans: usize,
+    /// What looked implausible in the first of them, each warning naming its instant.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub first_implausible_replan: Vec<String>,
     /// Largest `‖ξ − ξ_ref‖`.
     pub max_dcm_error: f64,
     /// Largest distance between the commanded and the applied eCMP.
@@ -275,9 +286,62 @@ pub struct Simulation {
     pub sim_time: f64,
     /// Wall time of the whole simulation.
     pub wall_time: Duration,
+    /// The deadline every replan had.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub replan_deadline: ReplanDeadline,
     /// Every contact of the plan where it landed (spec §12; as written without step
     /// adjustment); a contact the simulation did not reach, where the last plan put it.
     pub footholds: Vec<Foothold>,
+}
+
+impl Simulation {
+    /// Counts a replan made at `t` whose trajectory looks implausible, keeping the first
+    /// one's warnings.
+    fn count_plausibility(&mut self, t: f64, trajectory: &Trajectory) {
+        let warnings = trajectory.plausibility().warnings();
+        if warnings.is_empty() {
+            return;
+        }
+        self.implausible_replans += 1;
+        if self.first_implausible_replan.is_empty() {
+            self.first_implausible_replan = warnings
+                .into_iter()
+                .map(|w| format!("the replan at {} s: {w}", round_time(t)))
+                .collect();
+        }
+    }
+}
+
+/// What ends a replan that takes too long: its iteration cap (the default: the outcome of a
+/// simulation does not depend on the machine's load) or, when asked for, a wall-clock limit
+/// too.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReplanDeadline {
+    /// The iteration cap of every replan.
+    pub iterations: usize,
+    /// The wall-clock limit of every replan, if any.
+    pub wall_clock: Option<Duration>,
+}
+
+impl ReplanDeadline {
+    fn of(settings: &SimulationSettings, planner: &Planner) -> Self {
+        Self {
+            iterations: settings
+                .replan_max_iterations
+                .unwrap_or_else(|| planner.settings().ipopt.max_iter().max(0) as usize),
+            wall_clock: settings.replan_time_limit,
+        }
+    }
+
+    /// `wall_clock` when a wall-clock limit applies, else `iterations`.
+    pub fn kind(&self) -> &'static str {
+        if self.wall_clock.is_some() {
+            "wall_clock"
+        } else {
+            "iterations"
+        }
+    }
 }
 
 /// The eCMP and `λ` applied for a commanded eCMP: the commanded ones when the eCMP lies in
@@ -546,6 +610,7 @@ fn replan(
         Ok(r) => {
             sim.replans += 1;
             sim.replan_iterations.push(r.iterations);
+            sim.count_plausibility(t, &r.trajectory);
             true
         }
         Err(_) => {
@@ -624,19 +689,18 @@ pub fn simulate_streaming(
 ) -> Result<Simulation, PlanError> {
     let wall = Instant::now();
     settings.validate(plan)?;
+    let dt = 1.0 / settings.control_rate;
+    let replan_deadline = ReplanDeadline::of(settings, &planner);
     let mut replanner = Replanner::new(planner, plan.clone())?;
     replanner
-        .set_time_limit(Some(
-            settings
-                .replan_time_limit
-                .unwrap_or(Duration::from_secs_f64(plan.sampling_time)),
-        ))
+        .set_time_limit(settings.replan_time_limit)
         .map_err(|e| {
             PlanError::Invalid(ValidationError {
                 field: "replan_time_limit".into(),
                 message: e.to_string(),
             })
         })?;
+    replanner.set_landing_lock(dt);
     replanner.set_horizon(settings.replan_horizon)?;
     replanner.set_max_iterations(settings.replan_max_iterations)?;
     replanner.set_check(settings.check_replans);
@@ -645,10 +709,10 @@ pub fn simulate_streaming(
     let mut landed = plan.clone();
     let first: &Trajectory = replanner.trajectory();
     let (cold_solve_time, cold_iterations) = (first.report.solve_time, first.report.iterations);
-    let first_plan_warnings = first.plausibility().warnings();
+    let mut first_plan_warnings = plan.plausibility_warnings();
+    first_plan_warnings.extend(first.plausibility().warnings());
     let grid = plan.grid().expect("validated");
     let g = plan.gravity;
-    let dt = 1.0 / settings.control_rate;
     let steps = (((grid.end - grid.start) + settings.settle) * settings.control_rate + 1e-9).floor()
         as usize;
     let mut x = Vector3::from(plan.initial_dcm().expect("validated"));
@@ -661,6 +725,7 @@ pub fn simulate_streaming(
         cold_solve_time,
         cold_iterations,
         first_plan_warnings,
+        replan_deadline,
         ..Simulation::default()
     };
     let mut grounds = GroundCache::default();
@@ -768,6 +833,35 @@ pub fn simulate_streaming(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A replan that took over with implausible figures is counted, its warnings kept and
+    /// dated; a plausible one is not counted.
+    #[test]
+    fn implausible_replans_are_counted_and_the_first_one_told() {
+        let plan = crate::scenarios::flat_walk();
+        let good = Planner::default().plan(&plan).unwrap();
+        let mut sim = Simulation::default();
+        sim.count_plausibility(0.5, &good);
+        assert_eq!(sim.implausible_replans, 0);
+        assert!(sim.first_implausible_replan.is_empty());
+        // ω of 25 1/s (a CoM 1.6 cm high), as noisy measured states drifted it.
+        let mut drifted = good.clone();
+        for n in &mut drifted.nodes {
+            n.omega = 25.0;
+        }
+        sim.count_plausibility(1.25, &drifted);
+        let mut worse = drifted.clone();
+        for n in &mut worse.nodes {
+            n.omega = 30.0;
+        }
+        sim.count_plausibility(1.5, &worse);
+        assert_eq!(sim.implausible_replans, 2);
+        let first = sim.first_implausible_replan.join("\n");
+        assert!(
+            first.starts_with("the replan at 1.25 s: ω ranges over [25.000, 25.000] 1/s"),
+            "{first}"
+        );
+    }
 
     #[test]
     fn the_plant_step_is_exact() {

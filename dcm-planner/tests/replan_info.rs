@@ -70,7 +70,7 @@ fn a_replan_without_an_optimum_reports_ipopts_status_and_iterations() {
 #[test]
 fn a_replan_past_its_deadline_is_reported_as_such() {
     let mut r = replanner();
-    r.set_time_limit(Some(Duration::from_nanos(1)));
+    r.set_time_limit(Some(Duration::from_nanos(1))).unwrap();
     let at = r.trajectory().nodes[12].clone();
     r.replan(12, Vector3::from(at.dcm), at.omega).unwrap_err();
     let last = r.last().unwrap();
