@@ -854,8 +854,15 @@ fn a_factor_grown_past_the_cap_is_never_returned_as_it_is() {
         let matrix = SymmetricMatrix::from_triplets(n, triplets.iter().copied());
         let mut ordering = natural(n);
         let factor = linear_solver::factorize(&matrix, &mut ordering, tolerance).unwrap();
-        assert!(ordering.delayed.iter().filter(|d| **d).count() >= 40, "{tolerance:e}");
-        assert!(factor.grown.largest <= super::GROWTH_CAP, "{:e}", factor.grown.largest);
+        assert!(
+            ordering.delayed.iter().filter(|d| **d).count() >= 40,
+            "{tolerance:e}"
+        );
+        assert!(
+            factor.grown.largest <= super::GROWTH_CAP,
+            "{:e}",
+            factor.grown.largest
+        );
         let a = dense(n, &triplets);
         assert_eq!(factor.view().negative_eigenvalues(), negatives(&a).0);
         let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
@@ -905,7 +912,10 @@ fn the_deadline_stops_a_factorization_before_an_attempt() {
     });
     assert!(passed);
     assert_eq!(run.info_bd[0], ma27::DEADLINE_PASSED);
-    assert!(run.solution.iter().all(|v| *v == 1.0), "no solve without a factor");
+    assert!(
+        run.solution.iter().all(|v| *v == 1.0),
+        "no solve without a factor"
+    );
 }
 
 #[test]
@@ -948,8 +958,9 @@ fn scaled_negatives(a: &DMatrix<f64>) -> (usize, f64) {
 
 #[test]
 fn the_stairs_late_barrier_kkt_matrices_get_their_eigenvalues_inertia() {
-    let (planned, captured) =
-        ma27::capture_matrices(|| crate::Planner::default().plan(&crate::scenarios::paper_stairs()));
+    let (planned, captured) = ma27::capture_matrices(|| {
+        crate::Planner::default().plan(&crate::scenarios::paper_stairs())
+    });
     planned.expect("the stairs plan");
     // The last third of Ipopt's factorizations: near the optimum, the barrier's Σ = z/s spans
     // from tiny (inactive bounds) to huge (active ones).
@@ -971,7 +982,10 @@ fn the_stairs_late_barrier_kkt_matrices_get_their_eigenvalues_inertia() {
             }
         }
         let (reference, conclusive) = scaled_negatives(&a);
-        assert!(conclusive > 1e-12, "matrix {k}: scaled |λ| ≥ {conclusive:e}");
+        assert!(
+            conclusive > 1e-12,
+            "matrix {k}: scaled |λ| ≥ {conclusive:e}"
+        );
         // What Ipopt was told.
         assert_eq!(c.info.0, 0, "matrix {k}");
         assert_eq!(c.info.1 as usize, reference, "matrix {k}: Ipopt's inertia");
@@ -993,12 +1007,260 @@ fn the_stairs_late_barrier_kkt_matrices_get_their_eigenvalues_inertia() {
                 let mut x = b.clone();
                 factor.view().solve(&mut x, &mut vec![0.0; n]);
                 let r = residual(&a, &x, &b);
-                eprintln!("matrix {k} n {n} tol {tolerance:e} growth {:e} residual {r:e}", factor.grown.largest);
+                eprintln!(
+                    "matrix {k} n {n} tol {tolerance:e} growth {:e} residual {r:e}",
+                    factor.grown.largest
+                );
                 assert!(r <= 1e-10, "matrix {k} at {tolerance:e}: residual {r:e}");
             }
         }
         checked += 1;
     }
     eprintln!("sigma {smallest_sigma:e} .. {largest_sigma:e}, {checked} checked");
-    assert!(smallest_sigma <= 1e-8 && largest_sigma >= 1e12, "{smallest_sigma:e} .. {largest_sigma:e}");
+    assert!(
+        smallest_sigma <= 1e-8 && largest_sigma >= 1e12,
+        "{smallest_sigma:e} .. {largest_sigma:e}"
+    );
+}
+
+#[test]
+fn a_solve_leaves_no_pattern_on_its_thread_unless_a_memory_keeps_it() {
+    use crate::ipopt::{IterationStats, LinearSolver, Options, Solver};
+    use linear_solver::{PatternMemory, memory::last_pattern_bytes, with_memory};
+    let nlp = || {
+        crate::Planner::default()
+            .transcribe(&crate::scenarios::paper_stairs())
+            .expect("a valid plan")
+            .nlp
+    };
+    let options = Options::builder()
+        .linear_solver(LinearSolver::Native)
+        .build()
+        .unwrap();
+    // During the solve the thread keeps the stairs' pattern (its assembly and analysis, for
+    // the next iteration); once the solve has ended, nothing.
+    let mut during = 0;
+    let mut observe = |_: &IterationStats| {
+        during = during.max(last_pattern_bytes());
+        true
+    };
+    Solver::new(&options)
+        .on_iteration(&mut observe)
+        .solve(&mut nlp())
+        .expect("solved");
+    assert!(during > 100_000, "{during} bytes kept during the solve");
+    assert_eq!(last_pattern_bytes(), 0, "kept after the solve");
+    // Around an installed memory, the memory keeps it (for its caller's next solve), the
+    // thread nothing.
+    let mut memory = PatternMemory::new();
+    with_memory(&mut memory, || Solver::new(&options).solve(&mut nlp())).expect("solved");
+    assert!(
+        memory.kept_bytes() > 100_000,
+        "{} bytes",
+        memory.kept_bytes()
+    );
+    assert_eq!(last_pattern_bytes(), 0);
+    // Also when the solve fails.
+    crate::linear_solver::ma27::fail_next_factorizations(3);
+    let _ = Solver::new(&options).solve(&mut nlp());
+    crate::linear_solver::ma27::fail_next_factorizations(0);
+    assert_eq!(last_pattern_bytes(), 0);
+}
+
+#[test]
+fn a_deadline_passing_inside_a_factorization_ends_the_plan_there_with_its_time_limit() {
+    use super::ATTEMPTS_MADE;
+    use super::deadline::{CHECKS_MADE, inject_after_checks};
+    use crate::{PlanError, Planner, scenarios};
+    let plan = scenarios::paper_stairs();
+    // The plan's own solve takes the counted deadline (no wall-clock limit is set).
+    let counted_plan = |checks: usize| {
+        inject_after_checks(checks);
+        let before = CHECKS_MADE.get();
+        let planned = Planner::default().plan(&plan);
+        (planned, CHECKS_MADE.get() - before)
+    };
+    // The whole plan, never passing: the checks its factorizations make.
+    ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
+    let (planned, all) = counted_plan(usize::MAX);
+    planned.expect("planned");
+    let factorizations = ATTEMPTS_MADE.with(|a| a.take()).len();
+    assert!(
+        all >= 10 && factorizations >= 10,
+        "{all} checks, {factorizations} factorizations"
+    );
+    // Passing at the middle check: the factorization under way stops there, Ipopt stops at
+    // its fatal answer (no second factorization is tried), the plan reports its time limit
+    // and does not start again with MUMPS.
+    let (planned, made) = counted_plan(all / 2);
+    assert_eq!(made, all / 2 + 1, "checks until the deadline passed");
+    assert!(
+        matches!(planned, Err(PlanError::TimeLimit { .. })),
+        "{planned:?}"
+    );
+    let attempts = ATTEMPTS_MADE.with(|a| a.take());
+    assert!(
+        attempts.len() < factorizations,
+        "{} of {factorizations}",
+        attempts.len()
+    );
+    // The factorization under way when it passed and the one Ipopt still asks for after a
+    // fatal answer: both answered without an attempt (no check either: `made` above).
+    let refused = attempts.iter().rev().take_while(|&&a| a == 0).count();
+    assert!(
+        (1..=2).contains(&refused),
+        "{refused} factorizations refused: {attempts:?}"
+    );
+}
+
+#[test]
+fn big_problems_pair_delay_use_dense_blocks_and_recall_orderings_alike_on_eight_threads() {
+    use crate::{Planner, scenarios};
+    // Real KKT matrices of the stairs (981 rows, constraint rows with zero diagonals that
+    // need partners), a matrix whose growth delays 120 rows into a dense block, and the
+    // stairs' matrices again around a pattern memory that recalls their orderings.
+    let (planned, captured) =
+        ma27::capture_matrices(|| Planner::default().plan(&scenarios::paper_stairs()));
+    planned.expect("planned");
+    let picked: Vec<&ma27::Captured> = [0, captured.len() / 2, captured.len() - 1]
+        .iter()
+        .map(|&k| &captured[k])
+        .collect();
+    let grown = growing_blocks_by(40, 1e-12);
+    let to_ma27 = |t: &[(usize, usize, f64)]| -> (Vec<i32>, Vec<i32>, Vec<f64>) {
+        (
+            t.iter().map(|t| t.0 as i32 + 1).collect(),
+            t.iter().map(|t| t.1 as i32 + 1).collect(),
+            t.iter().map(|t| t.2).collect(),
+        )
+    };
+    let (g_irn, g_icn, g_values) = to_ma27(&grown);
+    #[derive(Debug, PartialEq)]
+    struct Work {
+        solutions: Vec<(i32, i32, Vec<f64>)>,
+        paired: usize,
+        dense_blocks: usize,
+        recalled: usize,
+        again: Vec<(i32, i32, Vec<f64>)>,
+    }
+    let work = || {
+        let mut solutions = Vec::new();
+        let mut paired = 0;
+        let (_, dense_blocks) = counted(&linear_solver::DENSE_BLOCKS_MADE, || {
+            for c in &picked {
+                let b: Vec<f64> = (0..c.n).map(|i| (i as f64).cos()).collect();
+                let run = ma27_run(c.n as i32, &c.irn, &c.icn, &c.values, &b, 5.0, 5.0);
+                solutions.push((run.info_bd[0], run.info_bd[14], run.solution));
+                let triplets = (c.irn.iter().zip(&c.icn).zip(&c.values))
+                    .map(|((&r, &col), &v)| (r as usize - 1, col as usize - 1, v));
+                let matrix = SymmetricMatrix::from_triplets(c.n, triplets);
+                let mut ordering = linear_solver::pattern_ordering(&matrix);
+                linear_solver::factorize(&matrix, &mut ordering, c.pivot_tolerance).unwrap();
+                paired += ordering.partners().iter().flatten().count();
+            }
+            let run = ma27_run(120, &g_irn, &g_icn, &g_values, &[1.0; 120], 5.0, 5.0);
+            solutions.push((run.info_bd[0], run.info_bd[14], run.solution));
+        });
+        // The same matrices again around a pattern memory (a replanner's): the first misses,
+        // the others (the same pattern) recall its ordering, and the answers do not change.
+        let mut memory = linear_solver::PatternMemory::new();
+        let (again, recalled) = counted(&linear_solver::ORDERINGS_RECALLED, || {
+            picked
+                .iter()
+                .map(|c| {
+                    let b: Vec<f64> = (0..c.n).map(|i| (i as f64).cos()).collect();
+                    let run = linear_solver::with_memory(&mut memory, || {
+                        ma27_run(c.n as i32, &c.irn, &c.icn, &c.values, &b, 5.0, 5.0)
+                    });
+                    (run.info_bd[0], run.info_bd[14], run.solution)
+                })
+                .collect::<Vec<_>>()
+        });
+        for (with, without) in again.iter().zip(&solutions) {
+            assert_eq!((with.0, with.1), (without.0, without.1));
+            let gap = with
+                .2
+                .iter()
+                .zip(&without.2)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let size = without.2.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!(gap <= 1e-8 * size, "{gap:e} of {size:e}");
+        }
+        Work {
+            solutions,
+            paired,
+            dense_blocks,
+            recalled,
+            again,
+        }
+    };
+    let reference = std::thread::scope(|s| s.spawn(work).join().expect("no panic"));
+    assert!(reference.paired > 0, "no pairs");
+    assert!(reference.dense_blocks >= 1, "no dense block");
+    assert!(
+        reference.recalled >= 2,
+        "{} orderings recalled",
+        reference.recalled
+    );
+    assert!(
+        reference.solutions.iter().all(|s| s.0 == 0),
+        "{:?}",
+        reference.solutions.iter().map(|s| s.0).collect::<Vec<_>>()
+    );
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8).map(|_| s.spawn(|| [work(), work()])).collect();
+        for (i, h) in handles.into_iter().enumerate() {
+            for (round, w) in h.join().expect("no panic").into_iter().enumerate() {
+                assert!(w == reference, "thread {i} round {round}");
+            }
+        }
+    });
+}
+
+#[test]
+fn a_matrix_with_a_nan_or_an_infinity_gets_no_factor() {
+    // One entry of a sound KKT matrix made NaN or infinite, on the diagonal of a variable, of
+    // a constraint row, and off it: no factor and no solve, whatever the ordering meets
+    // first (the inertia of such a matrix means nothing, and a factor of it would hand
+    // Ipopt a step of NaNs as if it were one).
+    let mut rng = Rng(23);
+    let (n, triplets) = kkt(&mut rng, 30, 10, 0.0);
+    let sound = {
+        let irn: Vec<i32> = triplets.iter().map(|t| t.0 as i32 + 1).collect();
+        let icn: Vec<i32> = triplets.iter().map(|t| t.1 as i32 + 1).collect();
+        let values: Vec<f64> = triplets.iter().map(|t| t.2).collect();
+        ma27_run(n as i32, &irn, &icn, &values, &vec![1.0; n], 5.0, 5.0)
+    };
+    assert_eq!(sound.info_bd[0], 0, "the sound matrix has a factor");
+    let variable_diagonal = triplets
+        .iter()
+        .position(|t| t.0 == t.1 && t.0 < 30)
+        .unwrap();
+    let constraint = triplets.iter().position(|t| t.0 >= 30 && t.1 < 30).unwrap();
+    let off_diagonal = triplets
+        .iter()
+        .position(|t| t.0 != t.1 && t.0 < 30)
+        .unwrap();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for at in [
+            variable_diagonal,
+            constraint,
+            off_diagonal,
+            triplets.len() - 1,
+        ] {
+            let mut t = triplets.clone();
+            t[at].2 = bad;
+            let irn: Vec<i32> = t.iter().map(|t| t.0 as i32 + 1).collect();
+            let icn: Vec<i32> = t.iter().map(|t| t.1 as i32 + 1).collect();
+            let values: Vec<f64> = t.iter().map(|t| t.2).collect();
+            let run = ma27_run(n as i32, &irn, &icn, &values, &vec![1.0; n], 5.0, 5.0);
+            assert_eq!(run.info_bd[0], 3, "{bad} at {:?}: INFO(1)", t[at]);
+            assert!(
+                run.solution.iter().all(|v| *v == 1.0),
+                "{bad} at {:?}: solved",
+                t[at]
+            );
+        }
+    }
 }
