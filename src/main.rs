@@ -10,6 +10,8 @@ use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod steps;
+
 const VERSION: &str = concat!(
     env!("CARGO_PKG_VERSION"),
     " (Ipopt ",
@@ -38,6 +40,8 @@ enum Command {
     Plan(PlanArgs),
     /// Simulates a walk of the plan on a point-mass robot with the planner in the loop.
     Simulate(SimulateArgs),
+    /// Writes a footstep plan that walks to a target pose, over stairs if asked.
+    Steps(steps::StepsArgs),
 }
 
 #[derive(clap::Args)]
@@ -233,6 +237,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(args) => run(&args),
         Command::Simulate(args) => simulate(&args),
+        Command::Steps(args) => steps::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

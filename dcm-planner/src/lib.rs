@@ -8,6 +8,7 @@
 //!
 //! - [`plan`]: the footstep plan in memory and its validation; `plan_file` (feature `yaml`,
 //!   on by default) reads it from YAML with located errors.
+//! - [`footsteps`]: footstep plans from a walking command (a target pose, stairs).
 //! - [`geometry`]: convex hulls and support regions.
 //! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
@@ -18,6 +19,7 @@
 //!   [`simulation`]: the planner in a control loop on a simulated robot.
 #![warn(missing_docs)]
 
+pub mod footsteps;
 pub mod geometry;
 pub mod ipopt;
 mod linear_solver;

@@ -32,7 +32,73 @@ impl Value {
         out
     }
 
+    /// The value as YAML text in block style, an entry a line, where a mapping or list is
+    /// the whole document or would not fit in `width` characters on its line: plan files
+    /// for people to read (a contact a line). Numbers round-trip exactly, as in
+    /// [`Value::to_yaml`].
+    pub fn to_yaml_block(&self, width: usize) -> String {
+        let mut out = String::new();
+        match self {
+            Value::Map(_) | Value::List(_) => self.write_block(0, width, &mut out),
+            _ => {
+                self.write_flow(true, &mut out);
+                out.push('\n');
+            }
+        }
+        out
+    }
+
+    fn flow(&self) -> String {
+        let mut out = String::new();
+        self.write_flow(true, &mut out);
+        out
+    }
+
+    /// Block style at `indent`, each entry ending its line.
+    fn write_block(&self, indent: usize, width: usize, out: &mut String) {
+        let pad = " ".repeat(indent);
+        let entry = |lead: String, value: &Value, out: &mut String| {
+            let flow = value.flow();
+            let nested = matches!(value, Value::Map(e) if !e.is_empty())
+                || matches!(value, Value::List(l) if !l.is_empty());
+            if nested && lead.chars().count() + 1 + flow.chars().count() > width {
+                out.push_str(lead.trim_end());
+                out.push('\n');
+                value.write_block(indent + 2, width, out);
+            } else {
+                out.push_str(&lead);
+                out.push_str(&flow);
+                out.push('\n');
+            }
+        };
+        match self {
+            Value::Map(entries) => {
+                for (key, value) in entries {
+                    let mut lead = pad.clone();
+                    write_key(key, true, &mut lead);
+                    lead.push_str(": ");
+                    entry(lead, value, out);
+                }
+            }
+            Value::List(items) => {
+                for item in items {
+                    entry(format!("{pad}- "), item, out);
+                }
+            }
+            other => {
+                out.push_str(&pad);
+                other.write_flow(true, out);
+                out.push('\n');
+            }
+        }
+    }
+
     fn write(&self, out: &mut String) {
+        self.write_flow(false, out)
+    }
+
+    /// Flow style; `plain_keys`: keys that read as themselves unquoted are left so.
+    fn write_flow(&self, plain_keys: bool, out: &mut String) {
         match self {
             Value::Null => out.push_str("null"),
             Value::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
@@ -49,7 +115,7 @@ impl Value {
                     if i > 0 {
                         out.push_str(", ");
                     }
-                    item.write(out);
+                    item.write_flow(plain_keys, out);
                 }
                 out.push(']');
             }
@@ -59,13 +125,29 @@ impl Value {
                     if i > 0 {
                         out.push_str(", ");
                     }
-                    quoted(key, out);
+                    write_key(key, plain_keys, out);
                     out.push_str(": ");
-                    value.write(out);
+                    value.write_flow(plain_keys, out);
                 }
                 out.push('}');
             }
         }
+    }
+}
+
+/// A mapping's key: plain when `plain` allows and YAML reads it back as the same string
+/// (a name of letters, digits and `_`, not a word YAML reads as a boolean or null).
+fn write_key(key: &str, plain: bool, out: &mut String) {
+    let reads_back = key.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !matches!(
+            key.to_ascii_lowercase().as_str(),
+            "true" | "false" | "null" | "yes" | "no" | "on" | "off" | "y" | "n"
+        );
+    if plain && reads_back {
+        out.push_str(key);
+    } else {
+        quoted(key, out);
     }
 }
 
@@ -261,6 +343,25 @@ mod tests {
         plan.feet[0].name = "a \"quoted\" \\ foot\twith\u{7f} controls, ünïcode".into();
         let back = from_value(&to_value(&plan), "<tree>", DEFAULT_MAX_NODES).unwrap();
         assert_eq!(back, plan);
+    }
+
+    #[test]
+    fn every_bundled_plan_reads_back_from_its_block_text_unchanged() {
+        for (name, plan) in bundled() {
+            let text = to_value(&plan).to_yaml_block(100);
+            let back = parse(&text, "<block>", DEFAULT_MAX_NODES).unwrap();
+            assert_eq!(back, plan, "{name}");
+            assert!(text.lines().count() > 10, "{name}: {text}");
+        }
+        let mut plan = bundled().remove(0).1;
+        plan.feet[0].name = "yes".into();
+        plan.feet[1].name = "a \"quoted\": foot".into();
+        let text = to_value(&plan).to_yaml_block(100);
+        assert_eq!(
+            parse(&text, "<block>", DEFAULT_MAX_NODES).unwrap(),
+            plan,
+            "{text}"
+        );
     }
 
     #[test]
