@@ -19,6 +19,7 @@ from ._native import (
     Simulation,
     Trajectory,
     __version__,
+    footsteps,
     ipopt_version,
     simulate,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "Replanner",
     "Simulation",
     "plan",
+    "footsteps",
     "simulate",
     "plot",
     "ipopt_version",

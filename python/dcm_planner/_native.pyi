@@ -15,6 +15,19 @@ Times = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
 Push = Tuple[float, Tuple[float, float, float]]
 
 def ipopt_version() -> str: ...
+def footsteps(
+    *,
+    to: Optional[Sequence[float]] = None,
+    stairs: Optional[Tuple[int, float, float]] = None,
+    step_length: float = 0.2,
+    width: float = 0.14,
+    step_time: float = 0.8,
+    double_support: float = 0.2,
+    max_turn: float = 0.3,
+    foot: Tuple[float, float] = (0.16, 0.072),
+    com_height: float = 0.53,
+    sampling_time: float = 0.1,
+) -> Plan: ...
 
 class Plan:
     @staticmethod
