@@ -129,6 +129,19 @@ fn check_walk(plan: &Plan, s: &FootstepSettings, target: [f64; 3], name: &str) {
         );
         let turn = wrap(b[2] - a[2]).abs();
         assert!(turn <= s.max_turn + 1e-9, "{name}: a turn of {turn} rad");
+        // Walking straight, the feet are `width` apart across the body.
+        if w[0].0 != w[1].0 && wrap(w[1].1.yaw - w[0].1.yaw).abs() < 1e-12 {
+            let (sn, cs) = w[0].1.yaw.sin_cos();
+            let d = [
+                w[1].1.position[0] - w[0].1.position[0],
+                w[1].1.position[1] - w[0].1.position[1],
+            ];
+            let across = (-sn * d[0] + cs * d[1]) * side(w[1].0);
+            assert!(
+                (across - s.width).abs() < 1e-9,
+                "{name}: feet {across} m apart across the body"
+            );
+        }
     }
     // At the end both feet side by side at the target, and a final double support.
     let ends: Vec<_> = plan
@@ -515,4 +528,205 @@ fn middle_single_support(plan: &Plan) -> f64 {
     swings
         .min_by(|a, b| (a - end / 2.0).abs().total_cmp(&(b - end / 2.0).abs()))
         .unwrap()
+}
+
+/// The shortest distance between two convex polygons that do not overlap: the least of
+/// each corner's distance to the other's edges.
+fn separation(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    let to_segment = |p: [f64; 3], u: [f64; 3], v: [f64; 3]| {
+        let (dx, dy) = (v[0] - u[0], v[1] - u[1]);
+        let t = (((p[0] - u[0]) * dx + (p[1] - u[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        (p[0] - u[0] - t * dx).hypot(p[1] - u[1] - t * dy)
+    };
+    let one_way = |a: &[[f64; 3]], b: &[[f64; 3]]| {
+        a.iter()
+            .flat_map(|p| (0..b.len()).map(move |i| (p, i)))
+            .map(|(p, i)| to_segment(*p, b[i], b[(i + 1) % b.len()]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    one_way(a, b).min(one_way(b, a))
+}
+
+/// The least distance between the soles of the two feet while both are on the ground.
+fn clearance(plan: &Plan) -> f64 {
+    let (left, right) = (&plan.feet[0], &plan.feet[1]);
+    let mut least = f64::INFINITY;
+    for a in &left.contacts {
+        for b in &right.contacts {
+            if a.activation < b.deactivation && b.activation < a.deactivation {
+                let (sa, sb) = (a.sole_corners(&plan.sole), b.sole_corners(&plan.sole));
+                least = least.min(separation(&sa, &sb));
+            }
+        }
+    }
+    least
+}
+
+#[test]
+fn the_separation_is_the_distance_between_soles() {
+    let c = |x: f64, y: f64, yaw: f64| Contact {
+        position: [x, y, 0.0],
+        yaw,
+        activation: 0.0,
+        deactivation: 1.0,
+        adjust: None,
+    };
+    let sole = dcm_planner::plan::Sole::rectangle(0.16, 0.072);
+    let at = |x, y, yaw| c(x, y, yaw).sole_corners(&sole);
+    assert!((separation(&at(0.0, 0.0, 0.0), &at(0.0, 0.14, 0.0)) - 0.068).abs() < 1e-12);
+    assert!((separation(&at(0.0, 0.0, 0.0), &at(0.5, 0.0, 0.0)) - 0.34).abs() < 1e-12);
+    // Corner to corner, diagonally.
+    let d = separation(&at(0.0, 0.0, 0.0), &at(0.26, 0.172, 0.0));
+    assert!((d - 0.1f64.hypot(0.1)).abs() < 1e-12, "{d}");
+    // A turned sole's corner nearest the other's edge.
+    let d = separation(&at(0.0, 0.0, 0.0), &at(0.0, 0.2, PI / 2.0));
+    assert!((d - (0.2 - 0.08 - 0.036)).abs() < 1e-12, "{d}");
+}
+
+/// The plan as `dcm-plan steps` writes it reads back as the same plan.
+fn reads_back(plan: &Plan) {
+    use dcm_planner::plan_file;
+    let text = plan_file::to_value(plan).to_yaml_block(160);
+    let back = plan_file::parse(&text, "walk.yaml", dcm_planner::plan::DEFAULT_MAX_NODES)
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(back.feet.len(), plan.feet.len());
+    for (a, b) in back.contacts().zip(plan.contacts()) {
+        assert_eq!(a.0, b.0);
+        for k in 0..3 {
+            assert!((a.1.position[k] - b.1.position[k]).abs() < 1e-9);
+        }
+        assert!((a.1.yaw - b.1.yaw).abs() < 1e-9);
+        assert!((a.1.activation - b.1.activation).abs() < 1e-9);
+        assert!((a.1.deactivation - b.1.deactivation).abs() < 1e-9);
+        assert_eq!(a.1.adjust.is_some(), b.1.adjust.is_some());
+    }
+    assert_eq!(back.step_adjustment, plan.step_adjustment);
+}
+
+/// The gap between the soles of a body standing at the origin with its left foot facing
+/// ahead and its right foot turned `max_turn` to the left: the nearest the feet come when
+/// turning on the spot.
+fn least_clearance(s: &FootstepSettings) -> f64 {
+    let foot = |yaw: f64, side: f64| Contact {
+        position: [-yaw.sin() * side * s.width / 2.0, yaw.cos() * side * s.width / 2.0, 0.0],
+        yaw,
+        activation: 0.0,
+        deactivation: 1.0,
+        adjust: None,
+    };
+    let sole = dcm_planner::plan::Sole::rectangle(s.foot[0], s.foot[1]);
+    separation(
+        &foot(0.0, 1.0).sole_corners(&sole),
+        &foot(s.max_turn, -1.0).sole_corners(&sole),
+    )
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Settings a user might type: every limit within what a legged robot takes, the sampling
+    /// time 0.1 s or 0.05 s, step times on its grid.
+    fn any_settings() -> impl Strategy<Value = FootstepSettings> {
+        (
+            (-10.0..10.0f64, -10.0..10.0f64, -TAU..TAU),
+            0.05..0.4f64,
+            (0.05..0.12f64, 0.1..0.25f64),
+            0.001..0.15f64,
+            0.05..0.8f64,
+            (prop_oneof![Just(0.1), Just(0.05)], 4..12u32, 1..4u32),
+        )
+            .prop_map(
+                |((x, y, yaw), step_length, (foot_w, foot_l), spare, max_turn, (dt, n, m))| {
+                    let mut s = FootstepSettings::default();
+                    s.to = Some([x, y, yaw]);
+                    s.step_length = step_length;
+                    s.foot = [foot_l, foot_w];
+                    s.width = foot_w + spare;
+                    s.max_turn = max_turn;
+                    s.sampling_time = dt;
+                    s.step_time = f64::from(n) * dt;
+                    s.double_support = f64::from(m) * dt;
+                    s
+                },
+            )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        /// Whatever is asked within 10 m: a valid plan that reads back from its file, reaches
+        /// the target exactly with every step within the limits and the feet apart; or a
+        /// refusal naming the setting, which only a turn with the feet too close for it
+        /// (or a walk too long for a plan) may cause.
+        #[test]
+        fn generated_walks_are_valid_plans_within_the_limits(s in any_settings()) {
+            let target = s.to.unwrap();
+            match footsteps(&s) {
+                Ok(plan) => {
+                    check_walk(&plan, &s, target, &format!("{s:?}"));
+                    prop_assert!(clearance(&plan) > 1e-9, "{s:?}: clearance {}", clearance(&plan));
+                    reads_back(&plan);
+                }
+                Err(e) => {
+                    // Soles whose circles around their centres cannot meet never overlap,
+                    // however the feet turn: such a stance is never refused for it.
+                    let reach = s.foot[0].hypot(s.foot[1]);
+                    let overlap = (e.field == "max_turn" || e.field == "width")
+                        && e.message.contains("overlap")
+                        && s.width <= reach;
+                    let too_long = e.field == "to" && e.message.contains("nodes");
+                    prop_assert!(overlap || too_long, "{s:?}: refused {e}");
+                }
+            }
+        }
+
+        /// The defaults walk everywhere within 10 m and end facing any way, the soles on the
+        /// ground never nearer than two feet side by side turned `max_turn` from each other
+        /// (4.3 cm; 6.8 cm walking straight).
+        #[test]
+        fn the_defaults_walk_anywhere_within_10_m(
+            x in -10.0..10.0f64, y in -10.0..10.0f64, yaw in -TAU..TAU,
+        ) {
+            let target = [x, y, yaw];
+            let s = settings(Some(target), None);
+            let plan = footsteps(&s).unwrap();
+            check_walk(&plan, &s, target, &format!("{target:?}"));
+            let gap = clearance(&plan);
+            let least = least_clearance(&s);
+            prop_assert!((least - 0.0433).abs() < 1e-4, "{least}");
+            prop_assert!(gap >= least - 1e-9, "{target:?}: the soles {gap} m apart");
+        }
+
+        /// Stairs of any size a person would climb, up or down, to the first step past them
+        /// or to a target a metre or more beyond them in any direction: always a walk, each
+        /// sole on its tread wherever its box moves it.
+        #[test]
+        fn generated_stairs_keep_every_sole_on_its_tread(
+            steps in 1..8usize,
+            rise in prop_oneof![0.02..0.2f64, -0.2..-0.02f64],
+            tread in 0.16..0.5f64,
+            beyond in proptest::option::of((0.0..3.0f64, -2.0..2.0f64, -PI..PI)),
+            direction in -PI..PI,
+        ) {
+            let st = Stairs { steps, rise, tread };
+            let probe = generate(&settings(None, Some(st))).unwrap();
+            let target = beyond.map(|(ahead, side, yaw)| {
+                // Straight ahead past the stairs' end, then turned to `direction`.
+                let end = probe.plan.feet[0].contacts.last().unwrap().position[0];
+                let (sn, cs) = direction.sin_cos();
+                let (fx, fy) = (end + 1.0 + ahead, side);
+                [fx * cs - fy * sn, fx * sn + fy * cs, yaw]
+            });
+            let s = settings(target, Some(st));
+            let f = generate(&s).unwrap_or_else(|e| panic!("{st:?} to {target:?}: refused {e}"));
+            let name = format!("{st:?} to {target:?}");
+            let last = f.plan.feet[0].contacts.last().unwrap();
+            let end = target.unwrap_or([last.position[0], 0.0, 0.0]);
+            check_walk(&f.plan, &s, end, &name);
+            check_stairs(&f, &name);
+            prop_assert!((last.position[2] - steps as f64 * rise).abs() < 1e-9);
+            reads_back(&f.plan);
+        }
+    }
 }
