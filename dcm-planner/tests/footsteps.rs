@@ -462,17 +462,55 @@ fn generated_walks_plan_without_warnings() {
     }
 }
 
+/// Stairs of 3 to 6 steps of 5, 10 and 15 cm, up and down, on treads a step spans (0.2 m)
+/// or two feet share (0.3 m).
+fn stairs_3_to_6_of_5_to_15_cm() -> Vec<Stairs> {
+    let mut all = Vec::new();
+    for steps in 3..=6 {
+        for rise in [0.05, 0.1, 0.15, -0.05, -0.1, -0.15] {
+            let tread = if steps % 2 == 1 { 0.2 } else { 0.3 };
+            all.push(Stairs { steps, rise, tread });
+        }
+    }
+    all
+}
+
+#[test]
+fn stairs_of_3_to_6_steps_of_5_to_15_cm_plan_without_warnings() {
+    for st in stairs_3_to_6_of_5_to_15_cm() {
+        for to in [None, Some([3.0, 0.5, 0.5])] {
+            let plan = footsteps(&settings(to, Some(st))).unwrap();
+            plans_plausibly(&plan, &format!("{st:?} to {to:?}"));
+        }
+    }
+}
+
+#[test]
+fn stairs_of_3_to_6_steps_of_5_to_15_cm_walk_upright_with_and_without_a_push() {
+    for st in stairs_3_to_6_of_5_to_15_cm() {
+        walks_upright(None, Some(st), false, false);
+        walks_upright(None, Some(st), true, true);
+    }
+}
+
 #[test]
 fn generated_walks_walk_upright_with_and_without_a_push() {
-    let stairs = |steps, rise, tread| Some(Stairs { steps, rise, tread });
-    for (to, st, push, adjust) in [
-        (Some([2.0, 0.0, 0.0]), None, false, false),
-        (Some([2.0, 0.0, 0.0]), None, true, true),
-        (Some([-0.6, 0.4, 1.0]), None, true, true),
-        (None, stairs(3, 0.05, 0.2), false, false),
-        (None, stairs(3, 0.05, 0.2), true, true),
-        (None, stairs(4, -0.1, 0.3), true, true),
+    for (to, push, adjust) in [
+        (Some([2.0, 0.0, 0.0]), false, false),
+        (Some([2.0, 0.0, 0.0]), true, true),
+        (Some([-0.6, 0.4, 1.0]), false, false),
+        (Some([-0.6, 0.4, 1.0]), true, true),
+        (Some([0.0, 0.0, TAU]), true, true),
     ] {
+        walks_upright(to, None, push, adjust);
+    }
+}
+
+/// Simulates the walk to `to` over `st`, pushed sideways by 0.2 m/s in the middle of the
+/// single support nearest its middle or not pushed, with step adjustment or without: upright,
+/// and on stairs every foothold's sole on its tread.
+fn walks_upright(to: Option<[f64; 3]>, st: Option<Stairs>, push: bool, adjust: bool) {
+    {
         let name = format!("{to:?} {st:?} push {push}");
         let f = generate(&settings(to, st)).unwrap();
         let sim_settings = SimulationSettings {

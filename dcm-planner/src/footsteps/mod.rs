@@ -334,15 +334,18 @@ impl FootstepSettings {
 
 impl Stairs {
     fn validate(&self, s: &FootstepSettings) -> Result<(), FootstepError> {
-        let text = format!("{}:{}:{}", self.steps, self.rise, self.tread);
         if self.steps == 0 || self.steps > 1000 {
-            return Err(refuse("stairs", format!("{text}: from 1 to 1000 steps")));
+            return Err(refuse(
+                "stairs",
+                format!("{} steps: from 1 to 1000 steps", self.steps),
+            ));
         }
         if !self.rise.is_finite() || self.rise == 0.0 || self.rise.abs() > MAX_RISE {
             return Err(refuse(
                 "stairs",
                 format!(
-                    "{text}: the rise must be non-zero and at most {MAX_RISE} m either way (negative: down)"
+                    "a rise of {} m: the rise must be non-zero and at most {MAX_RISE} m either way (negative: down)",
+                    self.rise
                 ),
             ));
         }
@@ -352,7 +355,7 @@ impl Stairs {
             return Err(refuse(
                 "stairs",
                 format!(
-                    "{text}: a tread of {} m is shorter than the sole ({sole} m)",
+                    "a tread of {} m is shorter than the sole ({sole} m)",
                     self.tread
                 ),
             ));
@@ -369,7 +372,7 @@ impl Stairs {
         if self.steps as f64 * self.tread > MAX_DISTANCE {
             return Err(refuse(
                 "stairs",
-                format!("{text}: the stairs are longer than {MAX_DISTANCE} m"),
+                format!("the stairs are longer than {MAX_DISTANCE} m"),
             ));
         }
         Ok(())
