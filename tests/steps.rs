@@ -10,8 +10,8 @@ use std::path::Path;
 /// The README's "Your own walk" commands, as printed: the lines of the first `sh` block
 /// after that heading, comments dropped.
 fn readme_walk_commands() -> Vec<String> {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
-        .unwrap();
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
     let section = &readme[readme.find("## Your own walk").expect("the README's walk")..];
     let block = &section[section.find("```sh\n").expect("its commands") + 6..];
     let block = &block[..block.find("```").unwrap()];
@@ -47,6 +47,12 @@ fn run_line(line: &str, dir: &Path) -> (Option<i32>, String) {
 #[test]
 fn the_readmes_first_walk_works_as_printed() {
     let lines = readme_walk_commands();
+    let dir = tempfile::tempdir().unwrap();
+    for line in &lines {
+        let (code, stderr) = run_line(line, dir.path());
+        assert_eq!(code, Some(0), "{line}: {stderr}");
+        assert!(!stderr.contains("warning"), "{line}: {stderr}");
+    }
     assert_eq!(
         lines,
         [
@@ -56,12 +62,6 @@ fn the_readmes_first_walk_works_as_printed() {
         ],
         "the README's walk changed: check it works as printed, then update this test"
     );
-    let dir = tempfile::tempdir().unwrap();
-    for line in &lines {
-        let (code, stderr) = run_line(line, dir.path());
-        assert_eq!(code, Some(0), "{line}: {stderr}");
-        assert!(!stderr.contains("warning"), "{line}: {stderr}");
-    }
     for file in ["walk.yaml", "walk.svg", "stairs_up.yaml", "pushed.svg"] {
         assert!(dir.path().join(file).is_file(), "{file}");
     }
@@ -116,7 +116,10 @@ fn the_plan_goes_to_standard_output_headed_by_its_command_line() {
     for ((fa, a), (fb, b)) in plan.contacts().zip(library.contacts()) {
         assert_eq!(fa, fb);
         assert!((0..3).all(|k| (a.position[k] - b.position[k]).abs() < 1e-9));
-        assert_eq!((a.activation, a.deactivation), (b.activation, b.deactivation));
+        assert_eq!(
+            (a.activation, a.deactivation),
+            (b.activation, b.deactivation)
+        );
     }
     let mut child = bin()
         .args(["plan", "-", "-q", "-o", "/dev/null"])
@@ -138,7 +141,11 @@ fn the_plan_goes_to_standard_output_headed_by_its_command_line() {
         "{}",
         String::from_utf8_lossy(&planned.stderr)
     );
-    assert!(planned.stderr.is_empty(), "{}", String::from_utf8_lossy(&planned.stderr));
+    assert!(
+        planned.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&planned.stderr)
+    );
 }
 
 #[test]
@@ -147,7 +154,12 @@ fn stairs_down_simulate_with_step_adjustment_as_written() {
     let plan = dir.path().join("down.yaml");
     let plan = plan.to_str().unwrap();
     let out = run(&["steps", "--stairs", "4:-0.1:0.25", "-o", plan]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = run(&[
         "simulate",
         plan,
@@ -158,8 +170,17 @@ fn stairs_down_simulate_with_step_adjustment_as_written() {
         "/dev/null",
         "-q",
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -174,18 +195,36 @@ fn a_walk_that_cannot_be_is_refused_naming_the_flag_and_writes_nothing() {
         (&["--to", "1"], &["--to", "X,Y"]),
         (&["--to", "a,b"], &["--to", "X,Y"]),
         (&["--width", "0.07"], &["--width 0.07", "overlap"]),
-        (&["--width", "0.1", "--foot", "0.16,0.1"], &["--width 0.1", "overlap"]),
-        (&["--to", "0,0,3.14", "--width", "0.08"], &["--max-turn 0.3", "overlap"]),
-        (&["--stairs", "3:0.05:0.15"], &["--stairs 3:0.05:0.15", "shorter than the sole"]),
+        (
+            &["--width", "0.1", "--foot", "0.16,0.1"],
+            &["--width 0.1", "overlap"],
+        ),
+        (
+            &["--to", "0,0,3.14", "--width", "0.08"],
+            &["--max-turn 0.3", "overlap"],
+        ),
+        (
+            &["--stairs", "3:0.05:0.15"],
+            &["--stairs 3:0.05:0.15", "shorter than the sole"],
+        ),
         (&["--stairs", "3:0.05"], &["--stairs", "N:RISE:TREAD"]),
         (&["--stairs", "0:0.05:0.3"], &["--stairs 0:0.05:0.3"]),
         (&["--stairs", "3:0.6:0.3"], &["--stairs 3:0.6:0.3", "rise"]),
-        (&["--to", "0.5,0", "--stairs", "3:0.05:0.2"], &["--stairs 3:0.05:0.2", "farther"]),
-        (&["--stairs", "3:0.05:0.3", "--step-length", "0.15"], &["--step-length 0.15"]),
+        (
+            &["--to", "0.5,0", "--stairs", "3:0.05:0.2"],
+            &["--stairs 3:0.05:0.2", "farther"],
+        ),
+        (
+            &["--stairs", "3:0.05:0.3", "--step-length", "0.15"],
+            &["--step-length 0.15"],
+        ),
         (&["--step-length", "0"], &["--step-length 0", "> 0"]),
         (&["--step-length", "-0.2"], &["--step-length -0.2"]),
         (&["--step-time", "0.75"], &["--step-time 0.75", "sampling"]),
-        (&["--double-support", "0.8"], &["--double-support 0.8", "single support"]),
+        (
+            &["--double-support", "0.8"],
+            &["--double-support 0.8", "single support"],
+        ),
         (&["--max-turn", "0"], &["--max-turn 0"]),
         (&["--foot", "0.16,-0.07"], &["--foot 0.16,-0.07"]),
         (&["--com-height", "-0.5"], &["--com-height -0.5"]),
@@ -198,7 +237,10 @@ fn a_walk_that_cannot_be_is_refused_naming_the_flag_and_writes_nothing() {
             let stderr = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
             for name in names {
-                assert!(stderr.contains(name), "{args:?} does not say {name:?}: {stderr}");
+                assert!(
+                    stderr.contains(name),
+                    "{args:?} does not say {name:?}: {stderr}"
+                );
             }
             assert!(!stderr.contains("panicked"), "{stderr}");
             assert!(out.stdout.is_empty());
@@ -209,7 +251,10 @@ fn a_walk_that_cannot_be_is_refused_naming_the_flag_and_writes_nothing() {
     // Nothing in the messages is the library's own naming.
     let out = run(&["steps", "--width", "0.07"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("width:") && !stderr.contains('_'), "{stderr}");
+    assert!(
+        !stderr.contains("width:") && !stderr.contains('_'),
+        "{stderr}"
+    );
     // An output in a folder that does not exist: exit 2, before anything is made.
     let out = run(&["steps", "-o", "/nonexistent/dir/walk.yaml"]);
     assert_eq!(out.status.code(), Some(2));

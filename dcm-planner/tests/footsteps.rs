@@ -646,7 +646,11 @@ fn reads_back(plan: &Plan) {
 /// turning on the spot.
 fn least_clearance(s: &FootstepSettings) -> f64 {
     let foot = |yaw: f64, side: f64| Contact {
-        position: [-yaw.sin() * side * s.width / 2.0, yaw.cos() * side * s.width / 2.0, 0.0],
+        position: [
+            -yaw.sin() * side * s.width / 2.0,
+            yaw.cos() * side * s.width / 2.0,
+            0.0,
+        ],
         yaw,
         activation: 0.0,
         deactivation: 1.0,

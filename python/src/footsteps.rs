@@ -61,10 +61,7 @@ fn stairs(obj: &Bound<'_, PyAny>) -> PyResult<Stairs> {
         ))
     })?;
     let steps = usize::try_from(steps).map_err(|_| {
-        errors::bad_argument(
-            "stairs",
-            format!("from 1 to 1000 steps, got {steps}"),
-        )
+        errors::bad_argument("stairs", format!("from 1 to 1000 steps, got {steps}"))
     })?;
     Ok(Stairs { steps, rise, tread })
 }
@@ -142,7 +139,6 @@ pub fn footsteps(
     s.foot = [foot.0, foot.1];
     s.com_height = com_height;
     s.sampling_time = sampling_time;
-    let plan =
-        footsteps::footsteps(&s).map_err(|e| errors::bad_argument(&e.field, &e.message))?;
+    let plan = footsteps::footsteps(&s).map_err(|e| errors::bad_argument(&e.field, &e.message))?;
     Ok(Plan::new(plan, call_text(&s)))
 }
