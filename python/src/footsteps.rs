@@ -3,7 +3,7 @@
 
 use crate::errors;
 use crate::plan::Plan;
-use planner::footsteps::{self, FootstepSettings, Stairs};
+use planner::footsteps::{self as generator, FootstepSettings, Stairs};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -139,6 +139,6 @@ pub fn footsteps(
     s.foot = [foot.0, foot.1];
     s.com_height = com_height;
     s.sampling_time = sampling_time;
-    let plan = footsteps::footsteps(&s).map_err(|e| errors::bad_argument(&e.field, &e.message))?;
+    let plan = generator::footsteps(&s).map_err(|e| errors::bad_argument(&e.field, &e.message))?;
     Ok(Plan::new(plan, call_text(&s)))
 }
