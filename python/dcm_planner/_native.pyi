@@ -18,7 +18,7 @@ def ipopt_version() -> str: ...
 def footsteps(
     *,
     to: Optional[Sequence[float]] = None,
-    stairs: Optional[Tuple[int, float, float]] = None,
+    stairs: Optional[Union[Tuple[int, float, float], str]] = None,
     step_length: float = 0.2,
     width: float = 0.14,
     step_time: float = 0.8,
