@@ -14,3 +14,8 @@ pub use dcm_planner::plan_file;
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The footsteps page's code examples, compiled as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/footsteps.md")]
+pub struct FootstepsDoctests;

@@ -52,8 +52,21 @@ fn stairs(obj: &Bound<'_, PyAny>) -> PyResult<Stairs> {
                 tread,
             });
         } else {
-            obj.extract()
-                .map_err(|_| PyTypeError::new_err(format!("stairs: {expected}")))?
+            // Any sequence of three: a tuple or a list.
+            let items: Vec<Bound<'_, PyAny>> = obj
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("stairs: {expected}")))?;
+            let [n, rise, tread] = &items[..] else {
+                return Err(errors::bad_argument(
+                    "stairs",
+                    format!("{expected}, got {} numbers", items.len()),
+                ));
+            };
+            let number = |v: &Bound<'_, PyAny>| {
+                v.extract::<f64>()
+                    .map_err(|_| PyTypeError::new_err(format!("stairs: {expected}")))
+            };
+            (n.clone(), number(rise)?, number(tread)?)
         };
     let steps: i64 = steps.extract().map_err(|_| {
         PyTypeError::new_err(format!(

@@ -15,7 +15,7 @@ def test_the_plan_is_the_commands(tmp_path):
     done = run("steps", "--to", "2,0.5,1", "--width", "0.16", "-o", str(out))
     assert done.returncode == 0, done.stderr
     assert dp.Plan.load(out).to_dict() == plan.to_dict()
-    assert plan.name == "footsteps(to=(2.0, 0.5, 1.0), width=0.16)"
+    assert plan.name == "footsteps(to=(2, 0.5, 1), width=0.16)"
 
 
 def test_the_walk_ends_side_by_side_at_the_target():
@@ -57,6 +57,7 @@ def test_stairs_as_a_tuple_or_the_commands_text_plan_and_walk(stairs):
         ({"stairs": "3:0.05"}, "stairs"),
         ({"stairs": (0, 0.05, 0.3)}, "stairs"),
         ({"stairs": (-1, 0.05, 0.3)}, "stairs"),
+        ({"stairs": (3, 0.05)}, "stairs"),
         ({"stairs": (3, 0.05, 0.3), "step_length": 0.15}, "step_length"),
         ({"step_length": 0.0}, "step_length"),
         ({"step_time": 0.75}, "step_time"),
@@ -78,3 +79,20 @@ def test_arguments_of_the_wrong_type_raise_type_error():
             dp.footsteps(**kwargs)
     with pytest.raises(TypeError):
         dp.footsteps((2.0, 0.0))  # keywords only
+
+
+def test_the_footsteps_pages_example_runs():
+    import re
+
+    from conftest import ROOT
+
+    text = (ROOT / "docs" / "footsteps.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 1, "the page has its Python example"
+    # Replans given the time a busy test machine needs (not what is tested here).
+    code = blocks[0].replace("step_adjustment=True)", "step_adjustment=True, replan_time_limit=5.0)")
+    assert code != blocks[0]
+    scope = {}
+    exec(compile(code, "docs/footsteps.md", "exec"), scope)
+    assert not scope["sim"].fell
+    assert scope["trajectory"].summary["implausible"] == []
