@@ -23,6 +23,7 @@ from ._native import (
     Simulation,
     Trajectory,
     __version__,
+    footsteps,
     ipopt_version,
     simulate,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "Simulation",
     "Status",
     "plan",
+    "footsteps",
     "simulate",
     "plot",
     "ipopt_version",

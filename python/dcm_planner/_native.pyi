@@ -16,6 +16,19 @@ Push = Tuple[float, Tuple[float, float, float]]
 PlanLike = Union["Plan", str, os.PathLike[str], Dict[str, Any]]
 
 def ipopt_version() -> str: ...
+def footsteps(
+    *,
+    to: Optional[Sequence[float]] = None,
+    stairs: Optional[Union[Tuple[int, float, float], str]] = None,
+    step_length: float = 0.2,
+    width: float = 0.14,
+    step_time: float = 0.8,
+    double_support: float = 0.2,
+    max_turn: float = 0.3,
+    foot: Tuple[float, float] = (0.16, 0.072),
+    com_height: float = 0.53,
+    sampling_time: float = 0.1,
+) -> Plan: ...
 
 class Plan:
     @staticmethod
