@@ -141,6 +141,10 @@ struct PlanArgs {
     /// Also draw the trajectory as SVG (top view, heights, ω and ω̇).
     #[arg(long, value_name = "PLOT.svg")]
     plot: Option<PathBuf>,
+    /// Also write every foot's position, yaw, their rates and accelerations and whether it is
+    /// on the ground, as CSV, at the nodes (or at --rate).
+    #[arg(long, value_name = "FEET.csv")]
+    feet: Option<PathBuf>,
     /// Overrides the plan's integrator.
     #[arg(long, value_enum)]
     integrator: Option<IntegratorArg>,
@@ -255,6 +259,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         &[
             (&args.summary, "summary"),
             (&args.plot, "plot"),
+            (&args.feet, "feet"),
             (&args.ipopt_log, "Ipopt log"),
         ],
     )?;
@@ -302,6 +307,14 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         commit
             .stage(o, output::summary(&trajectory, &plan_name, integrator))
             .map_err(usage)?;
+    }
+    if let Some(o) = find("feet") {
+        let feet = output::feet_csv(&trajectory, &output_times(&plan, &trajectory, args.rate))
+            .map_err(|e| Failure {
+                code: 1,
+                message: format!("{plan_name}: {e}"),
+            })?;
+        commit.stage(o, feet).map_err(usage)?;
     }
     if let Some(o) = find("plot") {
         let svg = plot::svg(&plan, &trajectory).map_err(|e| Failure {
@@ -361,15 +374,28 @@ fn trajectory_csv(
 ) -> Result<Vec<u8>, output::CsvError> {
     match rate {
         None => output::csv(trajectory),
+        Some(_) => {
+            let times = output_times(plan, trajectory, rate);
+            let samples: Vec<_> = times.iter().map(|&t| trajectory.sample(t)).collect();
+            output::csv_rows(&samples)
+        }
+    }
+}
+
+/// The times the CSVs are written at: the nodes', or `t₀ + j/rate`.
+fn output_times(
+    plan: &dcm_planner::plan::Plan,
+    trajectory: &dcm_planner::Trajectory,
+    rate: Option<f64>,
+) -> Vec<f64> {
+    match rate {
+        None => trajectory.nodes.iter().map(|n| n.t).collect(),
         Some(hz) => {
             let grid = plan.grid().expect("planned");
             let rows = ((grid.end - grid.start) * hz + 1e-9).floor() as usize;
-            let samples: Vec<_> = (0..=rows)
-                .map(|j| {
-                    trajectory.sample(dcm_planner::plan::round_time(grid.start + j as f64 / hz))
-                })
-                .collect();
-            output::csv_rows(&samples)
+            (0..=rows)
+                .map(|j| dcm_planner::plan::round_time(grid.start + j as f64 / hz))
+                .collect()
         }
     }
 }
@@ -494,7 +520,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     let find = |what: &str| output_named(&outputs, what);
     let mut commit = files::Commit::default();
     let (sink, staged) = simulation_sink(find("output"))?;
-    let mut writer = output::SimulationCsvWriter::new(sink);
+    let mut writer = output::SimulationCsvWriter::new(sink)
+        .with_feet(plan.feet.iter().map(|f| f.name.as_str()));
     let mut write_error: Option<output::CsvError> = None;
     let mut plotted = args
         .plot

@@ -1,7 +1,7 @@
 //! The trajectory CSV (spec §3) and the JSON summary.
 
 use dcm_planner::simulation::SimulationRow;
-use dcm_planner::{Trajectory, TrajectoryNode};
+use dcm_planner::{FootState, Trajectory, TrajectoryNode};
 
 /// The CSV's columns, in the spec's order.
 pub const COLUMNS: [&str; 22] = [
@@ -37,6 +37,16 @@ fn write_record<W: std::io::Write, S: AsRef<[u8]>>(
     numbers: &[f64],
     texts: &[S],
 ) -> Result<(), csv::Error> {
+    write_fields(w, numbers, texts)?;
+    w.write_record(None::<&[u8]>)
+}
+
+/// [`write_record`]'s cells, the record left open for more.
+fn write_fields<W: std::io::Write, S: AsRef<[u8]>>(
+    w: &mut csv::Writer<W>,
+    numbers: &[f64],
+    texts: &[S],
+) -> Result<(), csv::Error> {
     let mut text = ryu::Buffer::new();
     for &v in numbers {
         w.write_field(text.format(v))?;
@@ -44,7 +54,86 @@ fn write_record<W: std::io::Write, S: AsRef<[u8]>>(
     for t in texts {
         w.write_field(t)?;
     }
-    w.write_record(None::<&[u8]>)
+    Ok(())
+}
+
+/// The suffixes of a foot's columns, after its name: position, yaw, their rates and
+/// accelerations, and whether it is on the ground.
+pub const FOOT_COLUMNS: [&str; 12] = [
+    "x", "y", "z", "yaw", "vx", "vy", "vz", "yaw_rate", "ax", "ay", "az", "contact",
+];
+
+/// Every foot's columns, `<foot>_x` to `<foot>_contact`, feet in the plan's order.
+pub fn feet_columns<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    names
+        .into_iter()
+        .flat_map(|name| FOOT_COLUMNS.iter().map(move |c| format!("{name}_{c}")))
+        .collect()
+}
+
+/// A foot's eleven numbers, in [`FOOT_COLUMNS`]' order (its contact cell follows).
+fn foot_numbers(f: &FootState) -> [f64; 11] {
+    let (p, v, a) = (f.position, f.velocity, f.acceleration);
+    [
+        p[0],
+        p[1],
+        p[2],
+        f.yaw,
+        v[0],
+        v[1],
+        v[2],
+        f.yaw_rate,
+        a[0],
+        a[1],
+        a[2],
+    ]
+}
+
+/// Refuses a NaN or infinite number among the feet's, naming its column among `columns`
+/// (every foot's, [`feet_columns`]).
+fn check_feet(t: f64, feet: &[FootState], columns: &[String]) -> Result<(), CsvError> {
+    for (i, foot) in feet.iter().enumerate() {
+        let numbers = foot_numbers(foot);
+        if let Some(j) = numbers.iter().position(|v| !v.is_finite()) {
+            return Err(CsvError::NotFinite {
+                column: columns[12 * i + j].clone(),
+                t,
+                value: numbers[j],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Appends the feet's cells to an open record.
+fn write_feet<W: std::io::Write>(
+    w: &mut csv::Writer<W>,
+    feet: &[FootState],
+) -> Result<(), csv::Error> {
+    for foot in feet {
+        write_fields(w, &foot_numbers(foot), &[if foot.in_contact { "1" } else { "0" }])?;
+    }
+    Ok(())
+}
+
+/// The feet's CSV (`t`, then [`feet_columns`]), a row per time of `times`; refuses a NaN or
+/// infinite number.
+pub fn feet_csv(trajectory: &Trajectory, times: &[f64]) -> Result<Vec<u8>, CsvError> {
+    let columns = feet_columns(trajectory.feet.names());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_field("t")?;
+    w.write_record(&columns)?;
+    let mut feet = Vec::with_capacity(trajectory.foot_count());
+    for &t in times {
+        feet.clear();
+        feet.extend((0..trajectory.foot_count()).map(|i| trajectory.foot_at(i, t)));
+        check_feet(t, &feet, &columns)?;
+        write_fields(&mut w, &[t], &[] as &[&str])?;
+        write_feet(&mut w, &feet)?;
+        w.write_record(None::<&[u8]>)?;
+    }
+    w.into_inner()
+        .map_err(|e| CsvError::Csv(e.into_error().into()))
 }
 
 /// The `contacts` cell of a row: the names joined by `+`, written into `cell` (cleared
@@ -68,7 +157,7 @@ pub enum CsvError {
     )]
     NotFinite {
         /// The column.
-        column: &'static str,
+        column: String,
         /// The node's time.
         t: f64,
         /// The value.
@@ -218,7 +307,8 @@ fn simulation_numbers(r: &SimulationRow) -> [f64; 19] {
 
 /// The simulation as CSV text, a row per control instant; refuses a NaN or infinite number.
 pub fn simulation_csv(sim: &dcm_planner::simulation::Simulation) -> Result<Vec<u8>, CsvError> {
-    let mut writer = SimulationCsvWriter::new(Vec::new());
+    let mut writer =
+        SimulationCsvWriter::new(Vec::new()).with_feet(sim.foot_names.iter().map(String::as_str));
     for row in &sim.rows {
         writer.row(row)?;
     }
@@ -235,6 +325,8 @@ pub struct SimulationCsvWriter<W: std::io::Write> {
     header: bool,
     /// The contacts cell, rebuilt in place for each row (no allocation per row).
     contacts: String,
+    /// The feet's columns, after the simulation's own.
+    feet: Vec<String>,
 }
 
 impl<W: std::io::Write> SimulationCsvWriter<W> {
@@ -245,11 +337,20 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
             rows: 0,
             header: false,
             contacts: String::new(),
+            feet: Vec::new(),
         }
+    }
+    /// The feet's columns follow the simulation's own, for these feet (the plan's order).
+    pub fn with_feet<'a>(mut self, names: impl IntoIterator<Item = &'a str>) -> Self {
+        self.feet = feet_columns(names);
+        self
     }
     fn header(&mut self) -> Result<(), CsvError> {
         if !self.header {
-            self.w.write_record(SIMULATION_COLUMNS)?;
+            for column in SIMULATION_COLUMNS {
+                self.w.write_field(column)?;
+            }
+            self.w.write_record(&self.feet)?;
             self.header = true;
         }
         Ok(())
@@ -258,10 +359,13 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
     pub fn row(&mut self, r: &SimulationRow) -> Result<(), CsvError> {
         let numbers = simulation_numbers(r);
         check_finite(&SIMULATION_COLUMNS, &numbers)?;
+        check_feet(r.t, &r.feet, &self.feet)?;
         self.header()?;
         contacts_cell(&r.contacts, &mut self.contacts);
         let replan = if r.replan { "1" } else { "0" };
-        write_record(&mut self.w, &numbers, &[self.contacts.as_str(), replan])?;
+        write_fields(&mut self.w, &numbers, &[self.contacts.as_str(), replan])?;
+        write_feet(&mut self.w, &r.feet)?;
+        self.w.write_record(None::<&[u8]>)?;
         self.rows += 1;
         Ok(())
     }
@@ -277,7 +381,7 @@ impl<W: std::io::Write> SimulationCsvWriter<W> {
 fn check_finite(columns: &[&'static str], numbers: &[f64]) -> Result<(), CsvError> {
     match columns.iter().zip(numbers).find(|(_, v)| !v.is_finite()) {
         Some((column, value)) => Err(CsvError::NotFinite {
-            column,
+            column: column.to_string(),
             t: numbers[0],
             value: *value,
         }),

@@ -1,7 +1,8 @@
 //! A picture of the plan like the paper's Fig. 2: the top view with the footprints (one
 //! colour per foot, numbered in the order they are set down), DCM, VRP, eCMP and reference;
 //! beneath it, over time, the CoM and DCM heights, the VRP and eCMP heights, ω (with its
-//! bounds) and ω̇. Inputs held over an interval (VRP, eCMP, ω̇) are drawn as steps; every
+//! bounds), ω̇ and the feet's heights. The swing feet's paths are drawn in the top view, in
+//! their foot's colour. Inputs held over an interval (VRP, eCMP, ω̇) are drawn as steps; every
 //! chart is scaled to its data; legends stand beside the charts, off the data.
 
 use dcm_planner::plan::Plan;
@@ -9,8 +10,10 @@ use dcm_planner::{Trajectory, TrajectoryNode};
 use plotters::prelude::*;
 
 const WIDTH: u32 = 1100;
-/// Top view, then the four time charts.
-const HEIGHTS: [u32; 5] = [560, 240, 240, 240, 240];
+/// Top view, then the five time charts.
+const HEIGHTS: [u32; 6] = [560, 240, 240, 240, 240, 240];
+/// The feet are drawn from samples this many per second.
+const FEET_RATE: f64 = 200.0;
 /// Room right of each chart for its legend.
 const LEGEND_WIDTH: u32 = 190;
 
@@ -193,6 +196,7 @@ pub fn svg(plan: &Plan, trajectory: &Trajectory) -> Result<String, String> {
                 &[step("ω̇", RGBColor(220, 0, 0), |n| n.omega_dot)],
                 &[],
             )?;
+            feet_heights(&areas[5], plan, t)?;
             Ok(())
         };
         draw().map_err(|e| e.to_string())?;
@@ -240,6 +244,14 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
             ("sans-serif", 13).into_font().color(&color.mix(0.9)),
         )))?;
     }
+    // Each swing's path, in its foot's colour.
+    for f in 0..t.foot_count() {
+        let color = FEET[f % FEET.len()];
+        for swing in swing_paths(t, f) {
+            let path = swing.iter().map(|(_, s)| (s.position[0], s.position[1]));
+            chart.draw_series(LineSeries::new(path, color.stroke_width(1)))?;
+        }
+    }
     let line =
         |f: &dyn Fn(&TrajectoryNode) -> (f64, f64)| t.nodes.iter().map(f).collect::<Vec<_>>();
     let grey = RGBColor(128, 128, 128);
@@ -270,6 +282,86 @@ fn top_view(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
         ("VRP".to_string(), green, Mark::Line(2)),
         ("eCMP (ZMP)".to_string(), magenta, Mark::Dot),
     ]);
+    legend(area, &entries)
+}
+
+/// Foot `foot`'s swings, each its states from lift-off to touchdown, at [`FEET_RATE`] (and at
+/// both ends).
+fn swing_paths(t: &Trajectory, foot: usize) -> Vec<Vec<(f64, dcm_planner::FootState)>> {
+    let (t0, t1) = (t.nodes[0].t, t.nodes[t.nodes.len() - 1].t);
+    let n = ((t1 - t0) * FEET_RATE).ceil().max(1.0) as usize;
+    let mut swings: Vec<Vec<(f64, dcm_planner::FootState)>> = Vec::new();
+    let mut last: Option<(f64, dcm_planner::FootState)> = None;
+    for j in 0..=n {
+        let time = (t0 + j as f64 / FEET_RATE).min(t1);
+        let s = t.foot_at(foot, time);
+        match (&last, s.in_contact) {
+            // Lift-off: the swing starts from the contact's last instant.
+            (Some(before), false) if before.1.in_contact => swings.push(vec![*before, (time, s)]),
+            (_, false) => match swings.last_mut() {
+                Some(swing) => swing.push((time, s)),
+                None => swings.push(vec![(time, s)]),
+            },
+            // Touchdown: the swing ends on the contact.
+            (Some(before), true) if !before.1.in_contact => {
+                if let Some(swing) = swings.last_mut() {
+                    swing.push((time, s));
+                }
+            }
+            _ => {}
+        }
+        last = Some((time, s));
+    }
+    swings
+}
+
+/// Every foot's height over time, in its foot's colour (sampled at [`FEET_RATE`]).
+fn feet_heights(area: &Area, plan: &Plan, t: &Trajectory) -> DrawResult {
+    let (t0, t1) = (t.nodes[0].t, t.nodes[t.nodes.len() - 1].t);
+    let n = ((t1 - t0) * FEET_RATE).ceil().max(1.0) as usize;
+    let times: Vec<f64> = (0..=n)
+        .map(|j| (t0 + j as f64 / FEET_RATE).min(t1))
+        .collect();
+    let heights: Vec<Vec<(f64, f64)>> = (0..t.foot_count())
+        .map(|f| {
+            times
+                .iter()
+                .map(|&time| (time, t.foot_at(f, time).position[2]))
+                .collect()
+        })
+        .collect();
+    let y_range = range(heights.iter().flatten().map(|p| p.1), 0.08);
+    let digits = (2.0 - (y_range.end - y_range.start).log10())
+        .ceil()
+        .clamp(1.0, 12.0) as usize;
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            format!(
+                "Feet heights (swings {} m above the higher contact, apex at {} of the swing)",
+                plan.swing.height, plan.swing.apex
+            ),
+            ("sans-serif", 17),
+        )
+        .margin(10)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(32)
+        .y_label_area_size(90)
+        .build_cartesian_2d(t0..t1, y_range)?;
+    let label = move |v: &f64| format!("{v:.digits$}");
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("z [m]")
+        .y_label_formatter(&label)
+        .draw()?;
+    for (f, points) in heights.into_iter().enumerate() {
+        let color = FEET[f % FEET.len()];
+        chart.draw_series(LineSeries::new(points, color.stroke_width(2)))?;
+    }
+    let entries: Vec<LegendEntry> = feet_entries(plan)
+        .into_iter()
+        .map(|(name, color, _)| (name, color, Mark::Line(2)))
+        .collect();
     legend(area, &entries)
 }
 

@@ -156,6 +156,7 @@ fn plans_the_paper_scenario_to_csv_with_summary_and_plot() {
             report,
             integrator: plan.integrator,
             reference: dcm_planner::reference::DcmReference::for_plan(&plan).unwrap(),
+            feet: dcm_planner::SwingFeet::new(&plan),
         },
     );
     assert!(check.max() <= 1e-6, "{check}");
@@ -1011,9 +1012,11 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
     );
     let (header, rows) = parse_csv(&std::fs::read(&csv_path).unwrap());
     assert_eq!(
-        header.join(","),
+        header[..21].join(","),
         "t,com_x,com_y,com_z,com_vel_x,com_vel_y,com_vel_z,dcm_x,dcm_y,dcm_z,dcm_ref_x,dcm_ref_y,dcm_ref_z,omega,omega_dot,ecmp_x,ecmp_y,ecmp_z,lambda,contacts,replan"
     );
+    // Then every foot of the plan in force, as `plan --feet` writes them.
+    assert_eq!(header[21..], dcm_plan::output::feet_columns(["left", "right"]));
     let horizon = dcm_plan::plan_file::load(&plan, 20_001)
         .unwrap()
         .grid()

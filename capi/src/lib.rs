@@ -36,8 +36,20 @@ pub const DCM_NO_SOLUTION: c_int = 1;
 /// option.
 pub const DCM_INVALID: c_int = 2;
 
-/// A footstep plan, validated.
-pub struct DcmPlan(Plan);
+/// A footstep plan, validated (with its feet's names as C strings, for
+/// `dcm_plan_foot_name`).
+pub struct DcmPlan(Plan, Vec<CString>);
+
+impl DcmPlan {
+    fn new(plan: Plan) -> Self {
+        let names = plan
+            .feet
+            .iter()
+            .map(|f| CString::new(f.name.replace('\0', " ")).unwrap_or_default())
+            .collect();
+        DcmPlan(plan, names)
+    }
+}
 
 /// A planned trajectory: its nodes and its dense output.
 pub struct DcmTrajectory(Trajectory);
@@ -86,6 +98,28 @@ pub struct DcmFoothold {
     pub activation: f64,
     /// The position of its foot frame, m.
     pub position: [f64; 3],
+}
+
+/// A foot's state at an instant (`dcm_trajectory_foot`): on the ground at its contact and at
+/// rest, between contacts swinging as the plan's `swing` settings say.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DcmFootState {
+    /// The sole's origin (the foot frame), m.
+    pub position: [f64; 3],
+    /// The rotation about the vertical, rad, continuous along the walk (equal to the
+    /// contact's yaw up to whole turns).
+    pub yaw: f64,
+    /// m/s.
+    pub velocity: [f64; 3],
+    /// rad/s.
+    pub yaw_rate: f64,
+    /// m/s².
+    pub acceleration: [f64; 3],
+    /// rad/s².
+    pub yaw_acceleration: f64,
+    /// 1 on the ground, 0 in the air.
+    pub in_contact: c_int,
 }
 
 /// How to solve.
@@ -266,7 +300,7 @@ pub unsafe extern "C" fn dcm_plan_load(path: *const c_char, out: *mut *mut DcmPl
         let plan = planner::plan_file::load(Path::new(path), DEFAULT_MAX_NODES)
             .map_err(|e| invalid(e.to_string()))?;
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+        unsafe { put(out, Box::into_raw(Box::new(DcmPlan::new(plan)))) }
     })
 }
 
@@ -282,8 +316,33 @@ pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmP
         let plan = planner::plan_file::parse(yaml, "<string>", DEFAULT_MAX_NODES)
             .map_err(|e| invalid(e.to_string()))?;
         // SAFETY: the function's contract.
-        unsafe { put(out, Box::into_raw(Box::new(DcmPlan(plan)))) }
+        unsafe { put(out, Box::into_raw(Box::new(DcmPlan::new(plan)))) }
     })
+}
+
+/// How many feet the plan has; 0 for NULL.
+///
+/// # Safety
+/// `plan` is NULL or a live plan.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
+    // SAFETY: the function's contract.
+    unsafe { plan.as_ref() }.map_or(0, |p| p.0.feet.len())
+}
+
+/// The name of foot `foot` (the plan's order, from 0: the order of `dcm_trajectory_foot`
+/// and of the feet CSV's columns), valid while the plan lives; NULL for a NULL plan or past
+/// the last foot.
+///
+/// # Safety
+/// `plan` is NULL or a live plan.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_plan_foot_name(plan: *const DcmPlan, foot: usize) -> *const c_char {
+    // SAFETY: the function's contract.
+    match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
+        Some(name) => name.as_ptr(),
+        None => std::ptr::null(),
+    }
 }
 
 /// Frees a plan; NULL does nothing.
@@ -370,6 +429,46 @@ pub unsafe extern "C" fn dcm_trajectory_sample(
         finite(&[t], "t")?;
         // SAFETY: the function's contract.
         unsafe { put(out, state(&tr.0.sample(t))) }
+    })
+}
+
+/// Foot `foot` (the plan's order of feet, from 0: `dcm_plan_foot_name`) at any finite `t`
+/// into `*out` (before `t₀` as at `t₀`, after `T` as at `T`). For a trajectory lent by
+/// `dcm_replanner_trajectory`, the feet of the plan in force: a foot in the air whose landing
+/// a replan moved carries on from where it was. No allocation.
+///
+/// # Safety
+/// `tr` is NULL or a live trajectory; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_trajectory_foot(
+    tr: *const DcmTrajectory,
+    foot: usize,
+    t: f64,
+    out: *mut DcmFootState,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let tr = unsafe { get(tr, "tr") }?;
+        finite(&[t], "t")?;
+        let count = tr.0.foot_count();
+        if foot >= count {
+            return Err(invalid(format!(
+                "foot {foot} is out of range (the plan has {count} feet, 0 to {})",
+                count.saturating_sub(1)
+            )));
+        }
+        let s = tr.0.foot_at(foot, t);
+        let state = DcmFootState {
+            position: s.position,
+            yaw: s.yaw,
+            velocity: s.velocity,
+            yaw_rate: s.yaw_rate,
+            acceleration: s.acceleration,
+            yaw_acceleration: s.yaw_acceleration,
+            in_contact: c_int::from(s.in_contact),
+        };
+        // SAFETY: the function's contract.
+        unsafe { put(out, state) }
     })
 }
 

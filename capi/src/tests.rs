@@ -354,6 +354,46 @@ fn a_replanners_window_ends_its_replans() {
 }
 
 #[test]
+fn the_feet_are_the_librarys_by_index_and_name() {
+    let plan = load("quadruped_trot.yaml");
+    let tr = solve(plan);
+    // SAFETY: live objects; valid out-pointers; names valid while the plan lives.
+    unsafe {
+        let library = &(*tr).0;
+        assert_eq!(dcm_plan_foot_count(plan), 4);
+        assert_eq!(dcm_plan_foot_count(null()), 0);
+        for foot in 0..4 {
+            let name = CStr::from_ptr(dcm_plan_foot_name(plan, foot));
+            assert_eq!(Some(name.to_str().unwrap()), library.foot_name(foot));
+            for j in 0..=300 {
+                let t = j as f64 / 100.0;
+                let mut s = DcmFootState::default();
+                assert_eq!(dcm_trajectory_foot(tr, foot, t, &mut s), DCM_OK);
+                let want = library.foot_at(foot, t);
+                assert_eq!(s.position, want.position);
+                assert_eq!(s.velocity, want.velocity);
+                assert_eq!(s.acceleration, want.acceleration);
+                assert_eq!(
+                    [s.yaw, s.yaw_rate, s.yaw_acceleration],
+                    [want.yaw, want.yaw_rate, want.yaw_acceleration]
+                );
+                assert_eq!(s.in_contact, c_int::from(want.in_contact));
+            }
+        }
+        assert!(dcm_plan_foot_name(plan, 4).is_null());
+        assert!(dcm_plan_foot_name(null(), 0).is_null());
+        let mut s = DcmFootState::default();
+        assert_eq!(dcm_trajectory_foot(tr, 4, 1.0, &mut s), DCM_INVALID);
+        assert!(last_error().contains("out of range"), "{}", last_error());
+        assert_eq!(dcm_trajectory_foot(tr, 0, f64::NAN, &mut s), DCM_INVALID);
+        assert_eq!(dcm_trajectory_foot(null(), 0, 1.0, &mut s), DCM_INVALID);
+        assert_eq!(dcm_trajectory_foot(tr, 0, 1.0, null_mut()), DCM_INVALID);
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
 fn two_threads_solve_at_once_with_the_same_results() {
     let plan = load("long_walk.yaml") as usize;
     let solve_here = move || {

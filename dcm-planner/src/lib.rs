@@ -30,6 +30,7 @@ mod replanner;
 pub mod scenarios;
 pub mod simulation;
 mod step_adjustment;
+pub mod swing;
 mod trajectory;
 pub mod transcription;
 pub mod verify;
@@ -38,6 +39,7 @@ pub use planner::{
     FREQUENCY_MINIMUM, InitialGuess, PlanError, Planner, PlannerSettings, Transcription,
 };
 pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
+pub use swing::{FootState, SwingFeet};
 pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,
     SolveReport, Trajectory, TrajectoryNode, integrate_com,

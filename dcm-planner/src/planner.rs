@@ -741,5 +741,6 @@ fn trajectory_from_solution(
         report,
         integrator: plan.integrator,
         reference,
+        feet: crate::SwingFeet::new(plan),
     }
 }

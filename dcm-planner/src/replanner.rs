@@ -294,6 +294,16 @@ impl Replanner {
         self.followed(t, false).sample_into(t, out)
     }
 
+    /// The state of foot `foot` (the plan's order of feet) at `t`, as the plan in force has
+    /// it: its footholds cover the whole plan (beyond its window, where the contacts stand
+    /// under it), and a swing it moved carries on from where the foot was. No allocation.
+    ///
+    /// # Panics
+    /// If `foot` is not below the plan's number of feet.
+    pub fn foot_at(&self, foot: usize, t: f64) -> crate::FootState {
+        self.trajectory.foot_at(foot, t)
+    }
+
     /// The time derivative of [`Replanner::sample`]'s DCM ([`Trajectory::dcm_rate`]).
     pub fn dcm_rate(&self, t: f64) -> [f64; 3] {
         // At the window's end itself the rate is the one leaving it.
@@ -489,13 +499,25 @@ impl Replanner {
         };
         let warm = guess.is_some();
         let planner = &self.planner;
-        let (trajectory, solution) = with_memory(&mut self.patterns, || {
+        let (mut trajectory, solution) = with_memory(&mut self.patterns, || {
             planner.solve(&solve_plan, &mut t, how)
         })?;
         let iterations = solution.iterations;
         if let Some(a) = &t.adjustment {
             self.displacements = a.displacements(&solution.x);
         }
+        // The feet carry on from the plan in force's: a foot in the air whose landing moved
+        // continues from where it is.
+        trajectory.feet = match &t.adjustment {
+            Some(_) => self
+                .trajectory
+                .feet
+                .replanned(
+                    &self.plan.displaced(&self.displacements),
+                    crate::plan::round_time(t_start),
+                ),
+            None => self.trajectory.feet.clone(),
+        };
         self.adjustment = t.adjustment.take();
         self.first = k;
         self.first_offset = offset;

@@ -236,6 +236,8 @@ pub struct SimulationRow {
     pub contacts: Vec<String>,
     /// Whether a new plan took over at `t_j`.
     pub replan: bool,
+    /// Every foot at `t_j` as the plan in force has it, in the plan's order of feet.
+    pub feet: Vec<crate::FootState>,
 }
 
 /// A simulation's outcome.
@@ -252,6 +254,8 @@ pub struct Simulation {
     pub fell_at: Option<f64>,
     /// The rows handed over.
     pub row_count: usize,
+    /// The plan's feet, in the order of each row's `feet`.
+    pub foot_names: Vec<String>,
     /// Replans that took over.
     pub replans: usize,
     /// Replans that failed (the plan in force was kept).
@@ -653,6 +657,7 @@ pub fn simulate_streaming(
         cold_solve_time,
         cold_iterations,
         first_plan_warnings,
+        foot_names: plan.feet.iter().map(|f| f.name.clone()).collect(),
         ..Simulation::default()
     };
     let mut grounds = GroundCache::default();
@@ -661,6 +666,7 @@ pub fn simulate_streaming(
     let mut last: Option<(f64, Vector3<f64>, Vector3<f64>)> = None;
     // The contacts' names of each row, kept between rows (no allocation per row).
     let mut names: Vec<String> = Vec::new();
+    let mut feet: Vec<crate::FootState> = Vec::with_capacity(plan.feet.len());
     for j in 0..=steps {
         let t = round_time(grid.start + j as f64 * dt);
         while next_push < pushes.len() && pushes[next_push].t <= t + TIME_EPSILON {
@@ -727,11 +733,17 @@ pub fn simulate_streaming(
                 std::mem::take(&mut names)
             },
             replan: replanned,
+            feet: {
+                feet.clear();
+                feet.extend((0..plan.feet.len()).map(|i| replanner.foot_at(i, t)));
+                std::mem::take(&mut feet)
+            },
         };
         sim.record(&row);
         last = Some((t, x, v));
         let stop = on_row(&row).is_break();
         names = row.contacts;
+        feet = row.feet;
         if ground.distance_outside(x) > FALL_DISTANCE {
             sim.fell_at = Some(t);
             break;

@@ -3,6 +3,7 @@
 use crate::ipopt::{LinearSolver, Status};
 use crate::plan::Integrator;
 use crate::reference::DcmReference;
+use crate::swing::{FootState, SwingFeet};
 use std::time::Duration;
 
 /// One node `k` of the trajectory (spec §3). At `k = N` the inputs and contacts repeat
@@ -109,6 +110,8 @@ pub struct Trajectory {
     pub integrator: Integrator,
     /// The DCM reference `ξ*`, for [`Trajectory::sample`].
     pub reference: DcmReference,
+    /// Every foot over the plan's whole horizon, for [`Trajectory::foot_at`].
+    pub feet: SwingFeet,
 }
 
 /// Figures that tell whether a trajectory is plausible for a legged robot (spec §5).
@@ -378,6 +381,25 @@ impl Trajectory {
                 std::array::from_fn(|i| (w - a.omega_dot / w) * (dcm[i] - a.vrp[i]))
             }
         }
+    }
+
+    /// The state of foot `foot` (in the plan's order of feet: [`Trajectory::foot_name`]) at
+    /// `t`: at its contact and at rest on the ground, swinging between contacts. No allocation.
+    ///
+    /// # Panics
+    /// If `foot` is not below [`Trajectory::foot_count`].
+    pub fn foot_at(&self, foot: usize, t: f64) -> FootState {
+        self.feet.at(foot, t)
+    }
+
+    /// How many feet the plan has.
+    pub fn foot_count(&self) -> usize {
+        self.feet.len()
+    }
+
+    /// The name of foot `foot` (`None` past the last).
+    pub fn foot_name(&self, foot: usize) -> Option<&str> {
+        self.feet.name(foot)
     }
 
     /// The plausibility figures of the trajectory.

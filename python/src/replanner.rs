@@ -142,6 +142,13 @@ impl Replanner {
         trajectory::sample(py, t, |t, n| self.inner.sample_into(t, n), &first)
     }
 
+    /// Every foot at `t` as the plan in force has it (a float or a 1-D array, as
+    /// `Trajectory.feet`): a foot in the air whose landing a replan moved carries on from
+    /// where it was to the new landing.
+    fn feet<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        trajectory::feet(py, t, &self.inner.trajectory().feet)
+    }
+
     /// The receding window, s, or None (the rest of the plan).
     #[getter]
     fn get_horizon(&self) -> Option<f64> {

@@ -268,6 +268,15 @@ impl Trajectory {
         )
     }
 
+    /// Every foot at `t` (a float or a 1-D array, as `sample`): a dict by foot name, in the
+    /// plan's order, each a dict of `position` and `velocity` and `acceleration` (m, m/s,
+    /// m/s²; `(3,)` or `(M, 3)`), `yaw`, `yaw_rate`, `yaw_acceleration` (rad, rad/s, rad/s²)
+    /// and `contact` (on the ground). On the ground a foot stands at its contact at rest;
+    /// between contacts it swings as the plan's `swing` settings say.
+    fn feet<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        feet(py, t, &self.inner.feet)
+    }
+
     /// One column by its CSV name (`"dcm_x"`, `"com_vel_z"`, `"omega"`, `"contacts"`, …) or
     /// a group (`"dcm"`).
     fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
@@ -347,4 +356,103 @@ pub(crate) fn write_file(path: &std::path::Path, bytes: Vec<u8>) -> PyResult<()>
     let mut commit = files::Commit::default();
     commit.stage(&output, bytes).map_err(errors::output_error)?;
     commit.commit().map_err(errors::output_error)
+}
+
+/// One foot's states, grouped: positions, yaws, their rates and accelerations, on the ground.
+#[derive(Default)]
+struct FootColumns {
+    position: Vec<[f64; 3]>,
+    yaw: Vec<f64>,
+    velocity: Vec<[f64; 3]>,
+    yaw_rate: Vec<f64>,
+    acceleration: Vec<[f64; 3]>,
+    yaw_acceleration: Vec<f64>,
+    contact: Vec<bool>,
+}
+
+impl FootColumns {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            position: Vec::with_capacity(n),
+            yaw: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            yaw_rate: Vec::with_capacity(n),
+            acceleration: Vec::with_capacity(n),
+            yaw_acceleration: Vec::with_capacity(n),
+            contact: Vec::with_capacity(n),
+        }
+    }
+
+    fn push(&mut self, s: &planner::FootState) {
+        self.position.push(s.position);
+        self.yaw.push(s.yaw);
+        self.velocity.push(s.velocity);
+        self.yaw_rate.push(s.yaw_rate);
+        self.acceleration.push(s.acceleration);
+        self.yaw_acceleration.push(s.yaw_acceleration);
+        self.contact.push(s.in_contact);
+    }
+
+    fn dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("position", convert::rows3(py, self.position)?)?;
+        d.set_item("yaw", convert::column(py, self.yaw)?)?;
+        d.set_item("velocity", convert::rows3(py, self.velocity)?)?;
+        d.set_item("yaw_rate", convert::column(py, self.yaw_rate)?)?;
+        d.set_item("acceleration", convert::rows3(py, self.acceleration)?)?;
+        d.set_item(
+            "yaw_acceleration",
+            convert::column(py, self.yaw_acceleration)?,
+        )?;
+        d.set_item("contact", convert::flags(py, self.contact)?)?;
+        Ok(d)
+    }
+}
+
+/// One foot's state as a dict of floats, `(3,)` arrays and a bool.
+fn foot_state<'py>(py: Python<'py>, s: &planner::FootState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let v3 = |v: [f64; 3]| numpy::PyArray1::from_vec(py, v.to_vec());
+    d.set_item("position", v3(s.position))?;
+    d.set_item("yaw", s.yaw)?;
+    d.set_item("velocity", v3(s.velocity))?;
+    d.set_item("yaw_rate", s.yaw_rate)?;
+    d.set_item("acceleration", v3(s.acceleration))?;
+    d.set_item("yaw_acceleration", s.yaw_acceleration)?;
+    d.set_item("contact", s.in_contact)?;
+    Ok(d)
+}
+
+/// Every foot of `feet` at `t` (a float or a 1-D array, as [`sample`]): a dict by foot name,
+/// in the plan's order, of [`foot_state`]s or of arrays (without the GIL for many times).
+pub(crate) fn feet<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+    feet: &planner::SwingFeet,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match convert::times(t)? {
+        convert::Times::One(t) => {
+            for (f, name) in feet.names().enumerate() {
+                d.set_item(name, foot_state(py, &feet.at(f, t))?)?;
+            }
+        }
+        convert::Times::Many(ts) => {
+            let columns = py.detach(|| {
+                (0..feet.len())
+                    .map(|f| {
+                        let mut c = FootColumns::with_capacity(ts.len());
+                        for &t in &ts {
+                            c.push(&feet.at(f, t));
+                        }
+                        c
+                    })
+                    .collect::<Vec<_>>()
+            });
+            for (name, c) in feet.names().zip(columns) {
+                d.set_item(name, c.dict(py)?)?;
+            }
+        }
+    }
+    Ok(d)
 }

@@ -222,6 +222,28 @@ pub struct Limits {
     pub omega: Option<[f64; 2]>,
 }
 
+/// How the feet swing between contacts.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingSettings {
+    /// How far above the higher of its two contacts the sole's origin passes, m (0 to 0.5).
+    pub height: f64,
+    /// When it is highest, as a fraction of the swing (strictly between 0 and 1).
+    pub apex: f64,
+    /// The downward speed at touchdown, m/s (≥ 0).
+    pub landing_velocity: f64,
+}
+
+impl Default for SwingSettings {
+    fn default() -> Self {
+        Self {
+            height: 0.03,
+            apex: 0.5,
+            landing_velocity: 0.0,
+        }
+    }
+}
+
 /// A complete footstep plan.
 ///
 /// ```
@@ -262,6 +284,8 @@ pub struct Plan {
     /// How far replans with step adjustment may move the contacts (spec §12); `None`:
     /// [`StepAdjustment::default`]. The first plan never moves them.
     pub step_adjustment: Option<StepAdjustment>,
+    /// How the feet swing between their contacts.
+    pub swing: SwingSettings,
 }
 
 impl Plan {
@@ -280,6 +304,7 @@ impl Plan {
             dcm_reference: None,
             limits: Limits::default(),
             step_adjustment: None,
+            swing: SwingSettings::default(),
         }
     }
 

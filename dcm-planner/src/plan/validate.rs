@@ -157,6 +157,7 @@ impl Plan {
         self.check_dcm_reference()?;
         self.check_omega_limits_and_initial_state()?;
         self.check_step_adjustment()?;
+        self.check_swing()?;
         self.check_initial_ecmp(grid.start)
     }
 
@@ -506,6 +507,40 @@ impl Plan {
                     check_box(&format!("contacts.{}[{i}].adjust", foot.name), b)?;
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The swing: a height of 0 to 0.5 m, an apex strictly inside the swing, a finite landing
+    /// velocity ≥ 0.
+    fn check_swing(&self) -> Result<(), ValidationError> {
+        let s = &self.swing;
+        finite("swing.height", &[s.height])?;
+        if !(0.0..=0.5).contains(&s.height) {
+            return Err(err(
+                "swing.height",
+                format!("must lie in [0, 0.5] m, got {}", s.height),
+            ));
+        }
+        finite("swing.apex", &[s.apex])?;
+        if !(s.apex > 0.0 && s.apex < 1.0) {
+            return Err(err(
+                "swing.apex",
+                format!(
+                    "the fraction of the swing at its highest must lie strictly between 0 and 1, got {}",
+                    s.apex
+                ),
+            ));
+        }
+        within("swing.landing_velocity", &[s.landing_velocity], MAX_SCALAR, "m/s")?;
+        if s.landing_velocity < 0.0 {
+            return Err(err(
+                "swing.landing_velocity",
+                format!(
+                    "the downward speed at touchdown must be ≥ 0 m/s, got {}",
+                    s.landing_velocity
+                ),
+            ));
         }
         Ok(())
     }

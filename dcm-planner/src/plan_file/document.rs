@@ -3,7 +3,7 @@
 //! validation and messages.
 
 use super::{PlanFileError, parse};
-use crate::plan::{AdjustmentBox, Integrator, Plan, Sole};
+use crate::plan::{AdjustmentBox, Integrator, Plan, Sole, SwingSettings};
 use std::fmt::Write;
 
 /// A value of the plan file's schema, as a YAML document holds it.
@@ -212,6 +212,17 @@ pub fn to_value(plan: &Plan) -> Value {
         entries.push((
             "step_adjustment",
             adjustment_box(&s.bounds, vec![("weight", number(s.weight))]),
+        ));
+    }
+    if plan.swing != SwingSettings::default() {
+        let s = &plan.swing;
+        entries.push((
+            "swing",
+            map(vec![
+                ("height", number(s.height)),
+                ("apex", number(s.apex)),
+                ("landing_velocity", number(s.landing_velocity)),
+            ]),
         ));
     }
     map(entries)

@@ -4,7 +4,7 @@
 
 use crate::plan::{
     AdjustmentBox, Contact, Foot, InitialState, Integrator, Limits, Plan, ReferenceSample, Sole,
-    StepAdjustment, Weights,
+    StepAdjustment, SwingSettings, Weights,
 };
 use serde::Deserialize;
 use serde_saphyr::{Location, Spanned};
@@ -69,6 +69,19 @@ struct PlanFile {
     limits: Option<Spanned<LimitsFile>>,
     #[serde(default)]
     step_adjustment: Option<Spanned<StepAdjustmentFile>>,
+    #[serde(default)]
+    swing: Option<Spanned<SwingFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SwingFile {
+    #[serde(default)]
+    height: Option<Spanned<f64>>,
+    #[serde(default)]
+    apex: Option<Spanned<f64>>,
+    #[serde(default)]
+    landing_velocity: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -455,6 +468,17 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
     }
     if let Some(w) = raw.weights {
         plan.weights = weights(w, at);
+    }
+    if let Some(s) = raw.swing {
+        let s = at.take("swing", s);
+        let d = SwingSettings::default();
+        plan.swing = SwingSettings {
+            height: s.height.map_or(d.height, |v| at.take("swing.height", v)),
+            apex: s.apex.map_or(d.apex, |v| at.take("swing.apex", v)),
+            landing_velocity: s
+                .landing_velocity
+                .map_or(d.landing_velocity, |v| at.take("swing.landing_velocity", v)),
+        };
     }
     Ok(plan)
 }
