@@ -41,13 +41,25 @@ build_pkg_config() { # PREFIX OUTPUT [--static]
 }
 check "install" bash "$root/capi/install.sh" "$work/prefix"
 check "CMake build" build_cmake "$work/prefix" "$work/build"
-check "CMake example runs" "$work/build/replan_loop" "$plan" "$work/c.csv"
+check "CMake example runs" "$work/build/replan_loop" "$plan" "$work/c.csv" "$work/c_feet.csv"
 same_as_the_command() {
   cargo build --release --locked -q -p dcm-plan --manifest-path "$root/Cargo.toml" &&
     "${CARGO_TARGET_DIR:-$root/target}/release/dcm-plan" plan "$plan" -o "$work/cli.csv" -q &&
     cmp "$work/c.csv" "$work/cli.csv"
 }
 check "the C API's CSV is the command's, byte for byte" same_as_the_command
+# The feet through dcm_trajectory_foot, at 1 kHz, are the command's `--feet --rate 1000`: the
+# same header, the same numbers (the example prints 17 digits, the command the shortest text).
+same_feet_as_the_command() {
+  "${CARGO_TARGET_DIR:-$root/target}/release/dcm-plan" plan "$plan" --feet "$work/cli_feet.csv" \
+    --rate 1000 -q &&
+    awk -F, 'NR == FNR { row[FNR] = $0; n = FNR; next }
+      FNR == 1 { if ($0 != row[1]) { print "headers differ"; exit 1 } next }
+      { if (split(row[FNR], a, ",") != NF) { print "row " FNR ": cells differ"; exit 1 }
+        for (i = 1; i <= NF; i++) if (a[i] + 0 != $i + 0) { print "row " FNR " cell " i ": " a[i] " vs " $i; exit 1 } }
+      END { if (FNR != n) { print n " rows vs " FNR; exit 1 } }' "$work/c_feet.csv" "$work/cli_feet.csv"
+}
+check "the C API's feet are the command's" same_feet_as_the_command
 check "pkg-config build" build_pkg_config "$work/prefix" "$work/shared"
 check "pkg-config example runs" "$work/shared" "$plan"
 check "static build" build_pkg_config "$work/prefix" "$work/static" --static

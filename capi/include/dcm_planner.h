@@ -23,7 +23,8 @@
 #define DCM_INVALID 2
 
 /*
- A footstep plan, validated.
+ A footstep plan, validated (with its feet's names as C strings, for
+ `dcm_plan_foot_name`).
  */
 typedef struct DcmPlan DcmPlan;
 
@@ -94,6 +95,42 @@ typedef struct DcmState {
 } DcmState;
 
 /*
+ A foot's state at an instant (`dcm_trajectory_foot`): on the ground at its contact and at
+ rest, between contacts swinging as the plan's `swing` settings say.
+ */
+typedef struct DcmFootState {
+  /*
+   The sole's origin (the foot frame), m.
+   */
+  double position[3];
+  /*
+   The rotation about the vertical, rad, continuous along the walk (equal to the
+   contact's yaw up to whole turns).
+   */
+  double yaw;
+  /*
+   m/s.
+   */
+  double velocity[3];
+  /*
+   rad/s.
+   */
+  double yaw_rate;
+  /*
+   m/s².
+   */
+  double acceleration[3];
+  /*
+   rad/s².
+   */
+  double yaw_acceleration;
+  /*
+   1 on the ground, 0 in the air.
+   */
+  int in_contact;
+} DcmFootState;
+
+/*
  Where a contact of the plan stands (SPEC §12): foot `foot` (the plan's feet sorted by
  name, from 0), its `index`-th contact in time order, on the ground from `activation`.
  */
@@ -151,6 +188,24 @@ int dcm_plan_load(const char *path,
 int dcm_plan_parse(const char *yaml, struct DcmPlan **out);
 
 /*
+ How many feet the plan has; 0 for NULL.
+
+ # Safety
+ `plan` is NULL or a live plan.
+ */
+size_t dcm_plan_foot_count(const struct DcmPlan *plan);
+
+/*
+ The name of foot `foot` (the plan's order, from 0: the order of `dcm_trajectory_foot`
+ and of the feet CSV's columns), valid while the plan lives; NULL for a NULL plan or past
+ the last foot.
+
+ # Safety
+ `plan` is NULL or a live plan.
+ */
+const char *dcm_plan_foot_name(const struct DcmPlan *plan, size_t foot);
+
+/*
  Frees a plan; NULL does nothing.
 
  # Safety
@@ -193,6 +248,20 @@ int dcm_trajectory_node(const struct DcmTrajectory *tr, size_t k, struct DcmStat
  `tr` is NULL or a live trajectory; `out` NULL or valid for writes.
  */
 int dcm_trajectory_sample(const struct DcmTrajectory *tr, double t, struct DcmState *out);
+
+/*
+ Foot `foot` (the plan's order of feet, from 0: `dcm_plan_foot_name`) at any finite `t`
+ into `*out` (before `t₀` as at `t₀`, after `T` as at `T`). For a trajectory lent by
+ `dcm_replanner_trajectory`, the feet of the plan in force: a foot in the air whose landing
+ a replan moved carries on from where it was. No allocation.
+
+ # Safety
+ `tr` is NULL or a live trajectory; `out` NULL or valid for writes.
+ */
+int dcm_trajectory_foot(const struct DcmTrajectory *tr,
+                        size_t foot,
+                        double t,
+                        struct DcmFootState *out);
 
 /*
  Writes the trajectory as the command's CSV (the `dcm-plan plan` CSV), byte for byte, to `path`, replacing

@@ -91,7 +91,8 @@ int main(int argc, char **argv) {
   size_t airborne = 0;
   const size_t rows = static_cast<size_t>(std::floor((last.t - first.t) * 1000.0 + 1e-9));
   for (size_t j = 0; j <= rows; ++j) {
-    const double t = first.t + static_cast<double>(j) / 1000.0;
+    // The command's times: t0 + j/1000 rounded to the picosecond.
+    const double t = std::round((first.t + static_cast<double>(j) / 1000.0) * 1e12) / 1e12;
     if (feet_csv) std::fprintf(feet_csv.get(), "%.17g", t);
     for (size_t f = 0; f < feet; ++f) {
       DcmFootState foot{};
