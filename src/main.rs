@@ -520,8 +520,8 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     let find = |what: &str| output_named(&outputs, what);
     let mut commit = files::Commit::default();
     let (sink, staged) = simulation_sink(find("output"))?;
-    let mut writer = output::SimulationCsvWriter::new(sink)
-        .with_feet(plan.feet.iter().map(|f| f.name.as_str()));
+    let mut writer =
+        output::SimulationCsvWriter::new(sink).with_feet(plan.feet.iter().map(|f| f.name.as_str()));
     let mut write_error: Option<output::CsvError> = None;
     let mut plotted = args
         .plot

@@ -75,17 +75,7 @@ pub fn feet_columns<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String>
 fn foot_numbers(f: &FootState) -> [f64; 11] {
     let (p, v, a) = (f.position, f.velocity, f.acceleration);
     [
-        p[0],
-        p[1],
-        p[2],
-        f.yaw,
-        v[0],
-        v[1],
-        v[2],
-        f.yaw_rate,
-        a[0],
-        a[1],
-        a[2],
+        p[0], p[1], p[2], f.yaw, v[0], v[1], v[2], f.yaw_rate, a[0], a[1], a[2],
     ]
 }
 
@@ -111,7 +101,11 @@ fn write_feet<W: std::io::Write>(
     feet: &[FootState],
 ) -> Result<(), csv::Error> {
     for foot in feet {
-        write_fields(w, &foot_numbers(foot), &[if foot.in_contact { "1" } else { "0" }])?;
+        write_fields(
+            w,
+            &foot_numbers(foot),
+            &[if foot.in_contact { "1" } else { "0" }],
+        )?;
     }
     Ok(())
 }

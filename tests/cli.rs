@@ -1016,7 +1016,10 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
         "t,com_x,com_y,com_z,com_vel_x,com_vel_y,com_vel_z,dcm_x,dcm_y,dcm_z,dcm_ref_x,dcm_ref_y,dcm_ref_z,omega,omega_dot,ecmp_x,ecmp_y,ecmp_z,lambda,contacts,replan"
     );
     // Then every foot of the plan in force, as `plan --feet` writes them.
-    assert_eq!(header[21..], dcm_plan::output::feet_columns(["left", "right"]));
+    assert_eq!(
+        header[21..],
+        dcm_plan::output::feet_columns(["left", "right"])
+    );
     let horizon = dcm_plan::plan_file::load(&plan, 20_001)
         .unwrap()
         .grid()

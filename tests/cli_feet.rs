@@ -111,7 +111,10 @@ fn at_1_khz_the_rates_are_the_differences_of_the_positions() {
             // Central differences over 2 ms: the jerk (≤ a few hundred m/s³ over short
             // swings) errs them by jerk·dt/2 where it jumps, at lift-off, apex, touchdown.
             assert!(worst_v < 1e-3, "{name} foot {f}: velocity off by {worst_v}");
-            assert!(worst_a < 0.5, "{name} foot {f}: acceleration off by {worst_a}");
+            assert!(
+                worst_a < 0.5,
+                "{name} foot {f}: acceleration off by {worst_a}"
+            );
             for r in &rows {
                 assert!(col(r, 2) >= lowest - 1e-12, "{name}: below every contact");
                 if col(r, 11) == 1.0 {
@@ -156,7 +159,11 @@ fn swing_settings_are_used_validated_and_located() {
         ("swing: {height: -0.01}\n", "swing.height", Some((10, 17))),
         ("swing: {apex: 1.0}\n", "swing.apex", Some((10, 15))),
         ("swing: {apex: 0}\n", "swing.apex", Some((10, 15))),
-        ("swing: {landing_velocity: -1}\n", "swing.landing_velocity", Some((10, 27))),
+        (
+            "swing: {landing_velocity: -1}\n",
+            "swing.landing_velocity",
+            Some((10, 27)),
+        ),
         ("swing: {height: .nan}\n", "swing.height", None),
         ("swing: {height: 0.1, peak: 0.5}\n", "swing.peak", None),
     ] {
@@ -171,11 +178,19 @@ fn swing_settings_are_used_validated_and_located() {
             );
         }
         assert!(!err.contains("panicked"), "{err}");
-        assert_eq!(std::fs::read(&feet).unwrap(), b"old\n", "{swing}: left alone");
+        assert_eq!(
+            std::fs::read(&feet).unwrap(),
+            b"old\n",
+            "{swing}: left alone"
+        );
     }
     // A higher, later apex: the right foot's swing (0.6 to 1.0 s) peaks at 0.1 m at 0.84 s.
     let out = plan_with("swing: {height: 0.1, apex: 0.6, landing_velocity: 0.05}\n");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let loaded = dcm_plan::plan_file::load(&plan, 20_001).unwrap();
     assert_eq!(
         loaded.swing,
@@ -208,7 +223,12 @@ fn the_feet_file_is_written_whole_or_not_at_all() {
         feet.to_str().unwrap(),
         "-q",
     ]);
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(std::fs::read(&feet).unwrap(), b"old\n");
     assert!(!csv.exists());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
@@ -242,7 +262,12 @@ fn simulate_writes_the_feet_of_the_plan_in_force() {
         "200",
         "-q",
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let plan = dcm_plan::plan_file::load(&path, 20_001).unwrap();
     let feet = SwingFeet::new(&plan);
     let (header, rows) = parse_csv(&std::fs::read(&csv).unwrap());

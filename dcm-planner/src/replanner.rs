@@ -509,13 +509,10 @@ impl Replanner {
         // The feet carry on from the plan in force's: a foot in the air whose landing moved
         // continues from where it is.
         trajectory.feet = match &t.adjustment {
-            Some(_) => self
-                .trajectory
-                .feet
-                .replanned(
-                    &self.plan.displaced(&self.displacements),
-                    crate::plan::round_time(t_start),
-                ),
+            Some(_) => self.trajectory.feet.replanned(
+                &self.plan.displaced(&self.displacements),
+                crate::plan::round_time(t_start),
+            ),
             None => self.trajectory.feet.clone(),
         };
         self.adjustment = t.adjustment.take();

@@ -334,7 +334,10 @@ impl SwingFeet {
     pub fn new(plan: &Plan) -> Self {
         let start = plan.contacts().map(|(_, c)| c.activation);
         let end = plan.contacts().map(|(_, c)| c.deactivation);
-        let (start, end) = (start.fold(f64::INFINITY, f64::min), end.fold(f64::NEG_INFINITY, f64::max));
+        let (start, end) = (
+            start.fold(f64::INFINITY, f64::min),
+            end.fold(f64::NEG_INFINITY, f64::max),
+        );
         SwingFeet {
             feet: plan
                 .feet

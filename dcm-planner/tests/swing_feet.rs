@@ -9,7 +9,10 @@ use dcm_planner::{FootState, Planner, SwingFeet};
 use nalgebra::Vector3;
 
 fn bundled(name: &str) -> Plan {
-    let path = format!("{}/../examples/plans/{name}.yaml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../examples/plans/{name}.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     dcm_planner::plan_file::load(std::path::Path::new(&path), 100_000).unwrap()
 }
 
@@ -88,7 +91,10 @@ fn check_continuity(plan: &Plan) {
         let smooth = worst_difference(samples, velocities, accelerations, |t| {
             away_from_breaks(plan, f, t)
         });
-        assert!(smooth < 5e-3, "foot {f}: inside the pieces, acceleration off by {smooth}");
+        assert!(
+            smooth < 5e-3,
+            "foot {f}: inside the pieces, acceleration off by {smooth}"
+        );
         // A central difference over 2 ms errs by jerk·dt²/6: under 1e-4 here.
         assert!(dv < 1e-3, "foot {f}: velocity off its differences by {dv}");
         // At lift-off, apex and touchdown the jerk jumps (the swing is C², not C³): there a
@@ -190,7 +196,10 @@ fn the_apex_is_at_its_height_and_fraction_and_the_highest_point() {
         let highest = (1..1000)
             .map(|j| feet.at(0, 1.0 + j as f64 / 1000.0).position[2])
             .fold(f64::NEG_INFINITY, f64::max);
-        assert!((highest - top).abs() < 1e-12, "highest {highest}, apex {top}");
+        assert!(
+            (highest - top).abs() < 1e-12,
+            "highest {highest}, apex {top}"
+        );
     }
 }
 
@@ -224,7 +233,10 @@ fn the_yaw_turns_the_shorter_way_through_half_a_turn() {
     }
     // 0.283 rad through π, not 6 rad back through 0; on the ground, the written yaw up to a turn.
     let landed = feet.at(0, 2.5).yaw;
-    assert!((landed - (-3.0 + std::f64::consts::TAU)).abs() < 1e-12, "{landed}");
+    assert!(
+        (landed - (-3.0 + std::f64::consts::TAU)).abs() < 1e-12,
+        "{landed}"
+    );
     assert!((feet.at(0, 1.5).yaw - std::f64::consts::PI).abs() < 1e-12);
 }
 
@@ -241,7 +253,8 @@ fn on_stairs_a_swing_never_dips_below_its_lower_contact() {
                 let top = a.position[2].max(b.position[2]) + plan.swing.height;
                 let steps = 200;
                 for j in 0..=steps {
-                    let t = a.deactivation + (b.activation - a.deactivation) * j as f64 / steps as f64;
+                    let t =
+                        a.deactivation + (b.activation - a.deactivation) * j as f64 / steps as f64;
                     let z = feet.at(f, t).position[2];
                     assert!(z >= lower - 1e-12, "{name}: {z} below {lower} at {t}");
                     assert!(z <= top + 1e-12, "{name}: {z} above the apex {top} at {t}");
@@ -274,7 +287,10 @@ fn every_foot_of_a_quadruped_swings_on_its_own() {
             assert!(s.position[2] > 0.0);
             // The other feet stand or swing by their own contacts.
             for (g, other) in plan.feet.iter().enumerate() {
-                let on = other.contacts.iter().any(|c| c.activation <= mid && mid <= c.deactivation);
+                let on = other
+                    .contacts
+                    .iter()
+                    .any(|c| c.activation <= mid && mid <= c.deactivation);
                 assert_eq!(feet.at(g, mid).in_contact, on);
             }
         }
@@ -334,7 +350,10 @@ fn a_landing_moved_in_mid_swing_is_reached_without_a_jump() {
         .unwrap()
         .position;
     let moved = (landing.position[0] - written[0]).hypot(landing.position[1] - written[1]);
-    assert!(moved > 0.01, "the push moved no landing ({moved} m): the test proves nothing");
+    assert!(
+        moved > 0.01,
+        "the push moved no landing ({moved} m): the test proves nothing"
+    );
     assert_eq!(sim.foot_names[right], "right");
     // The row after lift-off at which the landing moved, with its foot in the air.
     let mut in_air_replans = 0;
@@ -346,8 +365,16 @@ fn a_landing_moved_in_mid_swing_is_reached_without_a_jump() {
         for i in 0..3 {
             let p = a.position[i] + a.velocity[i] * dt + 0.5 * a.acceleration[i] * dt * dt;
             let v = a.velocity[i] + a.acceleration[i] * dt;
-            assert!((b.position[i] - p).abs() < 1e-6, "t = {}: position jumps", rows[j].t);
-            assert!((b.velocity[i] - v).abs() < 2e-3, "t = {}: velocity jumps", rows[j].t);
+            assert!(
+                (b.position[i] - p).abs() < 1e-6,
+                "t = {}: position jumps",
+                rows[j].t
+            );
+            assert!(
+                (b.velocity[i] - v).abs() < 2e-3,
+                "t = {}: velocity jumps",
+                rows[j].t
+            );
             // The acceleration changes at most as fast as the jerk of the rows around it.
             let change = |k: usize| (foot(k).acceleration[i] - foot(k - 1).acceleration[i]).abs();
             let around = change(j - 1).max(change(j + 1));
@@ -362,7 +389,10 @@ fn a_landing_moved_in_mid_swing_is_reached_without_a_jump() {
             in_air_replans += 1;
         }
     }
-    assert!(in_air_replans >= 2, "{in_air_replans} replans with the foot in the air");
+    assert!(
+        in_air_replans >= 2,
+        "{in_air_replans} replans with the foot in the air"
+    );
     // It lands where the plan in force put its contact.
     let s = sim.rows.iter().find(|r| r.t >= 3.1).unwrap().feet[right];
     assert!(s.in_contact);

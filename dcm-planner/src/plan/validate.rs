@@ -532,7 +532,12 @@ impl Plan {
                 ),
             ));
         }
-        within("swing.landing_velocity", &[s.landing_velocity], MAX_SCALAR, "m/s")?;
+        within(
+            "swing.landing_velocity",
+            &[s.landing_velocity],
+            MAX_SCALAR,
+            "m/s",
+        )?;
         if s.landing_velocity < 0.0 {
             return Err(err(
                 "swing.landing_velocity",
