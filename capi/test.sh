@@ -54,10 +54,10 @@ same_feet_as_the_command() {
   "${CARGO_TARGET_DIR:-$root/target}/release/dcm-plan" plan "$plan" --feet "$work/cli_feet.csv" \
     --rate 1000 -q &&
     awk -F, 'NR == FNR { row[FNR] = $0; n = FNR; next }
-      FNR == 1 { if ($0 != row[1]) { print "headers differ"; exit 1 } next }
+      FNR == 1 { second = 1; if ($0 != row[1]) { print "headers differ"; exit 1 } next }
       { if (split(row[FNR], a, ",") != NF) { print "row " FNR ": cells differ"; exit 1 }
         for (i = 1; i <= NF; i++) if (a[i] + 0 != $i + 0) { print "row " FNR " cell " i ": " a[i] " vs " $i; exit 1 } }
-      END { if (FNR != n) { print n " rows vs " FNR; exit 1 } }' "$work/c_feet.csv" "$work/cli_feet.csv"
+      END { if (!second) { print "one file is empty"; exit 1 } if (FNR != n) { print n " rows vs " FNR; exit 1 } }' "$work/c_feet.csv" "$work/cli_feet.csv"
 }
 check "the C API's feet are the command's" same_feet_as_the_command
 check "pkg-config build" build_pkg_config "$work/prefix" "$work/shared"
