@@ -1,7 +1,8 @@
 //! `dcm-plan steps`: a footstep plan from a walking command (a target pose, stairs), written
 //! as YAML that `plan` and `simulate` read as it is, headed by the command line that made it.
 
-use crate::{Failure, files, is_stdout, usage};
+use crate::{Failure, is_stdout, usage};
+use dcm_planner::output;
 use dcm_planner::footsteps::{self, FootstepSettings, Stairs};
 use dcm_planner::plan_file;
 use std::io::Write;
@@ -128,7 +129,7 @@ impl StepsArgs {
 /// `dcm-plan steps`: exit 0 with the plan written, 2 with a message naming the flag.
 pub(crate) fn run(args: &StepsArgs) -> Result<(), Failure> {
     let output = (!is_stdout(&args.output))
-        .then(|| files::Output::check("output", args.output.as_deref().expect("a path")))
+        .then(|| output::Output::check("output", args.output.as_deref().expect("a path")))
         .transpose()
         .map_err(usage)?;
     let plan = footsteps::footsteps(&args.settings())
@@ -141,7 +142,7 @@ pub(crate) fn run(args: &StepsArgs) -> Result<(), Failure> {
     text.push_str(&plan_file::to_value(&plan).to_yaml_block(LINE_WIDTH));
     match output {
         Some(o) => {
-            let mut commit = files::Commit::default();
+            let mut commit = output::Commit::default();
             commit.stage(&o, text.into_bytes()).map_err(usage)?;
             commit
                 .commit()

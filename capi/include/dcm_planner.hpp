@@ -87,6 +87,14 @@ class TrajectoryView {
     detail::check(dcm_trajectory_write_csv(raw_, path.c_str()));
   }
 
+  // Foot `foot` (the plan's order of feet: Plan::foot_name) at any finite `t`: at rest on its
+  // contact, or swinging between contacts.
+  DcmFootState foot(std::size_t foot, double t) const {
+    DcmFootState s{};
+    detail::check(dcm_trajectory_foot(raw_, foot, t, &s));
+    return s;
+  }
+
   const DcmTrajectory *raw() const noexcept { return raw_; }
 
  private:
@@ -138,6 +146,17 @@ class Plan {
     DcmTrajectory *raw = nullptr;
     detail::check(dcm_solve(raw_.get(), &c, &raw));
     return Trajectory(raw);
+  }
+
+  // The plan's feet, in the order Trajectory::foot takes them.
+  std::size_t foot_count() const noexcept { return dcm_plan_foot_count(raw_.get()); }
+  std::string foot_name(std::size_t foot) const {
+    const char *name = dcm_plan_foot_name(raw_.get(), foot);
+    if (name == nullptr) {
+      throw Error(DCM_INVALID, "foot " + std::to_string(foot) + " is out of range (the plan has " +
+                                   std::to_string(foot_count()) + " feet)");
+    }
+    return name;
   }
 
   const DcmPlan *raw() const noexcept { return raw_.get(); }

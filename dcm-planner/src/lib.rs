@@ -39,6 +39,7 @@ pub mod scenarios;
 pub mod simulation;
 mod step_adjustment;
 pub mod time_limit;
+pub mod swing;
 mod trajectory;
 pub mod transcription;
 pub mod verify;
@@ -49,6 +50,7 @@ pub use planner::{
 };
 pub use replan_info::{ReplanInfo, ReplanOutcome};
 pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
+pub use swing::{FootState, SwingFeet};
 pub use trajectory::{
     PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,
     SolveReport, Trajectory, TrajectoryNode, integrate_com,

@@ -753,5 +753,6 @@ fn trajectory_from_solution(
         report,
         integrator: plan.integrator,
         reference: t.reference.clone(),
+        feet: crate::SwingFeet::new(plan),
     }
 }
