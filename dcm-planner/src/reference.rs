@@ -29,8 +29,7 @@ impl DcmReference {
                 self.curvature.len()
             ));
         }
-        if !self.times.iter().all(|t| t.is_finite())
-            || self.times.windows(2).any(|w| !(w[0] < w[1]))
+        if !self.times.iter().all(|t| t.is_finite()) || self.times.windows(2).any(|w| w[0] >= w[1])
         {
             return Some("the DCM reference's knots are not finite and increasing".into());
         }

@@ -387,7 +387,9 @@ impl Trajectory {
         if self.nodes.is_empty() {
             return Some("the trajectory has no node".into());
         }
-        if self.nodes.windows(2).any(|w| !(w[0].t < w[1].t)) || !self.nodes[0].t.is_finite() {
+        if self.nodes.iter().any(|n| !n.t.is_finite())
+            || self.nodes.windows(2).any(|w| w[0].t >= w[1].t)
+        {
             return Some("the trajectory's node times are not finite and increasing".into());
         }
         for (k, n) in self.nodes.iter().enumerate() {
