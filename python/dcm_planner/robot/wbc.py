@@ -31,7 +31,7 @@ class Gains:
     friction: float = 0.6  # the pyramid's coefficient (MuJoCo's floor: 1.0)
     min_corner_force: float = 2.0  # N, every corner of a loaded sole
     contact_damping: float = 50.0  # 1/s, a sole on the ground decelerates its drift
-    com_weight: float = 100.0
+    com_weight: float = 10000.0
     com_height_kp: float = 0.0  # 1/s², extra pull of the CoM's height
     com_height_ki: float = 0.0  # 1/s³, the integral of the CoM height error
     swing_kp: float = 400.0
@@ -207,6 +207,7 @@ class WholeBodyController:
             self.failed_at = getattr(self, "failed_at", []) + [len(stance)]
             return self.last_torques
         a, f = x[:nv], x[nv:]
+        self.com_residual = Jcom @ a + d.acom[0] - a_com
         tau = M[r.pin_vadr] @ a + tau_offset - Jforce[:, r.pin_vadr].T @ f
         self.last_forces = {s: f[12 * i : 12 * i + 12].reshape(4, 3) for i, s in enumerate(stance)}
         self.last_torques = tau
