@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The Python suite: builds and installs the package (`pip install ./python`) with its test
+# The Python suite: builds and installs the package with its robot extra
+# (`pip install "./python[robot]"`: MuJoCo, Pinocchio, the iCub model, a QP solver) and its test
 # dependencies into a fresh virtual environment, then runs its pytest suite against the
 # `dcm-plan` command built by cargo (the suite compares the two). Ends with one line
 # "Python: N passed, M failed".
@@ -17,7 +18,7 @@ started=$(date +%s)
 "$python" -m venv "$work/venv" || fail "cannot make a virtual environment with $python"
 pip() { "$work/venv/bin/pip" --disable-pip-version-check -q "$@"; }
 pip install numpy pytest matplotlib "dask[distributed]" || fail "cannot install the test dependencies"
-(cd "$root" && pip install ./python) || fail "pip install ./python failed"
+(cd "$root" && pip install "./python[robot]") || fail "pip install ./python[robot] failed"
 built=$(date +%s)
 (cd "$root" && cargo build --locked -q --bin dcm-plan) || fail "cannot build dcm-plan"
 export DCM_PLAN="$root/target/debug/dcm-plan"

@@ -9,7 +9,8 @@ import pytest
 
 from conftest import ROOT
 
-pytest.importorskip("mujoco", reason="the robot extra is not installed")
+# The robot extra is part of the suite (python/test.sh installs it): without it, this fails.
+import mujoco  # noqa: F401
 
 WALK = ROOT / "examples" / "plans" / "icub_walk.yaml"
 

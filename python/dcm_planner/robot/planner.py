@@ -38,6 +38,7 @@ class Layer1:
         self.replans = 0
         self.replan_failures = 0
         self.replan_times: List[float] = []
+        self._contacts: Optional[dict] = None
 
     def due(self, t: float) -> bool:
         """At the node times t_k, 1 ≤ k ≤ N − LAST_REPLAN (N intervals)."""
@@ -55,6 +56,7 @@ class Layer1:
             self.replanner.replan_at(t, np.asarray(com), np.asarray(com_velocity), omega)
             ok = True
             self.replans += 1
+            self._contacts = None
         except PlanError as e:
             ok = False
             self.replan_failures += 1
@@ -72,9 +74,22 @@ class Layer1:
         )
         return out
 
+    def contacts(self) -> dict:
+        """The plan's contacts where the plan in force puts them (with step adjustment, a
+        replan may move the footsteps not yet on the ground)."""
+        if self._contacts is None:
+            d = self.plan.to_dict()
+            moved = {(h["foot"], round(float(h["activation"]), 9)): h["position"]
+                     for h in self.replanner.footholds()}
+            for foot, cs in d["contacts"].items():
+                for c in cs:
+                    c["position"] = [float(x) for x in moved.get((foot, round(float(c["activation"]), 9)), c["position"])]
+            self._contacts = d["contacts"]
+        return self._contacts
+
     def feet(self, t: float) -> Dict[str, dict]:
         """Each foot's planned sole: position, yaw, their rates and accelerations, contact."""
-        return temporary_swing_feet(self.plan.to_dict(), min(t, self.t_end))
+        return temporary_swing_feet({"contacts": self.contacts()}, min(t, self.t_end))
 
 
 def _minimum_jerk(s: float):
