@@ -80,7 +80,7 @@ class Layer1:
         if self._contacts is None:
             d = self.plan.to_dict()
             moved = {(h["foot"], round(float(h["activation"]), 9)): h["position"]
-                     for h in self.replanner.footholds()}
+                     for h in self.replanner.footholds}
             for foot, cs in d["contacts"].items():
                 for c in cs:
                     c["position"] = [float(x) for x in moved.get((foot, round(float(c["activation"]), 9)), c["position"])]
