@@ -215,6 +215,11 @@ class Simulation:
             "sim_time_s": t - l1.t0,
             "wall_time_s": wall,
             "qp_failures": self.wbc.failures,
+            # Where the plan in force put each contact (moved only by step adjustment).
+            "footholds": [
+                {"foot": f, "activation": c["activation"], "position": list(c["position"])}
+                for f, cs in l1.contacts().items() for c in cs
+            ],
         }
         return Result(summary, log, fell_at is not None)
 
