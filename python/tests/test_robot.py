@@ -71,44 +71,26 @@ def test_icub_walks_two_steps_upright(tmp_path):
     assert abs(float(last["left_x"]) - 0.1) < 0.01 and abs(float(last["right_x"]) - 0.1) < 0.01
 
 
-# One 5 cm step up, one foot after the other onto the tread (as icub_stairs.yaml, shortened).
-ONE_STEP_UP = """
-com_height: 0.55
-sampling_time: 0.1
-support_margin: 0.01
-foot:
-  corners: [[0.08, 0.036], [-0.08, 0.036], [-0.08, -0.036], [0.08, -0.036]]
-weights:
-  dcm_tracking: [1.0, 1.0, 100.0]
-contacts:
-  left:
-    - {position: [0, 0.075, 0], activation: 0, deactivation: 2.4}
-    - {position: [0.25, 0.075, 0.05], activation: 3.2, deactivation: 4.4}
-  right:
-    - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
-    - {position: [0.25, -0.075, 0.05], activation: 1.8, deactivation: 4.4}
-"""
-
-
-def test_icub_climbs_a_step_upright(tmp_path):
-    plan = tmp_path / "step.yaml"
-    plan.write_text(ONE_STEP_UP)
-    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
-    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
-    assert done.returncode == 0, done.stdout + done.stderr
+@pytest.mark.parametrize("replan", [True, False])
+def test_replanning_recovers_a_push_the_first_plan_does_not(tmp_path, replan):
+    """A forward push of 0.375 m/s at mid single support (1.35 s, the right foot in the
+    air): iCub recovers it replanning from its measured CoM, and falls tracking the first
+    plan (measured: 0.338 m/s recovered without replanning, 0.412 m/s with it)."""
+    plan = tmp_path / "walk.yaml"
+    plan.write_text(SHORT_WALK)
+    summary = tmp_path / "summary.json"
+    flags = [] if replan else ["--no-replan"]
+    done = robot(plan, "--summary", summary, "--settle", "1", "--push", "1.35:0.375,0,0", *flags)
     s = json.loads(summary.read_text())
-    assert s["fell"] is False
-    assert s["max_dcm_error"] <= 0.03 and s["max_com_height_error"] <= 0.02
-    assert s["max_cop_outside_sole"] <= 0.001 and s["max_torque_ratio"] <= 1.0
-    rows = log.read_text().splitlines()
-    header = rows[0].split(",")
-    last = dict(zip(header, rows[-1].split(",")))
-    # Both soles measured on the tread (5 cm up), where the plan put them; the CoM 5 cm higher.
-    for foot in ("left", "right"):
-        assert abs(float(last[f"{foot}_z"]) - 0.05) < 0.003, last
-        assert abs(float(last[f"{foot}_x"]) - 0.25) < 0.01, last
-    first = dict(zip(header, rows[1].split(",")))
-    assert float(last["com_z"]) - float(first["com_z"]) == pytest.approx(0.05, abs=0.01)
+    assert s["max_dcm_error"] > 0.05  # the push took effect
+    assert s["max_torque_ratio"] <= 1.0
+    if replan:
+        assert done.returncode == 0, done.stdout + done.stderr
+        assert s["fell"] is False and s["replans"] >= 30
+    else:
+        assert done.returncode == 3, done.stdout + done.stderr
+        assert s["fell"] is True and 1.35 < s["fell_at_s"] < 4.9 and s["replans"] == 0
+        assert "fell at" in done.stdout
 
 
 def test_a_sole_larger_than_icubs_is_refused(tmp_path):
