@@ -183,6 +183,9 @@ class Simulation:
             cop, outside, soles, normal = self._measured_contacts()
             targets = self._foot_targets(planned_feet, t, normal)
             tau = self.wbc.torques(q, v, cmd.com_acceleration, ref["com"][2] - com[2], targets, STEP)
+            # The QP keeps them within the limits up to its tolerance (1e-9 relative); applied
+            # (and logged) clipped to them, as MuJoCo's motors would.
+            tau = np.clip(tau, -r.tau_max, r.tau_max)
             ratio = float(np.max(np.abs(tau) / r.tau_max))
             r.apply_torques(tau)
             row = [t, *ref["com"], *com, *ref["dcm"], *cmd.dcm, *ref["ecmp"], *cop]
