@@ -1,5 +1,6 @@
-# iCub (iCubGazeboV2_5) climbs the paper's three steps of 5 cm, one tread at a time (each foot in turn
-# onto the next tread, 0.25 m deep): iCub's sole (0.16 x 0.072 m), its CoM height with bent knees (see docs/robot.md).
+# The paper's three steps of 5 cm for iCub (iCubGazeboV2_5), one tread at a time (each foot in turn
+# onto the next tread, 0.25 m deep): iCub's sole (0.16 x 0.072 m), its CoM height with bent knees.
+# The planner and the point-mass simulation walk it; the simulated iCub does not yet (docs/robot.md).
 com_height: 0.55
 sampling_time: 0.1
 gravity: 9.81
