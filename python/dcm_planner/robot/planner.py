@@ -88,64 +88,7 @@ class Layer1:
         return self._contacts
 
     def feet(self, t: float) -> Dict[str, dict]:
-        """Each foot's planned sole: position, yaw, their rates and accelerations, contact."""
-        return temporary_swing_feet({"contacts": self.contacts()}, min(t, self.t_end))
-
-
-def _minimum_jerk(s: float):
-    s = min(max(s, 0.0), 1.0)
-    return (
-        10 * s**3 - 15 * s**4 + 6 * s**5,
-        30 * s**2 - 60 * s**3 + 30 * s**4,
-        60 * s - 180 * s**2 + 120 * s**3,
-    )
-
-
-def temporary_swing_feet(plan_dict: dict, t: float, height: float = 0.03) -> Dict[str, dict]:
-    """TEMPORARY, until the planner's own swing feet (``replanner.feet``) are merged: a
-    minimum-jerk swing between a foot's contacts, lifted by a bump of `height` above the
-    higher of the two."""
-    out = {}
-    for foot, contacts in plan_dict["contacts"].items():
-        state = None
-        for c in contacts:
-            if c["activation"] - 1e-9 <= t < c["deactivation"] - 1e-9 or (
-                t >= c["deactivation"] - 1e-9 and c is contacts[-1]
-            ):
-                state = _rest(c)
-        if state is None:
-            before = [c for c in contacts if c["deactivation"] <= t + 1e-9]
-            after = [c for c in contacts if c["activation"] > t]
-            if not before:
-                state = _rest(after[0])
-            else:
-                state = _swing(before[-1], after[0], t, height)
-        out[foot] = state
-    return out
-
-
-def _rest(c: dict) -> dict:
-    z = np.zeros(3)
-    return dict(position=np.array(c["position"], float), yaw=c.get("yaw", 0.0), velocity=z,
-                yaw_rate=0.0, acceleration=z, yaw_acceleration=0.0, contact=True)
-
-
-def _swing(a: dict, b: dict, t: float, height: float) -> dict:
-    duration = b["activation"] - a["deactivation"]
-    s = (t - a["deactivation"]) / duration
-    p, dp, ddp = _minimum_jerk(s)
-    pa, pb = np.array(a["position"], float), np.array(b["position"], float)
-    ya, yb = a.get("yaw", 0.0), b.get("yaw", 0.0)
-    bump = height + max(pa[2], pb[2]) - (pa[2] + pb[2]) / 2
-    sc = min(max(s, 0.0), 1.0)
-    z_bump = 16 * bump * sc**2 * (1 - sc) ** 2
-    dz_bump = 16 * bump * (2 * sc * (1 - sc) ** 2 - 2 * sc**2 * (1 - sc))
-    ddz_bump = 16 * bump * (2 * (1 - sc) ** 2 - 8 * sc * (1 - sc) + 2 * sc**2)
-    pos = pa + (pb - pa) * p
-    vel = (pb - pa) * dp / duration
-    acc = (pb - pa) * ddp / duration**2
-    pos[2] += z_bump
-    vel[2] += dz_bump / duration
-    acc[2] += ddz_bump / duration**2
-    return dict(position=pos, yaw=ya + (yb - ya) * p, velocity=vel, yaw_rate=(yb - ya) * dp / duration,
-                acceleration=acc, yaw_acceleration=(yb - ya) * ddp / duration**2, contact=False)
+        """Each foot's planned sole from the plan in force (the planner's swing feet): position,
+        yaw, their rates and accelerations, contact. A foot in the air whose landing a replan
+        moved carries on from where it is to the new landing."""
+        return self.replanner.feet(min(t, self.t_end))
