@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The Python suite: builds and installs the package (`pip install ./python`) with its test
+# The Python suite: builds and installs the package with its robot extra
+# (`pip install "./python[robot]"`: MuJoCo, Pinocchio, the iCub model, a QP solver) and its test
 # dependencies into a fresh virtual environment, then runs its pytest suite against the
 # `dcm-plan` command built by cargo (the suite compares the two), found where cargo puts it
 # (`CARGO_TARGET_DIR` honoured). Ends with one line "Python: N passed, M failed"; exits 0 only
@@ -31,7 +32,7 @@ if [ "$install" = no ]; then
   pip install pytest || fail "cannot install pytest"
 else
   pip install numpy pytest matplotlib "dask[distributed]" || fail "cannot install the test dependencies"
-  (cd "$root" && pip install ./python) || fail "pip install ./python failed"
+  (cd "$root" && pip install "./python[robot]") || fail "pip install ./python[robot] failed"
 fi
 built=$(date +%s)
 # Where cargo puts its builds: `target/` or $CARGO_TARGET_DIR (relative to the workspace).

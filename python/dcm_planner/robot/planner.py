@@ -1,0 +1,94 @@
+"""Layer 1: trajectory optimisation. The project's :class:`~dcm_planner.Replanner` plans the
+walk, then plans again at every node time from the robot's measured CoM and CoM velocity
+(and the controller's ω) over a receding window; a failed replan keeps the plan in force.
+It gives the layers below the plan in force's CoM, DCM, ω, ω̇ and eCMP at any instant, and
+the swing feet."""
+
+from __future__ import annotations
+
+import time
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from .. import Plan, PlanError, Replanner
+
+#: The replans' receding window (s): a replan's cost does not grow with the plan's length.
+HORIZON = 1.5
+#: No replan in the last intervals: from a measured state a few millimetres off the plan,
+#: the end at rest within two intervals can be infeasible (measured on the walks); the plan
+#: in force is tracked to the end.
+LAST_REPLAN = 3
+#: A forward difference of the dense output over this step (s) gives the DCM's rate
+#: (within an interval the Euler plan's DCM is linear in time).
+RATE_STEP = 1e-4
+
+
+class Layer1:
+    def __init__(self, plan: Plan, replan: bool = True, step_adjustment: bool = False):
+        self.plan = plan
+        self.replan_enabled = replan
+        self.replanner = Replanner(
+            plan, horizon=HORIZON, check=False, step_adjustment=step_adjustment
+        )
+        self.t0, self.t_end = plan.horizon
+        self.dt = plan.sampling_time
+        self.nodes = plan.nodes
+        self.next_node = 1
+        self.replans = 0
+        self.replan_failures = 0
+        self.replan_times: List[float] = []
+        self._contacts: Optional[dict] = None
+
+    def due(self, t: float) -> bool:
+        """At the node times t_k, 1 ≤ k ≤ N − LAST_REPLAN (N intervals)."""
+        if not self.replan_enabled or self.next_node > self.nodes - 1 - LAST_REPLAN:
+            return False
+        return t >= self.t0 + self.next_node * self.dt - 1e-9
+
+    def replan(self, t: float, com, com_velocity, omega: float) -> bool:
+        """Replans at t from the measured state; whether a new plan took over."""
+        self.next_node += 1
+        while self.due(t):  # never two replans for one tick
+            self.next_node += 1
+        started = time.perf_counter()
+        try:
+            self.replanner.replan_at(t, np.asarray(com), np.asarray(com_velocity), omega)
+            ok = True
+            self.replans += 1
+            self._contacts = None
+        except PlanError as e:
+            ok = False
+            self.replan_failures += 1
+            self.last_error = f"{t:.3f} s: {e}"
+        self.replan_times.append(time.perf_counter() - started)
+        return ok
+
+    def sample(self, t: float) -> Dict[str, np.ndarray]:
+        """The plan in force at t (held at its end after T): CoM, DCM, its rate, ω, ω̇, eCMP."""
+        t = min(t, self.t_end)
+        s = self.replanner.sample(np.array([t, t + RATE_STEP]))
+        out = {k: np.asarray(s[k])[0] for k in ("com", "com_velocity", "dcm", "ecmp", "vrp", "omega", "omega_dot")}
+        out["dcm_rate"] = (
+            (np.asarray(s["dcm"])[1] - out["dcm"]) / RATE_STEP if t + RATE_STEP < self.t_end else np.zeros(3)
+        )
+        return out
+
+    def contacts(self) -> dict:
+        """The plan's contacts where the plan in force puts them (with step adjustment, a
+        replan may move the footsteps not yet on the ground)."""
+        if self._contacts is None:
+            d = self.plan.to_dict()
+            moved = {(h["foot"], round(float(h["activation"]), 9)): h["position"]
+                     for h in self.replanner.footholds}
+            for foot, cs in d["contacts"].items():
+                for c in cs:
+                    c["position"] = [float(x) for x in moved.get((foot, round(float(c["activation"]), 9)), c["position"])]
+            self._contacts = d["contacts"]
+        return self._contacts
+
+    def feet(self, t: float) -> Dict[str, dict]:
+        """Each foot's planned sole from the plan in force (the planner's swing feet): position,
+        yaw, their rates and accelerations, contact. A foot in the air whose landing a replan
+        moved carries on from where it is to the new landing."""
+        return self.replanner.feet(min(t, self.t_end))
