@@ -238,7 +238,7 @@ fn parse_time_limit(text: &str) -> Result<std::time::Duration, String> {
     dcm_planner::time_limit::time_limit(seconds).map_err(|e| e.to_string())
 }
 
-/// A failure with its exit code (spec §4).
+/// A failure with its exit code.
 struct Failure {
     code: u8,
     message: String,
@@ -446,7 +446,7 @@ fn output_named<'a>(outputs: &'a [output::Output], what: &str) -> Option<&'a out
     outputs.iter().find(|o| o.what == what)
 }
 
-/// Checks every output before the plan is even read (spec §6): folders exist, no two outputs
+/// Checks every output before the plan is even read: folders exist, no two outputs
 /// and no output and the plan are one file. `-` or no `output` is standard output.
 fn check_outputs(
     plan: &std::path::Path,
@@ -518,7 +518,7 @@ fn read_plan(
     }
 }
 
-/// `dcm-plan simulate` (spec §8): exit 0 upright, 3 fell, 1 no first plan, 2 bad input.
+/// `dcm-plan simulate`: exit 0 upright, 3 fell, 1 no first plan, 2 bad input.
 fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     let outputs = check_outputs(
         &args.plan,

@@ -568,7 +568,7 @@ fn simulation_top(
     legend(area, &entries)
 }
 
-/// Where step adjustment moved a contact (spec §12): its landed footprint, with its foot.
+/// Where step adjustment moved a contact: its landed footprint, with its foot.
 fn landed_footprints(
     plan: &Plan,
     sim: &dcm_planner::simulation::Simulation,

@@ -1,4 +1,4 @@
-//! End to end through the built `dcm-plan` binary: the contract of spec §2–4.
+//! End to end through the built `dcm-plan` binary: the command's contract.
 
 mod common;
 
@@ -1041,7 +1041,7 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
     );
     assert!(rows.iter().any(|r| r[20] == "1") && rows.iter().all(|r| r[20] == "0" || r[20] == "1"));
     // Every row follows from the one before by the plant's exact solution with its e and λ,
-    // and the push adds its velocity at the first instant at or after 0.55 s (spec §8: the
+    // and the push adds its velocity at the first instant at or after 0.55 s (the
     // state after any push).
     let v = |r: &Vec<String>, i: usize| -> f64 { r[i].parse().unwrap() };
     let g = 9.81;
@@ -1173,7 +1173,7 @@ fn simulate_writes_the_run_and_its_exit_code_tells_the_outcome() {
     assert!(impossible.stdout.is_empty(), "no CSV, not even a header");
 }
 
-/// Spec §8's fall rule applied to a simulation CSV, with its own geometry.
+/// The fall rule applied to a simulation CSV, with its own geometry.
 fn fell_by_the_rule(plan: &dcm_planner::plan::Plan, rows: &[Vec<String>]) -> bool {
     let v = |r: &Vec<String>, i: usize| -> f64 { r[i].parse().unwrap() };
     let end_of_plan = plan.grid().unwrap().end;
@@ -1710,7 +1710,7 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
 
 #[test]
 fn plan_ignores_step_adjustment_the_first_plan_is_the_plan_as_written() {
-    // SPEC §12: only replans move contacts; `plan` writes the same CSV with or without it.
+    // Only replans move contacts; `plan` writes the same CSV with or without it.
     let with = std::fs::read_to_string(example("push_recovery.yaml")).unwrap();
     let without: String = with
         .lines()

@@ -1,4 +1,4 @@
-//! Nothing lost (spec §6): outputs that would clobber the plan or each other are refused
+//! Nothing lost: outputs that would clobber the plan or each other are refused
 //! before solving; links, FIFOs and devices keep what they are; a failed standard output
 //! commits nothing; the plan can come from standard input.
 

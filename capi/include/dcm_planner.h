@@ -131,7 +131,7 @@ typedef struct DcmFootState {
 } DcmFootState;
 
 /*
- Where a contact of the plan stands (SPEC §12): foot `foot` (the plan's feet sorted by
+ Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
  name, from 0), its `index`-th contact in time order, on the ground from `activation`.
  */
 typedef struct DcmFoothold {
@@ -310,7 +310,7 @@ int dcm_replanner_replan_at(struct DcmReplanner *r,
                             const double *com_velocity);
 
 /*
- Sets the receding window of every replan from now on (SPEC §11): `horizon_s` seconds (a
+ Sets the receding window of every replan from now on: `horizon_s` seconds (a
  replan ends at the first grid node at or after `t + horizon_s`, with the terminal cost
  when that is before the plan's end), or 0 for none (the whole rest of the plan, the
  default). `DCM_INVALID` for a negative or non-finite horizon; the setting is unchanged.
@@ -321,7 +321,7 @@ int dcm_replanner_replan_at(struct DcmReplanner *r,
 int dcm_replanner_set_horizon(struct DcmReplanner *r, double horizon_s);
 
 /*
- Whether replans from now on may move the contacts not yet on the ground (SPEC §12): `on`
+ Whether replans from now on may move the contacts not yet on the ground: `on`
  non-zero for yes (within the plan's `step_adjustment` box or a contact's own `adjust`;
  by default ±0.15 m along the foot, ±0.08 m across, weight 10), 0 for no (the default).
 

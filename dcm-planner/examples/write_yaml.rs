@@ -1,4 +1,4 @@
-//! Prints a scenario as a YAML plan (spec §2): how the files in `examples/plans/` were made.
+//! Prints a scenario as a YAML plan: how the files in `examples/plans/` were made.
 //!
 //! `cargo run -p dcm-planner --example write_yaml -- paper_stairs > examples/plans/paper_stairs.yaml`
 //! (`walk_N` gives a flat walk of N intervals, for the benchmarks; `steps_N` a flat walk of N

@@ -15,7 +15,7 @@
 //! - [`ipopt`]: the safe, generic Ipopt layer.
 //! - `linear_solver` (internal): our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
-//! - [`Replanner`]: the plan held, replanned from measured states (spec §8);
+//! - [`Replanner`]: the plan held, replanned from measured states;
 //!   [`simulation`]: the planner in a control loop on a simulated robot.
 //! - [`export`], [`output`], [`messages`]: the CSV and JSON outputs, how output files are
 //!   written and the words for a failure, as the command, the C API and Python share them.

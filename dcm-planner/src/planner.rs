@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 /// 0.75 m/s at 2.8 s recovered at 10/m and 20/m, fell at 100/m.
 pub const PENALTY_PER_WEIGHT: f64 = 10.0;
 
-/// Lower bound on `ω` and on `ω² − ω̇` (spec §1).
+/// Lower bound on `ω` and on `ω² − ω̇`.
 pub const FREQUENCY_MINIMUM: f64 = 1e-3;
 
 /// Why no trajectory came out.
@@ -187,16 +187,16 @@ pub(crate) struct Solve<'a> {
     /// The wall-time limit of this solve, from `started`.
     pub time_limit: Option<Duration>,
     /// Whether the solution is checked by [`verify`] (always for a plan; a replanner in a
-    /// control loop may leave it out, spec §11).
+    /// control loop may leave it out).
     pub check: bool,
 }
 
 /// How a transcribed horizon starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Start {
-    /// Spec §1's start: the plan's initial state, at rest in `ω̇`.
+    /// The start: the plan's initial state, at rest in `ω̇`.
     Initial,
-    /// A replan (spec §8, §11): `ξ` and `ω` measured at the first node, `first_offset`
+    /// A replan: `ξ` and `ω` measured at the first node, `first_offset`
     /// into its interval; the inputs in force before that interval, which the rate terms
     /// join (none before the plan's first interval); and, between nodes, the DCM at the
     /// interval's start, which the first DCM rate term joins, and the inputs of the interval
@@ -238,7 +238,7 @@ pub struct Transcription {
     /// How far into its interval node 0 lies (0 but for a replan between nodes): node 0 is
     /// at `grid.start + first_offset`, node `k ≥ 1` at `grid.time(k)`.
     pub first_offset: f64,
-    /// The contacts a replan with step adjustment may move (spec §12), and how.
+    /// The contacts a replan with step adjustment may move, and how.
     pub(crate) adjustment: Option<StepAdjustmentProblem>,
 }
 
@@ -301,9 +301,9 @@ impl Planner {
     }
 
     /// The NLP on `grid` with these supports and reference, from `start`; `end_at_rest`
-    /// unless a receding window ends before the plan does (spec §11: then the terminal cost
+    /// unless a receding window ends before the plan does (then the terminal cost
     /// alone ends it, and `ω` is free there); with `adjustment`, the contacts it names may
-    /// move (spec §12). The NLP is its variables' box and start, its constraint sets and its
+    /// move. The NLP is its variables' box and start, its constraint sets and its
     /// cost terms, each made below.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
@@ -636,7 +636,7 @@ fn constraint_sets(
     ]
 }
 
-/// The cost terms (spec §1): tracking the reference, `ω̇`'s effort, the rates, and after a
+/// The cost terms: tracking the reference, `ω̇`'s effort, the rates, and after a
 /// replan's start the rates that join the inputs in force before it; the displacements'
 /// price with step adjustment (the reference does not follow them: see
 /// [`crate::step_adjustment`]).

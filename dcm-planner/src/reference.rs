@@ -1,4 +1,4 @@
-//! The DCM reference `ξ*`: a C² clamped cubic spline through the knots of the spec.
+//! The DCM reference `ξ*`: a C² clamped cubic spline through the footsteps' knots (see docs/problem.md).
 
 use crate::plan::Plan;
 

@@ -1,4 +1,4 @@
-//! Replanning from the measured state (spec §8, §11): the plan's problem on the nodes `k..N`
+//! Replanning from the measured state: the plan's problem on the nodes `k..N`
 //! of its grid (or a receding window of them), started at the measured DCM and the current
 //! `ω` at a node or at any instant between nodes, the rate terms joining the inputs in force
 //! before the interval, the reference and the end unchanged; warm-started from the plan in
@@ -70,7 +70,7 @@ pub struct Replanner {
     nlp: DcmNlp,
     solution: Solution,
     trajectory: Trajectory,
-    /// Whether replans may move the contacts not yet on the ground (spec §12).
+    /// Whether replans may move the contacts not yet on the ground.
     step_adjustment: bool,
     /// Every contact's displacement under the plan in force ([`Plan::contact_ids`] order,
     /// foot frame): fixed from the contact's activation on.
@@ -273,7 +273,7 @@ impl Replanner {
     }
 
     /// Whether every replan from now on is re-checked by [`crate::verify::verify_replan`]
-    /// (default: yes). A control loop may leave it out (spec §11: the first plan is always
+    /// (default: yes). A control loop may leave it out (the first plan is always
     /// checked); an unchecked replan's `report.max_violation` is NaN.
     pub fn set_check(&mut self, check: bool) {
         self.check = check;
@@ -294,7 +294,7 @@ impl Replanner {
         Ok(())
     }
 
-    /// The receding window of every replan from now on (spec §11): a replan ends at the first
+    /// The receding window of every replan from now on: a replan ends at the first
     /// grid node at or after `t + horizon` s, with the terminal cost in place of the end at
     /// rest when that is before the plan's end; `None` (the default): the whole rest of the
     /// plan. With a window the cost of a replan does not grow with the plan's length.
@@ -316,7 +316,7 @@ impl Replanner {
     }
 
     /// The state the plan in force asks for at `t`: its dense output within its window and,
-    /// beyond a window's end, the latest plan that reaches the plan's end (spec §11).
+    /// beyond a window's end, the latest plan that reaches the plan's end.
     pub fn sample(&self, t: f64) -> crate::TrajectoryNode {
         self.followed(t, false).sample(t)
     }
@@ -389,7 +389,7 @@ impl Replanner {
     }
 
     /// Replans at node `k` from the measured CoM `com` and CoM velocity `com_velocity` and
-    /// the current `omega` (spec §8): the measured DCM is `com + com_velocity/omega`, and the
+    /// the current `omega`: the measured DCM is `com + com_velocity/omega`, and the
     /// new plan's first node carries `com` and `com_velocity` (its CoM is integrated from
     /// there).
     pub fn replan_from(
@@ -406,7 +406,7 @@ impl Replanner {
         })
     }
 
-    /// Replans at any instant `t` in `[t₀, T)` (spec §11) from the measured CoM `com`, CoM
+    /// Replans at any instant `t` in `[t₀, T)` from the measured CoM `com`, CoM
     /// velocity `com_velocity` and `omega` (default: the `ω` [`Replanner::sample`] has at `t`): the
     /// measured DCM is `com + com_velocity/ω`. The new plan's nodes are `t` (carrying `com`
     /// and `com_velocity`), then the plan's grid nodes after `t`; its first interval
@@ -633,7 +633,7 @@ impl Replanner {
     }
 
     /// The grid of a replan starting at `t_start` in interval `k`, and the plan grid's node
-    /// it ends at: the first at or after `t_start + H` (spec §11), or the plan's end.
+    /// it ends at: the first at or after `t_start + H`, or the plan's end.
     fn window_grid(&self, k: usize, t_start: f64) -> (TimeGrid, usize) {
         let n = self.grid.intervals;
         let end_node = match self.horizon {

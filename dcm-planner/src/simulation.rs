@@ -1,4 +1,4 @@
-//! The planner in a control loop on a simulated robot (spec §8).
+//! The planner in a control loop on a simulated robot.
 //!
 //! - **Plant**: a point mass at the CoM `x` with velocity `v`; over each control period the
 //!   controller holds an eCMP `e` and a `λ ≥ 0`, and `ẍ = λ (x − e) − g ẑ`, integrated
@@ -67,18 +67,18 @@ pub struct SimulationSettings {
     /// cap, [`SimulationSettings::replan_max_iterations`]). A replan past it fails (counted)
     /// and the plan in force stays.
     pub replan_time_limit: Option<Duration>,
-    /// The replans' receding window, s (spec §11); `None`: the whole rest of the plan.
+    /// The replans' receding window, s; `None`: the whole rest of the plan.
     pub replan_horizon: Option<f64>,
-    /// Replan every this many seconds at the control instants (spec §11: at any instant);
-    /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2` (spec §8).
+    /// Replan every this many seconds at the control instants (at any instant);
+    /// `None`: at the plan's nodes `t_k`, `1 ≤ k ≤ N − 2`.
     pub replan_every: Option<f64>,
     /// Caps the Ipopt iterations of every replan (`None`: the planner's own cap, Ipopt's
     /// `max_iter`).
     pub replan_max_iterations: Option<usize>,
     /// Re-check every replan with the independent check (the first plan always is); off by
-    /// default in the control loop (spec §11).
+    /// default in the control loop.
     pub check_replans: bool,
-    /// Replans may move the contacts not yet on the ground (spec §12); the support follows
+    /// Replans may move the contacts not yet on the ground; the support follows
     /// the contacts where they land.
     pub step_adjustment: bool,
 }
@@ -100,14 +100,14 @@ impl Default for SimulationSettings {
     }
 }
 
-/// The most control instants a simulation may have (spec §8): rows are streamed, but more
+/// The most control instants a simulation may have: rows are streamed, but more
 /// than this is taken as a mistake in the rate or the horizon.
 pub const MAX_ROWS: f64 = 1e7;
-/// Control instants needed per node interval (spec §8: `HZ·δt ≥ 2`).
+/// Control instants needed per node interval (`HZ·δt ≥ 2`).
 pub const MIN_STEPS_PER_INTERVAL: f64 = 2.0;
 
 impl SimulationSettings {
-    /// Checks the settings against the plan (spec §8): a finite control rate with at least
+    /// Checks the settings against the plan: a finite control rate with at least
     /// two instants per interval and at most [`MAX_ROWS`] rows, a settle time from 0 to
     /// 600 s, finite pushes within the simulated time, a replan time limit > 0. The error
     /// names the setting (`control_rate`, `settle`, `pushes`, `replan_time_limit`).
@@ -251,7 +251,7 @@ pub struct Simulation {
     /// One row per control instant ([`simulate`]; empty from [`simulate_streaming`], which
     /// hands each row over as it is made).
     pub rows: Vec<SimulationRow>,
-    /// Whether the robot fell (spec §8's rule).
+    /// Whether the robot fell.
     pub fell: bool,
     /// When it fell: the instant the CoM strayed too far or the state stopped being finite
     /// (the simulation stops there), or the end time when the end rule fails.
@@ -293,7 +293,7 @@ pub struct Simulation {
     /// The deadline every replan had.
     #[cfg_attr(feature = "serde", serde(default))]
     pub replan_deadline: ReplanDeadline,
-    /// Every contact of the plan where it landed (spec §12; as written without step
+    /// Every contact of the plan where it landed (as written without step
     /// adjustment); a contact the simulation did not reach, where the last plan put it.
     pub footholds: Vec<Foothold>,
 }
@@ -441,7 +441,7 @@ fn step(
 }
 
 /// The contacts active at `t`, in the plan's order; `None` from the plan's end `T` on, where
-/// the last interval's contacts stand whatever the time (spec §8). The one rule of which
+/// the last interval's contacts stand whatever the time. The one rule of which
 /// contacts stand, for [`contacts_at`] and the [`GroundCache`]'s key alike.
 fn standing_at<'p>(
     plan: &'p Plan,
@@ -456,7 +456,7 @@ fn standing_at<'p>(
     })
 }
 
-/// The contacts on the ground at `t` (spec §8), by foot name, or those of the last interval
+/// The contacts on the ground at `t`, by foot name, or those of the last interval
 /// after `T`.
 fn contacts_at(plan: &Plan, t: f64) -> Vec<(&crate::plan::Foot, &crate::plan::Contact)> {
     let grid = plan.grid().expect("validated");

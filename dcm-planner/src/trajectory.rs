@@ -6,7 +6,7 @@ use crate::reference::DcmReference;
 use crate::swing::{FootState, SwingFeet};
 use std::time::Duration;
 
-/// One node `k` of the trajectory (spec §3). At `k = N` the inputs and contacts repeat
+/// One node `k` of the trajectory. At `k = N` the inputs and contacts repeat
 /// those of `N − 1`.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, PartialEq)]
@@ -29,7 +29,7 @@ pub struct TrajectoryNode {
     pub com: [f64; 3],
     /// `ẋ(t_k) = ω_k (ξ_k − x(t_k))`.
     pub com_velocity: [f64; 3],
-    /// Names of the feet on the ground throughout interval `k` (spec §1), sorted.
+    /// Names of the feet on the ground throughout interval `k`, sorted.
     pub contacts: Vec<String>,
 }
 
@@ -114,7 +114,7 @@ pub struct Trajectory {
     pub feet: SwingFeet,
 }
 
-/// Figures that tell whether a trajectory is plausible for a legged robot (spec §5).
+/// Figures that tell whether a trajectory is plausible for a legged robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plausibility {
     /// `[min, max]` of `ω` over the nodes, 1/s.
@@ -183,7 +183,7 @@ impl Plausibility {
 /// Fewest sub-steps per interval for the CoM.
 const COM_MIN_SUBSTEPS: usize = 64;
 /// Largest `ω·h` of a sub-step: with `ω` frozen at the sub-step's midpoint the error is
-/// second order in `h·ω̇`, about 1e-8 m for walking plans (the spec asks 1e-6).
+/// second order in `h·ω̇`, about 1e-8 m for walking plans (the dense output must hold 1e-6).
 const COM_MAX_OMEGA_STEP: f64 = 0.02;
 /// Cap on sub-steps per interval (reached only at `ω·δt` above 2e3, where the scheme stays
 /// stable and the CoM simply follows the DCM).
@@ -257,7 +257,7 @@ fn com_step(times: [f64; 2], dcm: [[f64; 3]; 2], omega: [f64; 2], mut x: [f64; 3
 }
 
 impl Trajectory {
-    /// The state at any time `t` (spec §7): between nodes `t_k ≤ t < t_{k+1}`
+    /// The state at any time `t`: between nodes `t_k ≤ t < t_{k+1}`
     /// (`τ = t − t_k`) the transcription's own model with the inputs held — `r = r_k`,
     /// `ω̇ = u_k`, `e = e_k`, `ω(t) = ω_k + τ u_k`, and `ξ` linear between `ξ_k` and
     /// `ξ_{k+1}` (Euler) or `ξ(t) = r_k + (ξ_k − r_k)(ω_k/ω(t)) exp(ω_k τ + u_k τ²/2)`
@@ -354,7 +354,7 @@ impl Trajectory {
         }
     }
 
-    /// The time derivative of the dense output's DCM at `t` (spec §7): the slope
+    /// The time derivative of the dense output's DCM at `t`: the slope
     /// `(ξ_{k+1} − ξ_k)/δt` of the line between nodes (Euler), or
     /// `(ω(t) − u_k/ω(t))(ξ(t) − r_k)` (exact), on the interval that starts at or before `t`;
     /// zero after `t_N`, where the output holds node `N`. A controller that feeds it forward

@@ -1,4 +1,4 @@
-//! Re-checks a trajectory against the spec with code of its own: none of the NLP's
+//! Re-checks a trajectory against the problem with code of its own: none of the NLP's
 //! constraint sets or support half-spaces is used here.
 
 use crate::plan::{Integrator, Plan};
@@ -182,9 +182,9 @@ pub fn verify(plan: &Plan, trajectory: &Trajectory) -> Verification {
     check(plan, trajectory, None)
 }
 
-/// [`verify`] for a replan (spec §8): the trajectory covers nodes `k..N` of the plan's grid
+/// [`verify`] for a replan: the trajectory covers nodes `k..N` of the plan's grid
 /// and starts at the measured `dcm` and `omega` instead of the plan's initial state (its
-/// first inputs and DCM velocity are free). For a replan with step adjustment (spec §12)
+/// first inputs and DCM velocity are free). For a replan with step adjustment
 /// pass the plan with its contacts where the replan put them
 /// ([`crate::Replanner::landed_plan`]): the supports are recomputed from the moved soles, and
 /// no two soles of different feet on the ground together may overlap (`footholds`);
@@ -370,7 +370,7 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
         let (a, b) = (&nodes[k], &nodes[k + 1]);
         let (w, u) = (a.omega, a.omega_dot);
         // A replan between nodes enters its first interval `tau` after the interval's start
-        // (spec §11): the exact step covers what is left, an Euler plan the rest of the same
+        //: the exact step covers what is left, an Euler plan the rest of the same
         // Euler step (its line through ξ_k, with ω_k = ω − τ u, reaches ξ_{k+1}).
         let h = b.t - a.t;
         let tau = if h < dt - 1e-9 { dt - h } else { 0.0 };
@@ -400,7 +400,7 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
             v.dynamics_node = k;
         }
 
-        // The contacts on the ground throughout interval k, by the spec's rule, straight
+        // The contacts on the ground throughout interval k, by the interval rule, straight
         // from the plan, each with its own sole shrunk by the margin.
         let (t, t_next) = (a.t, b.t.min(horizon_end));
         let soles: Vec<Vec<[f64; 3]>> = plan
@@ -471,7 +471,7 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
         }
     }
     let (last, before) = (&nodes[n], &nodes[n - 1]);
-    // A receding window that ends before the plan does is not at rest at its end (spec §11).
+    // A receding window that ends before the plan does is not at rest at its end.
     if last.t < horizon_end - 1e-9 {
         return v;
     }

@@ -1,4 +1,4 @@
-//! Contacts as they are (spec §1, §5): interval-true support, any feet with their own soles,
+//! Contacts as they are: interval-true support, any feet with their own soles,
 //! a support margin.
 
 use dcm_planner::geometry::SupportRegion;

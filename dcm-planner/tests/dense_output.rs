@@ -1,4 +1,4 @@
-//! Dense output (spec §7): the trajectory between its nodes follows its own transcription.
+//! Dense output: the trajectory between its nodes follows its own transcription.
 
 use dcm_planner::plan::Integrator;
 use dcm_planner::{Planner, Trajectory, scenarios};

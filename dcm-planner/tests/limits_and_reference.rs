@@ -1,4 +1,4 @@
-//! What users put in (spec §5): an external DCM reference and bounds on ω, honoured by the
+//! What users put in: an external DCM reference and bounds on ω, honoured by the
 //! NLP and the independent check; an answer within a time bound; failures that say where.
 
 use dcm_planner::plan::ReferenceSample;

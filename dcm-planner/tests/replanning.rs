@@ -1,4 +1,4 @@
-//! Replanning (spec §8): from the planned state it reproduces the plan's remainder; from a
+//! Replanning: from the planned state it reproduces the plan's remainder; from a
 //! perturbed one it plans a checked trajectory; warm, it needs fewer iterations than cold.
 
 use dcm_planner::verify::verify_replan;

@@ -342,7 +342,7 @@ fn equality_jacobian_pivots(plan: &Plan) -> (Option<(f64, f64)>, usize) {
 
 #[test]
 fn every_bundled_plan_has_equality_constraints_of_full_row_rank() {
-    // §1's start fixes r₀z twice over a planar first support (the initial DCM velocity's z
+    // The start fixes r₀z twice over a planar first support (the initial DCM velocity's z
     // row and e_z = h); the NLP keeps one, or every KKT matrix of the plan is singular.
     let mut plans = scenarios::all_feasible();
     plans.push(("unstoppable_push", scenarios::unstoppable_push()));

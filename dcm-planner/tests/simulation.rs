@@ -1,4 +1,4 @@
-//! The planner in a control loop (spec §8): every bundled scenario walks upright with and
+//! The planner in a control loop: every bundled scenario walks upright with and
 //! without replanning; the applied eCMP stays in the support and the force in its limits;
 //! the rows re-integrate to themselves.
 
@@ -178,7 +178,7 @@ fn the_simulation_stops_at_the_fall() {
             assert!(numbers.all(|v| v.is_finite()), "{vx}: {r:?}");
         }
         assert!(sim.max_dcm_error.is_finite() && sim.max_ecmp_correction.is_finite());
-        // The applied eCMP stays in the support wherever the CoM goes (spec §8, amended).
+        // The applied eCMP stays in the support wherever the CoM goes (amended).
         for r in &sim.rows {
             let outside = support_at(&plan, r).violation(r.ecmp.into());
             assert!(outside <= 1e-9, "{vx} at {}: {outside}", r.t);

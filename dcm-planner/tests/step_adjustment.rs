@@ -1,4 +1,4 @@
-//! Step adjustment (spec §12): replans move the contacts not yet on the ground within their
+//! Step adjustment: replans move the contacts not yet on the ground within their
 //! boxes, contacts on the ground stay, the simulation lands the feet where the plan in force
 //! puts them, and the independent check holds the moved soles and the boxes.
 

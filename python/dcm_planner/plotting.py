@@ -25,7 +25,7 @@ def _footprints(ax: Any, plan: Any) -> None:
 
 
 def _landed(ax: Any, sim: Any) -> None:
-    """The footprints step adjustment moved (SPEC §12), outlined where they landed."""
+    """The footprints step adjustment moved, outlined where they landed."""
     footprints = sim.plan.footprints()
     feet = list(dict.fromkeys(f["foot"] for f in footprints))
     labelled = False

@@ -1,4 +1,4 @@
-//! `dcm_planner._native`: the DCM planner's Python bindings (SPEC §9), the extension module
+//! `dcm_planner._native`: the DCM planner's Python bindings, the extension module
 //! inside the `dcm_planner` package (`python/dcm_planner/`).
 //!
 //! Thin: it converts types and errors and calls the `dcm-planner` library (and the command's

@@ -1,4 +1,4 @@
-//! `Replanner`: a plan held and replanned from measured states (SPEC §11).
+//! `Replanner`: a plan held and replanned from measured states.
 
 use crate::plan::Plan;
 use crate::planner::{Planner, seconds};
@@ -38,7 +38,7 @@ impl Replanner {
     /// time per replan, s (a replan past it raises `TimeLimitExceeded` and the plan in force
     /// stays); `max_iterations`: Ipopt iterations per replan; `check`: re-check every replan
     /// independently; `step_adjustment`: replans may move the contacts not yet on the ground
-    /// within their boxes (SPEC §12; `footholds` says where they are).
+    /// within their boxes (`footholds` says where they are).
     #[new]
     #[pyo3(signature = (plan, planner=None, *, horizon=None, time_limit=None, max_iterations=None, check=true, step_adjustment=false))]
     #[allow(clippy::too_many_arguments)]
@@ -164,7 +164,7 @@ impl Replanner {
             .map_err(|e| errors::bad_argument("horizon", e.to_string()))
     }
 
-    /// Whether replans may move the contacts not yet on the ground (SPEC §12).
+    /// Whether replans may move the contacts not yet on the ground.
     #[getter]
     fn get_step_adjustment(&self) -> bool {
         self.inner.step_adjustment()

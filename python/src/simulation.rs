@@ -1,5 +1,5 @@
 //! `simulate` and `Simulation`: the planner in a control loop on the simulated robot
-//! (SPEC §8).
+//!.
 
 use crate::plan::Plan;
 use crate::planner::{integrator, linear_solver, seconds};
@@ -143,7 +143,7 @@ impl Simulation {
             .map(|r| r.contacts.join("+"))
             .collect()
     }
-    /// Whether the robot fell (SPEC §8's rule).
+    /// Whether the robot fell.
     #[getter]
     fn fell(&self) -> bool {
         self.inner.fell

@@ -1,4 +1,4 @@
-"""Replanner: replans at any instant and at nodes, the window, errors (SPEC §11)."""
+"""Replanner: replans at any instant and at nodes, the window, errors."""
 
 import numpy as np
 import pytest

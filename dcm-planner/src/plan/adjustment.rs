@@ -1,4 +1,4 @@
-//! Step adjustment (spec §12): how far the replanner may move the contacts not yet on the
+//! Step adjustment: how far the replanner may move the contacts not yet on the
 //! ground, and the plan with its contacts moved.
 
 use super::{Contact, Plan, TIME_EPSILON};

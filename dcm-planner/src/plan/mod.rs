@@ -210,7 +210,7 @@ pub struct InitialState {
     pub omega: Option<f64>,
 }
 
-/// A sample of an external DCM reference (spec §5).
+/// A sample of an external DCM reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReferenceSample {
     /// Time, s.
@@ -219,7 +219,7 @@ pub struct ReferenceSample {
     pub dcm: [f64; 3],
 }
 
-/// Bounds on the solution beyond the problem's own (spec §5).
+/// Bounds on the solution beyond the problem's own.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Limits {
     /// `[min, max]` on `ω_k`, `k = 0..N`, 1/s.
@@ -285,7 +285,7 @@ pub struct Plan {
     pub dcm_reference: Option<Vec<ReferenceSample>>,
     /// Bounds on `ω`.
     pub limits: Limits,
-    /// How far replans with step adjustment may move the contacts (spec §12); `None`:
+    /// How far replans with step adjustment may move the contacts; `None`:
     /// [`StepAdjustment::default`]. The first plan never moves them.
     pub step_adjustment: Option<StepAdjustment>,
     /// How the feet swing between their contacts.
@@ -331,7 +331,7 @@ impl Plan {
         active
     }
 
-    /// The contacts of interval `k` (spec §1): on the ground throughout `[t_k, t_{k+1}]`
+    /// The contacts of interval `k`: on the ground throughout `[t_k, t_{k+1}]`
     /// (the end clipped at `T`), with [`TIME_EPSILON`] on both switches; sorted by foot name.
     pub fn interval_contacts(&self, grid: &TimeGrid, k: usize) -> Vec<(&Foot, &Contact)> {
         let (start, end) = (grid.time(k), grid.time(k + 1).min(grid.end));
@@ -389,7 +389,7 @@ impl Plan {
         self.initial_state.dcm_velocity.unwrap_or([0.0; 3])
     }
 
-    /// `ω_init`, with its default: `ω₀ = √(g/z₀)` (spec §1) whenever that puts the initial
+    /// `ω_init`, with its default: `ω₀ = √(g/z₀)` whenever that puts the initial
     /// eCMP at the height of the first support; when a given `initial_state.dcm` stands at
     /// another height (so that `ω₀` would make the plan invalid), the frequency that puts the
     /// eCMP on the ground for that DCM height and vertical velocity, so that nobody has to

@@ -8,7 +8,7 @@ use crate::geometry::{SupportRegion, is_convex_polygon};
 pub const DEFAULT_MAX_NODES: usize = 20_001;
 
 /// The fewest intervals a horizon may have: with fewer, the start and end conditions of
-/// spec §1 leave no degrees of freedom (Ipopt: `Not_Enough_Degrees_Of_Freedom`).
+/// the problem leave no degrees of freedom (Ipopt: `Not_Enough_Degrees_Of_Freedom`).
 pub const MIN_INTERVALS: usize = 3;
 
 /// A plan that cannot be planned as written. `field` is the plan's path to the value
@@ -350,7 +350,7 @@ impl Plan {
                 ));
             }
         }
-        // Every interval needs a contact on the ground throughout it (spec §1): a phase
+        // Every interval needs a contact on the ground throughout it: a phase
         // shorter than an interval, or off the grid so that no interval fits in it, leaves
         // an interval without one.
         if let Some(k) = (0..grid.intervals).find(|&k| self.interval_contacts(grid, k).is_empty()) {
@@ -764,7 +764,7 @@ mod tests {
         p.sampling_time = 1e-5;
         assert_eq!(field_of(&p), "sampling_time");
         // A horizon that ends 5e-10 s after the last full interval: the extra interval is
-        // clipped at T (spec §1) and its contacts cover it.
+        // clipped at T and its contacts cover it.
         let mut p = standing();
         for f in &mut p.feet {
             f.contacts[0].deactivation = 1.0 + 5e-10;
@@ -859,7 +859,7 @@ mod tests {
         p.initial_state.dcm = Some([0.0, 0.0, 0.6]);
         assert!(p.validate().is_ok());
         assert!((p.initial_omega() - (9.81f64 / 0.6).sqrt()).abs() < 1e-12);
-        // At the nominal height the spec's default ω₀ stands.
+        // At the nominal height the default ω₀ stands.
         p.initial_state.dcm = Some([0.0, 0.0, 0.53]);
         assert_eq!(p.initial_omega(), p.nominal_omega());
         // Given to five digits: refused, blaming ω, with the value that works.

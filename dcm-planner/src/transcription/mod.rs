@@ -1,4 +1,4 @@
-//! The multiple-shooting transcription of the DCM optimal-control problem (spec §1), as a
+//! The multiple-shooting transcription of the DCM optimal-control problem, as a
 //! composition of small sets in the style of ifopt: each constraint set and cost term owns
 //! its rows, its sparsity and its derivative entries, and [`DcmNlp`] assembles them for the
 //! Ipopt layer. A new constraint is one new file in `constraints/`.

@@ -108,7 +108,7 @@ impl Propagation {
     }
 
     /// `φ` of an interval of length `dt` entered `offset` after its start (a replan at an
-    /// instant between nodes, spec §11): `ξ_{k+1} = r + (ξ(t) − r) φ` from the state at
+    /// instant between nodes): `ξ_{k+1} = r + (ξ(t) − r) φ` from the state at
     /// `t = t_k + offset`, where `ω` is `ω(t)` and the inputs are held over the interval.
     ///
     /// Exact: the exact step over what is left, `dt − offset`. Euler: the rest of the same

@@ -1,9 +1,9 @@
 //! Contact feasibility: the eCMP `e_k = r_k − (0, 0, g/(ω_k² − u_k))` inside the support
 //! region of the feet active at `t_k`, as rows `a·e_k ≤ b` (and `e_z = h` on one height).
 //!
-//! For a replan between nodes (spec §11) node 0 lies `τ` into its interval, at
+//! For a replan between nodes node 0 lies `τ` into its interval, at
 //! `ω_0 = ω_k + τ u`: the eCMP held over the interval is still the one at its start,
-//! `ω_k = ω_0 − τ u_0`, as the plan's dense output holds it (spec §7).
+//! `ω_k = ω_0 − τ u_0`, as the plan's dense output holds it.
 
 use crate::geometry::SupportRegion;
 use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};

@@ -1,4 +1,4 @@
-//! Contact feasibility on intervals where a contact may move (spec §12): the eCMP in the
+//! Contact feasibility on intervals where a contact may move: the eCMP in the
 //! support of soles some of which are displaced by the variables `d_j` (foot frame).
 //!
 //! On one sole the rows stay linear: `n·(e_xy − R d) ≤ b`, `e_z = h`. On several, the hull

@@ -4,7 +4,7 @@
 //! (`r₀z = h + g/ω₀²` with `u₀ = 0`), and so does the z row of the initial DCM velocity: two
 //! rows for one unknown make the equality Jacobian rank-deficient (every KKT matrix of the
 //! plan singular until Ipopt perturbs it). The z row is then left out; validation has already
-//! refused a velocity that disagrees with the support (spec §8, amendments).
+//! refused a velocity that disagrees with the support.
 
 use crate::transcription::{ConstraintSet, DcmGain, RowLayout, Scalar, VariableLayout};
 

@@ -1,4 +1,4 @@
-//! A replan's start (spec §8): `ξ₀ = ξ` and `ω₀ = ω` as measured, nothing more (the inputs
+//! A replan's start: `ξ₀ = ξ` and `ω₀ = ω` as measured, nothing more (the inputs
 //! and the DCM velocity are free, unlike the plan's own start).
 
 use crate::transcription::{ConstraintSet, RowLayout, Scalar, VariableLayout};

@@ -9,7 +9,7 @@ pub fn dcm_rate(layout: VariableLayout, p: [f64; 3]) -> WeightedSquares {
 }
 
 /// [`dcm_rate`] whose first term joins `ξ₁` to `anchor`, the DCM at the start of the first
-/// interval, instead of to `ξ₀`: for a replan between nodes (spec §11), whose node 0 lies
+/// interval, instead of to `ξ₀`: for a replan between nodes, whose node 0 lies
 /// inside an interval, the term stays the plan's `‖ξ_{k+1} − ξ_k‖²` (as the rate terms of
 /// the inputs join those in force), so a replan from the planned state reproduces the plan.
 pub fn dcm_rate_from(

@@ -1,4 +1,4 @@
-//! A replan's joining terms (spec §8): `‖r₀ − r_before‖²_{P_r} + P_ω (u₀ − u_before)²`, the
+//! A replan's joining terms: `‖r₀ − r_before‖²_{P_r} + P_ω (u₀ − u_before)²`, the
 //! rate terms between the first node and the inputs in force before the replan, so that the
 //! VRP does not jump at a replan and a replan from the planned state reproduces the plan.
 
