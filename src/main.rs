@@ -82,7 +82,7 @@ struct SimulateArgs {
     /// node of the plan.
     #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit, allow_hyphen_values = true)]
     replan_every: Option<f64>,
-    /// Caps the Ipopt iterations of every replan (default: Ipopt's 3000; a replan that reaches
+    /// Caps the Ipopt iterations of every replan (default: the planner's 100; a replan that reaches
     /// it fails and the plan in force stays).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3000))]
     replan_max_iterations: Option<u32>,
@@ -302,7 +302,10 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             Integrator::Exact => "exact",
         };
         commit
-            .stage(o, output::summary(&trajectory, &plan, &plan_name, integrator))
+            .stage(
+                o,
+                output::summary(&trajectory, &plan, &plan_name, integrator),
+            )
             .map_err(usage)?;
     }
     if let Some(o) = find("plot") {

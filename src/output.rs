@@ -1,7 +1,7 @@
 //! The trajectory CSV (spec §3) and the JSON summary.
 
-use dcm_planner::simulation::SimulationRow;
 use dcm_planner::plan::Plan;
+use dcm_planner::simulation::SimulationRow;
 use dcm_planner::{Trajectory, TrajectoryNode};
 
 /// The CSV's columns, in the spec's order.

@@ -98,12 +98,20 @@ mod tests {
             ..Walk::default()
         }
         .plan();
-        assert!(walk.gait_warnings().is_empty(), "{:?}", walk.gait_warnings());
+        assert!(
+            walk.gait_warnings().is_empty(),
+            "{:?}",
+            walk.gait_warnings()
+        );
         // The right foot's second contact 1.05 m ahead of its first (2·0.53 = 1.06 allows
         // it), then the left's 1.2 m.
         let mut long = walk.clone();
         long.feet[1].contacts[1].position[0] = long.feet[1].contacts[0].position[0] + 1.05;
-        assert!(long.gait_warnings().is_empty(), "{:?}", long.gait_warnings());
+        assert!(
+            long.gait_warnings().is_empty(),
+            "{:?}",
+            long.gait_warnings()
+        );
         long.feet[0].contacts[1].position[0] = long.feet[0].contacts[0].position[0] + 1.2;
         let w = long.gait_warnings().join("\n");
         assert!(
@@ -118,7 +126,10 @@ mod tests {
         let early = right.activation - (lift - 0.05);
         right.activation -= early;
         let w = short.gait_warnings().join("\n");
-        assert!(w.contains("lasts 0.05 s, less than sampling_time (0.1 s)"), "{w}");
+        assert!(
+            w.contains("lasts 0.05 s, less than sampling_time (0.1 s)"),
+            "{w}"
+        );
         // The left foot's second contact 0.1 m to the right of the right foot's second one,
         // the soles apart (2 cm across), while both stand: crossed legs.
         let mut crossed = walk.clone();
