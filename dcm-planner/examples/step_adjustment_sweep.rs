@@ -186,7 +186,15 @@ fn main() {
     println!(
         "plan          push      fixed (m/s)  adjusted (m/s)  ratio  closest soles (m)  longest step (m)  swing foot landed at (adjusted)"
     );
+    // `SWEEP_CASE="paper stairs sideways"` runs that case only.
+    let only = std::env::var("SWEEP_CASE").ok();
     for (name, plan, t, direction, label) in cases {
+        if only
+            .as_ref()
+            .is_some_and(|c| *c != format!("{name} {label}"))
+        {
+            continue;
+        }
         let (fixed, _) = largest(plan, t, direction, false);
         let (adjusted, sim) = largest(plan, t, direction, true);
         // The first contact activating after the push: the swing foot.
