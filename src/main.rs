@@ -322,7 +322,10 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
             Integrator::Exact => "exact",
         };
         commit
-            .stage(o, export::summary(&trajectory, &plan, &plan_name, integrator))
+            .stage(
+                o,
+                export::summary(&trajectory, &plan, &plan_name, integrator),
+            )
             .map_err(usage)?;
     }
     if let Some(o) = find("feet") {

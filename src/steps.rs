@@ -2,8 +2,8 @@
 //! as YAML that `plan` and `simulate` read as it is, headed by the command line that made it.
 
 use crate::{Failure, is_stdout, usage};
-use dcm_planner::output;
 use dcm_planner::footsteps::{self, FootstepSettings, Stairs};
+use dcm_planner::output;
 use dcm_planner::plan_file;
 use std::io::Write;
 use std::path::PathBuf;

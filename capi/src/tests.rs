@@ -287,7 +287,7 @@ fn a_replanner_with_step_adjustment_moves_the_next_foothold_and_says_where() {
             DCM_OK
         );
         let pushed = [
-            s.com_velocity[0] + 0.5,
+            s.com_velocity[0] + 0.75,
             s.com_velocity[1],
             s.com_velocity[2],
         ];

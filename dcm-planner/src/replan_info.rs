@@ -68,13 +68,11 @@ impl ReplanInfo {
             Err(PlanError::NotSolved {
                 status, iterations, ..
             }) => (ReplanOutcome::NotSolved, Some(*status), Some(*iterations)),
-            Err(PlanError::TimeLimit { iterations, .. }) => {
-                (
+            Err(PlanError::TimeLimit { iterations, .. }) => (
                 ReplanOutcome::TimeLimit,
                 Some(Status::MaximumWallTimeExceeded),
                 Some(*iterations),
-            )
-            }
+            ),
             Err(PlanError::Verification(_)) => (ReplanOutcome::Verification, None, None),
             Err(PlanError::InvalidReplan(_) | PlanError::Invalid(_)) => {
                 (ReplanOutcome::Refused, None, None)

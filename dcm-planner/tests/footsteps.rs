@@ -506,7 +506,7 @@ fn generated_walks_walk_upright_with_and_without_a_push() {
     }
 }
 
-/// Simulates the walk to `to` over `st`, pushed sideways by 0.2 m/s in the middle of the
+/// Simulates the walk to `to` over `st`, pushed forward by 0.2 m/s in the middle of the
 /// single support nearest its middle or not pushed, with step adjustment or without: upright,
 /// and on stairs every foothold's sole on its tread.
 fn walks_upright(to: Option<[f64; 3]>, st: Option<Stairs>, push: bool, adjust: bool) {
@@ -517,7 +517,7 @@ fn walks_upright(to: Option<[f64; 3]>, st: Option<Stairs>, push: bool, adjust: b
             pushes: if push {
                 vec![Push {
                     t: middle_single_support(&f.plan),
-                    velocity: Vector3::new(0.0, 0.2, 0.0),
+                    velocity: Vector3::new(0.2, 0.0, 0.0),
                 }]
             } else {
                 vec![]

@@ -252,7 +252,12 @@ impl Trajectory {
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::json(
             py,
-            &export::summary_value(&self.inner, &self.plan.inner, &self.plan.name, self.integrator()),
+            &export::summary_value(
+                &self.inner,
+                &self.plan.inner,
+                &self.plan.name,
+                self.integrator(),
+            ),
         )
     }
 

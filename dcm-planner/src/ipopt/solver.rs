@@ -340,21 +340,21 @@ impl<'a> Solver<'a> {
             (initialized, false)
         } else {
             crate::linear_solver::during_solve(self.deadline, || {
-            // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
-            // g, lambda: m). `state` outlives the call and is only touched through the
-            // user-data pointer while Ipopt runs, one callback at a time.
-            unsafe {
-                app::dcm_ipopt_solve(
-                    problem_handle.0,
-                    x.as_mut_ptr(),
-                    g.as_mut_ptr(),
-                    &mut objective,
-                    lambda.as_mut_ptr(),
-                    z_lower.as_mut_ptr(),
-                    z_upper.as_mut_ptr(),
-                    (&raw mut state).cast::<c_void>(),
-                )
-            }
+                // SAFETY: every array has the length Ipopt expects (x, z_lower, z_upper: n;
+                // g, lambda: m). `state` outlives the call and is only touched through the
+                // user-data pointer while Ipopt runs, one callback at a time.
+                unsafe {
+                    app::dcm_ipopt_solve(
+                        problem_handle.0,
+                        x.as_mut_ptr(),
+                        g.as_mut_ptr(),
+                        &mut objective,
+                        lambda.as_mut_ptr(),
+                        z_lower.as_mut_ptr(),
+                        z_upper.as_mut_ptr(),
+                        (&raw mut state).cast::<c_void>(),
+                    )
+                }
             })
         };
         state.timed_out |= deadline_passed;

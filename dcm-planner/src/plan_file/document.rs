@@ -374,6 +374,8 @@ mod tests {
         let mut plan = bundled().remove(0).1;
         plan.feet[0].name = "yes".into();
         plan.feet[1].name = "a \"quoted\": foot".into();
+        // A plan file's feet are read in the order of their names.
+        plan.feet.sort_by(|a, b| a.name.cmp(&b.name));
         let text = to_value(&plan).to_yaml_block(100);
         assert_eq!(
             parse(&text, "<block>", DEFAULT_MAX_NODES).unwrap(),
