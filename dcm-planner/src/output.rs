@@ -266,7 +266,7 @@ impl Commit {
     }
 }
 
-/// Why [`write`] wrote nothing.
+/// Why [`write()`] wrote nothing.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum WriteError {
     /// The path cannot be an output (its folder does not exist, it is a folder, a loop of
