@@ -12,7 +12,7 @@
 #define DCM_OK 0
 
 /*
- The solver found no feasible or optimal trajectory (or an internal failure).
+ The solver found no feasible or optimal trajectory (or an output could not be written).
  */
 #define DCM_NO_SOLUTION 1
 
@@ -21,6 +21,24 @@
  option.
  */
 #define DCM_INVALID 2
+
+/*
+ The solve's wall-time limit passed before a trajectory was found; for a replan, the plan
+ in force stays.
+ */
+#define DCM_TIME_LIMIT 3
+
+/*
+ The solver claimed an optimum that the independent check of the constraints rejects; for
+ a replan, the plan in force stays.
+ */
+#define DCM_VERIFICATION 4
+
+/*
+ An internal error: a panic caught at the boundary, or the solver layer failing (an
+ option, an inconsistency). For a replan, the plan in force stays.
+ */
+#define DCM_INTERNAL 5
 
 /*
  A footstep plan, validated (with its feet's names as C strings, for
@@ -39,9 +57,15 @@ typedef struct DcmReplanner DcmReplanner;
 typedef struct DcmTrajectory DcmTrajectory;
 
 /*
- How to solve.
+ How to solve: start from `dcm_solve_options_default()`, then change the fields you need
+ (its `size` tells the library which version of the structure it reads).
  */
 typedef struct DcmSolveOptions {
+  /*
+   `sizeof(DcmSolveOptions)`, as `dcm_solve_options_default()` sets it; any other value is
+   `DCM_INVALID`.
+   */
+  size_t size;
   /*
    Wall-time limit of the solve (of every replan, for a replanner), s; 0: none.
    */
@@ -164,6 +188,11 @@ extern "C" {
 const char *dcm_version(void);
 
 /*
+ The default options: `size` set, no time limit, the native linear solver.
+ */
+struct DcmSolveOptions dcm_solve_options_default(void);
+
+/*
  This thread's last failure, "" if none: valid until this thread's next failing call.
  */
 const char *dcm_last_error(void);
@@ -215,7 +244,9 @@ void dcm_plan_free(struct DcmPlan *plan);
 
 /*
  Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
- `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status.
+ `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status,
+ `DCM_TIME_LIMIT` past the time limit, `DCM_VERIFICATION` for a solution the independent
+ check rejects.
 
  # Safety
  `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
@@ -299,7 +330,8 @@ int dcm_replanner_new(const struct DcmPlan *plan,
 /*
  Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
  the plan in force's at `t`). On success the new plan is in force; on failure the plan in
- force stays.
+ force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
+ why).
 
  # Safety
  `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.

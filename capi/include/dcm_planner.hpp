@@ -22,8 +22,8 @@
 
 namespace dcm {
 
-// A failed call: `code()` is the C ABI's (DCM_INVALID, DCM_NO_SOLUTION, ...), `what()` its
-// message from dcm_last_error().
+// A failed call: `code()` is the C ABI's (DCM_NO_SOLUTION, DCM_INVALID, DCM_TIME_LIMIT,
+// DCM_VERIFICATION, DCM_INTERNAL), `what()` its message from dcm_last_error().
 class Error : public std::runtime_error {
  public:
   Error(int code, const std::string &message) : std::runtime_error(message), code_(code) {}
@@ -116,7 +116,7 @@ struct SolveOptions {
   int linear_solver = 0;      // 0: the native solver, 1: MUMPS (its solves take turns)
 
   DcmSolveOptions to_c() const {
-    DcmSolveOptions o{};
+    DcmSolveOptions o = dcm_solve_options_default();
     o.time_limit_s = time_limit_s;
     o.linear_solver = linear_solver;
     return o;

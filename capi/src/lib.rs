@@ -4,12 +4,14 @@
 //! planning logic of its own.
 //!
 //! Conventions, for every function:
-//! - it returns `DCM_OK` (0), `DCM_NO_SOLUTION` (1: the solver found no trajectory, or an
-//!   internal failure) or `DCM_INVALID` (2: a NULL argument, a `k` or `t` out of range, a
-//!   non-finite number, an invalid plan or option), or a null-safe value;
+//! - it returns `DCM_OK` (0), `DCM_NO_SOLUTION` (1: the solver found no trajectory),
+//!   `DCM_INVALID` (2: a NULL argument, a `k` or `t` out of range, a non-finite number, an
+//!   invalid plan or option), `DCM_TIME_LIMIT` (3: the deadline passed), `DCM_VERIFICATION`
+//!   (4: a solution failed the independent check) or `DCM_INTERNAL` (5: a caught panic or an
+//!   internal error), or a null-safe value;
 //! - on failure `dcm_last_error()` tells why, on the calling thread, until that thread's
 //!   next failure; on success it is left as it was;
-//! - nothing aborts the host process: a panic is caught at the boundary (`DCM_NO_SOLUTION`,
+//! - nothing aborts the host process: a panic is caught at the boundary (`DCM_INTERNAL`,
 //!   "internal error");
 //! - objects (`DcmPlan`, `DcmTrajectory`, `DcmReplanner`) are created by this library and
 //!   freed only by their `_free` function (freeing NULL does nothing); they may move between
@@ -32,11 +34,20 @@ use std::path::Path;
 
 /// Success.
 pub const DCM_OK: c_int = 0;
-/// The solver found no feasible or optimal trajectory (or an internal failure).
+/// The solver found no feasible or optimal trajectory (or an output could not be written).
 pub const DCM_NO_SOLUTION: c_int = 1;
 /// A NULL argument, an index or time out of range, a non-finite number, an invalid plan or
 /// option.
 pub const DCM_INVALID: c_int = 2;
+/// The solve's wall-time limit passed before a trajectory was found; for a replan, the plan
+/// in force stays.
+pub const DCM_TIME_LIMIT: c_int = 3;
+/// The solver claimed an optimum that the independent check of the constraints rejects; for
+/// a replan, the plan in force stays.
+pub const DCM_VERIFICATION: c_int = 4;
+/// An internal error: a panic caught at the boundary, or the solver layer failing (an
+/// option, an inconsistency). For a replan, the plan in force stays.
+pub const DCM_INTERNAL: c_int = 5;
 
 /// A footstep plan, validated (with its feet's names as C strings, for
 /// `dcm_plan_foot_name`).
@@ -124,10 +135,14 @@ pub struct DcmFootState {
     pub in_contact: c_int,
 }
 
-/// How to solve.
+/// How to solve: start from `dcm_solve_options_default()`, then change the fields you need
+/// (its `size` tells the library which version of the structure it reads).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DcmSolveOptions {
+    /// `sizeof(DcmSolveOptions)`, as `dcm_solve_options_default()` sets it; any other value is
+    /// `DCM_INVALID`.
+    pub size: usize,
     /// Wall-time limit of the solve (of every replan, for a replanner), s; 0: none.
     pub time_limit_s: f64,
     /// 0: the native linear solver (the default), 1: MUMPS (its solves take turns).
@@ -149,14 +164,17 @@ impl From<PlanError> for Failure {
     fn from(e: PlanError) -> Self {
         let code = match e {
             PlanError::Invalid(_) | PlanError::InvalidReplan(_) | PlanError::Load(_) => DCM_INVALID,
-            _ => DCM_NO_SOLUTION,
+            PlanError::NotSolved { .. } => DCM_NO_SOLUTION,
+            PlanError::TimeLimit { .. } => DCM_TIME_LIMIT,
+            PlanError::Verification(_) => DCM_VERIFICATION,
+            _ => DCM_INTERNAL,
         };
         Failure(code, e.to_string())
     }
 }
 
 /// Runs `body` at the boundary: its failure becomes the code and this thread's last error,
-/// a panic `DCM_NO_SOLUTION`.
+/// a panic `DCM_INTERNAL`.
 fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
     let failure = match guarded(Err(panicked()), body) {
         Ok(()) => return DCM_OK,
@@ -170,7 +188,7 @@ fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
 }
 
 fn panicked() -> Failure {
-    Failure(DCM_NO_SOLUTION, "internal error (a panic, caught)".into())
+    Failure(DCM_INTERNAL, "internal error (a panic, caught)".into())
 }
 
 /// Runs `body` at the boundary of a function that returns a value, not a code: `fallback`
@@ -243,8 +261,26 @@ unsafe fn free<T>(ptr: *mut T) {
     }
 }
 
+impl Default for DcmSolveOptions {
+    fn default() -> Self {
+        Self {
+            size: std::mem::size_of::<Self>(),
+            time_limit_s: 0.0,
+            linear_solver: 0,
+        }
+    }
+}
+
 fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failure> {
     let options = options.copied().unwrap_or_default();
+    let size = std::mem::size_of::<DcmSolveOptions>();
+    if options.size != size {
+        return Err(invalid(format!(
+            "DcmSolveOptions.size must be sizeof(DcmSolveOptions), {size} here, got {} (start \
+             from dcm_solve_options_default())",
+            options.size
+        )));
+    }
     let time_limit = match options.time_limit_s {
         0.0 => None,
         s => Some(
@@ -261,11 +297,15 @@ fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failur
             )));
         }
     };
-    Ok(PlannerSettings {
+    #[allow(unused_mut)] // changed by the tests' hook only
+    let mut settings = PlannerSettings {
         time_limit,
         linear_solver,
         ..PlannerSettings::default()
-    })
+    };
+    #[cfg(test)]
+    tests::hook::apply(&mut settings);
+    Ok(settings)
 }
 
 fn state(node: &TrajectoryNode) -> DcmState {
@@ -307,6 +347,12 @@ pub extern "C" fn dcm_version() -> *const c_char {
             })
             .as_ptr()
     })
+}
+
+/// The default options: `size` set, no time limit, the native linear solver.
+#[unsafe(no_mangle)]
+pub extern "C" fn dcm_solve_options_default() -> DcmSolveOptions {
+    guarded(DcmSolveOptions::default(), DcmSolveOptions::default)
 }
 
 /// This thread's last failure, "" if none: valid until this thread's next failing call.
@@ -369,7 +415,7 @@ pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmP
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
     // SAFETY: the function's contract.
-    unsafe { plan.as_ref() }.map_or(0, |p| p.0.feet.len())
+    guarded(0, || unsafe { plan.as_ref() }.map_or(0, |p| p.0.feet.len()))
 }
 
 /// The name of foot `foot` (the plan's order, from 0: the order of `dcm_trajectory_foot`
@@ -381,10 +427,12 @@ pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_foot_name(plan: *const DcmPlan, foot: usize) -> *const c_char {
     // SAFETY: the function's contract.
-    match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
-        Some(name) => name.as_ptr(),
-        None => std::ptr::null(),
-    }
+    guarded(std::ptr::null(), || {
+        match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
+            Some(name) => name.as_ptr(),
+            None => std::ptr::null(),
+        }
+    })
 }
 
 /// Frees a plan; NULL does nothing.
@@ -398,7 +446,9 @@ pub unsafe extern "C" fn dcm_plan_free(plan: *mut DcmPlan) {
 }
 
 /// Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
-/// `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status.
+/// `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status,
+/// `DCM_TIME_LIMIT` past the time limit, `DCM_VERIFICATION` for a solution the independent
+/// check rejects.
 ///
 /// # Safety
 /// `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
@@ -531,7 +581,7 @@ pub unsafe extern "C" fn dcm_trajectory_write_csv(
     boundary(|| {
         // SAFETY: the function's contract.
         let (tr, path) = unsafe { (get(tr, "tr")?, text(path, "path")?) };
-        let bytes = export::csv(&tr.0).map_err(|e| Failure(DCM_NO_SOLUTION, e.to_string()))?;
+        let bytes = export::csv(&tr.0).map_err(|e| Failure(DCM_INTERNAL, e.to_string()))?;
         output::write("output", Path::new(path), bytes).map_err(|e| match e {
             WriteError::Refused(m) => invalid(m),
             WriteError::Failed(m) => Failure(DCM_NO_SOLUTION, m),
@@ -585,7 +635,8 @@ pub unsafe extern "C" fn dcm_replanner_new(
 
 /// Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
 /// the plan in force's at `t`). On success the new plan is in force; on failure the plan in
-/// force stays.
+/// force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
+/// why).
 ///
 /// # Safety
 /// `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.

@@ -127,27 +127,42 @@ fn every_bad_argument_is_invalid_with_a_message_and_nothing_aborts() {
                 dcm_solve(
                     plan,
                     &DcmSolveOptions {
-                        time_limit_s: 0.0,
                         linear_solver: 7,
+                        ..dcm_solve_options_default()
                     },
                     &mut null_mut(),
                 ),
             ),
             (
                 "NaN limit",
-                dcm_solve(
-                    plan,
-                    &DcmSolveOptions {
-                        time_limit_s: f64::NAN,
-                        linear_solver: 0,
-                    },
-                    &mut null_mut(),
-                ),
+                dcm_solve(plan, &limited(f64::NAN), &mut null_mut()),
             ),
             ("k out of range", dcm_trajectory_node(tr, 41, &mut s)),
             ("null trajectory", dcm_trajectory_node(null(), 0, &mut s)),
             ("null state", dcm_trajectory_node(tr, 0, null_mut())),
             ("NaN t", dcm_trajectory_sample(tr, f64::NAN, &mut s)),
+            (
+                "options of no size",
+                dcm_solve(
+                    plan,
+                    &DcmSolveOptions {
+                        size: 0,
+                        ..dcm_solve_options_default()
+                    },
+                    &mut null_mut(),
+                ),
+            ),
+            (
+                "options of a larger size",
+                dcm_replanner_new(
+                    plan,
+                    &DcmSolveOptions {
+                        size: std::mem::size_of::<DcmSolveOptions>() + 8,
+                        ..dcm_solve_options_default()
+                    },
+                    &mut null_mut(),
+                ),
+            ),
             ("null csv path", dcm_trajectory_write_csv(tr, null())),
             (
                 "replanner of NULL",
@@ -492,10 +507,7 @@ fn the_csv_is_written_as_the_command_writes_its_outputs() {
 fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
     let plan = load("standing_still.yaml");
     for limit in [9.3e18, 1e300, f64::MAX, f64::INFINITY, -1.0, 1e9 + 1.0] {
-        let options = DcmSolveOptions {
-            time_limit_s: limit,
-            linear_solver: 0,
-        };
+        let options = limited(limit);
         // SAFETY: a live plan, valid options and out-pointers.
         let (solved, replanner) = unsafe {
             (
@@ -509,10 +521,7 @@ fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
         }
     }
     // The bound itself is a limit.
-    let options = DcmSolveOptions {
-        time_limit_s: 1e9,
-        linear_solver: 0,
-    };
+    let options = limited(1e9);
     let mut tr = null_mut();
     // SAFETY: a live plan, valid options and out-pointer; the trajectory freed once.
     unsafe {
@@ -619,5 +628,123 @@ fn the_c_library_and_the_python_module_are_built_without_the_command() {
                 "{package} links {command_only}: {crates:?}"
             );
         }
+    }
+}
+
+/// A test hook: what the next solves' settings are changed by, on this thread (to force a
+/// failed independent check or a panic through the real entry points).
+pub(super) mod hook {
+    use planner::PlannerSettings;
+    use std::cell::RefCell;
+
+    type Hook = Box<dyn Fn(&mut PlannerSettings)>;
+
+    thread_local! {
+        static HOOK: RefCell<Option<Hook>> = RefCell::new(None);
+    }
+
+    /// Called by `settings` (test builds only).
+    pub(crate) fn apply(settings: &mut PlannerSettings) {
+        HOOK.with(|h| {
+            if let Some(f) = h.borrow().as_ref() {
+                f(settings)
+            }
+        });
+    }
+
+    /// Runs `body` with `hook` changing every solve's settings on this thread.
+    pub(super) fn with<T>(
+        hook: impl Fn(&mut PlannerSettings) + 'static,
+        body: impl FnOnce() -> T,
+    ) -> T {
+        HOOK.with(|h| *h.borrow_mut() = Some(Box::new(hook)));
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(body));
+        HOOK.with(|h| *h.borrow_mut() = None);
+        out.unwrap_or_else(|p| std::panic::resume_unwind(p))
+    }
+}
+
+/// The options with a time limit.
+fn limited(seconds: f64) -> DcmSolveOptions {
+    DcmSolveOptions {
+        time_limit_s: seconds,
+        ..dcm_solve_options_default()
+    }
+}
+
+#[test]
+fn each_failure_has_its_own_code() {
+    let plan = load("paper_stairs.yaml");
+    let mut tr = null_mut();
+    let mut r = null_mut();
+    // SAFETY: a live plan, valid options and out-pointers; every object freed once.
+    unsafe {
+        // A deadline that passes: DCM_TIME_LIMIT, and nothing is made.
+        let tiny = limited(1e-6);
+        assert_eq!(
+            dcm_solve(plan, &tiny, &mut tr),
+            DCM_TIME_LIMIT,
+            "{}",
+            last_error()
+        );
+        assert!(last_error().contains("time limit"), "{}", last_error());
+        assert!(tr.is_null());
+        assert_eq!(dcm_replanner_new(plan, &tiny, &mut r), DCM_TIME_LIMIT);
+        assert!(r.is_null());
+        // A solution the independent check rejects (every violation above a negative
+        // tolerance): DCM_VERIFICATION.
+        let rejects = |s: &mut PlannerSettings| s.verify_tolerance = -1.0;
+        let (solved, replanner) = hook::with(rejects, || {
+            (
+                dcm_solve(plan, null(), &mut tr),
+                (dcm_replanner_new(plan, null(), &mut r), last_error()),
+            )
+        });
+        assert_eq!(solved, DCM_VERIFICATION);
+        assert_eq!(replanner.0, DCM_VERIFICATION, "{}", replanner.1);
+        assert!(replanner.1.contains("independent check"), "{}", replanner.1);
+        assert!(tr.is_null() && r.is_null());
+        // A panic inside a solve's call: caught, DCM_INTERNAL.
+        let panics = |_: &mut PlannerSettings| panic!("forced by the test");
+        let (solved, replanner) = hook::with(panics, || {
+            (
+                (dcm_solve(plan, null(), &mut tr), last_error()),
+                dcm_replanner_new(plan, null(), &mut r),
+            )
+        });
+        assert_eq!(solved.0, DCM_INTERNAL);
+        assert!(solved.1.contains("a panic, caught"), "{}", solved.1);
+        assert_eq!(replanner, DCM_INTERNAL);
+        assert!(tr.is_null() && r.is_null());
+        // Without the hook, the same calls succeed.
+        assert_eq!(dcm_solve(plan, null(), &mut tr), DCM_OK, "{}", last_error());
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_replan_past_its_deadline_keeps_the_plan_in_force() {
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only.
+    unsafe {
+        let before = (*r).trajectory.0.nodes.clone();
+        (*r).replanner
+            .set_time_limit(Some(std::time::Duration::from_nanos(1)))
+            .unwrap();
+        let mut s = DcmState::default();
+        assert_eq!(
+            dcm_trajectory_sample(dcm_replanner_trajectory(r), 1.25, &mut s),
+            DCM_OK
+        );
+        let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_TIME_LIMIT,
+            "{}",
+            last_error()
+        );
+        assert_eq!((*r).trajectory.0.nodes, before, "the plan in force stays");
+        dcm_replanner_free(r);
     }
 }

@@ -56,6 +56,10 @@ int main(int argc, char **argv) {
   dcm::SolveOptions bad;
   bad.time_limit_s = -1.0;
   expect_error(DCM_INVALID, "", [&] { plan.solve(bad); }, "a negative time limit throws DCM_INVALID");
+  dcm::SolveOptions tiny;
+  tiny.time_limit_s = 1e-6;
+  expect_error(DCM_TIME_LIMIT, "time limit", [&] { plan.solve(tiny); },
+               "a deadline that passes throws DCM_TIME_LIMIT");
 
   dcm::Trajectory moved = std::move(trajectory);  // the new owner frees it, once
   expect(moved.size() > 1, "a moved trajectory keeps its nodes");
