@@ -5,6 +5,7 @@
 #define DCM_PLANNER_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 /*
  Success.
@@ -39,6 +40,13 @@
  option, an inconsistency). For a replan, the plan in force stays.
  */
 #define DCM_INTERNAL 5
+
+/*
+ `DcmReplanInfo.ipopt_status` when Ipopt gave no status (a replan refused before the solve,
+ a solution the independent check rejected, an internal failure). Ipopt's own codes lie
+ between -199 and 6.
+ */
+#define DCM_NO_IPOPT_STATUS -1000
 
 /*
  A footstep plan, validated (with its feet's names as C strings, for
@@ -153,6 +161,37 @@ typedef struct DcmFootState {
    */
   int in_contact;
 } DcmFootState;
+
+/*
+ The figures of the latest replan (`dcm_replanner_last`), whether its plan took over or not.
+ */
+typedef struct DcmReplanInfo {
+  /*
+   The code `dcm_replanner_replan_at` returned: `DCM_OK` (the new plan is in force),
+   `DCM_NO_SOLUTION`, `DCM_INVALID`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION` or `DCM_INTERNAL`
+   (the plan in force stayed).
+   */
+  int code;
+  /*
+   Ipopt's return code (0 `Solve_Succeeded`, 1 `Solved_To_Acceptable_Level`, 2
+   `Infeasible_Problem_Detected`, -1 `Maximum_Iterations_Exceeded`, -5 the wall-time
+   limit, ...), or `DCM_NO_IPOPT_STATUS` when Ipopt gave none.
+   */
+  int ipopt_status;
+  /*
+   Ipopt's iterations, or -1 when not known (a replan refused before the solve, a
+   solution the check rejected).
+   */
+  int64_t iterations;
+  /*
+   1 if the replan started from the plan in force's solution (warm), 0 if cold.
+   */
+  int warm;
+  /*
+   The wall time of the whole replan call, s.
+   */
+  double seconds;
+} DcmReplanInfo;
 
 /*
  Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
@@ -331,7 +370,7 @@ int dcm_replanner_new(const struct DcmPlan *plan,
  Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
  the plan in force's at `t`). On success the new plan is in force; on failure the plan in
  force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
- why).
+ why). Either way `dcm_replanner_last` then tells how it went.
 
  # Safety
  `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.
@@ -340,6 +379,40 @@ int dcm_replanner_replan_at(struct DcmReplanner *r,
                             double t,
                             const double *com,
                             const double *com_velocity);
+
+/*
+ The figures of the latest `dcm_replanner_replan_at` call on `r` into `*out` (its code, Ipopt's
+ status and iterations, warm or cold, its wall time), whether its plan took over or not.
+ `DCM_INVALID` before the first replan.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_last(const struct DcmReplanner *r, struct DcmReplanInfo *out);
+
+/*
+ The state the robot follows at any finite `t` into `*out`: the plan in force within its
+ window and, beyond a window's end, the latest plan that reaches the plan's end (before the
+ plan in force's start as at its start, after the plan's end as at its end). What a
+ controller samples at every tick.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_sample(const struct DcmReplanner *r, double t, struct DcmState *out);
+
+/*
+ A copy of the plan in force into `*out`, the caller's own (freed with
+ `dcm_trajectory_free`): unlike the trajectory `dcm_replanner_trajectory` lends, a replan
+ does not touch it, so a sampling thread may read it while another thread replans (take it
+ under the lock that serializes the replanner's calls, then sample it without). It is the
+ plan in force alone: beyond a window's end it holds its last node, where
+ `dcm_replanner_sample` follows the latest plan reaching the end.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_take_trajectory(const struct DcmReplanner *r, struct DcmTrajectory **out);
 
 /*
  Sets the receding window of every replan from now on: `horizon_s` seconds (a

@@ -7,7 +7,8 @@
 //   DcmState s = trajectory.sample(1.0);
 //
 // Every call that can fail throws dcm::Error; nothing here fails silently. A Replanner's
-// trajectory() is a view that stays valid until the replanner's next replan.
+// trajectory() is a view that stays valid until the replanner's next replan;
+// take_trajectory() is a copy of its own.
 #ifndef DCM_PLANNER_HPP
 #define DCM_PLANNER_HPP
 
@@ -201,6 +202,30 @@ class Replanner {
 
   // The plan in force; valid until the next replan.
   TrajectoryView trajectory() const { return TrajectoryView(dcm_replanner_trajectory(raw_.get())); }
+
+  // A copy of the plan in force, owned by the caller: a replan does not touch it (take it
+  // under the lock that serializes this replanner's calls, then sample it on another thread).
+  Trajectory take_trajectory() const {
+    DcmTrajectory *raw = nullptr;
+    detail::check(dcm_replanner_take_trajectory(raw_.get(), &raw));
+    return Trajectory(raw);
+  }
+
+  // The state to follow at time t (s): the plan in force within its window and, beyond a
+  // window's end, the latest plan that reaches the plan's end.
+  DcmState sample(double t) const {
+    DcmState s{};
+    detail::check(dcm_replanner_sample(raw_.get(), t, &s));
+    return s;
+  }
+
+  // How the latest replan went (its code, even when it threw; Ipopt's status, iterations,
+  // warm or cold, seconds); throws DCM_INVALID before the first replan.
+  DcmReplanInfo last() const {
+    DcmReplanInfo info{};
+    detail::check(dcm_replanner_last(raw_.get(), &info));
+    return info;
+  }
 
   DcmReplanner *raw() noexcept { return raw_.get(); }
 

@@ -24,9 +24,12 @@
 use nalgebra::Vector3;
 use planner::export;
 use planner::ipopt::LinearSolver;
+use planner::ipopt::Status;
 use planner::output::{self, WriteError};
 use planner::plan::{DEFAULT_MAX_NODES, Plan};
-use planner::{PlanError, Planner, PlannerSettings, Replanner, Trajectory, TrajectoryNode};
+use planner::{
+    PlanError, Planner, PlannerSettings, ReplanInfo, Replanner, Trajectory, TrajectoryNode,
+};
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -72,6 +75,35 @@ pub struct DcmReplanner {
     replanner: Replanner,
     /// The plan in force, as `dcm_replanner_trajectory` lends it.
     trajectory: DcmTrajectory,
+    /// The figures of the latest `dcm_replanner_replan_at` call, as `dcm_replanner_last`
+    /// gives them.
+    last: Option<DcmReplanInfo>,
+}
+
+/// `DcmReplanInfo.ipopt_status` when Ipopt gave no status (a replan refused before the solve,
+/// a solution the independent check rejected, an internal failure). Ipopt's own codes lie
+/// between -199 and 6.
+pub const DCM_NO_IPOPT_STATUS: c_int = -1000;
+
+/// The figures of the latest replan (`dcm_replanner_last`), whether its plan took over or not.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DcmReplanInfo {
+    /// The code `dcm_replanner_replan_at` returned: `DCM_OK` (the new plan is in force),
+    /// `DCM_NO_SOLUTION`, `DCM_INVALID`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION` or `DCM_INTERNAL`
+    /// (the plan in force stayed).
+    pub code: c_int,
+    /// Ipopt's return code (0 `Solve_Succeeded`, 1 `Solved_To_Acceptable_Level`, 2
+    /// `Infeasible_Problem_Detected`, -1 `Maximum_Iterations_Exceeded`, -5 the wall-time
+    /// limit, ...), or `DCM_NO_IPOPT_STATUS` when Ipopt gave none.
+    pub ipopt_status: c_int,
+    /// Ipopt's iterations, or -1 when not known (a replan refused before the solve, a
+    /// solution the check rejected).
+    pub iterations: i64,
+    /// 1 if the replan started from the plan in force's solution (warm), 0 if cold.
+    pub warm: c_int,
+    /// The wall time of the whole replan call, s.
+    pub seconds: f64,
 }
 
 /// The state at a node or an instant: the CSV's columns, grouped.
@@ -319,6 +351,56 @@ fn state(node: &TrajectoryNode) -> DcmState {
         ecmp: node.ecmp,
         com: node.com,
         com_velocity: node.com_velocity,
+    }
+}
+
+/// Ipopt's return code of `status` (its `ApplicationReturnStatus`).
+fn ipopt_code(status: Status) -> c_int {
+    match status {
+        Status::SolveSucceeded => 0,
+        Status::SolvedToAcceptableLevel => 1,
+        Status::InfeasibleProblemDetected => 2,
+        Status::SearchDirectionBecomesTooSmall => 3,
+        Status::DivergingIterates => 4,
+        Status::UserRequestedStop => 5,
+        Status::FeasiblePointFound => 6,
+        Status::MaximumIterationsExceeded => -1,
+        Status::RestorationFailed => -2,
+        Status::ErrorInStepComputation => -3,
+        Status::MaximumCpuTimeExceeded => -4,
+        Status::MaximumWallTimeExceeded => -5,
+        Status::NotEnoughDegreesOfFreedom => -10,
+        Status::InvalidProblemDefinition => -11,
+        Status::InvalidOption => -12,
+        Status::InvalidNumberDetected => -13,
+        Status::UnrecoverableException => -100,
+        Status::NonIpoptExceptionThrown => -101,
+        Status::InsufficientMemory => -102,
+        Status::InternalError => -199,
+        Status::Unknown(code) => code,
+    }
+}
+
+/// The figures of a replan call that returned `code` after `seconds`: the library's own
+/// when it ran the replan (`info`), else (refused before reaching it) none but the code.
+fn replan_info(code: c_int, info: Option<ReplanInfo>, seconds: f64) -> DcmReplanInfo {
+    match info {
+        Some(info) => DcmReplanInfo {
+            code,
+            ipopt_status: info.status.map_or(DCM_NO_IPOPT_STATUS, ipopt_code),
+            iterations: info
+                .iterations
+                .map_or(-1, |i| i64::try_from(i).unwrap_or(i64::MAX)),
+            warm: c_int::from(info.warm),
+            seconds: info.time.as_secs_f64(),
+        },
+        None => DcmReplanInfo {
+            code,
+            ipopt_status: DCM_NO_IPOPT_STATUS,
+            iterations: -1,
+            warm: 0,
+            seconds,
+        },
     }
 }
 
@@ -627,6 +709,7 @@ pub unsafe extern "C" fn dcm_replanner_new(
         let made = DcmReplanner {
             replanner,
             trajectory,
+            last: None,
         };
         // SAFETY: the function's contract.
         unsafe { give(out, made) }
@@ -636,7 +719,7 @@ pub unsafe extern "C" fn dcm_replanner_new(
 /// Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
 /// the plan in force's at `t`). On success the new plan is in force; on failure the plan in
 /// force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
-/// why).
+/// why). Either way `dcm_replanner_last` then tells how it went.
 ///
 /// # Safety
 /// `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.
@@ -650,20 +733,108 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
     boundary(|| {
         // SAFETY: the function's contract: a live replanner, used by this thread alone.
         let r = unsafe { r.as_mut() }.ok_or_else(|| invalid("`r` is NULL"))?;
-        // SAFETY: 3 readable doubles each (the contract).
-        let (com, velocity) = unsafe {
-            (
-                get(com.cast::<[f64; 3]>(), "com")?,
-                get(com_velocity.cast::<[f64; 3]>(), "com_velocity")?,
-            )
+        let started = std::time::Instant::now();
+        let mut ran = false;
+        // A panic is caught here too, so that `dcm_replanner_last` records it.
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: 3 readable doubles each (the contract).
+            let (com, velocity) = unsafe {
+                (
+                    get(com.cast::<[f64; 3]>(), "com")?,
+                    get(com_velocity.cast::<[f64; 3]>(), "com_velocity")?,
+                )
+            };
+            finite(&[t], "t")?;
+            finite(com, "com")?;
+            finite(velocity, "com_velocity")?;
+            ran = true;
+            #[cfg(test)]
+            tests::hook::replanning();
+            r.replanner
+                .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), None)?;
+            r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
+            Ok(())
+        }));
+        // After a panic the library's figures are not this replan's.
+        let (result, info) = match outcome {
+            Ok(result) => (result, if ran { r.replanner.last() } else { None }),
+            Err(_) => (Err(panicked()), None),
         };
+        let code = result.as_ref().err().map_or(DCM_OK, |f| f.0);
+        r.last = Some(replan_info(code, info, started.elapsed().as_secs_f64()));
+        result
+    })
+}
+
+/// The figures of the latest `dcm_replanner_replan_at` call on `r` into `*out` (its code, Ipopt's
+/// status and iterations, warm or cold, its wall time), whether its plan took over or not.
+/// `DCM_INVALID` before the first replan.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_last(
+    r: *const DcmReplanner,
+    out: *mut DcmReplanInfo,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
+        let last = r
+            .last
+            .ok_or_else(|| invalid("no replan yet: nothing to report"))?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, last) }
+    })
+}
+
+/// The state the robot follows at any finite `t` into `*out`: the plan in force within its
+/// window and, beyond a window's end, the latest plan that reaches the plan's end (before the
+/// plan in force's start as at its start, after the plan's end as at its end). What a
+/// controller samples at every tick.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_sample(
+    r: *const DcmReplanner,
+    t: f64,
+    out: *mut DcmState,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
         finite(&[t], "t")?;
-        finite(com, "com")?;
-        finite(velocity, "com_velocity")?;
-        r.replanner
-            .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), None)?;
-        r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
-        Ok(())
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        // SAFETY: the function's contract.
+        unsafe { put(out, state(&r.replanner.sample(t))) }
+    })
+}
+
+/// A copy of the plan in force into `*out`, the caller's own (freed with
+/// `dcm_trajectory_free`): unlike the trajectory `dcm_replanner_trajectory` lends, a replan
+/// does not touch it, so a sampling thread may read it while another thread replans (take it
+/// under the lock that serializes the replanner's calls, then sample it without). It is the
+/// plan in force alone: beyond a window's end it holds its last node, where
+/// `dcm_replanner_sample` follows the latest plan reaching the end.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_take_trajectory(
+    r: *const DcmReplanner,
+    out: *mut *mut DcmTrajectory,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        // SAFETY: the function's contract.
+        unsafe { give(out, DcmTrajectory(r.trajectory.0.clone())) }
     })
 }
 

@@ -652,6 +652,12 @@ pub(super) mod hook {
         });
     }
 
+    /// Called by `dcm_replanner_replan_at` before it replans (test builds only): the hook
+    /// runs on default settings, so a hook that panics panics there.
+    pub(crate) fn replanning() {
+        apply(&mut PlannerSettings::default());
+    }
+
     /// Runs `body` with `hook` changing every solve's settings on this thread.
     pub(super) fn with<T>(
         hook: impl Fn(&mut PlannerSettings) + 'static,
@@ -747,4 +753,261 @@ fn a_replan_past_its_deadline_keeps_the_plan_in_force() {
         assert_eq!((*r).trajectory.0.nodes, before, "the plan in force stays");
         dcm_replanner_free(r);
     }
+}
+
+/// The figures of the latest replan of `r`.
+fn last_of(r: *const DcmReplanner) -> DcmReplanInfo {
+    let mut info = DcmReplanInfo {
+        code: -7,
+        ipopt_status: -7,
+        iterations: -7,
+        warm: -7,
+        seconds: -7.0,
+    };
+    // SAFETY: a live replanner, a valid out-pointer.
+    let code = unsafe { dcm_replanner_last(r, &mut info) };
+    assert_eq!(code, DCM_OK, "{}", last_error());
+    info
+}
+
+#[test]
+fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid out-pointers.
+    unsafe {
+        let mut info = last_of_unchecked();
+        assert_eq!(
+            dcm_replanner_last(r, &mut info),
+            DCM_INVALID,
+            "no replan yet"
+        );
+        assert!(last_error().contains("no replan yet"), "{}", last_error());
+        assert_eq!(dcm_replanner_last(null(), &mut info), DCM_INVALID);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 1.25, &mut s), DCM_OK);
+        let com = [s.com[0] + 0.005, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        // The library's own figures, in C's units.
+        assert_eq!(dcm_replanner_last(r, null_mut()), DCM_INVALID);
+        let ok = last_of(r);
+        let want = (*r).replanner.last().unwrap();
+        assert_eq!(ok.code, DCM_OK);
+        assert_eq!(ok.ipopt_status, 0, "Solve_Succeeded");
+        assert_eq!(ok.iterations, want.iterations.unwrap() as i64);
+        assert!(ok.iterations > 0);
+        assert_eq!(ok.warm, 1);
+        assert_eq!(ok.seconds, want.time.as_secs_f64());
+        assert!(ok.seconds > 0.0);
+        // Refused before the solve: the code, no status, no iterations.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.3, null(), com.as_ptr()),
+            DCM_INVALID
+        );
+        let refused = last_of(r);
+        assert_eq!(
+            (
+                refused.code,
+                refused.ipopt_status,
+                refused.iterations,
+                refused.warm
+            ),
+            (DCM_INVALID, DCM_NO_IPOPT_STATUS, -1, 0)
+        );
+        // Refused by the library (a time past the plan).
+        assert_eq!(
+            dcm_replanner_replan_at(r, 99.0, com.as_ptr(), com.as_ptr()),
+            DCM_INVALID
+        );
+        let late = last_of(r);
+        assert_eq!(
+            (late.code, late.ipopt_status, late.iterations),
+            (DCM_INVALID, DCM_NO_IPOPT_STATUS, -1)
+        );
+        // Past the deadline: Ipopt's wall-time code.
+        (*r).replanner
+            .set_time_limit(Some(std::time::Duration::from_nanos(1)))
+            .unwrap();
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_TIME_LIMIT
+        );
+        let timed_out = last_of(r);
+        assert_eq!(
+            (timed_out.code, timed_out.ipopt_status),
+            (DCM_TIME_LIMIT, -5)
+        );
+        assert!(timed_out.iterations >= 0);
+        (*r).replanner.set_time_limit(None).unwrap();
+        // A panic inside the replan: caught, DCM_INTERNAL, and recorded as such.
+        let panics = |_: &mut PlannerSettings| panic!("forced by the test");
+        let code = hook::with(panics, || {
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr())
+        });
+        assert_eq!(code, DCM_INTERNAL);
+        assert!(last_error().contains("a panic, caught"), "{}", last_error());
+        let caught = last_of(r);
+        assert_eq!(
+            (caught.code, caught.ipopt_status, caught.iterations),
+            (DCM_INTERNAL, DCM_NO_IPOPT_STATUS, -1)
+        );
+        // The replanner still replans.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        assert_eq!(last_of(r).code, DCM_OK);
+        dcm_replanner_free(r);
+    }
+}
+
+/// A DcmReplanInfo to be written over.
+fn last_of_unchecked() -> DcmReplanInfo {
+    DcmReplanInfo {
+        code: -7,
+        ipopt_status: -7,
+        iterations: -7,
+        warm: -7,
+        seconds: -7.0,
+    }
+}
+
+#[test]
+fn ipopt_codes_read_back_as_their_status() {
+    // Every code Ipopt has (-199 to 6, -5 the wall-time limit) and unknown ones around them.
+    for code in -300..=20 {
+        let status = planner::ipopt::Status::from_code(code);
+        assert_eq!(ipopt_code(status), code, "{status}");
+    }
+}
+
+#[test]
+fn the_replanner_is_sampled_as_it_is_followed_and_gives_copies() {
+    let r = replanner("long_walk.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid out-pointers; each
+    // trajectory freed once.
+    unsafe {
+        assert_eq!(dcm_replanner_set_horizon(r, 1.0), DCM_OK);
+        let mut first = null_mut();
+        assert_eq!(dcm_replanner_take_trajectory(r, &mut first), DCM_OK);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 2.0, &mut s), DCM_OK);
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        // The window ends at 3 s: within it the plan in force, beyond it the first plan (the
+        // latest reaching the end), never the window's last node frozen.
+        let lent = dcm_replanner_trajectory(r);
+        for t in [2.0, 2.37, 3.0, 3.4, 5.0, 1e6] {
+            let mut got = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t, &mut got), DCM_OK);
+            assert_eq!(got, state(&(*r).replanner.sample(t)), "t = {t}");
+            let mut want = DcmState::default();
+            let from = if t <= 3.0 { lent } else { first.cast_const() };
+            assert_eq!(dcm_trajectory_sample(from, t, &mut want), DCM_OK);
+            assert_eq!(got, want, "t = {t}");
+        }
+        let mut frozen = DcmState::default();
+        assert_eq!(dcm_trajectory_sample(lent, 3.4, &mut frozen), DCM_OK);
+        let mut beyond = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 3.4, &mut beyond), DCM_OK);
+        assert_ne!(frozen.dcm, beyond.dcm, "beyond the window the walk goes on");
+        // The copy is the caller's: a replan does not touch it.
+        let mut copy = null_mut();
+        assert_eq!(dcm_replanner_take_trajectory(r, &mut copy), DCM_OK);
+        assert_ne!(copy.cast_const(), lent);
+        let nodes = (*copy).0.nodes.clone();
+        assert_eq!(nodes, (*lent).0.nodes);
+        assert_eq!(dcm_replanner_sample(r, 2.5, &mut s), DCM_OK);
+        let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        assert_eq!((*copy).0.nodes, nodes, "the copy stays as it was");
+        assert_ne!((*dcm_replanner_trajectory(r)).0.nodes, nodes);
+        // Bad arguments.
+        assert_eq!(dcm_replanner_sample(r, f64::NAN, &mut s), DCM_INVALID);
+        assert_eq!(dcm_replanner_sample(r, 1.0, null_mut()), DCM_INVALID);
+        assert_eq!(dcm_replanner_sample(null(), 1.0, &mut s), DCM_INVALID);
+        assert_eq!(dcm_replanner_take_trajectory(r, null_mut()), DCM_INVALID);
+        let mut none = null_mut();
+        assert_eq!(
+            dcm_replanner_take_trajectory(null(), &mut none),
+            DCM_INVALID
+        );
+        assert!(none.is_null());
+        dcm_trajectory_free(copy);
+        dcm_trajectory_free(first);
+        dcm_replanner_free(r);
+    }
+}
+
+#[test]
+fn a_sampling_thread_and_a_replanning_thread_share_a_replanner() {
+    // The usual design: a replanning worker, and a 1 kHz thread sampling its own copy of the
+    // plan in force, taken under the lock that serializes the replanner's calls.
+    let r = replanner("paper_stairs.yaml") as usize;
+    let lock = std::sync::Mutex::new(());
+    let done = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let r = r as *mut DcmReplanner;
+            for j in 0..5 {
+                let t = 1.0 + 0.1 * j as f64;
+                let mut s = DcmState::default();
+                let _held = lock.lock().unwrap();
+                // SAFETY: a live replanner, used under the lock.
+                unsafe {
+                    assert_eq!(dcm_replanner_sample(r, t, &mut s), DCM_OK);
+                    let com = [s.com[0] + 0.002, s.com[1], s.com[2]];
+                    assert_eq!(
+                        dcm_replanner_replan_at(r, t, com.as_ptr(), s.com_velocity.as_ptr()),
+                        DCM_OK,
+                        "{}",
+                        last_error()
+                    );
+                }
+            }
+            done.store(true, std::sync::atomic::Ordering::Release);
+        });
+        scope.spawn(|| {
+            let r = r as *const DcmReplanner;
+            let mut samples = 0;
+            while samples < 10_000 || !done.load(std::sync::atomic::Ordering::Acquire) {
+                let mut copy = null_mut();
+                {
+                    let _held = lock.lock().unwrap();
+                    // SAFETY: a live replanner, used under the lock.
+                    assert_eq!(
+                        unsafe { dcm_replanner_take_trajectory(r, &mut copy) },
+                        DCM_OK
+                    );
+                }
+                for _ in 0..100 {
+                    let mut s = DcmState::default();
+                    let t = 1.0 + (samples % 3000) as f64 * 1e-3;
+                    // SAFETY: the caller's own trajectory.
+                    assert_eq!(unsafe { dcm_trajectory_sample(copy, t, &mut s) }, DCM_OK);
+                    assert!(s.dcm.iter().all(|v| v.is_finite()));
+                    samples += 1;
+                }
+                // SAFETY: the caller's own, freed once.
+                unsafe { dcm_trajectory_free(copy) };
+            }
+        });
+    });
+    // SAFETY: freed once.
+    unsafe { dcm_replanner_free(r as *mut DcmReplanner) };
 }

@@ -65,15 +65,32 @@ int main(int argc, char **argv) {
   expect(moved.size() > 1, "a moved trajectory keeps its nodes");
 
   dcm::Replanner replanner(plan);
+  expect_error(DCM_INVALID, "no replan yet", [&] { replanner.last(); },
+               "last() before any replan throws DCM_INVALID");
   expect_error(DCM_INVALID, "", [&] { replanner.set_horizon(-1.0); },
                "a negative horizon throws DCM_INVALID");
   const DcmState s = replanner.trajectory().sample(0.5);
   replanner.replan_at(0.5, {s.com[0], s.com[1], s.com[2]},
                       {s.com_velocity[0], s.com_velocity[1], s.com_velocity[2]});
   expect(!replanner.footholds().empty(), "a replanner reports its footholds");
+  expect(replanner.last().code == DCM_OK && replanner.last().ipopt_status == 0 &&
+             replanner.last().iterations > 0 && replanner.last().seconds > 0.0,
+         "last() reports a replan that took over");
+  {
+    const dcm::Trajectory copy = replanner.take_trajectory();  // the caller's, freed once
+    expect(copy.size() == replanner.trajectory().size() && copy.raw() != replanner.trajectory().raw(),
+           "take_trajectory() is a copy of the plan in force");
+    expect(replanner.sample(0.7).t == 0.7 && replanner.sample(0.7).com[0] == copy.sample(0.7).com[0],
+           "the replanner samples its plan in force");
+  }
   expect_error(DCM_INVALID, "", [&] {
     replanner.replan_at(std::nan(""), {s.com[0], s.com[1], s.com[2]}, {0.0, 0.0, 0.0});
   }, "a replan at NaN throws DCM_INVALID");
+  expect(replanner.last().code == DCM_INVALID && replanner.last().ipopt_status == DCM_NO_IPOPT_STATUS &&
+             replanner.last().iterations == -1,
+         "last() reports the refused replan");
+  expect_error(DCM_INVALID, "", [&] { replanner.sample(std::nan("")); },
+               "sampling the replanner at NaN throws DCM_INVALID");
 
   std::printf("C++ header: %s\n", failures == 0 ? "ok" : "FAILED");
   return failures == 0 ? 0 : 1;

@@ -81,7 +81,9 @@ std::size_t feet_at_1khz(const dcm::Plan &plan, const dcm::TrajectoryView &traje
 int replan_every_50ms(const dcm::Plan &plan, const dcm::TrajectoryView &trajectory) {
   dcm::Replanner replanner(plan);
   std::vector<double> times;
+  std::vector<double> iterations;
   int failures = 0;
+  int warm = 0;
   for (double t = trajectory.start_time() + 0.05; t < trajectory.end_time() - 0.25; t += 0.05) {
     const DcmState s = trajectory.sample(t);
     const auto start = std::chrono::steady_clock::now();
@@ -93,9 +95,19 @@ int replan_every_50ms(const dcm::Plan &plan, const dcm::TrajectoryView &trajecto
       std::fprintf(stderr, "replan at %.3f s (code %d): %s\n", t, e.code(), e.what());
     }
     times.push_back(ms_since(start));
+    const DcmReplanInfo info = replanner.last();  // how it went, even when it threw
+    if (info.iterations >= 0) iterations.push_back(static_cast<double>(info.iterations));
+    warm += info.warm;
   }
-  std::printf("%zu replans (%d failed), median %.3f ms, max %.3f ms\n", times.size(), failures,
-              median(times), *std::max_element(times.begin(), times.end()));
+  std::printf("%zu replans (%d failed, %d warm), median %.3f ms, max %.3f ms, median %.0f iterations\n",
+              times.size(), failures, warm, median(times), *std::max_element(times.begin(), times.end()),
+              median(iterations));
+  // Beyond the lent plan's end a controller samples the replanner: the plan it follows.
+  const DcmState end = replanner.sample(trajectory.end_time() + 1.0);
+  if (!std::isfinite(end.dcm[0])) {
+    std::fprintf(stderr, "the replanner's state past the end is not finite\n");
+    ++failures;
+  }
   return failures;
 }
 
