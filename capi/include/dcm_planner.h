@@ -124,6 +124,15 @@ typedef struct DcmState {
    CoM velocity, m/s.
    */
   double com_velocity[3];
+  /*
+   The DCM reference's rate `ξ̇*`, m/s.
+   */
+  double dcm_ref_rate[3];
+  /*
+   The feet on the ground (over the interval starting at or containing `t`): bit `i`
+   (`1 << i`) for foot `i` in the plan's order of feet (`dcm_plan_foot_name`).
+   */
+  uint64_t contacts;
 } DcmState;
 
 /*
@@ -367,8 +376,8 @@ int dcm_replanner_new(const struct DcmPlan *plan,
                       struct DcmReplanner **out);
 
 /*
- Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
- the plan in force's at `t`). On success the new plan is in force; on failure the plan in
+ Replans at any `t` in `[t₀, T)` from the measured CoM, CoM velocity and `omega` (`ω`,
+ 1/s; NaN: the plan in force's at `t`): the measured DCM is `com + com_velocity/ω`. On success the new plan is in force; on failure the plan in
  force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
  why). Either way `dcm_replanner_last` then tells how it went.
 
@@ -378,7 +387,8 @@ int dcm_replanner_new(const struct DcmPlan *plan,
 int dcm_replanner_replan_at(struct DcmReplanner *r,
                             double t,
                             const double *com,
-                            const double *com_velocity);
+                            const double *com_velocity,
+                            double omega);
 
 /*
  The figures of the latest `dcm_replanner_replan_at` call on `r` into `*out` (its code, Ipopt's

@@ -15,6 +15,7 @@
 #include <dcm_planner.h>
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -177,10 +178,11 @@ class Replanner {
     raw_.reset(raw);
   }
 
-  // Replans from the CoM position (m) and velocity (m/s) measured at time t (s). On failure
-  // the plan in force stays in force.
-  void replan_at(double t, const Vec3 &com, const Vec3 &com_velocity) {
-    detail::check(dcm_replanner_replan_at(raw_.get(), t, com.data(), com_velocity.data()));
+  // Replans from the CoM position (m) and velocity (m/s) and omega (1/s; NaN: the plan's)
+  // measured at time t (s). On failure the plan in force stays in force (last() says why).
+  void replan_at(double t, const Vec3 &com, const Vec3 &com_velocity,
+                 double omega = std::numeric_limits<double>::quiet_NaN()) {
+    detail::check(dcm_replanner_replan_at(raw_.get(), t, com.data(), com_velocity.data(), omega));
   }
 
   // Replans over a receding window of `horizon_s` seconds (0: the whole plan).

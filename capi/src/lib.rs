@@ -128,6 +128,11 @@ pub struct DcmState {
     pub com: [f64; 3],
     /// CoM velocity, m/s.
     pub com_velocity: [f64; 3],
+    /// The DCM reference's rate `ξ̇*`, m/s.
+    pub dcm_ref_rate: [f64; 3],
+    /// The feet on the ground (over the interval starting at or containing `t`): bit `i`
+    /// (`1 << i`) for foot `i` in the plan's order of feet (`dcm_plan_foot_name`).
+    pub contacts: u64,
 }
 
 /// Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
@@ -340,7 +345,14 @@ fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failur
     Ok(settings)
 }
 
-fn state(node: &TrajectoryNode) -> DcmState {
+/// `node` of `tr` (or sampled from it) as a `DcmState`, with the reference's rate `ref_rate`.
+fn state(tr: &Trajectory, node: &TrajectoryNode, ref_rate: [f64; 3]) -> DcmState {
+    let contacts = (0..tr.foot_count().min(64))
+        .filter(|&i| {
+            tr.foot_name(i)
+                .is_some_and(|name| node.contacts.iter().any(|c| c == name))
+        })
+        .fold(0u64, |bits, i| bits | (1 << i));
     DcmState {
         t: node.t,
         dcm: node.dcm,
@@ -351,6 +363,8 @@ fn state(node: &TrajectoryNode) -> DcmState {
         ecmp: node.ecmp,
         com: node.com,
         com_velocity: node.com_velocity,
+        dcm_ref_rate: ref_rate,
+        contacts,
     }
 }
 
@@ -582,7 +596,7 @@ pub unsafe extern "C" fn dcm_trajectory_node(
             ))
         })?;
         // SAFETY: the function's contract.
-        unsafe { put(out, state(node)) }
+        unsafe { put(out, state(&tr.0, node, tr.0.reference.velocity(node.t))) }
     })
 }
 
@@ -601,8 +615,9 @@ pub unsafe extern "C" fn dcm_trajectory_sample(
         // SAFETY: the function's contract.
         let tr = unsafe { get(tr, "tr") }?;
         finite(&[t], "t")?;
+        let node = tr.0.sample(t);
         // SAFETY: the function's contract.
-        unsafe { put(out, state(&tr.0.sample(t))) }
+        unsafe { put(out, state(&tr.0, &node, tr.0.reference.velocity(t))) }
     })
 }
 
@@ -716,8 +731,8 @@ pub unsafe extern "C" fn dcm_replanner_new(
     })
 }
 
-/// Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
-/// the plan in force's at `t`). On success the new plan is in force; on failure the plan in
+/// Replans at any `t` in `[t₀, T)` from the measured CoM, CoM velocity and `omega` (`ω`,
+/// 1/s; NaN: the plan in force's at `t`): the measured DCM is `com + com_velocity/ω`. On success the new plan is in force; on failure the plan in
 /// force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
 /// why). Either way `dcm_replanner_last` then tells how it went.
 ///
@@ -729,6 +744,7 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
     t: f64,
     com: *const f64,
     com_velocity: *const f64,
+    omega: f64,
 ) -> c_int {
     boundary(|| {
         // SAFETY: the function's contract: a live replanner, used by this thread alone.
@@ -747,11 +763,20 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
             finite(&[t], "t")?;
             finite(com, "com")?;
             finite(velocity, "com_velocity")?;
+            let omega = match omega {
+                w if w.is_nan() => None,
+                w if w.is_finite() && w > 0.0 => Some(w),
+                w => {
+                    return Err(invalid(format!(
+                        "omega must be NaN (the plan's) or a finite number > 0 1/s, got {w}"
+                    )));
+                }
+            };
             ran = true;
             #[cfg(test)]
             tests::hook::replanning();
             r.replanner
-                .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), None)?;
+                .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), omega)?;
             r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
             Ok(())
         }));
@@ -808,8 +833,9 @@ pub unsafe extern "C" fn dcm_replanner_sample(
         if out.is_null() {
             return Err(invalid("the output pointer is NULL"));
         }
+        let (node, rate) = (r.replanner.sample(t), r.replanner.dcm_ref_rate(t));
         // SAFETY: the function's contract.
-        unsafe { put(out, state(&r.replanner.sample(t))) }
+        unsafe { put(out, state(r.replanner.trajectory(), &node, rate)) }
     })
 }
 

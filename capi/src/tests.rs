@@ -231,7 +231,7 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
         assert_eq!(dcm_trajectory_sample(first, 1.25, &mut s), DCM_OK);
         let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -242,20 +242,20 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
         assert!((n0.t - 1.25).abs() < 1e-12 && (n0.com[0] - com[0]).abs() < 1e-12);
         // Out of range and non-finite: invalid, the plan in force stays.
         assert_eq!(
-            dcm_replanner_replan_at(r, 9.0, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 9.0, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         let nan = [f64::NAN; 3];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.3, nan.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.3, nan.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.3, null(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.3, null(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(
-            dcm_replanner_replan_at(null_mut(), 1.3, com.as_ptr(), com.as_ptr()),
+            dcm_replanner_replan_at(null_mut(), 1.3, com.as_ptr(), com.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(dcm_replanner_trajectory(r), now);
@@ -307,7 +307,7 @@ fn a_replanner_with_step_adjustment_moves_the_next_foothold_and_says_where() {
             s.com_velocity[2],
         ];
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.8, s.com.as_ptr(), pushed.as_ptr()),
+            dcm_replanner_replan_at(r, 2.8, s.com.as_ptr(), pushed.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -336,7 +336,7 @@ fn a_replanners_window_ends_its_replans() {
             DCM_OK
         );
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -356,7 +356,7 @@ fn a_replanners_window_ends_its_replans() {
         assert_eq!(dcm_replanner_set_horizon(r, 0.0), DCM_OK);
         assert_eq!(dcm_trajectory_sample(now, 2.5, &mut s), DCM_OK);
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.5, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.5, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -745,7 +745,7 @@ fn a_replan_past_its_deadline_keeps_the_plan_in_force() {
         );
         let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_TIME_LIMIT,
             "{}",
             last_error()
@@ -787,7 +787,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
         assert_eq!(dcm_replanner_sample(r, 1.25, &mut s), DCM_OK);
         let com = [s.com[0] + 0.005, s.com[1], s.com[2]];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -805,7 +805,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
         assert!(ok.seconds > 0.0);
         // Refused before the solve: the code, no status, no iterations.
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.3, null(), com.as_ptr()),
+            dcm_replanner_replan_at(r, 1.3, null(), com.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         let refused = last_of(r);
@@ -820,7 +820,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
         );
         // Refused by the library (a time past the plan).
         assert_eq!(
-            dcm_replanner_replan_at(r, 99.0, com.as_ptr(), com.as_ptr()),
+            dcm_replanner_replan_at(r, 99.0, com.as_ptr(), com.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         let late = last_of(r);
@@ -833,7 +833,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
             .set_time_limit(Some(std::time::Duration::from_nanos(1)))
             .unwrap();
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_TIME_LIMIT
         );
         let timed_out = last_of(r);
@@ -846,7 +846,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
         // A panic inside the replan: caught, DCM_INTERNAL, and recorded as such.
         let panics = |_: &mut PlannerSettings| panic!("forced by the test");
         let code = hook::with(panics, || {
-            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr())
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN)
         });
         assert_eq!(code, DCM_INTERNAL);
         assert!(last_error().contains("a panic, caught"), "{}", last_error());
@@ -857,7 +857,7 @@ fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
         );
         // The replanner still replans.
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -899,7 +899,7 @@ fn the_replanner_is_sampled_as_it_is_followed_and_gives_copies() {
         let mut s = DcmState::default();
         assert_eq!(dcm_replanner_sample(r, 2.0, &mut s), DCM_OK);
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -910,7 +910,13 @@ fn the_replanner_is_sampled_as_it_is_followed_and_gives_copies() {
         for t in [2.0, 2.37, 3.0, 3.4, 5.0, 1e6] {
             let mut got = DcmState::default();
             assert_eq!(dcm_replanner_sample(r, t, &mut got), DCM_OK);
-            assert_eq!(got, state(&(*r).replanner.sample(t)), "t = {t}");
+            let library = &(*r).replanner;
+            let want = state(
+                library.trajectory(),
+                &library.sample(t),
+                library.dcm_ref_rate(t),
+            );
+            assert_eq!(got, want, "t = {t}");
             let mut want = DcmState::default();
             let from = if t <= 3.0 { lent } else { first.cast_const() };
             assert_eq!(dcm_trajectory_sample(from, t, &mut want), DCM_OK);
@@ -930,7 +936,7 @@ fn the_replanner_is_sampled_as_it_is_followed_and_gives_copies() {
         assert_eq!(dcm_replanner_sample(r, 2.5, &mut s), DCM_OK);
         let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.5, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -973,7 +979,13 @@ fn a_sampling_thread_and_a_replanning_thread_share_a_replanner() {
                     assert_eq!(dcm_replanner_sample(r, t, &mut s), DCM_OK);
                     let com = [s.com[0] + 0.002, s.com[1], s.com[2]];
                     assert_eq!(
-                        dcm_replanner_replan_at(r, t, com.as_ptr(), s.com_velocity.as_ptr()),
+                        dcm_replanner_replan_at(
+                            r,
+                            t,
+                            com.as_ptr(),
+                            s.com_velocity.as_ptr(),
+                            f64::NAN
+                        ),
                         DCM_OK,
                         "{}",
                         last_error()
@@ -1010,4 +1022,132 @@ fn a_sampling_thread_and_a_replanning_thread_share_a_replanner() {
     });
     // SAFETY: freed once.
     unsafe { dcm_replanner_free(r as *mut DcmReplanner) };
+}
+
+#[test]
+fn a_state_carries_the_references_rate_and_the_feet_on_the_ground() {
+    let plan = load("quadruped_trot.yaml");
+    let tr = solve(plan);
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: live objects, used by this thread only; valid out-pointers; freed once each.
+    unsafe {
+        let library = &(*tr).0;
+        let feet: Vec<String> = (0..4)
+            .map(|i| {
+                CStr::from_ptr(dcm_plan_foot_name(plan, i))
+                    .to_str()
+                    .unwrap()
+                    .to_string()
+            })
+            .collect();
+        let mut seen = std::collections::BTreeSet::new();
+        for k in 0..dcm_trajectory_len(tr) {
+            let mut s = DcmState::default();
+            assert_eq!(dcm_trajectory_node(tr, k, &mut s), DCM_OK);
+            let node = &library.nodes[k];
+            let want = (0..4)
+                .filter(|&i| node.contacts.contains(&feet[i]))
+                .fold(0u64, |b, i| b | 1 << i);
+            assert_eq!(s.contacts, want, "node {k}: {:?}", node.contacts);
+            seen.insert(s.contacts);
+        }
+        // A trot: diagonal pairs, and all four at the start.
+        assert!(seen.len() >= 3, "{seen:?}");
+        assert!(seen.contains(&0b1111), "{seen:?}");
+        // The reference's rate is the derivative of the reference, by central differences.
+        let h = 1e-6;
+        for j in 1..40 {
+            let t = 0.05 * j as f64 + 0.013;
+            let (mut a, mut b, mut s) = Default::default();
+            for (time, out) in [(t - h, &mut a), (t + h, &mut b), (t, &mut s)] {
+                let out: &mut DcmState = out;
+                assert_eq!(dcm_trajectory_sample(tr, time, out), DCM_OK);
+            }
+            let (a, b, s): (DcmState, DcmState, DcmState) = (a, b, s);
+            for i in 0..3 {
+                let slope = (b.dcm_ref[i] - a.dcm_ref[i]) / (2.0 * h);
+                assert!(
+                    (s.dcm_ref_rate[i] - slope).abs() < 1e-5,
+                    "t = {t}: {} vs {slope}",
+                    s.dcm_ref_rate[i]
+                );
+            }
+            let mut rs = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t, &mut rs), DCM_OK);
+            let mut ra = DcmState::default();
+            let mut rb = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t - h, &mut ra), DCM_OK);
+            assert_eq!(dcm_replanner_sample(r, t + h, &mut rb), DCM_OK);
+            for i in 0..3 {
+                let slope = (rb.dcm_ref[i] - ra.dcm_ref[i]) / (2.0 * h);
+                assert!(
+                    (rs.dcm_ref_rate[i] - slope).abs() < 1e-5,
+                    "replanner, t = {t}"
+                );
+            }
+            assert_ne!(rs.contacts, 0, "a biped always has a foot down at {t}");
+        }
+        dcm_replanner_free(r);
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_replan_takes_the_measured_omega() {
+    let r = replanner("paper_stairs.yaml");
+    let other = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid pointers.
+    unsafe {
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 1.25, &mut s), DCM_OK);
+        let v = s.com_velocity;
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), bad),
+                DCM_INVALID,
+                "{bad}"
+            );
+            assert!(last_error().contains("omega"), "{}", last_error());
+        }
+        // NaN: the plan's ω; the same ω given: the same replan.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let by_default = (&(*r).trajectory.0.nodes)[0].clone();
+        let r_nan = r;
+        let r = other;
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), s.omega),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let given = (&(*r).trajectory.0.nodes)[0].clone();
+        assert_eq!(given.omega, by_default.omega);
+        assert!((given.dcm[0] - by_default.dcm[0]).abs() < 1e-12);
+        // Another ω: the measured DCM is com + v/ω, and the replan starts there.
+        assert_eq!(dcm_replanner_sample(r, 1.5, &mut s), DCM_OK);
+        let v = s.com_velocity;
+        let omega = s.omega * 1.1;
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, s.com.as_ptr(), v.as_ptr(), omega),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let first = &(&(*r).trajectory.0.nodes)[0];
+        assert_eq!(first.omega, omega);
+        for i in 0..3 {
+            assert!(
+                (first.dcm[i] - (s.com[i] + v[i] / omega)).abs() < 1e-9,
+                "axis {i}"
+            );
+        }
+        dcm_replanner_free(r);
+        dcm_replanner_free(r_nan);
+    }
 }

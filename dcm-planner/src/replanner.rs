@@ -342,6 +342,11 @@ impl Replanner {
         self.followed(t, true).dcm_rate(t)
     }
 
+    /// The DCM reference's rate `ξ̇*` at `t`, of the plan [`Replanner::sample`] follows there.
+    pub fn dcm_ref_rate(&self, t: f64) -> [f64; 3] {
+        self.followed(t, false).reference.velocity(t)
+    }
+
     /// The plan the robot follows at `t`: the plan in force within its window, the latest
     /// plan that reaches the plan's end after it (and at its end, `at_the_end`).
     fn followed(&self, t: f64, at_the_end: bool) -> &Trajectory {
