@@ -91,6 +91,17 @@ int main(int argc, char **argv) {
          "last() reports the refused replan");
   expect_error(DCM_INVALID, "", [&] { replanner.sample(std::nan("")); },
                "sampling the replanner at NaN throws DCM_INVALID");
+  expect_error(DCM_INVALID, "omega", [&] {
+    replanner.replan_at(0.6, {s.com[0], s.com[1], s.com[2]}, {0.0, 0.0, 0.0}, -1.0);
+  }, "a negative measured omega throws DCM_INVALID");
+  {
+    const DcmState at = replanner.sample(0.6);
+    replanner.replan_at(0.6, {at.com[0], at.com[1], at.com[2]},
+                        {at.com_velocity[0], at.com_velocity[1], at.com_velocity[2]}, at.omega);
+    expect(replanner.last().code == DCM_OK, "a replan from a measured omega");
+    expect(at.contacts != 0 && (at.contacts >> plan.foot_count()) == 0,
+           "a state's contacts are bits of the plan's feet");
+  }
 
   std::printf("C++ header: %s\n", failures == 0 ? "ok" : "FAILED");
   return failures == 0 ? 0 : 1;
