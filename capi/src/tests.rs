@@ -1141,11 +1141,9 @@ fn a_replan_takes_the_measured_omega() {
         );
         let first = &(&(*r).trajectory.0.nodes)[0];
         assert_eq!(first.omega, omega);
-        for i in 0..3 {
-            assert!(
-                (first.dcm[i] - (s.com[i] + v[i] / omega)).abs() < 1e-9,
-                "axis {i}"
-            );
+        let measured: [f64; 3] = std::array::from_fn(|i| s.com[i] + v[i] / omega);
+        for (got, want) in first.dcm.iter().zip(measured) {
+            assert!((got - want).abs() < 1e-9, "{:?} vs {measured:?}", first.dcm);
         }
         dcm_replanner_free(r);
         dcm_replanner_free(r_nan);
