@@ -101,6 +101,19 @@ null_out_pointers() { # PREFIX OUTPUT
 }
 check "a plan for a NULL out-pointer is refused and leaks nothing (valgrind)" \
   null_out_pointers "$work/moved" "$work/null_out"
+# A replanning thread and a sampling thread on one replanner (10 000 samples of copies), and
+# the new codes and figures, from C: no data race under helgrind, no leak under memcheck.
+build_threads() { # PREFIX OUTPUT
+  local pc="$1/lib/pkgconfig"
+  gcc -std=c11 -Wall -Wextra -Werror "$root/capi/tests/threads.c" -o "$2" \
+    $(PKG_CONFIG_PATH="$pc" pkg-config --cflags --libs dcm-planner) -lpthread -lm
+}
+check "C threads: builds" build_threads "$work/moved" "$work/threads"
+check "C threads: a sampling and a replanning thread, each code" "$work/threads" "$plan"
+check "C threads: helgrind (no data race)" valgrind --tool=helgrind --error-exitcode=9 \
+  "$work/threads" "$plan"
+check "C threads: valgrind memcheck" valgrind --error-exitcode=9 --leak-check=full \
+  --errors-for-leak-kinds=definite,indirect "$work/threads" "$plan"
 # The C library is built from the planner alone: not the command's crate, its flags, plot
 # or allocator (which would replace the host's malloc).
 not_the_command() {
