@@ -466,7 +466,9 @@ int dcm_replanner_foothold(const struct DcmReplanner *r, size_t i, struct DcmFoo
 
 /*
  The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
- never freed by the caller. NULL for NULL.
+ never freed by the caller. NULL for NULL. A thread that samples while another replans
+ takes a copy instead (`dcm_replanner_take_trajectory`); past a window's end,
+ `dcm_replanner_sample` gives the state to follow.
 
  # Safety
  `r` is NULL or a live replanner.

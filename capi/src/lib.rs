@@ -960,7 +960,9 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
 }
 
 /// The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
-/// never freed by the caller. NULL for NULL.
+/// never freed by the caller. NULL for NULL. A thread that samples while another replans
+/// takes a copy instead (`dcm_replanner_take_trajectory`); past a window's end,
+/// `dcm_replanner_sample` gives the state to follow.
 ///
 /// # Safety
 /// `r` is NULL or a live replanner.
