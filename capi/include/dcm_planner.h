@@ -5,6 +5,7 @@
 #define DCM_PLANNER_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 /*
  Success.
@@ -12,7 +13,7 @@
 #define DCM_OK 0
 
 /*
- The solver found no feasible or optimal trajectory (or an internal failure).
+ The solver found no feasible or optimal trajectory (or an output could not be written).
  */
 #define DCM_NO_SOLUTION 1
 
@@ -21,6 +22,31 @@
  option.
  */
 #define DCM_INVALID 2
+
+/*
+ The solve's wall-time limit passed before a trajectory was found; for a replan, the plan
+ in force stays.
+ */
+#define DCM_TIME_LIMIT 3
+
+/*
+ The solver claimed an optimum that the independent check of the constraints rejects; for
+ a replan, the plan in force stays.
+ */
+#define DCM_VERIFICATION 4
+
+/*
+ An internal error: a panic caught at the boundary, or the solver layer failing (an
+ option, an inconsistency). For a replan, the plan in force stays.
+ */
+#define DCM_INTERNAL 5
+
+/*
+ `DcmReplanInfo.ipopt_status` when Ipopt gave no status (a replan refused before the solve,
+ a solution the independent check rejected, an internal failure). Ipopt's own codes lie
+ between -199 and 6.
+ */
+#define DCM_NO_IPOPT_STATUS -1000
 
 /*
  A footstep plan, validated (with its feet's names as C strings, for
@@ -39,9 +65,15 @@ typedef struct DcmReplanner DcmReplanner;
 typedef struct DcmTrajectory DcmTrajectory;
 
 /*
- How to solve.
+ How to solve: start from `dcm_solve_options_default()`, then change the fields you need
+ (its `size` tells the library which version of the structure it reads).
  */
 typedef struct DcmSolveOptions {
+  /*
+   `sizeof(DcmSolveOptions)`, as `dcm_solve_options_default()` sets it; any other value is
+   `DCM_INVALID`.
+   */
+  size_t size;
   /*
    Wall-time limit of the solve (of every replan, for a replanner), s; 0: none.
    */
@@ -92,6 +124,15 @@ typedef struct DcmState {
    CoM velocity, m/s.
    */
   double com_velocity[3];
+  /*
+   The DCM reference's rate `ξ̇*`, m/s.
+   */
+  double dcm_ref_rate[3];
+  /*
+   The feet on the ground (over the interval starting at or containing `t`): bit `i`
+   (`1 << i`) for foot `i` in the plan's order of feet (`dcm_plan_foot_name`).
+   */
+  uint64_t contacts;
 } DcmState;
 
 /*
@@ -131,6 +172,37 @@ typedef struct DcmFootState {
 } DcmFootState;
 
 /*
+ The figures of the latest replan (`dcm_replanner_last`), whether its plan took over or not.
+ */
+typedef struct DcmReplanInfo {
+  /*
+   The code `dcm_replanner_replan_at` returned: `DCM_OK` (the new plan is in force),
+   `DCM_NO_SOLUTION`, `DCM_INVALID`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION` or `DCM_INTERNAL`
+   (the plan in force stayed).
+   */
+  int code;
+  /*
+   Ipopt's return code (0 `Solve_Succeeded`, 1 `Solved_To_Acceptable_Level`, 2
+   `Infeasible_Problem_Detected`, -1 `Maximum_Iterations_Exceeded`, -5 the wall-time
+   limit, ...), or `DCM_NO_IPOPT_STATUS` when Ipopt gave none.
+   */
+  int ipopt_status;
+  /*
+   Ipopt's iterations, or -1 when not known (a replan refused before the solve, a
+   solution the check rejected).
+   */
+  int64_t iterations;
+  /*
+   1 if the replan started from the plan in force's solution (warm), 0 if cold.
+   */
+  int warm;
+  /*
+   The wall time of the whole replan call, s.
+   */
+  double seconds;
+} DcmReplanInfo;
+
+/*
  Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
  name, from 0), its `index`-th contact in time order, on the ground from `activation`.
  */
@@ -162,6 +234,11 @@ extern "C" {
  A static string: never freed.
  */
 const char *dcm_version(void);
+
+/*
+ The default options: `size` set, no time limit, the native linear solver.
+ */
+struct DcmSolveOptions dcm_solve_options_default(void);
 
 /*
  This thread's last failure, "" if none: valid until this thread's next failing call.
@@ -215,7 +292,9 @@ void dcm_plan_free(struct DcmPlan *plan);
 
 /*
  Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
- `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status.
+ `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status,
+ `DCM_TIME_LIMIT` past the time limit, `DCM_VERIFICATION` for a solution the independent
+ check rejects.
 
  # Safety
  `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
@@ -297,9 +376,10 @@ int dcm_replanner_new(const struct DcmPlan *plan,
                       struct DcmReplanner **out);
 
 /*
- Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
- the plan in force's at `t`). On success the new plan is in force; on failure the plan in
- force stays.
+ Replans at any `t` in `[t₀, T)` from the measured CoM, CoM velocity and `omega` (`ω`,
+ 1/s; NaN: the plan in force's at `t`): the measured DCM is `com + com_velocity/ω`. On success the new plan is in force; on failure the plan in
+ force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
+ why). Either way `dcm_replanner_last` then tells how it went.
 
  # Safety
  `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.
@@ -307,7 +387,42 @@ int dcm_replanner_new(const struct DcmPlan *plan,
 int dcm_replanner_replan_at(struct DcmReplanner *r,
                             double t,
                             const double *com,
-                            const double *com_velocity);
+                            const double *com_velocity,
+                            double omega);
+
+/*
+ The figures of the latest `dcm_replanner_replan_at` call on `r` into `*out` (its code, Ipopt's
+ status and iterations, warm or cold, its wall time), whether its plan took over or not.
+ `DCM_INVALID` before the first replan.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_last(const struct DcmReplanner *r, struct DcmReplanInfo *out);
+
+/*
+ The state the robot follows at any finite `t` into `*out`: the plan in force within its
+ window and, beyond a window's end, the latest plan that reaches the plan's end (before the
+ plan in force's start as at its start, after the plan's end as at its end). What a
+ controller samples at every tick.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_sample(const struct DcmReplanner *r, double t, struct DcmState *out);
+
+/*
+ A copy of the plan in force into `*out`, the caller's own (freed with
+ `dcm_trajectory_free`): unlike the trajectory `dcm_replanner_trajectory` lends, a replan
+ does not touch it, so a sampling thread may read it while another thread replans (take it
+ under the lock that serializes the replanner's calls, then sample it without). It is the
+ plan in force alone: beyond a window's end it holds its last node, where
+ `dcm_replanner_sample` follows the latest plan reaching the end.
+
+ # Safety
+ `r` is NULL or a live replanner; `out` NULL or valid for writes.
+ */
+int dcm_replanner_take_trajectory(const struct DcmReplanner *r, struct DcmTrajectory **out);
 
 /*
  Sets the receding window of every replan from now on: `horizon_s` seconds (a
@@ -351,7 +466,9 @@ int dcm_replanner_foothold(const struct DcmReplanner *r, size_t i, struct DcmFoo
 
 /*
  The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
- never freed by the caller. NULL for NULL.
+ never freed by the caller. NULL for NULL. A thread that samples while another replans
+ takes a copy instead (`dcm_replanner_take_trajectory`); past a window's end,
+ `dcm_replanner_sample` gives the state to follow.
 
  # Safety
  `r` is NULL or a live replanner.

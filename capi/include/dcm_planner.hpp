@@ -7,13 +7,15 @@
 //   DcmState s = trajectory.sample(1.0);
 //
 // Every call that can fail throws dcm::Error; nothing here fails silently. A Replanner's
-// trajectory() is a view that stays valid until the replanner's next replan.
+// trajectory() is a view that stays valid until the replanner's next replan;
+// take_trajectory() is a copy of its own.
 #ifndef DCM_PLANNER_HPP
 #define DCM_PLANNER_HPP
 
 #include <dcm_planner.h>
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -22,8 +24,8 @@
 
 namespace dcm {
 
-// A failed call: `code()` is the C ABI's (DCM_INVALID, DCM_NO_SOLUTION, ...), `what()` its
-// message from dcm_last_error().
+// A failed call: `code()` is the C ABI's (DCM_NO_SOLUTION, DCM_INVALID, DCM_TIME_LIMIT,
+// DCM_VERIFICATION, DCM_INTERNAL), `what()` its message from dcm_last_error().
 class Error : public std::runtime_error {
  public:
   Error(int code, const std::string &message) : std::runtime_error(message), code_(code) {}
@@ -116,7 +118,7 @@ struct SolveOptions {
   int linear_solver = 0;      // 0: the native solver, 1: MUMPS (its solves take turns)
 
   DcmSolveOptions to_c() const {
-    DcmSolveOptions o{};
+    DcmSolveOptions o = dcm_solve_options_default();
     o.time_limit_s = time_limit_s;
     o.linear_solver = linear_solver;
     return o;
@@ -176,10 +178,11 @@ class Replanner {
     raw_.reset(raw);
   }
 
-  // Replans from the CoM position (m) and velocity (m/s) measured at time t (s). On failure
-  // the plan in force stays in force.
-  void replan_at(double t, const Vec3 &com, const Vec3 &com_velocity) {
-    detail::check(dcm_replanner_replan_at(raw_.get(), t, com.data(), com_velocity.data()));
+  // Replans from the CoM position (m) and velocity (m/s) and omega (1/s; NaN: the plan's)
+  // measured at time t (s). On failure the plan in force stays in force (last() says why).
+  void replan_at(double t, const Vec3 &com, const Vec3 &com_velocity,
+                 double omega = std::numeric_limits<double>::quiet_NaN()) {
+    detail::check(dcm_replanner_replan_at(raw_.get(), t, com.data(), com_velocity.data(), omega));
   }
 
   // Replans over a receding window of `horizon_s` seconds (0: the whole plan).
@@ -201,6 +204,30 @@ class Replanner {
 
   // The plan in force; valid until the next replan.
   TrajectoryView trajectory() const { return TrajectoryView(dcm_replanner_trajectory(raw_.get())); }
+
+  // A copy of the plan in force, owned by the caller: a replan does not touch it (take it
+  // under the lock that serializes this replanner's calls, then sample it on another thread).
+  Trajectory take_trajectory() const {
+    DcmTrajectory *raw = nullptr;
+    detail::check(dcm_replanner_take_trajectory(raw_.get(), &raw));
+    return Trajectory(raw);
+  }
+
+  // The state to follow at time t (s): the plan in force within its window and, beyond a
+  // window's end, the latest plan that reaches the plan's end.
+  DcmState sample(double t) const {
+    DcmState s{};
+    detail::check(dcm_replanner_sample(raw_.get(), t, &s));
+    return s;
+  }
+
+  // How the latest replan went (its code, even when it threw; Ipopt's status, iterations,
+  // warm or cold, seconds); throws DCM_INVALID before the first replan.
+  DcmReplanInfo last() const {
+    DcmReplanInfo info{};
+    detail::check(dcm_replanner_last(raw_.get(), &info));
+    return info;
+  }
 
   DcmReplanner *raw() noexcept { return raw_.get(); }
 

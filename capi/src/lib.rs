@@ -4,12 +4,14 @@
 //! planning logic of its own.
 //!
 //! Conventions, for every function:
-//! - it returns `DCM_OK` (0), `DCM_NO_SOLUTION` (1: the solver found no trajectory, or an
-//!   internal failure) or `DCM_INVALID` (2: a NULL argument, a `k` or `t` out of range, a
-//!   non-finite number, an invalid plan or option), or a null-safe value;
+//! - it returns `DCM_OK` (0), `DCM_NO_SOLUTION` (1: the solver found no trajectory),
+//!   `DCM_INVALID` (2: a NULL argument, a `k` or `t` out of range, a non-finite number, an
+//!   invalid plan or option), `DCM_TIME_LIMIT` (3: the deadline passed), `DCM_VERIFICATION`
+//!   (4: a solution failed the independent check) or `DCM_INTERNAL` (5: a caught panic or an
+//!   internal error), or a null-safe value;
 //! - on failure `dcm_last_error()` tells why, on the calling thread, until that thread's
 //!   next failure; on success it is left as it was;
-//! - nothing aborts the host process: a panic is caught at the boundary (`DCM_NO_SOLUTION`,
+//! - nothing aborts the host process: a panic is caught at the boundary (`DCM_INTERNAL`,
 //!   "internal error");
 //! - objects (`DcmPlan`, `DcmTrajectory`, `DcmReplanner`) are created by this library and
 //!   freed only by their `_free` function (freeing NULL does nothing); they may move between
@@ -22,9 +24,12 @@
 use nalgebra::Vector3;
 use planner::export;
 use planner::ipopt::LinearSolver;
+use planner::ipopt::Status;
 use planner::output::{self, WriteError};
 use planner::plan::{DEFAULT_MAX_NODES, Plan};
-use planner::{PlanError, Planner, PlannerSettings, Replanner, Trajectory, TrajectoryNode};
+use planner::{
+    PlanError, Planner, PlannerSettings, ReplanInfo, Replanner, Trajectory, TrajectoryNode,
+};
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -32,11 +37,20 @@ use std::path::Path;
 
 /// Success.
 pub const DCM_OK: c_int = 0;
-/// The solver found no feasible or optimal trajectory (or an internal failure).
+/// The solver found no feasible or optimal trajectory (or an output could not be written).
 pub const DCM_NO_SOLUTION: c_int = 1;
 /// A NULL argument, an index or time out of range, a non-finite number, an invalid plan or
 /// option.
 pub const DCM_INVALID: c_int = 2;
+/// The solve's wall-time limit passed before a trajectory was found; for a replan, the plan
+/// in force stays.
+pub const DCM_TIME_LIMIT: c_int = 3;
+/// The solver claimed an optimum that the independent check of the constraints rejects; for
+/// a replan, the plan in force stays.
+pub const DCM_VERIFICATION: c_int = 4;
+/// An internal error: a panic caught at the boundary, or the solver layer failing (an
+/// option, an inconsistency). For a replan, the plan in force stays.
+pub const DCM_INTERNAL: c_int = 5;
 
 /// A footstep plan, validated (with its feet's names as C strings, for
 /// `dcm_plan_foot_name`).
@@ -61,6 +75,35 @@ pub struct DcmReplanner {
     replanner: Replanner,
     /// The plan in force, as `dcm_replanner_trajectory` lends it.
     trajectory: DcmTrajectory,
+    /// The figures of the latest `dcm_replanner_replan_at` call, as `dcm_replanner_last`
+    /// gives them.
+    last: Option<DcmReplanInfo>,
+}
+
+/// `DcmReplanInfo.ipopt_status` when Ipopt gave no status (a replan refused before the solve,
+/// a solution the independent check rejected, an internal failure). Ipopt's own codes lie
+/// between -199 and 6.
+pub const DCM_NO_IPOPT_STATUS: c_int = -1000;
+
+/// The figures of the latest replan (`dcm_replanner_last`), whether its plan took over or not.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DcmReplanInfo {
+    /// The code `dcm_replanner_replan_at` returned: `DCM_OK` (the new plan is in force),
+    /// `DCM_NO_SOLUTION`, `DCM_INVALID`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION` or `DCM_INTERNAL`
+    /// (the plan in force stayed).
+    pub code: c_int,
+    /// Ipopt's return code (0 `Solve_Succeeded`, 1 `Solved_To_Acceptable_Level`, 2
+    /// `Infeasible_Problem_Detected`, -1 `Maximum_Iterations_Exceeded`, -5 the wall-time
+    /// limit, ...), or `DCM_NO_IPOPT_STATUS` when Ipopt gave none.
+    pub ipopt_status: c_int,
+    /// Ipopt's iterations, or -1 when not known (a replan refused before the solve, a
+    /// solution the check rejected).
+    pub iterations: i64,
+    /// 1 if the replan started from the plan in force's solution (warm), 0 if cold.
+    pub warm: c_int,
+    /// The wall time of the whole replan call, s.
+    pub seconds: f64,
 }
 
 /// The state at a node or an instant: the CSV's columns, grouped.
@@ -85,6 +128,11 @@ pub struct DcmState {
     pub com: [f64; 3],
     /// CoM velocity, m/s.
     pub com_velocity: [f64; 3],
+    /// The DCM reference's rate `ξ̇*`, m/s.
+    pub dcm_ref_rate: [f64; 3],
+    /// The feet on the ground (over the interval starting at or containing `t`): bit `i`
+    /// (`1 << i`) for foot `i` in the plan's order of feet (`dcm_plan_foot_name`).
+    pub contacts: u64,
 }
 
 /// Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
@@ -124,10 +172,14 @@ pub struct DcmFootState {
     pub in_contact: c_int,
 }
 
-/// How to solve.
+/// How to solve: start from `dcm_solve_options_default()`, then change the fields you need
+/// (its `size` tells the library which version of the structure it reads).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DcmSolveOptions {
+    /// `sizeof(DcmSolveOptions)`, as `dcm_solve_options_default()` sets it; any other value is
+    /// `DCM_INVALID`.
+    pub size: usize,
     /// Wall-time limit of the solve (of every replan, for a replanner), s; 0: none.
     pub time_limit_s: f64,
     /// 0: the native linear solver (the default), 1: MUMPS (its solves take turns).
@@ -149,14 +201,17 @@ impl From<PlanError> for Failure {
     fn from(e: PlanError) -> Self {
         let code = match e {
             PlanError::Invalid(_) | PlanError::InvalidReplan(_) | PlanError::Load(_) => DCM_INVALID,
-            _ => DCM_NO_SOLUTION,
+            PlanError::NotSolved { .. } => DCM_NO_SOLUTION,
+            PlanError::TimeLimit { .. } => DCM_TIME_LIMIT,
+            PlanError::Verification(_) => DCM_VERIFICATION,
+            _ => DCM_INTERNAL,
         };
         Failure(code, e.to_string())
     }
 }
 
 /// Runs `body` at the boundary: its failure becomes the code and this thread's last error,
-/// a panic `DCM_NO_SOLUTION`.
+/// a panic `DCM_INTERNAL`.
 fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
     let failure = match guarded(Err(panicked()), body) {
         Ok(()) => return DCM_OK,
@@ -170,7 +225,7 @@ fn boundary(body: impl FnOnce() -> Result<(), Failure>) -> c_int {
 }
 
 fn panicked() -> Failure {
-    Failure(DCM_NO_SOLUTION, "internal error (a panic, caught)".into())
+    Failure(DCM_INTERNAL, "internal error (a panic, caught)".into())
 }
 
 /// Runs `body` at the boundary of a function that returns a value, not a code: `fallback`
@@ -243,8 +298,26 @@ unsafe fn free<T>(ptr: *mut T) {
     }
 }
 
+impl Default for DcmSolveOptions {
+    fn default() -> Self {
+        Self {
+            size: std::mem::size_of::<Self>(),
+            time_limit_s: 0.0,
+            linear_solver: 0,
+        }
+    }
+}
+
 fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failure> {
     let options = options.copied().unwrap_or_default();
+    let size = std::mem::size_of::<DcmSolveOptions>();
+    if options.size != size {
+        return Err(invalid(format!(
+            "DcmSolveOptions.size must be sizeof(DcmSolveOptions), {size} here, got {} (start \
+             from dcm_solve_options_default())",
+            options.size
+        )));
+    }
     let time_limit = match options.time_limit_s {
         0.0 => None,
         s => Some(
@@ -261,14 +334,25 @@ fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failur
             )));
         }
     };
-    Ok(PlannerSettings {
+    #[allow(unused_mut)] // changed by the tests' hook only
+    let mut settings = PlannerSettings {
         time_limit,
         linear_solver,
         ..PlannerSettings::default()
-    })
+    };
+    #[cfg(test)]
+    tests::hook::apply(&mut settings);
+    Ok(settings)
 }
 
-fn state(node: &TrajectoryNode) -> DcmState {
+/// `node` of `tr` (or sampled from it) as a `DcmState`, with the reference's rate `ref_rate`.
+fn state(tr: &Trajectory, node: &TrajectoryNode, ref_rate: [f64; 3]) -> DcmState {
+    let contacts = (0..tr.foot_count().min(64))
+        .filter(|&i| {
+            tr.foot_name(i)
+                .is_some_and(|name| node.contacts.iter().any(|c| c == name))
+        })
+        .fold(0u64, |bits, i| bits | (1 << i));
     DcmState {
         t: node.t,
         dcm: node.dcm,
@@ -279,6 +363,58 @@ fn state(node: &TrajectoryNode) -> DcmState {
         ecmp: node.ecmp,
         com: node.com,
         com_velocity: node.com_velocity,
+        dcm_ref_rate: ref_rate,
+        contacts,
+    }
+}
+
+/// Ipopt's return code of `status` (its `ApplicationReturnStatus`).
+fn ipopt_code(status: Status) -> c_int {
+    match status {
+        Status::SolveSucceeded => 0,
+        Status::SolvedToAcceptableLevel => 1,
+        Status::InfeasibleProblemDetected => 2,
+        Status::SearchDirectionBecomesTooSmall => 3,
+        Status::DivergingIterates => 4,
+        Status::UserRequestedStop => 5,
+        Status::FeasiblePointFound => 6,
+        Status::MaximumIterationsExceeded => -1,
+        Status::RestorationFailed => -2,
+        Status::ErrorInStepComputation => -3,
+        Status::MaximumCpuTimeExceeded => -4,
+        Status::MaximumWallTimeExceeded => -5,
+        Status::NotEnoughDegreesOfFreedom => -10,
+        Status::InvalidProblemDefinition => -11,
+        Status::InvalidOption => -12,
+        Status::InvalidNumberDetected => -13,
+        Status::UnrecoverableException => -100,
+        Status::NonIpoptExceptionThrown => -101,
+        Status::InsufficientMemory => -102,
+        Status::InternalError => -199,
+        Status::Unknown(code) => code,
+    }
+}
+
+/// The figures of a replan call that returned `code` after `seconds`: the library's own
+/// when it ran the replan (`info`), else (refused before reaching it) none but the code.
+fn replan_info(code: c_int, info: Option<ReplanInfo>, seconds: f64) -> DcmReplanInfo {
+    match info {
+        Some(info) => DcmReplanInfo {
+            code,
+            ipopt_status: info.status.map_or(DCM_NO_IPOPT_STATUS, ipopt_code),
+            iterations: info
+                .iterations
+                .map_or(-1, |i| i64::try_from(i).unwrap_or(i64::MAX)),
+            warm: c_int::from(info.warm),
+            seconds: info.time.as_secs_f64(),
+        },
+        None => DcmReplanInfo {
+            code,
+            ipopt_status: DCM_NO_IPOPT_STATUS,
+            iterations: -1,
+            warm: 0,
+            seconds,
+        },
     }
 }
 
@@ -307,6 +443,12 @@ pub extern "C" fn dcm_version() -> *const c_char {
             })
             .as_ptr()
     })
+}
+
+/// The default options: `size` set, no time limit, the native linear solver.
+#[unsafe(no_mangle)]
+pub extern "C" fn dcm_solve_options_default() -> DcmSolveOptions {
+    guarded(DcmSolveOptions::default(), DcmSolveOptions::default)
 }
 
 /// This thread's last failure, "" if none: valid until this thread's next failing call.
@@ -369,7 +511,7 @@ pub unsafe extern "C" fn dcm_plan_parse(yaml: *const c_char, out: *mut *mut DcmP
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
     // SAFETY: the function's contract.
-    unsafe { plan.as_ref() }.map_or(0, |p| p.0.feet.len())
+    guarded(0, || unsafe { plan.as_ref() }.map_or(0, |p| p.0.feet.len()))
 }
 
 /// The name of foot `foot` (the plan's order, from 0: the order of `dcm_trajectory_foot`
@@ -381,10 +523,12 @@ pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_foot_name(plan: *const DcmPlan, foot: usize) -> *const c_char {
     // SAFETY: the function's contract.
-    match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
-        Some(name) => name.as_ptr(),
-        None => std::ptr::null(),
-    }
+    guarded(std::ptr::null(), || {
+        match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
+            Some(name) => name.as_ptr(),
+            None => std::ptr::null(),
+        }
+    })
 }
 
 /// Frees a plan; NULL does nothing.
@@ -398,7 +542,9 @@ pub unsafe extern "C" fn dcm_plan_free(plan: *mut DcmPlan) {
 }
 
 /// Plans `plan` (`options` NULL: the defaults) into `*out`, to be freed with
-/// `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status.
+/// `dcm_trajectory_free`. No trajectory: `DCM_NO_SOLUTION` with Ipopt's status,
+/// `DCM_TIME_LIMIT` past the time limit, `DCM_VERIFICATION` for a solution the independent
+/// check rejects.
 ///
 /// # Safety
 /// `plan` is NULL or a live plan; `options` NULL or valid; `out` NULL or valid for writes.
@@ -450,7 +596,7 @@ pub unsafe extern "C" fn dcm_trajectory_node(
             ))
         })?;
         // SAFETY: the function's contract.
-        unsafe { put(out, state(node)) }
+        unsafe { put(out, state(&tr.0, node, tr.0.reference.velocity(node.t))) }
     })
 }
 
@@ -469,8 +615,9 @@ pub unsafe extern "C" fn dcm_trajectory_sample(
         // SAFETY: the function's contract.
         let tr = unsafe { get(tr, "tr") }?;
         finite(&[t], "t")?;
+        let node = tr.0.sample(t);
         // SAFETY: the function's contract.
-        unsafe { put(out, state(&tr.0.sample(t))) }
+        unsafe { put(out, state(&tr.0, &node, tr.0.reference.velocity(t))) }
     })
 }
 
@@ -531,7 +678,7 @@ pub unsafe extern "C" fn dcm_trajectory_write_csv(
     boundary(|| {
         // SAFETY: the function's contract.
         let (tr, path) = unsafe { (get(tr, "tr")?, text(path, "path")?) };
-        let bytes = export::csv(&tr.0).map_err(|e| Failure(DCM_NO_SOLUTION, e.to_string()))?;
+        let bytes = export::csv(&tr.0).map_err(|e| Failure(DCM_INTERNAL, e.to_string()))?;
         output::write("output", Path::new(path), bytes).map_err(|e| match e {
             WriteError::Refused(m) => invalid(m),
             WriteError::Failed(m) => Failure(DCM_NO_SOLUTION, m),
@@ -577,15 +724,17 @@ pub unsafe extern "C" fn dcm_replanner_new(
         let made = DcmReplanner {
             replanner,
             trajectory,
+            last: None,
         };
         // SAFETY: the function's contract.
         unsafe { give(out, made) }
     })
 }
 
-/// Replans at any `t` in `[t₀, T)` from the measured CoM and CoM velocity (`ω`
-/// the plan in force's at `t`). On success the new plan is in force; on failure the plan in
-/// force stays.
+/// Replans at any `t` in `[t₀, T)` from the measured CoM, CoM velocity and `omega` (`ω`,
+/// 1/s; NaN: the plan in force's at `t`): the measured DCM is `com + com_velocity/ω`. On success the new plan is in force; on failure the plan in
+/// force stays (`DCM_NO_SOLUTION`, `DCM_TIME_LIMIT`, `DCM_VERIFICATION`, `DCM_INTERNAL` say
+/// why). Either way `dcm_replanner_last` then tells how it went.
 ///
 /// # Safety
 /// `r` is NULL or a live replanner; `com` and `com_velocity` NULL or 3 readable doubles.
@@ -595,24 +744,123 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
     t: f64,
     com: *const f64,
     com_velocity: *const f64,
+    omega: f64,
 ) -> c_int {
     boundary(|| {
         // SAFETY: the function's contract: a live replanner, used by this thread alone.
         let r = unsafe { r.as_mut() }.ok_or_else(|| invalid("`r` is NULL"))?;
-        // SAFETY: 3 readable doubles each (the contract).
-        let (com, velocity) = unsafe {
-            (
-                get(com.cast::<[f64; 3]>(), "com")?,
-                get(com_velocity.cast::<[f64; 3]>(), "com_velocity")?,
-            )
+        let started = std::time::Instant::now();
+        let mut ran = false;
+        // A panic is caught here too, so that `dcm_replanner_last` records it.
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: 3 readable doubles each (the contract).
+            let (com, velocity) = unsafe {
+                (
+                    get(com.cast::<[f64; 3]>(), "com")?,
+                    get(com_velocity.cast::<[f64; 3]>(), "com_velocity")?,
+                )
+            };
+            finite(&[t], "t")?;
+            finite(com, "com")?;
+            finite(velocity, "com_velocity")?;
+            let omega = match omega {
+                w if w.is_nan() => None,
+                w if w.is_finite() && w > 0.0 => Some(w),
+                w => {
+                    return Err(invalid(format!(
+                        "omega must be NaN (the plan's) or a finite number > 0 1/s, got {w}"
+                    )));
+                }
+            };
+            ran = true;
+            #[cfg(test)]
+            tests::hook::replanning();
+            r.replanner
+                .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), omega)?;
+            r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
+            Ok(())
+        }));
+        // After a panic the library's figures are not this replan's.
+        let (result, info) = match outcome {
+            Ok(result) => (result, if ran { r.replanner.last() } else { None }),
+            Err(_) => (Err(panicked()), None),
         };
+        let code = result.as_ref().err().map_or(DCM_OK, |f| f.0);
+        r.last = Some(replan_info(code, info, started.elapsed().as_secs_f64()));
+        result
+    })
+}
+
+/// The figures of the latest `dcm_replanner_replan_at` call on `r` into `*out` (its code, Ipopt's
+/// status and iterations, warm or cold, its wall time), whether its plan took over or not.
+/// `DCM_INVALID` before the first replan.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_last(
+    r: *const DcmReplanner,
+    out: *mut DcmReplanInfo,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
+        let last = r
+            .last
+            .ok_or_else(|| invalid("no replan yet: nothing to report"))?;
+        // SAFETY: the function's contract.
+        unsafe { put(out, last) }
+    })
+}
+
+/// The state the robot follows at any finite `t` into `*out`: the plan in force within its
+/// window and, beyond a window's end, the latest plan that reaches the plan's end (before the
+/// plan in force's start as at its start, after the plan's end as at its end). What a
+/// controller samples at every tick.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_sample(
+    r: *const DcmReplanner,
+    t: f64,
+    out: *mut DcmState,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
         finite(&[t], "t")?;
-        finite(com, "com")?;
-        finite(velocity, "com_velocity")?;
-        r.replanner
-            .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), None)?;
-        r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
-        Ok(())
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        let (node, rate) = (r.replanner.sample(t), r.replanner.dcm_ref_rate(t));
+        // SAFETY: the function's contract.
+        unsafe { put(out, state(r.replanner.trajectory(), &node, rate)) }
+    })
+}
+
+/// A copy of the plan in force into `*out`, the caller's own (freed with
+/// `dcm_trajectory_free`): unlike the trajectory `dcm_replanner_trajectory` lends, a replan
+/// does not touch it, so a sampling thread may read it while another thread replans (take it
+/// under the lock that serializes the replanner's calls, then sample it without). It is the
+/// plan in force alone: beyond a window's end it holds its last node, where
+/// `dcm_replanner_sample` follows the latest plan reaching the end.
+///
+/// # Safety
+/// `r` is NULL or a live replanner; `out` NULL or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dcm_replanner_take_trajectory(
+    r: *const DcmReplanner,
+    out: *mut *mut DcmTrajectory,
+) -> c_int {
+    boundary(|| {
+        // SAFETY: the function's contract.
+        let r = unsafe { get(r, "r") }?;
+        if out.is_null() {
+            return Err(invalid("the output pointer is NULL"));
+        }
+        // SAFETY: the function's contract.
+        unsafe { give(out, DcmTrajectory(r.trajectory.0.clone())) }
     })
 }
 
@@ -712,7 +960,9 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
 }
 
 /// The plan in force, lent: valid until the next successful replan or `dcm_replanner_free`;
-/// never freed by the caller. NULL for NULL.
+/// never freed by the caller. NULL for NULL. A thread that samples while another replans
+/// takes a copy instead (`dcm_replanner_take_trajectory`); past a window's end,
+/// `dcm_replanner_sample` gives the state to follow.
 ///
 /// # Safety
 /// `r` is NULL or a live replanner.

@@ -127,27 +127,42 @@ fn every_bad_argument_is_invalid_with_a_message_and_nothing_aborts() {
                 dcm_solve(
                     plan,
                     &DcmSolveOptions {
-                        time_limit_s: 0.0,
                         linear_solver: 7,
+                        ..dcm_solve_options_default()
                     },
                     &mut null_mut(),
                 ),
             ),
             (
                 "NaN limit",
-                dcm_solve(
-                    plan,
-                    &DcmSolveOptions {
-                        time_limit_s: f64::NAN,
-                        linear_solver: 0,
-                    },
-                    &mut null_mut(),
-                ),
+                dcm_solve(plan, &limited(f64::NAN), &mut null_mut()),
             ),
             ("k out of range", dcm_trajectory_node(tr, 41, &mut s)),
             ("null trajectory", dcm_trajectory_node(null(), 0, &mut s)),
             ("null state", dcm_trajectory_node(tr, 0, null_mut())),
             ("NaN t", dcm_trajectory_sample(tr, f64::NAN, &mut s)),
+            (
+                "options of no size",
+                dcm_solve(
+                    plan,
+                    &DcmSolveOptions {
+                        size: 0,
+                        ..dcm_solve_options_default()
+                    },
+                    &mut null_mut(),
+                ),
+            ),
+            (
+                "options of a larger size",
+                dcm_replanner_new(
+                    plan,
+                    &DcmSolveOptions {
+                        size: std::mem::size_of::<DcmSolveOptions>() + 8,
+                        ..dcm_solve_options_default()
+                    },
+                    &mut null_mut(),
+                ),
+            ),
             ("null csv path", dcm_trajectory_write_csv(tr, null())),
             (
                 "replanner of NULL",
@@ -216,7 +231,7 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
         assert_eq!(dcm_trajectory_sample(first, 1.25, &mut s), DCM_OK);
         let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -227,20 +242,20 @@ fn the_replanner_replans_at_any_instant_and_lends_the_plan_in_force() {
         assert!((n0.t - 1.25).abs() < 1e-12 && (n0.com[0] - com[0]).abs() < 1e-12);
         // Out of range and non-finite: invalid, the plan in force stays.
         assert_eq!(
-            dcm_replanner_replan_at(r, 9.0, com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 9.0, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         let nan = [f64::NAN; 3];
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.3, nan.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.3, nan.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(
-            dcm_replanner_replan_at(r, 1.3, null(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 1.3, null(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(
-            dcm_replanner_replan_at(null_mut(), 1.3, com.as_ptr(), com.as_ptr()),
+            dcm_replanner_replan_at(null_mut(), 1.3, com.as_ptr(), com.as_ptr(), f64::NAN),
             DCM_INVALID
         );
         assert_eq!(dcm_replanner_trajectory(r), now);
@@ -292,7 +307,7 @@ fn a_replanner_with_step_adjustment_moves_the_next_foothold_and_says_where() {
             s.com_velocity[2],
         ];
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.8, s.com.as_ptr(), pushed.as_ptr()),
+            dcm_replanner_replan_at(r, 2.8, s.com.as_ptr(), pushed.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -321,7 +336,7 @@ fn a_replanners_window_ends_its_replans() {
             DCM_OK
         );
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -341,7 +356,7 @@ fn a_replanners_window_ends_its_replans() {
         assert_eq!(dcm_replanner_set_horizon(r, 0.0), DCM_OK);
         assert_eq!(dcm_trajectory_sample(now, 2.5, &mut s), DCM_OK);
         assert_eq!(
-            dcm_replanner_replan_at(r, 2.5, s.com.as_ptr(), s.com_velocity.as_ptr()),
+            dcm_replanner_replan_at(r, 2.5, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
             DCM_OK,
             "{}",
             last_error()
@@ -492,10 +507,7 @@ fn the_csv_is_written_as_the_command_writes_its_outputs() {
 fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
     let plan = load("standing_still.yaml");
     for limit in [9.3e18, 1e300, f64::MAX, f64::INFINITY, -1.0, 1e9 + 1.0] {
-        let options = DcmSolveOptions {
-            time_limit_s: limit,
-            linear_solver: 0,
-        };
+        let options = limited(limit);
         // SAFETY: a live plan, valid options and out-pointers.
         let (solved, replanner) = unsafe {
             (
@@ -509,10 +521,7 @@ fn a_time_limit_beyond_its_bound_is_invalid_and_says_the_bound() {
         }
     }
     // The bound itself is a limit.
-    let options = DcmSolveOptions {
-        time_limit_s: 1e9,
-        linear_solver: 0,
-    };
+    let options = limited(1e9);
     let mut tr = null_mut();
     // SAFETY: a live plan, valid options and out-pointer; the trajectory freed once.
     unsafe {
@@ -619,5 +628,524 @@ fn the_c_library_and_the_python_module_are_built_without_the_command() {
                 "{package} links {command_only}: {crates:?}"
             );
         }
+    }
+}
+
+/// A test hook: what the next solves' settings are changed by, on this thread (to force a
+/// failed independent check or a panic through the real entry points).
+pub(super) mod hook {
+    use planner::PlannerSettings;
+    use std::cell::RefCell;
+
+    type Hook = Box<dyn Fn(&mut PlannerSettings)>;
+
+    thread_local! {
+        static HOOK: RefCell<Option<Hook>> = RefCell::new(None);
+    }
+
+    /// Called by `settings` (test builds only).
+    pub(crate) fn apply(settings: &mut PlannerSettings) {
+        HOOK.with(|h| {
+            if let Some(f) = h.borrow().as_ref() {
+                f(settings)
+            }
+        });
+    }
+
+    /// Called by `dcm_replanner_replan_at` before it replans (test builds only): the hook
+    /// runs on default settings, so a hook that panics panics there.
+    pub(crate) fn replanning() {
+        apply(&mut PlannerSettings::default());
+    }
+
+    /// Runs `body` with `hook` changing every solve's settings on this thread.
+    pub(super) fn with<T>(
+        hook: impl Fn(&mut PlannerSettings) + 'static,
+        body: impl FnOnce() -> T,
+    ) -> T {
+        HOOK.with(|h| *h.borrow_mut() = Some(Box::new(hook)));
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(body));
+        HOOK.with(|h| *h.borrow_mut() = None);
+        out.unwrap_or_else(|p| std::panic::resume_unwind(p))
+    }
+}
+
+/// The options with a time limit.
+fn limited(seconds: f64) -> DcmSolveOptions {
+    DcmSolveOptions {
+        time_limit_s: seconds,
+        ..dcm_solve_options_default()
+    }
+}
+
+#[test]
+fn each_failure_has_its_own_code() {
+    let plan = load("paper_stairs.yaml");
+    let mut tr = null_mut();
+    let mut r = null_mut();
+    // SAFETY: a live plan, valid options and out-pointers; every object freed once.
+    unsafe {
+        // A deadline that passes: DCM_TIME_LIMIT, and nothing is made.
+        let tiny = limited(1e-6);
+        assert_eq!(
+            dcm_solve(plan, &tiny, &mut tr),
+            DCM_TIME_LIMIT,
+            "{}",
+            last_error()
+        );
+        assert!(last_error().contains("time limit"), "{}", last_error());
+        assert!(tr.is_null());
+        assert_eq!(dcm_replanner_new(plan, &tiny, &mut r), DCM_TIME_LIMIT);
+        assert!(r.is_null());
+        // A solution the independent check rejects (every violation above a negative
+        // tolerance): DCM_VERIFICATION.
+        let rejects = |s: &mut PlannerSettings| s.verify_tolerance = -1.0;
+        let (solved, replanner) = hook::with(rejects, || {
+            (
+                dcm_solve(plan, null(), &mut tr),
+                (dcm_replanner_new(plan, null(), &mut r), last_error()),
+            )
+        });
+        assert_eq!(solved, DCM_VERIFICATION);
+        assert_eq!(replanner.0, DCM_VERIFICATION, "{}", replanner.1);
+        assert!(replanner.1.contains("independent check"), "{}", replanner.1);
+        assert!(tr.is_null() && r.is_null());
+        // A panic inside a solve's call: caught, DCM_INTERNAL.
+        let panics = |_: &mut PlannerSettings| panic!("forced by the test");
+        let (solved, replanner) = hook::with(panics, || {
+            (
+                (dcm_solve(plan, null(), &mut tr), last_error()),
+                dcm_replanner_new(plan, null(), &mut r),
+            )
+        });
+        assert_eq!(solved.0, DCM_INTERNAL);
+        assert!(solved.1.contains("a panic, caught"), "{}", solved.1);
+        assert_eq!(replanner, DCM_INTERNAL);
+        assert!(tr.is_null() && r.is_null());
+        // Without the hook, the same calls succeed.
+        assert_eq!(dcm_solve(plan, null(), &mut tr), DCM_OK, "{}", last_error());
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_replan_past_its_deadline_keeps_the_plan_in_force() {
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only.
+    unsafe {
+        let before = (*r).trajectory.0.nodes.clone();
+        (*r).replanner
+            .set_time_limit(Some(std::time::Duration::from_nanos(1)))
+            .unwrap();
+        let mut s = DcmState::default();
+        assert_eq!(
+            dcm_trajectory_sample(dcm_replanner_trajectory(r), 1.25, &mut s),
+            DCM_OK
+        );
+        let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_TIME_LIMIT,
+            "{}",
+            last_error()
+        );
+        assert_eq!((*r).trajectory.0.nodes, before, "the plan in force stays");
+        dcm_replanner_free(r);
+    }
+}
+
+/// The figures of the latest replan of `r`.
+fn last_of(r: *const DcmReplanner) -> DcmReplanInfo {
+    let mut info = DcmReplanInfo {
+        code: -7,
+        ipopt_status: -7,
+        iterations: -7,
+        warm: -7,
+        seconds: -7.0,
+    };
+    // SAFETY: a live replanner, a valid out-pointer.
+    let code = unsafe { dcm_replanner_last(r, &mut info) };
+    assert_eq!(code, DCM_OK, "{}", last_error());
+    info
+}
+
+#[test]
+fn the_last_replan_reports_its_code_status_iterations_warmth_and_time() {
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid out-pointers.
+    unsafe {
+        let mut info = last_of_unchecked();
+        assert_eq!(
+            dcm_replanner_last(r, &mut info),
+            DCM_INVALID,
+            "no replan yet"
+        );
+        assert!(last_error().contains("no replan yet"), "{}", last_error());
+        assert_eq!(dcm_replanner_last(null(), &mut info), DCM_INVALID);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 1.25, &mut s), DCM_OK);
+        let com = [s.com[0] + 0.005, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        // The library's own figures, in C's units.
+        assert_eq!(dcm_replanner_last(r, null_mut()), DCM_INVALID);
+        let ok = last_of(r);
+        let want = (*r).replanner.last().unwrap();
+        assert_eq!(ok.code, DCM_OK);
+        assert_eq!(ok.ipopt_status, 0, "Solve_Succeeded");
+        assert_eq!(ok.iterations, want.iterations.unwrap() as i64);
+        assert!(ok.iterations > 0);
+        assert_eq!(ok.warm, 1);
+        assert_eq!(ok.seconds, want.time.as_secs_f64());
+        assert!(ok.seconds > 0.0);
+        // Refused before the solve: the code, no status, no iterations.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.3, null(), com.as_ptr(), f64::NAN),
+            DCM_INVALID
+        );
+        let refused = last_of(r);
+        assert_eq!(
+            (
+                refused.code,
+                refused.ipopt_status,
+                refused.iterations,
+                refused.warm
+            ),
+            (DCM_INVALID, DCM_NO_IPOPT_STATUS, -1, 0)
+        );
+        // Refused by the library (a time past the plan).
+        assert_eq!(
+            dcm_replanner_replan_at(r, 99.0, com.as_ptr(), com.as_ptr(), f64::NAN),
+            DCM_INVALID
+        );
+        let late = last_of(r);
+        assert_eq!(
+            (late.code, late.ipopt_status, late.iterations),
+            (DCM_INVALID, DCM_NO_IPOPT_STATUS, -1)
+        );
+        // Past the deadline: Ipopt's wall-time code.
+        (*r).replanner
+            .set_time_limit(Some(std::time::Duration::from_nanos(1)))
+            .unwrap();
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_TIME_LIMIT
+        );
+        let timed_out = last_of(r);
+        assert_eq!(
+            (timed_out.code, timed_out.ipopt_status),
+            (DCM_TIME_LIMIT, -5)
+        );
+        assert!(timed_out.iterations >= 0);
+        (*r).replanner.set_time_limit(None).unwrap();
+        // A panic inside the replan: caught, DCM_INTERNAL, and recorded as such.
+        let panics = |_: &mut PlannerSettings| panic!("forced by the test");
+        let code = hook::with(panics, || {
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN)
+        });
+        assert_eq!(code, DCM_INTERNAL);
+        assert!(last_error().contains("a panic, caught"), "{}", last_error());
+        let caught = last_of(r);
+        assert_eq!(
+            (caught.code, caught.ipopt_status, caught.iterations),
+            (DCM_INTERNAL, DCM_NO_IPOPT_STATUS, -1)
+        );
+        // The replanner still replans.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        assert_eq!(last_of(r).code, DCM_OK);
+        dcm_replanner_free(r);
+    }
+}
+
+/// A DcmReplanInfo to be written over.
+fn last_of_unchecked() -> DcmReplanInfo {
+    DcmReplanInfo {
+        code: -7,
+        ipopt_status: -7,
+        iterations: -7,
+        warm: -7,
+        seconds: -7.0,
+    }
+}
+
+#[test]
+fn ipopt_codes_read_back_as_their_status() {
+    // Every code Ipopt has (-199 to 6, -5 the wall-time limit) and unknown ones around them.
+    for code in -300..=20 {
+        let status = planner::ipopt::Status::from_code(code);
+        assert_eq!(ipopt_code(status), code, "{status}");
+    }
+}
+
+#[test]
+fn the_replanner_is_sampled_as_it_is_followed_and_gives_copies() {
+    let r = replanner("long_walk.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid out-pointers; each
+    // trajectory freed once.
+    unsafe {
+        assert_eq!(dcm_replanner_set_horizon(r, 1.0), DCM_OK);
+        let mut first = null_mut();
+        assert_eq!(dcm_replanner_take_trajectory(r, &mut first), DCM_OK);
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 2.0, &mut s), DCM_OK);
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.0, s.com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        // The window ends at 3 s: within it the plan in force, beyond it the first plan (the
+        // latest reaching the end), never the window's last node frozen.
+        let lent = dcm_replanner_trajectory(r);
+        for t in [2.0, 2.37, 3.0, 3.4, 5.0, 1e6] {
+            let mut got = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t, &mut got), DCM_OK);
+            let library = &(*r).replanner;
+            let want = state(
+                library.trajectory(),
+                &library.sample(t),
+                library.dcm_ref_rate(t),
+            );
+            assert_eq!(got, want, "t = {t}");
+            let mut want = DcmState::default();
+            let from = if t <= 3.0 { lent } else { first.cast_const() };
+            assert_eq!(dcm_trajectory_sample(from, t, &mut want), DCM_OK);
+            assert_eq!(got, want, "t = {t}");
+        }
+        let mut frozen = DcmState::default();
+        assert_eq!(dcm_trajectory_sample(lent, 3.4, &mut frozen), DCM_OK);
+        let mut beyond = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 3.4, &mut beyond), DCM_OK);
+        assert_ne!(frozen.dcm, beyond.dcm, "beyond the window the walk goes on");
+        // The copy is the caller's: a replan does not touch it.
+        let mut copy = null_mut();
+        assert_eq!(dcm_replanner_take_trajectory(r, &mut copy), DCM_OK);
+        assert_ne!(copy.cast_const(), lent);
+        let nodes = (*copy).0.nodes.clone();
+        assert_eq!(nodes, (*lent).0.nodes);
+        assert_eq!(dcm_replanner_sample(r, 2.5, &mut s), DCM_OK);
+        let com = [s.com[0] + 0.01, s.com[1], s.com[2]];
+        assert_eq!(
+            dcm_replanner_replan_at(r, 2.5, com.as_ptr(), s.com_velocity.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        assert_eq!((*copy).0.nodes, nodes, "the copy stays as it was");
+        assert_ne!((*dcm_replanner_trajectory(r)).0.nodes, nodes);
+        // Bad arguments.
+        assert_eq!(dcm_replanner_sample(r, f64::NAN, &mut s), DCM_INVALID);
+        assert_eq!(dcm_replanner_sample(r, 1.0, null_mut()), DCM_INVALID);
+        assert_eq!(dcm_replanner_sample(null(), 1.0, &mut s), DCM_INVALID);
+        assert_eq!(dcm_replanner_take_trajectory(r, null_mut()), DCM_INVALID);
+        let mut none = null_mut();
+        assert_eq!(
+            dcm_replanner_take_trajectory(null(), &mut none),
+            DCM_INVALID
+        );
+        assert!(none.is_null());
+        dcm_trajectory_free(copy);
+        dcm_trajectory_free(first);
+        dcm_replanner_free(r);
+    }
+}
+
+#[test]
+fn a_sampling_thread_and_a_replanning_thread_share_a_replanner() {
+    // The usual design: a replanning worker, and a 1 kHz thread sampling its own copy of the
+    // plan in force, taken under the lock that serializes the replanner's calls.
+    let r = replanner("paper_stairs.yaml") as usize;
+    let lock = std::sync::Mutex::new(());
+    let done = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let r = r as *mut DcmReplanner;
+            for j in 0..5 {
+                let t = 1.0 + 0.1 * j as f64;
+                let mut s = DcmState::default();
+                let _held = lock.lock().unwrap();
+                // SAFETY: a live replanner, used under the lock.
+                unsafe {
+                    assert_eq!(dcm_replanner_sample(r, t, &mut s), DCM_OK);
+                    let com = [s.com[0] + 0.002, s.com[1], s.com[2]];
+                    assert_eq!(
+                        dcm_replanner_replan_at(
+                            r,
+                            t,
+                            com.as_ptr(),
+                            s.com_velocity.as_ptr(),
+                            f64::NAN
+                        ),
+                        DCM_OK,
+                        "{}",
+                        last_error()
+                    );
+                }
+            }
+            done.store(true, std::sync::atomic::Ordering::Release);
+        });
+        scope.spawn(|| {
+            let r = r as *const DcmReplanner;
+            let mut samples = 0;
+            while samples < 10_000 || !done.load(std::sync::atomic::Ordering::Acquire) {
+                let mut copy = null_mut();
+                {
+                    let _held = lock.lock().unwrap();
+                    // SAFETY: a live replanner, used under the lock.
+                    assert_eq!(
+                        unsafe { dcm_replanner_take_trajectory(r, &mut copy) },
+                        DCM_OK
+                    );
+                }
+                for _ in 0..100 {
+                    let mut s = DcmState::default();
+                    let t = 1.0 + (samples % 3000) as f64 * 1e-3;
+                    // SAFETY: the caller's own trajectory.
+                    assert_eq!(unsafe { dcm_trajectory_sample(copy, t, &mut s) }, DCM_OK);
+                    assert!(s.dcm.iter().all(|v| v.is_finite()));
+                    samples += 1;
+                }
+                // SAFETY: the caller's own, freed once.
+                unsafe { dcm_trajectory_free(copy) };
+            }
+        });
+    });
+    // SAFETY: freed once.
+    unsafe { dcm_replanner_free(r as *mut DcmReplanner) };
+}
+
+#[test]
+fn a_state_carries_the_references_rate_and_the_feet_on_the_ground() {
+    let plan = load("quadruped_trot.yaml");
+    let tr = solve(plan);
+    let r = replanner("paper_stairs.yaml");
+    // SAFETY: live objects, used by this thread only; valid out-pointers; freed once each.
+    unsafe {
+        let library = &(*tr).0;
+        let feet: Vec<String> = (0..4)
+            .map(|i| {
+                CStr::from_ptr(dcm_plan_foot_name(plan, i))
+                    .to_str()
+                    .unwrap()
+                    .to_string()
+            })
+            .collect();
+        let mut seen = std::collections::BTreeSet::new();
+        for k in 0..dcm_trajectory_len(tr) {
+            let mut s = DcmState::default();
+            assert_eq!(dcm_trajectory_node(tr, k, &mut s), DCM_OK);
+            let node = &library.nodes[k];
+            let want = (0..4)
+                .filter(|&i| node.contacts.contains(&feet[i]))
+                .fold(0u64, |b, i| b | 1 << i);
+            assert_eq!(s.contacts, want, "node {k}: {:?}", node.contacts);
+            seen.insert(s.contacts);
+        }
+        // A trot: diagonal pairs, and all four at the start.
+        assert!(seen.len() >= 3, "{seen:?}");
+        assert!(seen.contains(&0b1111), "{seen:?}");
+        // The reference's rate is the derivative of the reference, by central differences.
+        let h = 1e-6;
+        for j in 1..40 {
+            let t = 0.05 * j as f64 + 0.013;
+            let (mut a, mut b, mut s) = Default::default();
+            for (time, out) in [(t - h, &mut a), (t + h, &mut b), (t, &mut s)] {
+                let out: &mut DcmState = out;
+                assert_eq!(dcm_trajectory_sample(tr, time, out), DCM_OK);
+            }
+            let (a, b, s): (DcmState, DcmState, DcmState) = (a, b, s);
+            for i in 0..3 {
+                let slope = (b.dcm_ref[i] - a.dcm_ref[i]) / (2.0 * h);
+                assert!(
+                    (s.dcm_ref_rate[i] - slope).abs() < 1e-5,
+                    "t = {t}: {} vs {slope}",
+                    s.dcm_ref_rate[i]
+                );
+            }
+            let mut rs = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t, &mut rs), DCM_OK);
+            let mut ra = DcmState::default();
+            let mut rb = DcmState::default();
+            assert_eq!(dcm_replanner_sample(r, t - h, &mut ra), DCM_OK);
+            assert_eq!(dcm_replanner_sample(r, t + h, &mut rb), DCM_OK);
+            for i in 0..3 {
+                let slope = (rb.dcm_ref[i] - ra.dcm_ref[i]) / (2.0 * h);
+                assert!(
+                    (rs.dcm_ref_rate[i] - slope).abs() < 1e-5,
+                    "replanner, t = {t}"
+                );
+            }
+            assert_ne!(rs.contacts, 0, "a biped always has a foot down at {t}");
+        }
+        dcm_replanner_free(r);
+        dcm_trajectory_free(tr);
+        dcm_plan_free(plan);
+    }
+}
+
+#[test]
+fn a_replan_takes_the_measured_omega() {
+    let r = replanner("paper_stairs.yaml");
+    let other = replanner("paper_stairs.yaml");
+    // SAFETY: a live replanner, used by this thread only; valid pointers.
+    unsafe {
+        let mut s = DcmState::default();
+        assert_eq!(dcm_replanner_sample(r, 1.25, &mut s), DCM_OK);
+        let v = s.com_velocity;
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), bad),
+                DCM_INVALID,
+                "{bad}"
+            );
+            assert!(last_error().contains("omega"), "{}", last_error());
+        }
+        // NaN: the plan's ω; the same ω given: the same replan.
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), f64::NAN),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let by_default = (&(*r).trajectory.0.nodes)[0].clone();
+        let r_nan = r;
+        let r = other;
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.25, s.com.as_ptr(), v.as_ptr(), s.omega),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let given = (&(*r).trajectory.0.nodes)[0].clone();
+        assert_eq!(given.omega, by_default.omega);
+        assert!((given.dcm[0] - by_default.dcm[0]).abs() < 1e-12);
+        // Another ω: the measured DCM is com + v/ω, and the replan starts there.
+        assert_eq!(dcm_replanner_sample(r, 1.5, &mut s), DCM_OK);
+        let v = s.com_velocity;
+        let omega = s.omega * 1.1;
+        assert_eq!(
+            dcm_replanner_replan_at(r, 1.5, s.com.as_ptr(), v.as_ptr(), omega),
+            DCM_OK,
+            "{}",
+            last_error()
+        );
+        let first = &(&(*r).trajectory.0.nodes)[0];
+        assert_eq!(first.omega, omega);
+        let measured: [f64; 3] = std::array::from_fn(|i| s.com[i] + v[i] / omega);
+        for (got, want) in first.dcm.iter().zip(measured) {
+            assert!((got - want).abs() < 1e-9, "{:?} vs {measured:?}", first.dcm);
+        }
+        dcm_replanner_free(r);
+        dcm_replanner_free(r_nan);
     }
 }
