@@ -74,7 +74,7 @@ pub fn feet_columns<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String>
 }
 
 /// A foot's eleven numbers, in [`FOOT_COLUMNS`]' order (its contact cell follows).
-fn foot_numbers(f: &FootState) -> [f64; 11] {
+pub fn foot_numbers(f: &FootState) -> [f64; 11] {
     let (p, v, a) = (f.position, f.velocity, f.acceleration);
     [
         p[0], p[1], p[2], f.yaw, v[0], v[1], v[2], f.yaw_rate, a[0], a[1], a[2],

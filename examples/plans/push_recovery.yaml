@@ -8,7 +8,7 @@ foot:
 # not yet on the ground within this box (m, in its foot frame), at the cost
 # weight·(10·|d|₁ + ‖d‖²), the soles kept `clearance` apart (default 0.02 m) and a foot in the
 # air moved no faster than `max_speed` (default 1 m/s).
-step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 10.0}
+step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0}
 contacts:
   left:
     - {position: [0, 0.07, 0], yaw: 0, activation: 0, deactivation: 1.6}

@@ -74,6 +74,32 @@ impl Simulation {
         let found = self.arrays(py)?.iter().find(|(n, _)| *n == name);
         Ok(found.expect("a column of the simulation").1.clone_ref(py))
     }
+
+    /// A foot's column of the CSV (`left_x` … `left_contact`, 1 on the ground and 0 in the
+    /// air), if `name` is one.
+    fn foot_column(&self, py: Python<'_>, name: &str) -> Option<PyResult<Py<PyAny>>> {
+        let (foot, j) = self
+            .inner
+            .foot_names
+            .iter()
+            .enumerate()
+            .find_map(|(f, foot)| {
+                let suffix = name.strip_prefix(foot.as_str())?.strip_prefix('_')?;
+                let j = export::FOOT_COLUMNS.iter().position(|c| *c == suffix)?;
+                Some((f, j))
+            })?;
+        let values = self
+            .inner
+            .rows
+            .iter()
+            .map(|r| match r.feet.get(foot) {
+                Some(s) if j == 11 => f64::from(u8::from(s.in_contact)),
+                Some(s) => export::foot_numbers(s)[j],
+                None => f64::NAN,
+            })
+            .collect();
+        Some(convert::column(py, values).map(Bound::unbind))
+    }
 }
 
 #[pymethods]
@@ -180,6 +206,9 @@ impl Simulation {
     fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
         if name == "contacts" {
             return Ok(self.contacts().into_pyobject(py)?.into_any().unbind());
+        }
+        if let Some(column) = self.foot_column(py, name) {
+            return column;
         }
         let arrays = self.arrays(py)?;
         let groups: Vec<(&str, &Py<PyAny>)> = arrays.iter().map(|(n, a)| (*n, a)).collect();

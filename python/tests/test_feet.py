@@ -72,7 +72,7 @@ def test_a_replanners_feet_carry_on_when_a_landing_moves_in_the_air():
     )
     assert not before["right"]["contact"], "the right foot swings at 2.8 s"
     s = replanner.sample(2.8)
-    pushed = s["com_velocity"] + np.array([0.5, 0.0, 0.0])
+    pushed = s["com_velocity"] + np.array([0.75, 0.0, 0.0])
     replanner.replan_at(2.8, s["com"], pushed)
     after = replanner.feet(2.8)
     for key in ["position", "velocity", "acceleration"]:

@@ -136,7 +136,7 @@ def test_a_replanner_with_step_adjustment_says_where_the_feet_go():
     before = [f["position"] for f in r.footholds]
     assert before == [c["position"] for foot in ("left", "right") for c in plan.to_dict()["contacts"][foot]]
     s = r.sample(2.8)
-    r.replan_at(2.8, s["com"], s["com_velocity"] + np.array([0.5, 0.0, 0.0]))
+    r.replan_at(2.8, s["com"], s["com_velocity"] + np.array([0.75, 0.0, 0.0]))
     after = {(f["foot"], f["activation"]): f["position"] for f in r.footholds}
     assert after[("right", 3.1)][0] > 0.45 + 0.03
     r.step_adjustment = False
