@@ -522,8 +522,8 @@ pub unsafe extern "C" fn dcm_plan_foot_count(plan: *const DcmPlan) -> usize {
 /// `plan` is NULL or a live plan.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_plan_foot_name(plan: *const DcmPlan, foot: usize) -> *const c_char {
-    // SAFETY: the function's contract.
     guarded(std::ptr::null(), || {
+        // SAFETY: the function's contract: `plan` is NULL or a live plan.
         match unsafe { plan.as_ref() }.and_then(|p| p.1.get(foot)) {
             Some(name) => name.as_ptr(),
             None => std::ptr::null(),
@@ -916,8 +916,8 @@ pub unsafe extern "C" fn dcm_replanner_set_step_adjustment(
 /// `r` is NULL or a live replanner.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_replanner_foothold_count(r: *const DcmReplanner) -> usize {
-    // SAFETY: the function's contract.
     guarded(0, || {
+        // SAFETY: the function's contract: `r` is NULL or a live replanner.
         unsafe { r.as_ref() }.map_or(0, |r| r.replanner.plan().contact_ids().len())
     })
 }
@@ -968,8 +968,8 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
 /// `r` is NULL or a live replanner.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dcm_replanner_trajectory(r: *const DcmReplanner) -> *const DcmTrajectory {
-    // SAFETY: the function's contract.
     guarded(std::ptr::null(), || {
+        // SAFETY: the function's contract: `r` is NULL or a live replanner.
         unsafe { r.as_ref() }.map_or(std::ptr::null(), |r| &r.trajectory)
     })
 }

@@ -1002,10 +1002,8 @@ fn a_sampling_thread_and_a_replanning_thread_share_a_replanner() {
                 {
                     let _held = lock.lock().unwrap();
                     // SAFETY: a live replanner, used under the lock.
-                    assert_eq!(
-                        unsafe { dcm_replanner_take_trajectory(r, &mut copy) },
-                        DCM_OK
-                    );
+                    let code = unsafe { dcm_replanner_take_trajectory(r, &mut copy) };
+                    assert_eq!(code, DCM_OK);
                 }
                 for _ in 0..100 {
                     let mut s = DcmState::default();

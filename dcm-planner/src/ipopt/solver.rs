@@ -633,8 +633,8 @@ fn ipopt_value(problem_handle: &ProblemHandle, name: &str) -> Option<String> {
             out.len() as i32,
         )
     };
-    // SAFETY: on success the C side wrote a NUL-terminated string into `out`.
     (ok != 0).then(|| {
+        // SAFETY: on success the C side wrote a NUL-terminated string into `out`.
         unsafe { std::ffi::CStr::from_ptr(out.as_ptr()) }
             .to_string_lossy()
             .into()
