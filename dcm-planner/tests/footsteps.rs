@@ -201,17 +201,20 @@ fn check_feet_apart(plan: &Plan, name: &str) {
     }
 }
 
-#[test]
-fn the_overlap_check_sees_overlaps() {
-    let c = |x: f64, y: f64, yaw: f64| Contact {
+/// The corners of an iCub sole (0.16 × 0.072 m) placed at `(x, y)` turned by `yaw`.
+fn at(x: f64, y: f64, yaw: f64) -> Vec<[f64; 3]> {
+    let contact = Contact {
         position: [x, y, 0.0],
         yaw,
         activation: 0.0,
         deactivation: 1.0,
         adjust: None,
     };
-    let sole = dcm_planner::plan::Sole::rectangle(0.16, 0.072);
-    let at = |x, y, yaw| c(x, y, yaw).sole_corners(&sole);
+    contact.sole_corners(&dcm_planner::plan::Sole::rectangle(0.16, 0.072))
+}
+
+#[test]
+fn the_overlap_check_sees_overlaps() {
     assert!(overlap(&at(0.0, 0.0, 0.0), &at(0.0, 0.07, 0.0)));
     assert!(!overlap(&at(0.0, 0.0, 0.0), &at(0.0, 0.08, 0.0)));
     assert!(overlap(&at(0.0, 0.0, 0.0), &at(0.0, 0.0, 1.0)));
@@ -602,15 +605,6 @@ fn clearance(plan: &Plan) -> f64 {
 
 #[test]
 fn the_separation_is_the_distance_between_soles() {
-    let c = |x: f64, y: f64, yaw: f64| Contact {
-        position: [x, y, 0.0],
-        yaw,
-        activation: 0.0,
-        deactivation: 1.0,
-        adjust: None,
-    };
-    let sole = dcm_planner::plan::Sole::rectangle(0.16, 0.072);
-    let at = |x, y, yaw| c(x, y, yaw).sole_corners(&sole);
     assert!((separation(&at(0.0, 0.0, 0.0), &at(0.0, 0.14, 0.0)) - 0.068).abs() < 1e-12);
     assert!((separation(&at(0.0, 0.0, 0.0), &at(0.5, 0.0, 0.0)) - 0.34).abs() < 1e-12);
     // Corner to corner, diagonally.
