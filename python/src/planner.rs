@@ -22,6 +22,51 @@ pub struct Planner {
 /// Ipopt's print level in `ipopt_log`: its usual iteration log.
 const IPOPT_LOG_LEVEL: i32 = 5;
 
+/// The names a choice accepts, as its refusals list them.
+const INTEGRATORS: &str = "\"euler\", \"exact\" or None";
+const LINEAR_SOLVERS: &str = "\"native\" or \"mumps\"";
+
+/// One of `names` as given for argument `arg`: a `str` among them, else refused naming the
+/// argument and what it accepts (a `str` not among them: `ValueError`; another type, such as
+/// `3`: `TypeError`).
+fn choice(
+    obj: &Bound<'_, PyAny>,
+    arg: &str,
+    names: &[&'static str],
+    accepted: &str,
+) -> PyResult<&'static str> {
+    let Ok(text) = obj.cast::<pyo3::types::PyString>() else {
+        let shown = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+        let kind = obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default();
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{arg}: expected {accepted}, got {shown} ({kind})"
+        )));
+    };
+    let text = text.to_cow()?;
+    names
+        .iter()
+        .copied()
+        .find(|n| *n == text)
+        .ok_or_else(|| errors::bad_argument(arg, format!("expected {accepted}, got {:?}", &*text)))
+}
+
+/// `integrator=` as Python passes it: `"euler"`, `"exact"` or None.
+pub(crate) fn integrator_arg(obj: &Bound<'_, PyAny>) -> PyResult<Option<&'static str>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    choice(obj, "integrator", &["euler", "exact"], INTEGRATORS).map(Some)
+}
+
+/// `linear_solver=` as Python passes it: `"native"` or `"mumps"`.
+pub(crate) fn linear_solver_arg(obj: &Bound<'_, PyAny>) -> PyResult<&'static str> {
+    choice(obj, "linear_solver", &["native", "mumps"], LINEAR_SOLVERS)
+}
+
 pub(crate) fn integrator(name: Option<&str>) -> PyResult<Option<Integrator>> {
     match name {
         None => Ok(None),
@@ -29,7 +74,7 @@ pub(crate) fn integrator(name: Option<&str>) -> PyResult<Option<Integrator>> {
         Some("exact") => Ok(Some(Integrator::Exact)),
         Some(other) => Err(errors::bad_argument(
             "integrator",
-            format!("expected \"euler\", \"exact\" or None, got {other:?}"),
+            format!("expected {INTEGRATORS}, got {other:?}"),
         )),
     }
 }
@@ -40,7 +85,7 @@ pub(crate) fn linear_solver(name: &str) -> PyResult<LinearSolver> {
         "mumps" => Ok(LinearSolver::Mumps),
         other => Err(errors::bad_argument(
             "linear_solver",
-            format!("expected \"native\" or \"mumps\", got {other:?}"),
+            format!("expected {LINEAR_SOLVERS}, got {other:?}"),
         )),
     }
 }
@@ -79,8 +124,8 @@ impl Planner {
     #[new]
     #[pyo3(signature = (integrator=None, linear_solver="native", time_limit=None, *, tolerance=None, max_iterations=None, ipopt_log=None))]
     fn py_new(
-        integrator: Option<&str>,
-        linear_solver: &str,
+        #[pyo3(from_py_with = integrator_arg)] integrator: Option<&str>,
+        #[pyo3(from_py_with = linear_solver_arg)] linear_solver: &str,
         time_limit: Option<f64>,
         tolerance: Option<f64>,
         max_iterations: Option<i64>,

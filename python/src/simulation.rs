@@ -2,7 +2,7 @@
 //!.
 
 use crate::plan::Plan;
-use crate::planner::{integrator, linear_solver, seconds};
+use crate::planner::{integrator, integrator_arg, linear_solver, linear_solver_arg, seconds};
 use crate::trajectory::write_file;
 use crate::{convert, errors, pickle};
 use planner::PlannerSettings;
@@ -305,9 +305,9 @@ pub fn simulate(
     replan: bool,
     control_rate: f64,
     settle: f64,
-    integrator: Option<&str>,
+    #[pyo3(from_py_with = integrator_arg)] integrator: Option<&str>,
     step_adjustment: bool,
-    linear_solver: &str,
+    #[pyo3(from_py_with = linear_solver_arg)] linear_solver: &str,
     replan_time_limit: Option<f64>,
     replan_horizon: Option<f64>,
     replan_every: Option<f64>,

@@ -137,3 +137,41 @@ def test_a_corrupted_pickle_fails_to_load_never_panics_later(trajectory):
             back.sample(0.3)
             _ = (back.dcm, back.contacts, len(back))
     assert refused > 0 and loaded > 0, (refused, loaded)
+
+
+@pytest.mark.parametrize("make", [
+    lambda v: dp.Planner(integrator=v),
+    lambda v: dp.plan(dp.Plan.load(STILL), integrator=v),
+    lambda v: dp.simulate(dp.Plan.load(STILL), integrator=v),
+])
+@pytest.mark.parametrize("bad, error, shown", [
+    (3, TypeError, "3 (int)"), (3.0, TypeError, "3.0 (float)"), (True, TypeError, "True (bool)"),
+    ("rk4", ValueError, '"rk4"'),
+])
+def test_an_unknown_integrator_names_the_argument_and_the_accepted_names(make, bad, error, shown):
+    with pytest.raises(error) as e:
+        make(bad)
+    assert str(e.value) == f'integrator: expected "euler", "exact" or None, got {shown}'
+
+
+@pytest.mark.parametrize("make", [
+    lambda v: dp.Planner(linear_solver=v),
+    lambda v: dp.simulate(dp.Plan.load(STILL), linear_solver=v),
+])
+@pytest.mark.parametrize("bad, error, shown", [
+    (1, TypeError, "1 (int)"), (None, TypeError, "None (NoneType)"), ("ma27", ValueError, '"ma27"'),
+])
+def test_an_unknown_linear_solver_names_the_argument_and_the_accepted_names(make, bad, error, shown):
+    with pytest.raises(error) as e:
+        make(bad)
+    assert str(e.value) == f'linear_solver: expected "native" or "mumps", got {shown}'
+
+
+@pytest.mark.parametrize("bad, shown", [(3, "3"), (0.5, "0.5"), ("rk4", "rk4"), (True, "true")])
+def test_a_plan_dicts_unknown_integrator_names_the_field_and_the_accepted_names(bad, shown):
+    d = dp.Plan.load(STILL).to_dict()
+    d["integrator"] = bad
+    with pytest.raises(dp.InvalidPlan) as e:
+        dp.Plan.from_dict(d)
+    assert e.value.field == "integrator"
+    assert str(e.value).endswith(f"field `integrator`: expected `euler` or `exact`, got `{shown}`")

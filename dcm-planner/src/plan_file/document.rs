@@ -385,6 +385,42 @@ mod tests {
     }
 
     #[test]
+    fn a_wrong_integrator_is_named_with_the_accepted_names() {
+        let plan = bundled().remove(0).1;
+        let Value::Map(mut entries) = to_value(&plan) else {
+            unreachable!()
+        };
+        entries.retain(|(k, _)| k != "integrator");
+        entries.push(("integrator".into(), Value::Null));
+        for (bad, shown) in [
+            (Value::Number(3.0), "3"),
+            (Value::Number(0.5), "0.5"),
+            (Value::Text("rk4".into()), "rk4"),
+            (Value::Bool(true), "true"),
+        ] {
+            entries.last_mut().unwrap().1 = bad.clone();
+            let e =
+                from_value(&Value::Map(entries.clone()), "<dict>", DEFAULT_MAX_NODES).unwrap_err();
+            assert_eq!(e.field.as_deref(), Some("integrator"), "{bad:?}: {e}");
+            assert_eq!(
+                e.message,
+                format!("expected `euler` or `exact`, got `{shown}`"),
+                "{bad:?}"
+            );
+        }
+        let mut text: String = to_value(&plan)
+            .to_yaml_block(100)
+            .lines()
+            .filter(|l| !l.starts_with("integrator:"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        text.push_str("integrator: 3\n");
+        let e = parse(&text, "<file>", DEFAULT_MAX_NODES).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("integrator"), "{e}");
+        assert_eq!(e.message, "expected `euler` or `exact`, got `3`", "{e}");
+    }
+
+    #[test]
     fn a_wrong_tree_gets_the_file_messages_without_a_line() {
         let plan = bundled().remove(0).1;
         let Value::Map(mut entries) = to_value(&plan) else {

@@ -321,6 +321,17 @@ fn syntax_error(file: &str, path: &str, e: &serde_saphyr::Error) -> PlanFileErro
     if message.contains("untagged enum WeightValue") {
         message = "expected a weight: a number or a list of 3 numbers [x, y, z]".into();
     }
+    // serde's "unknown variant `3.0`, expected `euler` or `exact`": what is accepted first,
+    // then what was found (a whole number as it was written, without the tree's `.0`).
+    if let Some(rest) = message.strip_prefix("unknown variant `")
+        && let Some((found, expected)) = rest.split_once("`, expected ")
+    {
+        let found = match found.parse::<f64>() {
+            Ok(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{x:.0}"),
+            _ => found.to_string(),
+        };
+        message = format!("expected {expected}, got `{found}`");
+    }
     // The parser's own words for what it expected, in the plan's terms.
     if message.starts_with("invalid floating point") || message == "expected string scalar" {
         message = "expected a number".into();
