@@ -87,3 +87,40 @@ fn a_warm_replans_first_matrix_is_factorized_at_the_first_attempt() {
     // pivot tolerance asks.
     assert!(failed.is_empty(), "(node, attempts per matrix): {failed:?}");
 }
+
+#[test]
+fn a_solve_leaves_no_options_registry_on_its_thread_unless_a_pattern_memory_is_installed() {
+    use crate::ipopt::application::dcm_ipopt_thread_has_registry;
+    use crate::linear_solver::{PatternMemory, with_memory};
+    // SAFETY (all three calls): no arguments; they read this thread's registry slot.
+    let holds = || unsafe { dcm_ipopt_thread_has_registry() } == 1;
+    std::thread::spawn(move || {
+        assert!(!holds());
+        for solver in [LinearSolver::Native, LinearSolver::Mumps] {
+            Solver::new(&with(solver)).solve(&mut step_nlp()).unwrap();
+            assert!(
+                !holds(),
+                "{solver:?}: a plain solve keeps the thread's registry"
+            );
+            // A caller solving again and again (a replanner) keeps it for its next solve.
+            let mut memory = PatternMemory::new();
+            with_memory(&mut memory, || {
+                Solver::new(&with(solver)).solve(&mut step_nlp()).unwrap();
+                assert!(
+                    holds(),
+                    "{solver:?}: a replanner's solve drops the registry"
+                );
+                Solver::new(&with(solver)).solve(&mut step_nlp()).unwrap();
+                assert!(holds());
+            });
+            // Without the memory, the next solve drops it.
+            Solver::new(&with(solver)).solve(&mut step_nlp()).unwrap();
+            assert!(!holds());
+        }
+        // Planning is a plain solve.
+        Planner::default().plan(&scenarios::lateral_step()).unwrap();
+        assert!(!holds());
+    })
+    .join()
+    .unwrap();
+}

@@ -374,8 +374,8 @@ fn native_solves_run_at_once_while_mumps_solves_take_turns() {
 
 #[test]
 fn a_solves_options_do_not_reach_the_next_on_the_same_thread() {
-    // The registry of Ipopt's options is kept per thread; the options set on one problem must
-    // still die with it. A capped, warm-started, logged solve with options the plain one does
+    // The registry of Ipopt's options may be kept per thread; the options set on one problem
+    // must still die with it. A capped, warm-started, logged solve with options the plain one does
     // not set first, then a plain one: it must equal a plain solve on a fresh thread, bit for
     // bit (sharing one options list between problems fails this).
     let dir = std::env::temp_dir().join(format!("ipopt-layer-reach-{}", std::process::id()));

@@ -1,5 +1,6 @@
-// Ipopt 3.11's C interface, with two differences: the registry of Ipopt's options is made once
-// per thread instead of once per problem, and the native LDLᵀ is installed in each problem that
+// Ipopt 3.11's C interface, with two differences: the registry of Ipopt's options is shared by
+// the problems of a thread instead of made for each (the Rust layer drops it at the end of a
+// solve unless the caller solves again and again: a pattern memory is installed), and the native LDLᵀ is installed in each problem that
 // asks for it (NativeSolver below, Ipopt's `linear_solver custom`), not in the process.
 //
 // Why this file exists: the stock CreateIpoptProblem builds a fresh IpoptApplication, whose
@@ -66,8 +67,14 @@ namespace {
 using Ipopt::IpoptApplication;
 using Ipopt::SmartPtr;
 
-SmartPtr<Ipopt::RegisteredOptions> registered_options() {
+// This thread's registry, made when first needed and kept until dcm_ipopt_forget_registry.
+SmartPtr<Ipopt::RegisteredOptions>& thread_registry() {
   thread_local SmartPtr<Ipopt::RegisteredOptions> registry;
+  return registry;
+}
+
+SmartPtr<Ipopt::RegisteredOptions> registered_options() {
+  SmartPtr<Ipopt::RegisteredOptions>& registry = thread_registry();
   if (Ipopt::IsNull(registry)) {
     SmartPtr<IpoptApplication> full = new IpoptApplication(false);
     registry = full->RegOptions();
@@ -478,6 +485,18 @@ DcmIpoptProblem* dcm_ipopt_create(::Index n, const ::Number* x_L, const ::Number
     return nullptr;
   }
 }
+
+// Drops this thread's registry (the next problem made on the thread makes it again); the
+// problems alive on the thread keep theirs until they are freed.
+void dcm_ipopt_forget_registry() {
+  try {
+    thread_registry() = nullptr;
+  } catch (...) {
+  }
+}
+
+// Whether this thread holds a registry (for tests).
+int dcm_ipopt_thread_has_registry() { return Ipopt::IsValid(thread_registry()) ? 1 : 0; }
 
 void dcm_ipopt_free(DcmIpoptProblem* p) {
   try {

@@ -1,8 +1,8 @@
 //! The entry points of `application.cpp`: Ipopt 3.11's C interface (`CreateIpoptProblem`,
 //! `AddIpopt*Option`, `OpenIpoptOutputFile`, `IpoptSolve`, `FreeIpoptProblem`), same
-//! contracts and callback types, with the registry of Ipopt's options made once per thread
-//! instead of once per problem (0.11 ms to make and about half that to free, a tenth of a
-//! warm replan), the native solver installed per problem (`linear_solver custom`), options
+//! contracts and callback types, with the registry of Ipopt's options shared by a thread's
+//! problems instead of made for each (0.11 ms to make and about half that to free, a tenth of
+//! a warm replan; dropped at the end of a solve unless a pattern memory is installed), the native solver installed per problem (`linear_solver custom`), options
 //! that an options file cannot replace, and `IpoptSolve` split into its initialisation (which
 //! reads the options file) and the solve, so that what Ipopt will run can be read in between.
 //! No C++ exception leaves them.
@@ -54,6 +54,12 @@ unsafe extern "C" {
     ) -> *mut Problem;
     /// `FreeIpoptProblem`.
     pub(crate) fn dcm_ipopt_free(problem: *mut Problem);
+    /// Drops this thread's registry of Ipopt's options (the next problem made on the thread
+    /// makes it again; live problems keep theirs).
+    pub(crate) fn dcm_ipopt_forget_registry();
+    /// Whether this thread holds a registry of Ipopt's options: 1 or 0.
+    #[cfg(test)]
+    pub(crate) fn dcm_ipopt_thread_has_registry() -> i32;
     /// `AddIpoptStrOption`: whether Ipopt accepted it. `fixed`: nothing set later (an options
     /// file) replaces the value.
     pub(crate) fn dcm_ipopt_add_str_option(

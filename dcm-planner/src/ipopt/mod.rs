@@ -1,9 +1,11 @@
 //! A safe, generic layer over Ipopt's C interface. It knows nothing of walking.
 //!
 //! The C interface is our own `application.cpp`, with the contracts of Ipopt 3.11's
-//! `IpStdCInterface` and one change: the registry of Ipopt's option definitions is made once
-//! per thread and shared by that thread's problems (each problem still has its own
-//! application, options and journals), which saves ~0.17 ms per solve.
+//! `IpStdCInterface` and one change: the registry of Ipopt's option definitions is shared by
+//! a thread's problems (each problem still has its own application, options and journals).
+//! A solve drops it at its end, unless a pattern memory is installed around it (a replanner
+//! solving again and again on its thread: its next solve then saves the ~0.17 ms of remaking
+//! it), so a thread that once planned keeps nothing.
 //!
 //! - [`NlpProblem`]: what a problem supplies (sizes, bounds, start, values and sparse
 //!   first and second derivatives).
@@ -23,7 +25,7 @@
 //! A panic in a problem callback is caught at the C boundary; the solve is stopped and the
 //! panic comes back as [`SolveError::CallbackPanicked`]. Nothing unwinds into C.
 
-mod application;
+pub(crate) mod application;
 mod options;
 mod problem;
 mod solver;

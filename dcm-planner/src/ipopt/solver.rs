@@ -47,8 +47,15 @@ impl InSolve {
 }
 
 impl Drop for InSolve {
+    /// Also drops the thread's registry of Ipopt's options (dropped last: the problem is
+    /// freed by then), unless the caller solves again and again on this thread (it installed
+    /// a pattern memory, as a replanner does): then the next solve skips remaking it.
     fn drop(&mut self) {
         IN_SOLVE.with(|f| f.set(false));
+        if !crate::linear_solver::memory_installed() {
+            // SAFETY: no argument; the problems made on this thread hold their own reference.
+            unsafe { app::dcm_ipopt_forget_registry() };
+        }
     }
 }
 

@@ -317,6 +317,11 @@ pub(crate) fn recall(n: usize, irn: &[i32], icn: &[i32]) -> Option<Ordering> {
     INSTALLED.with(|m| m.borrow_mut().as_mut()?.recall(n, irn, icn))
 }
 
+/// Whether a memory is installed on this thread (a caller solving again and again).
+pub(crate) fn installed() -> bool {
+    INSTALLED.with(|m| m.borrow().is_some())
+}
+
 /// [`PatternMemory::remember`] on the installed memory, if any.
 pub(crate) fn remember(ordering: &Ordering) {
     INSTALLED.with(|m| {

@@ -38,6 +38,7 @@ mod tests;
 pub use factor::Factor;
 pub use factor::{FactorError, FactorView, Grown};
 pub use matrix::SymmetricMatrix;
+pub(crate) use memory::installed as memory_installed;
 pub use memory::{PatternMemory, with_memory};
 pub use ordering::Ordering;
 use std::mem::MaybeUninit;
