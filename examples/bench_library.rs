@@ -34,9 +34,10 @@ fn main() {
         eprintln!("{e}");
         std::process::exit(2);
     });
-    let planner = Planner::new(PlannerSettings {
-        linear_solver,
-        ..PlannerSettings::default()
+    let planner = Planner::new({
+        let mut s = PlannerSettings::default();
+        s.linear_solver = linear_solver;
+        s
     });
     let (mut total, mut setup, mut solve, mut callbacks) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());

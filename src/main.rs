@@ -317,10 +317,7 @@ fn run(args: &PlanArgs) -> Result<(), Failure> {
         message: format!("{plan_name}: {e}"),
     })?;
     if let Some(o) = find("summary") {
-        let integrator = match plan.integrator {
-            Integrator::Euler => "euler",
-            Integrator::Exact => "exact",
-        };
+        let integrator = plan.integrator.name();
         commit
             .stage(
                 o,
@@ -367,11 +364,12 @@ fn plan_settings(
     args: &PlanArgs,
     log: Option<&output::Output>,
 ) -> Result<(PlannerSettings, Option<tempfile::TempPath>), Failure> {
-    let mut settings = PlannerSettings {
-        max_nodes: args.max_nodes,
-        time_limit: args.time_limit,
-        linear_solver: args.linear_solver.into(),
-        ..PlannerSettings::default()
+    let mut settings = {
+        let mut s = PlannerSettings::default();
+        s.max_nodes = args.max_nodes;
+        s.time_limit = args.time_limit;
+        s.linear_solver = args.linear_solver.into();
+        s
     };
     let Some(log) = log else {
         return Ok((settings, None));
@@ -532,9 +530,10 @@ fn simulate(args: &SimulateArgs) -> Result<(), Failure> {
     if let Some(i) = args.integrator {
         plan.integrator = i.into();
     }
-    let settings = PlannerSettings {
-        linear_solver: args.linear_solver.into(),
-        ..PlannerSettings::default()
+    let settings = {
+        let mut s = PlannerSettings::default();
+        s.linear_solver = args.linear_solver.into();
+        s
     };
     let sim_settings = simulation_settings(args, &plan)?;
     let find = |what: &str| output_named(&outputs, what);
@@ -604,17 +603,19 @@ fn simulation_settings(
     args: &SimulateArgs,
     plan: &dcm_planner::plan::Plan,
 ) -> Result<dcm_planner::simulation::SimulationSettings, Failure> {
-    let settings = dcm_planner::simulation::SimulationSettings {
-        control_rate: args.control_rate,
-        settle: args.settle,
-        replan: !args.no_replan,
-        pushes: args.push.clone(),
-        replan_time_limit: args.replan_time_limit,
-        replan_horizon: args.replan_horizon,
-        replan_every: args.replan_every,
-        replan_max_iterations: args.replan_max_iterations.map(|n| n as usize),
-        check_replans: args.check_replans,
-        step_adjustment: args.step_adjustment,
+    let settings = {
+        let mut s = dcm_planner::simulation::SimulationSettings::default();
+        s.control_rate = args.control_rate;
+        s.settle = args.settle;
+        s.replan = !args.no_replan;
+        s.pushes = args.push.clone();
+        s.replan_time_limit = args.replan_time_limit;
+        s.replan_horizon = args.replan_horizon;
+        s.replan_every = args.replan_every;
+        s.replan_max_iterations = args.replan_max_iterations.map(|n| n as usize);
+        s.check_replans = args.check_replans;
+        s.step_adjustment = args.step_adjustment;
+        s
     };
     if plan.grid().is_some()
         && let Err(e) = settings.validate(plan)

@@ -335,10 +335,11 @@ fn settings(options: Option<&DcmSolveOptions>) -> Result<PlannerSettings, Failur
         }
     };
     #[allow(unused_mut)] // changed by the tests' hook only
-    let mut settings = PlannerSettings {
-        time_limit,
-        linear_solver,
-        ..PlannerSettings::default()
+    let mut settings = {
+        let mut s = PlannerSettings::default();
+        s.time_limit = time_limit;
+        s.linear_solver = linear_solver;
+        s
     };
     #[cfg(test)]
     tests::hook::apply(&mut settings);
@@ -370,29 +371,7 @@ fn state(tr: &Trajectory, node: &TrajectoryNode, ref_rate: [f64; 3]) -> DcmState
 
 /// Ipopt's return code of `status` (its `ApplicationReturnStatus`).
 fn ipopt_code(status: Status) -> c_int {
-    match status {
-        Status::SolveSucceeded => 0,
-        Status::SolvedToAcceptableLevel => 1,
-        Status::InfeasibleProblemDetected => 2,
-        Status::SearchDirectionBecomesTooSmall => 3,
-        Status::DivergingIterates => 4,
-        Status::UserRequestedStop => 5,
-        Status::FeasiblePointFound => 6,
-        Status::MaximumIterationsExceeded => -1,
-        Status::RestorationFailed => -2,
-        Status::ErrorInStepComputation => -3,
-        Status::MaximumCpuTimeExceeded => -4,
-        Status::MaximumWallTimeExceeded => -5,
-        Status::NotEnoughDegreesOfFreedom => -10,
-        Status::InvalidProblemDefinition => -11,
-        Status::InvalidOption => -12,
-        Status::InvalidNumberDetected => -13,
-        Status::UnrecoverableException => -100,
-        Status::NonIpoptExceptionThrown => -101,
-        Status::InsufficientMemory => -102,
-        Status::InternalError => -199,
-        Status::Unknown(code) => code,
-    }
+    status.code()
 }
 
 /// The figures of a replan call that returned `code` after `seconds`: the library's own
@@ -682,6 +661,7 @@ pub unsafe extern "C" fn dcm_trajectory_write_csv(
         output::write("output", Path::new(path), bytes).map_err(|e| match e {
             WriteError::Refused(m) => invalid(m),
             WriteError::Failed(m) => Failure(DCM_NO_SOLUTION, m),
+            other => Failure(DCM_INTERNAL, other.to_string()),
         })
     })
 }

@@ -19,9 +19,10 @@ fn plan_time(c: &mut Criterion) {
         b.iter(|| planner.plan(black_box(&paper)).unwrap())
     });
     // The same plans with Debian's MUMPS under Ipopt, side by side.
-    let mumps = Planner::new(PlannerSettings {
-        linear_solver: LinearSolver::Mumps,
-        ..PlannerSettings::default()
+    let mumps = Planner::new({
+        let mut s = PlannerSettings::default();
+        s.linear_solver = LinearSolver::Mumps;
+        s
     });
     group.bench_function("paper_stairs_mumps", |b| {
         b.iter(|| mumps.plan(black_box(&paper)).unwrap())

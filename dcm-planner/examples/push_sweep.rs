@@ -16,13 +16,14 @@ fn largest_recovered(plan: &dcm_planner::plan::Plan, t: f64, replan: bool, step:
     let mut recovered = 0.0;
     for i in 1.. {
         let v = step * i as f64;
-        let settings = SimulationSettings {
-            replan,
-            pushes: vec![Push {
+        let settings = {
+            let mut s = SimulationSettings::default();
+            s.replan = replan;
+            s.pushes = vec![Push {
                 t,
                 velocity: Vector3::new(v, 0.0, 0.0),
-            }],
-            ..SimulationSettings::default()
+            }];
+            s
         };
         let sim = simulate(Planner::default(), plan, &settings).expect("the stairs plan");
         if sim.fell {

@@ -97,30 +97,26 @@ fn main() {
     let mut settings: Vec<(&str, PlannerSettings)> = variants
         .into_iter()
         .map(|(name, ipopt)| {
-            (
-                name,
-                PlannerSettings {
-                    ipopt,
-                    // MUMPS's own options only mean something with MUMPS under Ipopt.
-                    linear_solver: if name.contains("mumps") || name.contains("MUMPS") {
-                        LinearSolver::Mumps
-                    } else {
-                        LinearSolver::Native
-                    },
-                    ..PlannerSettings::default()
-                },
-            )
+            (name, {
+                let mut settings = PlannerSettings::default();
+                settings.ipopt = ipopt;
+                // MUMPS's own options only mean something with MUMPS under Ipopt.
+                settings.linear_solver = if name.contains("mumps") || name.contains("MUMPS") {
+                    LinearSolver::Mumps
+                } else {
+                    LinearSolver::Native
+                };
+                settings
+            })
         })
         .collect();
     settings.insert(
         1,
-        (
-            "initial guess: held initial state (default options)",
-            PlannerSettings {
-                initial_guess: InitialGuess::InitialState,
-                ..PlannerSettings::default()
-            },
-        ),
+        ("initial guess: held initial state (default options)", {
+            let mut s = PlannerSettings::default();
+            s.initial_guess = InitialGuess::InitialState;
+            s
+        }),
     );
     let plans = [
         ("paper stairs (N=40)", scenarios::paper_stairs()),

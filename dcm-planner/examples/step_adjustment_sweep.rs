@@ -89,14 +89,15 @@ fn check_landing(plan: &Plan, sim: &Simulation) -> (f64, f64) {
 }
 
 fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
-    let settings = SimulationSettings {
-        pushes: vec![Push {
+    let settings = {
+        let mut s = SimulationSettings::default();
+        s.pushes = vec![Push {
             t,
             velocity: direction * v,
-        }],
-        replan_horizon: Some(2.0),
-        step_adjustment: adjust,
-        ..SimulationSettings::default()
+        }];
+        s.replan_horizon = Some(2.0);
+        s.step_adjustment = adjust;
+        s
     };
     let sim = simulate(Planner::default(), plan, &settings).expect("a valid plan");
     check_landing(plan, &sim);

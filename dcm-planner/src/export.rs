@@ -146,6 +146,7 @@ fn contacts_cell(names: &[String], cell: &mut String) {
 
 /// Why the CSV was not made.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CsvError {
     /// A value is NaN or infinite (such a result is never written).
     #[error(

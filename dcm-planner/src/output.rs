@@ -268,6 +268,7 @@ impl Commit {
 
 /// Why [`write()`] wrote nothing.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum WriteError {
     /// The path cannot be an output (its folder does not exist, it is a folder, a loop of
     /// links): nothing was touched.

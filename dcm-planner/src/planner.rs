@@ -30,6 +30,7 @@ pub const FREQUENCY_MINIMUM: f64 = 1e-3;
 
 /// Why no trajectory came out.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlanError {
     /// The plan is invalid; nothing was solved.
     #[error("invalid plan: {0}")]
@@ -74,6 +75,7 @@ pub enum PlanError {
 
 /// Where the solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum InitialGuess {
     /// `ξ` on the reference `ξ*`, the eCMP at the centre of each node's support, `ω = ω_init`,
     /// `ω̇ = 0` (the default).
@@ -83,8 +85,11 @@ pub enum InitialGuess {
     InitialState,
 }
 
-/// Planner settings; [`PlannerSettings::default`] is what `dcm-plan` uses.
+/// Planner settings; [`PlannerSettings::default`] is what `dcm-plan` uses. New settings may
+/// be added: start from the default and set fields (`let mut s = PlannerSettings::default();
+/// s.time_limit = Some(..);`).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct PlannerSettings {
     /// Ipopt's options.
     pub ipopt: Options,

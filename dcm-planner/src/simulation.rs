@@ -51,8 +51,10 @@ pub struct Push {
     pub velocity: Vector3<f64>,
 }
 
-/// How to simulate.
+/// How to simulate. New settings may be added: start from
+/// [`SimulationSettings::default`] and set fields.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct SimulationSettings {
     /// Control rate, Hz.
     pub control_rate: f64,
@@ -321,6 +323,7 @@ impl Simulation {
 /// too.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub struct ReplanDeadline {
     /// The iteration cap of every replan.
     pub iterations: usize,

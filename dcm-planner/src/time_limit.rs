@@ -11,6 +11,7 @@ pub const MAX_TIME_LIMIT_S: f64 = 1e9;
 /// Why a time limit was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("a time limit must be more than 0 s and at most {MAX_TIME_LIMIT_S:e} s, got {0:?} s")]
+#[non_exhaustive]
 pub struct TimeLimitError(pub f64);
 
 /// `seconds` as a time limit, if it is one (NaN, infinite, 0 or less, or more than

@@ -130,6 +130,7 @@ fn the_dcm_rate_is_the_dense_outputs_own_derivative() {
                     let model = (a.omega - a.omega_dot / a.omega) * (a.dcm[0] - a.vrp[0]);
                     assert!((rate[0] - model).abs() <= 1e-9);
                 }
+                other => panic!("no check for {other:?}"),
             }
         }
         // After the end the output holds node N.

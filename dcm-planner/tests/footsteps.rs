@@ -516,20 +516,21 @@ fn walks_upright(to: Option<[f64; 3]>, st: Option<Stairs>, push: bool, adjust: b
     {
         let name = format!("{to:?} {st:?} push {push}");
         let f = generate(&settings(to, st)).unwrap();
-        let sim_settings = SimulationSettings {
-            pushes: if push {
+        let sim_settings = {
+            let mut s = SimulationSettings::default();
+            s.pushes = if push {
                 vec![Push {
                     t: middle_single_support(&f.plan),
                     velocity: Vector3::new(0.2, 0.0, 0.0),
                 }]
             } else {
                 vec![]
-            },
-            step_adjustment: adjust,
-            control_rate: 500.0,
+            };
+            s.step_adjustment = adjust;
+            s.control_rate = 500.0;
             // Walking upright is what is checked, not the replans' speed on a busy machine.
-            replan_time_limit: Some(std::time::Duration::from_secs(5)),
-            ..SimulationSettings::default()
+            s.replan_time_limit = Some(std::time::Duration::from_secs(5));
+            s
         };
         let sim = simulate(Planner::default(), &f.plan, &sim_settings).unwrap();
         assert!(!sim.fell, "{name}");

@@ -143,9 +143,10 @@ fn misused_references_and_limits_name_their_field() {
 #[test]
 fn a_time_limit_stops_the_solve_and_says_so() {
     let plan = scenarios::walk_with_intervals(640);
-    let settings = PlannerSettings {
-        time_limit: Some(Duration::from_millis(20)),
-        ..PlannerSettings::default()
+    let settings = {
+        let mut s = PlannerSettings::default();
+        s.time_limit = Some(Duration::from_millis(20));
+        s
     };
     let started = Instant::now();
     match Planner::new(settings).plan(&plan) {

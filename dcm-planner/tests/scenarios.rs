@@ -254,9 +254,10 @@ fn concurrent_plans_from_many_threads_agree_with_sequential_ones() {
 }
 
 fn with_solver(solver: LinearSolver) -> Planner {
-    Planner::new(PlannerSettings {
-        linear_solver: solver,
-        ..PlannerSettings::default()
+    Planner::new({
+        let mut s = PlannerSettings::default();
+        s.linear_solver = solver;
+        s
     })
 }
 
@@ -298,9 +299,10 @@ fn the_optimum_does_not_depend_on_the_initial_guess() {
     use dcm_planner::{InitialGuess, PlannerSettings};
     let plan = scenarios::paper_stairs();
     let from_reference = Planner::default().plan(&plan).unwrap();
-    let settings = PlannerSettings {
-        initial_guess: InitialGuess::InitialState,
-        ..PlannerSettings::default()
+    let settings = {
+        let mut s = PlannerSettings::default();
+        s.initial_guess = InitialGuess::InitialState;
+        s
     };
     let from_rest = Planner::new(settings).plan(&plan).unwrap();
     let (a, b) = (from_reference.report.objective, from_rest.report.objective);

@@ -23,10 +23,11 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
         for replan in [true, false] {
             // The 30-step walk at a lower control rate, to keep the suite short.
             let control_rate = if name == "long walk" { 200.0 } else { 1000.0 };
-            let settings = SimulationSettings {
-                replan,
-                control_rate,
-                ..SimulationSettings::default()
+            let settings = {
+                let mut s = SimulationSettings::default();
+                s.replan = replan;
+                s.control_rate = control_rate;
+                s
             };
             let sim = simulate(Planner::default(), &plan, &settings).unwrap();
             assert!(!sim.fell, "{name}, replan {replan}");
@@ -95,13 +96,14 @@ fn with_the_planner_in_the_loop_the_robot_recovers_larger_pushes() {
     // Euler 0.29 / 0.24 at 1.0 s and 0.51 / 0.47 at 1.9 s, exact 0.29 / 0.20 at 1.0 s (with /
     // without replanning); the pushes below keep at least 0.02 m/s from those limits.
     let recovered = |plan: &dcm_planner::plan::Plan, t: f64, v: f64, replan: bool| -> bool {
-        let settings = SimulationSettings {
-            replan,
-            pushes: vec![dcm_planner::simulation::Push {
+        let settings = {
+            let mut s = SimulationSettings::default();
+            s.replan = replan;
+            s.pushes = vec![dcm_planner::simulation::Push {
                 t,
                 velocity: nalgebra::Vector3::new(v, 0.0, 0.0),
-            }],
-            ..SimulationSettings::default()
+            }];
+            s
         };
         !simulate(Planner::default(), plan, &settings).unwrap().fell
     };
@@ -155,12 +157,13 @@ fn support_at(
 }
 
 fn pushed(t: f64, vx: f64) -> SimulationSettings {
-    SimulationSettings {
-        pushes: vec![Push {
+    {
+        let mut s = SimulationSettings::default();
+        s.pushes = vec![Push {
             t,
             velocity: Vector3::new(vx, 0.0, 0.0),
-        }],
-        ..SimulationSettings::default()
+        }];
+        s
     }
 }
 
@@ -208,9 +211,10 @@ fn bad_settings_are_refused_naming_the_setting() {
         Err(PlanError::Invalid(e)) => e.field,
         other => panic!("expected a refusal, got {:?}", other.map(|s| s.fell)),
     };
-    let rate = |control_rate| SimulationSettings {
-        control_rate,
-        ..SimulationSettings::default()
+    let rate = |control_rate| {
+        let mut s = SimulationSettings::default();
+        s.control_rate = control_rate;
+        s
     };
     // Fewer than two instants per 0.1 s interval, more than 10⁷ rows, not a rate.
     for hz in [0.1, 19.9, 2e6, f64::NAN, f64::INFINITY, -1.0] {
@@ -221,9 +225,10 @@ fn bad_settings_are_refused_naming_the_setting() {
         assert_eq!(field(pushed(t, 0.1)), "pushes", "{t}");
     }
     assert_eq!(field(pushed(1.0, f64::INFINITY)), "pushes");
-    let settle = SimulationSettings {
-        settle: -1.0,
-        ..SimulationSettings::default()
+    let settle = {
+        let mut s = SimulationSettings::default();
+        s.settle = -1.0;
+        s
     };
     assert_eq!(field(settle), "settle");
 }
@@ -231,9 +236,10 @@ fn bad_settings_are_refused_naming_the_setting() {
 #[test]
 fn a_replan_past_its_deadline_fails_and_the_plan_in_force_stays() {
     let plan = scenarios::paper_stairs();
-    let hurried = SimulationSettings {
-        replan_time_limit: Some(Duration::from_nanos(1)),
-        ..SimulationSettings::default()
+    let hurried = {
+        let mut s = SimulationSettings::default();
+        s.replan_time_limit = Some(Duration::from_nanos(1));
+        s
     };
     let sim = simulate(Planner::default(), &plan, &hurried).unwrap();
     let nodes = plan.grid().unwrap().intervals;
@@ -380,10 +386,11 @@ fn replanning_between_nodes_and_over_a_window_walks_the_stairs() {
         (None, Some(2.0)),
         (Some(0.01), Some(2.0)),
     ] {
-        let settings = SimulationSettings {
-            replan_every: every,
-            replan_horizon: horizon,
-            ..SimulationSettings::default()
+        let settings = {
+            let mut s = SimulationSettings::default();
+            s.replan_every = every;
+            s.replan_horizon = horizon;
+            s
         };
         let sim = simulate(Planner::default(), &plan, &settings).unwrap();
         assert!(
@@ -424,10 +431,11 @@ fn replanning_between_nodes_and_over_a_window_walks_the_stairs() {
         (None, Some(-1.0), "replan_horizon"),
         (None, Some(f64::NAN), "replan_horizon"),
     ] {
-        let settings = SimulationSettings {
-            replan_every: every,
-            replan_horizon: horizon,
-            ..SimulationSettings::default()
+        let settings = {
+            let mut s = SimulationSettings::default();
+            s.replan_every = every;
+            s.replan_horizon = horizon;
+            s
         };
         match simulate(Planner::default(), &plan, &settings) {
             Err(PlanError::Invalid(e)) => assert_eq!(e.field, field),
@@ -441,18 +449,20 @@ fn replans_can_be_capped_in_iterations_and_left_unchecked() {
     let plan = scenarios::paper_stairs();
     let nodes = plan.grid().unwrap().intervals;
     // A push needs more than one iteration to replan from: with a cap of 1 those fail.
-    let capped = SimulationSettings {
-        replan_max_iterations: Some(1),
-        ..pushed(1.0, 0.1)
+    let capped = {
+        let mut s = pushed(1.0, 0.1);
+        s.replan_max_iterations = Some(1);
+        s
     };
     let sim = simulate(Planner::default(), &plan, &capped).unwrap();
     assert!(sim.replan_failures > 0 && !sim.fell);
     assert_eq!(sim.replans + sim.replan_failures, nodes - 2);
     assert!(sim.replan_iterations.iter().all(|&i| i <= 1));
     // Unchecked replans (the loop's default) and checked ones take the same plans.
-    let checked = SimulationSettings {
-        check_replans: true,
-        ..pushed(1.0, 0.1)
+    let checked = {
+        let mut s = pushed(1.0, 0.1);
+        s.check_replans = true;
+        s
     };
     let (a, b) = (
         simulate(Planner::default(), &plan, &pushed(1.0, 0.1)).unwrap(),

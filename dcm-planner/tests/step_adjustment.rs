@@ -205,14 +205,15 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
 #[test]
 fn the_simulation_recovers_by_stepping_and_stands_on_its_landed_feet() {
     let plan = walk();
-    let settings = |step_adjustment| SimulationSettings {
-        pushes: vec![Push {
+    let settings = |step_adjustment| {
+        let mut s = SimulationSettings::default();
+        s.pushes = vec![Push {
             t: PUSH_TIME,
             velocity: Vector3::new(0.75, 0.0, 0.0),
-        }],
-        replan_horizon: Some(2.0),
-        step_adjustment,
-        ..SimulationSettings::default()
+        }];
+        s.replan_horizon = Some(2.0);
+        s.step_adjustment = step_adjustment;
+        s
     };
     let fixed = simulate(Planner::default(), &plan, &settings(false)).unwrap();
     assert!(
@@ -432,10 +433,11 @@ fn an_unpushed_walk_with_step_adjustment_lands_every_foot_where_it_was_written()
         ("wide box", wide_box_walk()),
     ] {
         for horizon in [None, Some(2.0)] {
-            let settings = SimulationSettings {
-                replan_horizon: horizon,
-                step_adjustment: true,
-                ..SimulationSettings::default()
+            let settings = {
+                let mut s = SimulationSettings::default();
+                s.replan_horizon = horizon;
+                s.step_adjustment = true;
+                s
             };
             let sim = simulate(Planner::default(), &plan, &settings).unwrap();
             assert!(!sim.fell, "{name}: fell at {:?}", sim.fell_at);

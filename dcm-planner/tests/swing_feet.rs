@@ -322,16 +322,17 @@ fn a_landing_moved_in_mid_swing_is_reached_without_a_jump() {
         ..dcm_planner::scenarios::Walk::default()
     }
     .plan();
-    let settings = SimulationSettings {
-        pushes: vec![Push {
+    let settings = {
+        let mut s = SimulationSettings::default();
+        s.pushes = vec![Push {
             t: 2.8,
             velocity: Vector3::new(0.75, 0.0, 0.0),
-        }],
-        replan_horizon: Some(2.0),
+        }];
+        s.replan_horizon = Some(2.0);
         // On a busy machine a replan may take longer than the sampling time.
-        replan_time_limit: Some(std::time::Duration::from_secs(10)),
-        step_adjustment: true,
-        ..SimulationSettings::default()
+        s.replan_time_limit = Some(std::time::Duration::from_secs(10));
+        s.step_adjustment = true;
+        s
     };
     let sim = simulate(Planner::default(), &plan, &settings).unwrap();
     assert!(!sim.fell);

@@ -53,9 +53,8 @@ pub fn plan_error(py: Python<'_>, plan_name: &str, e: &PlanError, simulation: bo
                 Some(planner::ipopt::Status::MaximumWallTimeExceeded.ipopt_name()),
             ),
         ),
-        PlanError::Verification(_) | PlanError::Solver(_) => {
-            raise(py, "NoSolution", (message(), None::<&str>))
-        }
+        // A failed check, a solver failure and what later versions may add.
+        _ => raise(py, "NoSolution", (message(), None::<&str>)),
     }
 }
 

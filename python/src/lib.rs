@@ -19,10 +19,7 @@ mod simulation;
 mod trajectory;
 
 pub(crate) fn integrator_name(i: ::planner::plan::Integrator) -> &'static str {
-    match i {
-        ::planner::plan::Integrator::Euler => "euler",
-        ::planner::plan::Integrator::Exact => "exact",
-    }
+    i.name()
 }
 
 /// Ipopt's status `s` as a `dcm_planner.Status` member (a name it does not know stays a

@@ -157,11 +157,12 @@ impl Planner {
         let ipopt = ipopt
             .build()
             .map_err(|e| errors::bad_argument("ipopt_log", e))?;
-        let settings = PlannerSettings {
-            ipopt,
-            linear_solver: self::linear_solver(linear_solver)?,
-            time_limit: seconds("time_limit", time_limit)?,
-            ..defaults
+        let settings = {
+            let mut s = defaults;
+            s.ipopt = ipopt;
+            s.linear_solver = self::linear_solver(linear_solver)?;
+            s.time_limit = seconds("time_limit", time_limit)?;
+            s
         };
         Ok(Self {
             inner: planner::Planner::new(settings),

@@ -326,30 +326,33 @@ pub fn simulate(
     if let Some(i) = self::integrator(integrator)? {
         p.integrator = i;
     }
-    let settings = SimulationSettings {
-        control_rate,
-        settle,
-        replan,
-        pushes: given
+    let settings = {
+        let mut s = SimulationSettings::default();
+        s.control_rate = control_rate;
+        s.settle = settle;
+        s.replan = replan;
+        s.pushes = given
             .iter()
             .map(|(t, v)| Push {
                 t: *t,
                 velocity: (*v).into(),
             })
-            .collect(),
-        replan_time_limit: seconds("replan_time_limit", replan_time_limit)?,
-        replan_horizon,
-        replan_every,
-        replan_max_iterations,
-        check_replans,
-        step_adjustment,
+            .collect();
+        s.replan_time_limit = seconds("replan_time_limit", replan_time_limit)?;
+        s.replan_horizon = replan_horizon;
+        s.replan_every = replan_every;
+        s.replan_max_iterations = replan_max_iterations;
+        s.check_replans = check_replans;
+        s.step_adjustment = step_adjustment;
+        s
     };
     settings
         .validate(&p)
         .map_err(|e| errors::bad_argument(&e.field, e.message))?;
-    let planner = planner::Planner::new(PlannerSettings {
-        linear_solver: self::linear_solver(linear_solver)?,
-        ..PlannerSettings::default()
+    let planner = planner::Planner::new({
+        let mut s = PlannerSettings::default();
+        s.linear_solver = self::linear_solver(linear_solver)?;
+        s
     });
     let ran = py.detach(|| planner::simulation::simulate(planner, &p, &settings));
     let inner = ran.map_err(|e| errors::plan_error(py, &plan.name, &e, true))?;

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// An option that Ipopt would reject, caught before any solve.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum OptionError {
     /// A value out of the option's range.
     #[error("option `{name}`: {value} is out of range ({expected})")]
@@ -155,6 +156,7 @@ const IPOPT_MAX_CPU_TIME: f64 = 1e20;
 
 /// Ipopt's barrier-parameter update strategy (`mu_strategy`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum MuStrategy {
     /// Fiacco–McCormick monotone decrease (Ipopt's default).
     #[default]
@@ -166,6 +168,7 @@ pub enum MuStrategy {
 /// The sparse linear solver under Ipopt.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum LinearSolver {
     /// Our block `LDLᵀ` (the crate's internal `linear_solver`) in Ipopt's MA27 slot: no global state,
     /// so solves on many threads run in parallel.

@@ -146,6 +146,7 @@ impl Solution {
 
 /// Why a solve gave no solution.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// Ipopt ended without an optimum (infeasible, iteration limit, stopped, ...). The
     /// last iterate is kept for diagnosis; it is not a solution.

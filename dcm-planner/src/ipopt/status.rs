@@ -10,6 +10,7 @@ const WALL_TIME_CODE: i32 = -5;
 /// [`Status::Unknown`] for a code this crate does not know.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Status {
     /// Converged to the requested tolerances.
     SolveSucceeded,
@@ -83,6 +84,34 @@ impl Status {
             C::Insufficient_Memory => Self::InsufficientMemory,
             C::Internal_Error => Self::InternalError,
             other => Self::Unknown(other),
+        }
+    }
+
+    /// Ipopt's return code (its `ApplicationReturnStatus`): the inverse of
+    /// [`Status::from_code`].
+    pub fn code(self) -> i32 {
+        match self {
+            Self::SolveSucceeded => C::Solve_Succeeded,
+            Self::SolvedToAcceptableLevel => C::Solved_To_Acceptable_Level,
+            Self::InfeasibleProblemDetected => C::Infeasible_Problem_Detected,
+            Self::SearchDirectionBecomesTooSmall => C::Search_Direction_Becomes_Too_Small,
+            Self::DivergingIterates => C::Diverging_Iterates,
+            Self::UserRequestedStop => C::User_Requested_Stop,
+            Self::FeasiblePointFound => C::Feasible_Point_Found,
+            Self::MaximumIterationsExceeded => C::Maximum_Iterations_Exceeded,
+            Self::RestorationFailed => C::Restoration_Failed,
+            Self::ErrorInStepComputation => C::Error_In_Step_Computation,
+            Self::MaximumCpuTimeExceeded => C::Maximum_CpuTime_Exceeded,
+            Self::MaximumWallTimeExceeded => WALL_TIME_CODE,
+            Self::NotEnoughDegreesOfFreedom => C::Not_Enough_Degrees_Of_Freedom,
+            Self::InvalidProblemDefinition => C::Invalid_Problem_Definition,
+            Self::InvalidOption => C::Invalid_Option,
+            Self::InvalidNumberDetected => C::Invalid_Number_Detected,
+            Self::UnrecoverableException => C::Unrecoverable_Exception,
+            Self::NonIpoptExceptionThrown => C::NonIpopt_Exception_Thrown,
+            Self::InsufficientMemory => C::Insufficient_Memory,
+            Self::InternalError => C::Internal_Error,
+            Self::Unknown(code) => code,
         }
     }
 

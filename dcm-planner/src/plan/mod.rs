@@ -25,12 +25,23 @@ pub const HEIGHT_EPSILON: f64 = 1e-6;
 /// The integrator of the multiple-shooting transcription.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Integrator {
     /// Explicit Euler, as in the paper.
     #[default]
     Euler,
     /// Exact integration of the DCM dynamics with the inputs held over the interval.
     Exact,
+}
+
+impl Integrator {
+    /// Its name in a plan file and on the command line: `euler` or `exact`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Euler => "euler",
+            Self::Exact => "exact",
+        }
+    }
 }
 
 /// One foothold: where a foot stands and when.

@@ -15,6 +15,7 @@ pub const MIN_INTERVALS: usize = 3;
 /// (`contacts.left[1].activation`), as in the YAML file.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{field}: {message}")]
+#[non_exhaustive]
 pub struct ValidationError {
     /// Path of the offending value.
     pub field: String,

@@ -17,6 +17,7 @@ pub use document::{Value, from_value, to_value};
 /// A plan file that cannot be used, with where and why.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}", self.render())]
+#[non_exhaustive]
 pub struct PlanFileError {
     /// The file.
     pub file: String,
