@@ -11,7 +11,6 @@
 //! - [`footsteps`]: footstep plans from a walking command (a target pose, stairs).
 //! - [`geometry`]: convex hulls and support regions.
 //! - [`mod@reference`]: the DCM reference `ξ*`.
-//! - [`transcription`]: the NLP, as a composition of constraint sets and cost terms.
 //! - [`ipopt`]: the safe, generic Ipopt layer.
 //! - `linear_solver` (internal): our sparse `LDLᵀ`, in Ipopt's MA27 slot.
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
@@ -35,25 +34,27 @@ mod planner;
 pub mod reference;
 mod replan_info;
 mod replanner;
+// Ready-made plans for the tests, examples and benchmarks of this workspace (its two crates'
+// integration tests need them): not part of the API.
+#[doc(hidden)]
 pub mod scenarios;
 pub mod simulation;
 mod step_adjustment;
 pub mod swing;
 pub mod time_limit;
 mod trajectory;
+// The NLP's internals, public only for the proofs of their derivatives against dual numbers
+// (an integration test) and the NLP export example: not part of the API.
+#[doc(hidden)]
 pub mod transcription;
 pub mod verify;
 
-pub use planner::{
-    FREQUENCY_MINIMUM, InitialGuess, PENALTY_PER_WEIGHT, PlanError, Planner, PlannerSettings,
-    Transcription,
-};
+#[doc(hidden)]
+pub use planner::{FREQUENCY_MINIMUM, Transcription};
+pub use planner::{InitialGuess, PlanError, Planner, PlannerSettings};
 pub use replan_info::{ReplanInfo, ReplanOutcome};
-pub use replanner::{Foothold, Replan, Replanner, WARM_START_RADIUS};
+pub use replanner::{Foothold, Replan, Replanner};
 pub use swing::{FootState, SwingFeet};
-pub use trajectory::{
-    PLAUSIBLE_COM_HEIGHT, PLAUSIBLE_EULER_ERROR, PLAUSIBLE_FRICTION, PLAUSIBLE_OMEGA, Plausibility,
-    SolveReport, Trajectory, TrajectoryNode, integrate_com,
-};
+pub use trajectory::{Plausibility, SolveReport, Trajectory, TrajectoryNode, integrate_com};
 #[cfg(test)]
 mod fault_injection_tests;

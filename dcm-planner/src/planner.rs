@@ -23,9 +23,10 @@ use std::time::{Duration, Instant};
 /// measured on a 6-step walk at 0.1 s, weight 1, an undisturbed replan moved a foot 2.6 cm
 /// at a penalty of 1/m and 2.2 cm at 2/m, none at 10/m; the 6-step walk at 0.05 s pushed by
 /// 0.75 m/s at 2.8 s recovered at 10/m and 20/m, fell at 100/m.
-pub const PENALTY_PER_WEIGHT: f64 = 10.0;
+pub(crate) const PENALTY_PER_WEIGHT: f64 = 10.0;
 
 /// Lower bound on `ω` and on `ω² − ω̇`.
+#[doc(hidden)]
 pub const FREQUENCY_MINIMUM: f64 = 1e-3;
 
 /// Why no trajectory came out.

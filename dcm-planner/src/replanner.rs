@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 /// with a 2 s window, a 0.6 m/s push at mid single support (0.14 m of DCM) took 42 warm
 /// iterations and 15 cold ones, 0.8 m/s with step adjustment 48–76 warm and 20–22 cold; at
 /// 1–3 mm off the plan warm starts take 3–5 iterations where cold ones take ~8–12.
-pub const WARM_START_RADIUS: f64 = 0.02;
+pub(crate) const WARM_START_RADIUS: f64 = 0.02;
 
 /// A replan's outcome.
 #[derive(Debug, Clone)]

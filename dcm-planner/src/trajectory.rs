@@ -133,17 +133,17 @@ pub struct Plausibility {
 }
 
 /// Friction coefficients above this are beyond rubber soles on most floors.
-pub const PLAUSIBLE_FRICTION: f64 = 1.0;
+pub(crate) const PLAUSIBLE_FRICTION: f64 = 1.0;
 /// Pendulum frequencies outside this range (1/s) mean a CoM height far from a robot's
 /// (`ω = √(g/z)`: 1 ↔ 9.8 m, 20 ↔ 2.5 cm).
-pub const PLAUSIBLE_OMEGA: [f64; 2] = [1.0, 20.0];
+pub(crate) const PLAUSIBLE_OMEGA: [f64; 2] = [1.0, 20.0];
 /// CoM heights above the support (m) outside this range are not a legged robot's.
-pub const PLAUSIBLE_COM_HEIGHT: [f64; 2] = [0.05, 3.0];
+pub(crate) const PLAUSIBLE_COM_HEIGHT: [f64; 2] = [0.05, 3.0];
 /// Above this [`Plausibility::euler_model_error`] a robot, whose DCM follows the continuous
 /// model, may not track the Euler plan: in simulation, walks at `sampling_time: 0.2` (an
 /// error of 21 %) fell in 11 of 20 random plans with replanning, and none at 0.15 (14 %) or
 /// below; the paper's 0.1 s is 7 %. With `integrator: exact` none fell.
-pub const PLAUSIBLE_EULER_ERROR: f64 = 0.15;
+pub(crate) const PLAUSIBLE_EULER_ERROR: f64 = 0.15;
 
 impl Plausibility {
     /// What looks implausible, and why; empty when nothing does.

@@ -5,7 +5,7 @@ use super::{Contact, Plan, round_time};
 
 /// A step longer than this many CoM heights is beyond what legs reach (a leg about as long
 /// as the CoM is high, swung from under the hip to either side).
-pub const PLAUSIBLE_STEP_PER_COM_HEIGHT: f64 = 2.0;
+pub(crate) const PLAUSIBLE_STEP_PER_COM_HEIGHT: f64 = 2.0;
 
 impl Plan {
     /// What about the gait looks implausible: each step (a foot going from one contact to

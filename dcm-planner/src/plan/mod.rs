@@ -9,7 +9,6 @@ mod validate;
 pub use adjustment::{
     AdjustmentBox, ContactId, DEFAULT_CLEARANCE, DEFAULT_MAX_SPEED, StepAdjustment,
 };
-pub use gait::PLAUSIBLE_STEP_PER_COM_HEIGHT;
 pub use phases::{ContactPhase, TimeGrid, round_time};
 pub use validate::{
     DEFAULT_MAX_NODES, MAX_COORDINATE, MAX_SCALAR, MAX_TIME, MAX_WEIGHT, MIN_INTERVALS,
