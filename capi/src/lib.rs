@@ -22,6 +22,7 @@
 #![allow(clippy::missing_safety_doc)] // every function's `# Safety` is its pointer contract.
 
 use nalgebra::Vector3;
+use planner::Measurement;
 use planner::export;
 use planner::ipopt::LinearSolver;
 use planner::ipopt::Status;
@@ -755,8 +756,9 @@ pub unsafe extern "C" fn dcm_replanner_replan_at(
             ran = true;
             #[cfg(test)]
             tests::hook::replanning();
-            r.replanner
-                .replan_at(t, Vector3::from(*com), Vector3::from(*velocity), omega)?;
+            r.replanner.replan(
+                Measurement::at(t, Vector3::from(*com), Vector3::from(*velocity)).omega(omega),
+            )?;
             r.trajectory = DcmTrajectory(r.replanner.trajectory().clone());
             Ok(())
         }));

@@ -4,6 +4,7 @@
 //!
 //! `cargo run --release -p dcm-planner --example replan_bench`
 
+use dcm_planner::Measurement;
 use dcm_planner::plan::Integrator;
 use dcm_planner::{Planner, Replanner, scenarios};
 use nalgebra::Vector3;
@@ -26,8 +27,16 @@ fn main() {
             let offset = 1e-3 * (1.0 + (k % 3) as f64);
             let dcm = Vector3::from(at.dcm) + Vector3::new(offset, -0.5 * offset, 0.0);
             let (c, w) = match (
-                cold.replan_with(k, dcm, at.omega, false),
-                warm.replan_with(k, dcm, at.omega, true),
+                cold.replan(
+                    Measurement::dcm_at_node(k, dcm)
+                        .omega(at.omega)
+                        .warm_start(false),
+                ),
+                warm.replan(
+                    Measurement::dcm_at_node(k, dcm)
+                        .omega(at.omega)
+                        .warm_start(true),
+                ),
             ) {
                 (Ok(c), Ok(w)) => (c, w),
                 (c, w) => {

@@ -6,6 +6,7 @@
 //!
 //! `cargo run --release -p dcm-planner --example write_yaml steps_100 > walk.yaml`, then
 //! `cargo run --release -p dcm-planner --example replan_deadline -- walk.yaml 0.0005`
+use dcm_planner::Measurement;
 use dcm_planner::{PlanError, Planner, PlannerSettings, Replanner, plan_file};
 use nalgebra::Vector3;
 use std::time::{Duration, Instant};
@@ -42,7 +43,7 @@ fn main() {
         let s = r.sample(t);
         let com = Vector3::from(s.com) + Vector3::new(1e-3, 0.0, 0.0);
         let started = Instant::now();
-        let result = r.replan_at(t, com, Vector3::from(s.com_velocity), None);
+        let result = r.replan(Measurement::at(t, com, Vector3::from(s.com_velocity)));
         let took = started.elapsed().as_secs_f64() * 1e3;
         let outcome = match &result {
             Ok(r) => format!("took over after {} iterations", r.iterations),

@@ -1,5 +1,6 @@
 //! Warm replans only (no independent check), for a profiler: `valgrind --tool=callgrind
 //! target/release/examples/replan_profile`.
+use dcm_planner::Measurement;
 use dcm_planner::{Planner, Replanner, scenarios};
 use nalgebra::Vector3;
 
@@ -14,7 +15,9 @@ fn main() {
         for k in 1..n - 2 {
             let at = r.trajectory().nodes[k - r.first_node()].clone();
             let dcm = Vector3::from(at.dcm) + Vector3::new(1e-3, -5e-4, 0.0);
-            let rep = r.replan(k, dcm, at.omega).unwrap();
+            let rep = r
+                .replan(Measurement::dcm_at_node(k, dcm).omega(at.omega))
+                .unwrap();
             total += rep.time;
             count += 1;
         }

@@ -2,6 +2,7 @@
 //! switches for it exist only in the crate's own test build (a user's build has no way to
 //! break real solves), so these tests live in the crate.
 
+use crate::Measurement;
 use crate::ipopt::{LinearSolver, Options, SolveError, Solver};
 use crate::linear_solver::ma27::fail_next_factorizations;
 use crate::{Planner, PlannerSettings, scenarios};
@@ -74,7 +75,8 @@ fn a_warm_replans_first_matrix_is_factorized_at_the_first_attempt() {
         let at = r.trajectory().nodes[k - r.first_node()].clone();
         let dcm = Vector3::from(at.dcm) + Vector3::new(1e-3, -5e-4, 0.0);
         ATTEMPTS_MADE.with(|a| a.borrow_mut().clear());
-        r.replan(k, dcm, at.omega).expect("replans");
+        r.replan(Measurement::dcm_at_node(k, dcm).omega(at.omega))
+            .expect("replans");
         let attempts = ATTEMPTS_MADE.with(|a| a.take());
         assert!(attempts.len() >= 2, "{attempts:?}");
         if attempts[0] != 1 {

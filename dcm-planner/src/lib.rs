@@ -33,6 +33,7 @@ pub mod plan_file;
 mod planner;
 pub mod reference;
 mod replan_info;
+mod replan_request;
 mod replanner;
 // Ready-made plans for the tests, examples and benchmarks of this workspace (its two crates'
 // integration tests need them): not part of the API.
@@ -53,6 +54,7 @@ pub mod verify;
 pub use planner::{FREQUENCY_MINIMUM, Transcription};
 pub use planner::{InitialGuess, PlanError, Planner, PlannerSettings};
 pub use replan_info::{ReplanInfo, ReplanOutcome};
+pub use replan_request::{Measurement, ReplanError};
 pub use replanner::{Foothold, Replan, Replanner};
 pub use swing::{FootState, SwingFeet};
 pub use trajectory::{Plausibility, SolveReport, Trajectory, TrajectoryNode, integrate_com};

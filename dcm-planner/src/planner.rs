@@ -66,7 +66,7 @@ pub enum PlanError {
     /// A replan was asked for with a state or a time it cannot start from (a node outside
     /// the plan in force, a non-finite state, `ω ≤ 0`); nothing was solved.
     #[error("invalid replan: {0}")]
-    InvalidReplan(String),
+    InvalidReplan(#[from] crate::ReplanError),
     /// The plan file could not be read or parsed (feature `yaml`), so that one error type
     /// carries a caller from the file to the trajectory with `?`.
     #[cfg(feature = "yaml")]

@@ -14,6 +14,7 @@ use crate::plan::{Plan, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
 use crate::replan_info::ReplanInfo;
+use crate::replan_request::{At, Measurement, ReplanError, State};
 use crate::step_adjustment::{AdjustmentStart, StepAdjustmentProblem, VARIABLES_PER_CONTACT};
 use crate::transcription::{DcmNlp, VariableLayout};
 use crate::{PlanError, Planner, Trajectory};
@@ -302,9 +303,7 @@ impl Replanner {
         if let Some(h) = horizon
             && !(h.is_finite() && h > 0.0)
         {
-            return Err(PlanError::InvalidReplan(format!(
-                "the replanning horizon must be a finite time > 0 s, got {h}"
-            )));
+            return Err(ReplanError::Horizon(h).into());
         }
         self.horizon = horizon;
         Ok(())
@@ -362,12 +361,32 @@ impl Replanner {
         self.trajectory.nodes.last().map_or(f64::INFINITY, |n| n.t)
     }
 
-    /// Replans at node `k` (`first < k ≤ N − 2` of the plan in force) from the measured
-    /// `dcm` and the current `omega`, warm-started; the new plan is held only if it is found.
-    /// The new plan's CoM starts where the plan in force has it at node `k` (with the CoM
-    /// measured, use [`Replanner::replan_from`]).
-    pub fn replan(&mut self, k: usize, dcm: Vector3<f64>, omega: f64) -> Result<Replan, PlanError> {
-        self.replan_with(k, dcm, omega, true)
+    /// Replans from `from` (measured at an instant or at a node of the plan's grid; see
+    /// [`Measurement`]), warm-started unless asked otherwise; the new plan is held only if it
+    /// is found (else the plan in force stays). A replan from the planned state reproduces
+    /// the plan's remainder. Refused before any solve ([`PlanError::InvalidReplan`]) for a
+    /// time or node it cannot start from and for a non-finite state or `ω ≤ 0`.
+    pub fn replan(&mut self, from: Measurement) -> Result<Replan, PlanError> {
+        self.recorded(|s| {
+            let (k, offset) = match from.at {
+                At::Time(t) => s.locate(t)?,
+                At::Node(k) => (k, 0.0),
+            };
+            let omega = from
+                .omega
+                .unwrap_or_else(|| s.sample(s.grid.time(k) + offset).omega);
+            match from.state {
+                State::Com { com, com_velocity } => {
+                    check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
+                    let dcm = com + com_velocity / omega;
+                    s.replan_inner(k, offset, dcm, omega, from.warm, Some(com.into()))
+                }
+                State::Dcm(dcm) => {
+                    check_state(&[("dcm", dcm)], omega)?;
+                    s.replan_inner(k, offset, dcm, omega, from.warm, None)
+                }
+            }
+        })
     }
 
     /// The figures of the latest replan (`None` before the first): how it ended, Ipopt's
@@ -393,57 +412,16 @@ impl Replanner {
         result
     }
 
-    /// Replans at node `k` from the measured CoM `com` and CoM velocity `com_velocity` and
-    /// the current `omega`: the measured DCM is `com + com_velocity/omega`, and the
-    /// new plan's first node carries `com` and `com_velocity` (its CoM is integrated from
-    /// there).
-    pub fn replan_from(
-        &mut self,
-        k: usize,
-        com: Vector3<f64>,
-        com_velocity: Vector3<f64>,
-        omega: f64,
-    ) -> Result<Replan, PlanError> {
-        self.recorded(|s| {
-            check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
-            let dcm = com + com_velocity / omega;
-            s.replan_inner(k, 0.0, dcm, omega, true, Some(com.into()))
-        })
-    }
-
-    /// Replans at any instant `t` in `[t₀, T)` from the measured CoM `com`, CoM
-    /// velocity `com_velocity` and `omega` (default: the `ω` [`Replanner::sample`] has at `t`): the
-    /// measured DCM is `com + com_velocity/ω`. The new plan's nodes are `t` (carrying `com`
-    /// and `com_velocity`), then the plan's grid nodes after `t`; its first interval
-    /// `[t, t_{k+1})` is shorter and keeps interval `k`'s contacts and, with the Euler
-    /// integrator, the rest of that interval's Euler step. A `t` within 1e-9 s of a node
-    /// starts at that node, as [`Replanner::replan_from`]. A replan from the planned state
-    /// reproduces the plan's remainder. `t` must come after the plan in force's start and
-    /// leave at least two grid intervals after the one it is in.
-    pub fn replan_at(
-        &mut self,
-        t: f64,
-        com: Vector3<f64>,
-        com_velocity: Vector3<f64>,
-        omega: Option<f64>,
-    ) -> Result<Replan, PlanError> {
-        self.recorded(|s| {
-            let (k, offset) = s.locate(t)?;
-            let omega = omega.unwrap_or_else(|| s.sample(t).omega);
-            check_state(&[("com", com), ("com_velocity", com_velocity)], omega)?;
-            let dcm = com + com_velocity / omega;
-            s.replan_inner(k, offset, dcm, omega, true, Some(com.into()))
-        })
-    }
-
     /// The grid interval `t` lies in and how far into it (0 within 1e-9 s of a node).
     fn locate(&self, t: f64) -> Result<(usize, f64), PlanError> {
         let g = &self.grid;
         if !(t.is_finite() && t >= g.start - 1e-9 && t < g.end - 1e-9) {
-            return Err(PlanError::InvalidReplan(format!(
-                "a replan's time must lie in the plan's horizon [{}, {}) s, got {t}",
-                g.start, g.end
-            )));
+            return Err(ReplanError::TimeOutsideThePlan {
+                t,
+                start: g.start,
+                end: g.end,
+            }
+            .into());
         }
         let s = ((t - g.start) / g.step).max(0.0);
         let nearest = s.round() as usize;
@@ -452,20 +430,6 @@ impl Replanner {
         }
         let k = (s.floor() as usize).min(g.intervals - 1);
         Ok((k, t - g.time(k)))
-    }
-
-    /// [`Replanner::replan`], warm or cold (the plan's own initial guess, for comparison).
-    pub fn replan_with(
-        &mut self,
-        k: usize,
-        dcm: Vector3<f64>,
-        omega: f64,
-        warm: bool,
-    ) -> Result<Replan, PlanError> {
-        self.recorded(|s| {
-            check_state(&[("dcm", dcm)], omega)?;
-            s.replan_inner(k, 0.0, dcm, omega, warm, None)
-        })
     }
 
     /// A replan whose node 0 lies `offset` into grid interval `k`.
@@ -629,12 +593,15 @@ impl Replanner {
         }
         let at = crate::plan::round_time(self.grid.time(k) + offset);
         let start = crate::plan::round_time(self.grid.time(self.first) + self.first_offset);
-        Err(PlanError::InvalidReplan(format!(
-            "a replan starts after the plan in force (which starts at {start} s, in interval {}) with at least two whole intervals left (by node {} at {} s): got {at} s, in interval {k}",
-            self.first,
-            n.saturating_sub(2),
-            self.grid.time(n.saturating_sub(2)),
-        )))
+        Err(ReplanError::StartOutOfRange {
+            at,
+            interval: k,
+            in_force: start,
+            in_force_interval: self.first,
+            last_node: n.saturating_sub(2),
+            last_time: self.grid.time(n.saturating_sub(2)),
+        }
+        .into())
     }
 
     /// The grid of a replan starting at `t_start` in interval `k`, and the plan grid's node
@@ -782,19 +749,18 @@ impl Replanner {
 }
 
 /// A replan's measured state must be finite, with `ω > 0`: refused before any solve.
-fn check_state(vectors: &[(&str, Vector3<f64>)], omega: f64) -> Result<(), PlanError> {
+fn check_state(vectors: &[(&'static str, Vector3<f64>)], omega: f64) -> Result<(), PlanError> {
     for (name, v) in vectors {
         if !v.iter().all(|c| c.is_finite()) {
-            return Err(PlanError::InvalidReplan(format!(
-                "the measured {name} must be finite, got [{}, {}, {}]",
-                v.x, v.y, v.z
-            )));
+            return Err(ReplanError::NotFinite {
+                name,
+                value: [v.x, v.y, v.z],
+            }
+            .into());
         }
     }
     if !(omega.is_finite() && omega > 0.0) {
-        return Err(PlanError::InvalidReplan(format!(
-            "ω must be a finite number > 0 (1/s), got {omega}"
-        )));
+        return Err(ReplanError::Omega(omega).into());
     }
     Ok(())
 }
@@ -821,8 +787,12 @@ mod tests {
             let at = remembering.sample(remembering.grid.time(k));
             let dcm = Vector3::from(at.dcm) + offset;
             forgetting.patterns = PatternMemory::new();
-            let a = remembering.replan(k, dcm, at.omega).expect("replans");
-            let b = forgetting.replan(k, dcm, at.omega).expect("replans");
+            let a = remembering
+                .replan(Measurement::dcm_at_node(k, dcm).omega(at.omega))
+                .expect("replans");
+            let b = forgetting
+                .replan(Measurement::dcm_at_node(k, dcm).omega(at.omega))
+                .expect("replans");
             for (p, q) in a.trajectory.nodes.iter().zip(&b.trajectory.nodes) {
                 let gap = (Vector3::from(p.dcm) - Vector3::from(q.dcm)).norm();
                 assert!(gap < 1e-7, "replan {k}: DCMs {gap:e} m apart");

@@ -19,6 +19,7 @@
 //! - **Rows** are handed over as they are made ([`simulate_streaming`]); the simulation stops
 //!   at a fall.
 
+use crate::Measurement;
 use crate::geometry::{HalfSpace, SupportRegion};
 use crate::plan::{Plan, TIME_EPSILON, TimeGrid, ValidationError, round_time};
 use crate::{Foothold, PlanError, Planner, Replanner, Trajectory, TrajectoryNode};
@@ -609,8 +610,8 @@ fn replan(
 ) -> bool {
     let tried = Instant::now();
     let result = match settings.replan_every {
-        None => replanner.replan_from(node, x, v, omega),
-        Some(_) => replanner.replan_at(t, x, v, Some(omega)),
+        None => replanner.replan(Measurement::at_node(node, x, v).omega(omega)),
+        Some(_) => replanner.replan(Measurement::at(t, x, v).omega(Some(omega))),
     };
     sim.replan_times.push(tried.elapsed());
     match result {

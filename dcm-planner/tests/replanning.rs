@@ -1,6 +1,7 @@
 //! Replanning: from the planned state it reproduces the plan's remainder; from a
 //! perturbed one it plans a checked trajectory; warm, it needs fewer iterations than cold.
 
+use dcm_planner::Measurement;
 use dcm_planner::verify::verify_replan;
 use dcm_planner::{Planner, Replanner, scenarios};
 use nalgebra::Vector3;
@@ -12,7 +13,9 @@ fn a_replan_from_the_planned_state_reproduces_the_rest_of_the_plan() {
         let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
         let original = r.trajectory().clone();
         let at = &original.nodes[k];
-        let replan = r.replan(k, Vector3::from(at.dcm), at.omega).unwrap();
+        let replan = r
+            .replan(Measurement::dcm_at_node(k, Vector3::from(at.dcm)).omega(at.omega))
+            .unwrap();
         assert_eq!(replan.trajectory.nodes.len(), original.nodes.len() - k);
         let mut worst = 0.0f64;
         for (new, old) in replan.trajectory.nodes.iter().zip(&original.nodes[k..]) {
@@ -53,8 +56,20 @@ fn a_replan_after_a_push_passes_the_check_and_warm_beats_cold() {
         let mut cold = Replanner::new(Planner::default(), plan.clone()).unwrap();
         let at = warm.trajectory().nodes[k].clone();
         let pushed = Vector3::from(at.dcm) + Vector3::new(0.01, 0.015, 0.0);
-        let w = warm.replan_with(k, pushed, at.omega, true).unwrap();
-        let c = cold.replan_with(k, pushed, at.omega, false).unwrap();
+        let w = warm
+            .replan(
+                Measurement::dcm_at_node(k, pushed)
+                    .omega(at.omega)
+                    .warm_start(true),
+            )
+            .unwrap();
+        let c = cold
+            .replan(
+                Measurement::dcm_at_node(k, pushed)
+                    .omega(at.omega)
+                    .warm_start(false),
+            )
+            .unwrap();
         for replan in [&w, &c] {
             let check = verify_replan(&plan, &replan.trajectory, pushed.into(), at.omega);
             assert!(check.max() <= 1e-6, "node {k}: {check}");
@@ -90,16 +105,16 @@ fn replans_follow_each_other_and_refuse_going_back() {
         let at = r.trajectory().nodes[k - r.first_node()].clone();
         let replan = r
             .replan(
-                k,
-                Vector3::from(at.dcm) + Vector3::new(0.002, 0.0, 0.0),
-                at.omega,
+                Measurement::dcm_at_node(k, Vector3::from(at.dcm) + Vector3::new(0.002, 0.0, 0.0))
+                    .omega(at.omega),
             )
             .unwrap();
         assert_eq!(r.first_node(), k);
         assert!(replan.trajectory.report.max_violation <= 1e-6);
     }
     assert!(
-        r.replan(3, Vector3::zeros(), 4.3).is_err(),
+        r.replan(Measurement::dcm_at_node(3, Vector3::zeros()).omega(4.3))
+            .is_err(),
         "node 3 is behind the plan in force"
     );
 }
@@ -136,26 +151,43 @@ fn multipliers_follow_their_sets_rows() {
     // And a replan does start warm.
     let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
     let at = r.trajectory().nodes[4].clone();
-    assert!(r.replan(4, Vector3::from(at.dcm), at.omega).unwrap().warm);
+    assert!(
+        r.replan(Measurement::dcm_at_node(4, Vector3::from(at.dcm)).omega(at.omega))
+            .unwrap()
+            .warm
+    );
 }
 
 #[test]
 fn bad_replans_are_refused_before_solving_and_messages_number_nodes_as_the_plan() {
-    use dcm_planner::PlanError;
+    use dcm_planner::{PlanError, ReplanError};
     let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
     let at = r.trajectory().nodes[6].clone();
     let dcm = Vector3::from(at.dcm);
-    for (k, dcm, omega) in [
-        (6, dcm, 0.0),
-        (6, dcm, -4.0),
-        (6, dcm, f64::NAN),
-        (6, Vector3::new(f64::NAN, 0.0, 0.5), 4.3),
-        (0, dcm, 4.3),
-        (39, dcm, 4.3),
-        (usize::MAX, dcm, 4.3),
-    ] {
-        match r.replan(k, dcm, omega) {
-            Err(PlanError::InvalidReplan(message)) => assert!(!message.is_empty()),
+    let omega = |w: f64| move |e: &ReplanError| *e == ReplanError::Omega(w) || w.is_nan();
+    let start = |k: usize| move |e: &ReplanError| matches!(e, ReplanError::StartOutOfRange { interval, in_force_interval: 0, last_node: 38, .. } if *interval == k);
+    let not_finite = |e: &ReplanError| matches!(e, ReplanError::NotFinite { name: "dcm", value } if value[0].is_nan());
+    type Expected<'a> = &'a dyn Fn(&ReplanError) -> bool;
+    let cases: [(usize, Vector3<f64>, f64, Expected); 7] = [
+        (6, dcm, 0.0, &omega(0.0)),
+        (6, dcm, -4.0, &omega(-4.0)),
+        (
+            6,
+            dcm,
+            f64::NAN,
+            &|e| matches!(e, ReplanError::Omega(w) if w.is_nan()),
+        ),
+        (6, Vector3::new(f64::NAN, 0.0, 0.5), 4.3, &not_finite),
+        (0, dcm, 4.3, &start(0)),
+        (39, dcm, 4.3, &start(39)),
+        (usize::MAX, dcm, 4.3, &start(usize::MAX)),
+    ];
+    for (k, dcm, omega, expected) in cases {
+        match r.replan(Measurement::dcm_at_node(k, dcm).omega(omega)) {
+            Err(PlanError::InvalidReplan(reason)) => {
+                assert!(expected(&reason), "node {k}, ω {omega}: {reason:?}");
+                assert!(!reason.to_string().is_empty());
+            }
             other => panic!(
                 "node {k}, ω {omega}: expected a refusal, got {:?}",
                 other.map(|r| r.iterations)
@@ -164,13 +196,29 @@ fn bad_replans_are_refused_before_solving_and_messages_number_nodes_as_the_plan(
     }
     let com = Vector3::from(at.com);
     assert!(matches!(
-        r.replan_from(6, com, Vector3::new(0.0, f64::INFINITY, 0.0), at.omega),
-        Err(PlanError::InvalidReplan(_))
+        r.replan(
+            Measurement::at_node(6, com, Vector3::new(0.0, f64::INFINITY, 0.0)).omega(at.omega)
+        ),
+        Err(PlanError::InvalidReplan(ReplanError::NotFinite {
+            name: "com_velocity",
+            ..
+        }))
+    ));
+    assert!(matches!(
+        r.replan(Measurement::at(f64::NAN, com, Vector3::zeros())),
+        Err(PlanError::InvalidReplan(ReplanError::TimeOutsideThePlan {
+            start: 0.0,
+            ..
+        }))
+    ));
+    assert!(matches!(
+        r.set_horizon(Some(-1.0)),
+        Err(PlanError::InvalidReplan(ReplanError::Horizon(-1.0)))
     ));
     assert_eq!(r.first_node(), 0, "nothing was replaced");
     // A replan that cannot succeed (the DCM 0.6 m sideways) names the plan's node numbers.
     let off = dcm + Vector3::new(0.0, 0.6, 0.0);
-    match r.replan(11, off, at.omega) {
+    match r.replan(Measurement::dcm_at_node(11, off).omega(at.omega)) {
         Err(PlanError::NotSolved {
             diagnosis: Some(d), ..
         }) => {
@@ -230,12 +278,11 @@ fn a_replan_at_any_instant_from_the_planned_state_reproduces_the_plan() {
             for t in times {
                 let at = original.sample(t);
                 let replan = r
-                    .replan_at(
+                    .replan(Measurement::at(
                         t,
                         Vector3::from(at.com),
                         Vector3::from(at.com_velocity),
-                        None,
-                    )
+                    ))
                     .unwrap_or_else(|e| panic!("{integrator:?} at {t}: {e}"));
                 let nodes = &replan.trajectory.nodes;
                 let k = (t / 0.1 - 1e-6).floor() as usize;
@@ -312,18 +359,18 @@ fn replans_at_instants_are_refused_outside_the_horizon_or_behind_the_plan_in_for
     let mut r = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
     let at = r.trajectory().sample(1.25);
     let (com, vel) = (Vector3::from(at.com), Vector3::from(at.com_velocity));
-    r.replan_at(1.25, com, vel, None).unwrap();
+    r.replan(Measurement::at(1.25, com, vel)).unwrap();
     for t in [1.25, 1.21, 0.5, -0.1, 4.0, 3.95, f64::NAN] {
         assert!(
             matches!(
-                r.replan_at(t, com, vel, None),
+                r.replan(Measurement::at(t, com, vel)),
                 Err(PlanError::InvalidReplan(_))
             ),
             "{t}"
         );
     }
     assert!(
-        r.replan_at(1.27, com, vel, None).is_ok(),
+        r.replan(Measurement::at(1.27, com, vel)).is_ok(),
         "later in the same interval"
     );
 }
@@ -337,7 +384,7 @@ fn a_receding_window_ends_at_the_first_node_after_t_plus_h_and_the_plan_in_force
     assert!(r.set_horizon(Some(0.0)).is_err() && r.set_horizon(Some(f64::NAN)).is_err());
     let at = original.sample(1.25);
     let (com, vel) = (Vector3::from(at.com), Vector3::from(at.com_velocity));
-    let replan = r.replan_at(1.25, com, vel, None).unwrap();
+    let replan = r.replan(Measurement::at(1.25, com, vel)).unwrap();
     let nodes = &replan.trajectory.nodes;
     assert!(replan.warm);
     // 1.25 + 1.0 = 2.25: the window ends at node 23 (2.3 s), not at rest.
@@ -360,23 +407,21 @@ fn a_receding_window_ends_at_the_first_node_after_t_plus_h_and_the_plan_in_force
     // Windows follow each other, warm; a window that reaches the end ends at rest.
     let at = r.sample(2.0);
     let next = r
-        .replan_at(
+        .replan(Measurement::at(
             2.0,
             Vector3::from(at.com),
             Vector3::from(at.com_velocity),
-            None,
-        )
+        ))
         .unwrap();
     assert!(next.warm && next.trajectory.nodes.last().unwrap().t > 2.99);
     r.set_horizon(Some(5.0)).unwrap();
     let at = r.sample(2.5);
     let last = r
-        .replan_at(
+        .replan(Measurement::at(
             2.5,
             Vector3::from(at.com),
             Vector3::from(at.com_velocity),
-            None,
-        )
+        ))
         .unwrap();
     let end = last.trajectory.nodes.last().unwrap();
     assert!((end.t - 4.0).abs() < 1e-9 && (end.omega - original.nodes[40].omega).abs() < 1e-9);
@@ -422,7 +467,8 @@ fn a_replan_beyond_the_window_of_the_plan_in_force_starts_from_what_the_robot_fo
     let whole = r.trajectory().clone();
     r.set_horizon(Some(0.5)).unwrap();
     let at = whole.nodes[2].clone();
-    r.replan(2, Vector3::from(at.dcm), at.omega).unwrap();
+    r.replan(Measurement::dcm_at_node(2, Vector3::from(at.dcm)).omega(at.omega))
+        .unwrap();
     let end = r.trajectory().nodes.last().unwrap().t;
     assert!((end - 0.7).abs() < 1e-9, "the window ends at {end}");
     for (k, t) in [(12, 1.2), (20, 2.03)] {
@@ -430,7 +476,11 @@ fn a_replan_beyond_the_window_of_the_plan_in_force_starts_from_what_the_robot_fo
         // Beyond the window the robot follows the whole plan.
         assert_eq!(s.dcm, whole.sample(t).dcm);
         let replan = r
-            .replan_at(t, Vector3::from(s.com), Vector3::from(s.com_velocity), None)
+            .replan(Measurement::at(
+                t,
+                Vector3::from(s.com),
+                Vector3::from(s.com_velocity),
+            ))
             .unwrap();
         assert!(replan.trajectory.report.max_violation <= 1e-6);
         // From the followed plan's state it reproduces it (to the window's terminal cost).

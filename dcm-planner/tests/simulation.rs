@@ -2,6 +2,7 @@
 //! without replanning; the applied eCMP stays in the support and the force in its limits;
 //! the rows re-integrate to themselves.
 
+use dcm_planner::Measurement;
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::simulation::{
     FORCE_LIMIT, Push, SimulationSettings, simulate, simulate_streaming,
@@ -263,7 +264,9 @@ fn a_replan_starts_from_the_measured_com_and_its_velocity() {
     let node = r.trajectory().nodes[5].clone();
     let com = Vector3::from(node.com) + Vector3::new(0.03, 0.0, 0.0);
     let velocity = Vector3::from(node.com_velocity) + Vector3::new(0.2, 0.0, 0.0);
-    let replan = r.replan_from(5, com, velocity, node.omega).unwrap();
+    let replan = r
+        .replan(Measurement::at_node(5, com, velocity).omega(node.omega))
+        .unwrap();
     let first = &replan.trajectory.nodes[0];
     assert!(
         (Vector3::from(first.com) - com).norm() < 1e-12,
@@ -279,7 +282,9 @@ fn a_replan_starts_from_the_measured_com_and_its_velocity() {
     assert!((Vector3::from(first.dcm) - dcm).norm() < 1e-9);
     // The old form keeps the plan's CoM: the measured CoM is what the new one adds.
     let mut old = Replanner::new(Planner::default(), scenarios::paper_stairs()).unwrap();
-    let from_dcm = old.replan(5, dcm, node.omega).unwrap();
+    let from_dcm = old
+        .replan(Measurement::dcm_at_node(5, dcm).omega(node.omega))
+        .unwrap();
     assert!((Vector3::from(from_dcm.trajectory.nodes[0].com) - com).norm() > 0.02);
 }
 
@@ -472,7 +477,9 @@ fn replans_can_be_capped_in_iterations_and_left_unchecked() {
     let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
     r.set_check(false);
     let at = r.trajectory().nodes[5].clone();
-    let replan = r.replan(5, Vector3::from(at.dcm), at.omega).unwrap();
+    let replan = r
+        .replan(Measurement::dcm_at_node(5, Vector3::from(at.dcm)).omega(at.omega))
+        .unwrap();
     assert!(
         replan.trajectory.report.max_violation.is_nan(),
         "not checked"

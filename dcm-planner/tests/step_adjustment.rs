@@ -2,6 +2,7 @@
 //! boxes, contacts on the ground stay, the simulation lands the feet where the plan in force
 //! puts them, and the independent check holds the moved soles and the boxes.
 
+use dcm_planner::Measurement;
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
 use dcm_planner::simulation::{Push, SimulationSettings, simulate};
@@ -33,11 +34,13 @@ fn replanner(plan: &Plan, adjust: bool) -> Replanner {
 fn replan_pushed(r: &mut Replanner, k: usize, push: Vector3<f64>) -> dcm_planner::Replan {
     let t = r.plan().grid().unwrap().time(k);
     let s = r.sample(t);
-    r.replan_from(
-        k,
-        Vector3::from(s.com),
-        Vector3::from(s.com_velocity) + push,
-        s.omega,
+    r.replan(
+        Measurement::at_node(
+            k,
+            Vector3::from(s.com),
+            Vector3::from(s.com_velocity) + push,
+        )
+        .omega(s.omega),
     )
     .unwrap()
 }
@@ -276,12 +279,11 @@ fn between_nodes_and_on_stairs_the_moved_soles_pass_the_independent_check() {
         r.set_check(true);
         let s = r.sample(t);
         let replan = r
-            .replan_at(
+            .replan(Measurement::at(
                 t,
                 Vector3::from(s.com),
                 Vector3::from(s.com_velocity) + push,
-                None,
-            )
+            ))
             .unwrap();
         assert!(replan.trajectory.report.max_violation <= 1e-6);
         let moved = r
@@ -393,7 +395,7 @@ fn undisturbed_a_replan_moves_nothing_and_reproduces_the_plan() {
                 r.set_check(true);
                 let s = r.sample(t);
                 let replan = r
-                    .replan_at(t, s.com.into(), s.com_velocity.into(), None)
+                    .replan(Measurement::at(t, s.com.into(), s.com_velocity.into()))
                     .unwrap();
                 (replan, r.footholds())
             };

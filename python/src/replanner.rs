@@ -4,6 +4,7 @@ use crate::plan::Plan;
 use crate::planner::{Planner, seconds};
 use crate::trajectory::{self, Trajectory};
 use crate::{convert, errors};
+use planner::Measurement;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -117,7 +118,7 @@ impl Replanner {
         let com = convert::vector3(com, "com")?;
         let vel = convert::vector3(com_velocity, "com_velocity")?;
         let inner = &mut self.inner;
-        let replanned = py.detach(|| inner.replan_at(t, com, vel, omega));
+        let replanned = py.detach(|| inner.replan(Measurement::at(t, com, vel).omega(omega)));
         self.took_over(py, replanned)
     }
 
@@ -133,7 +134,7 @@ impl Replanner {
         let k = convert::count("k", k, 0)?;
         let dcm = convert::vector3(dcm, "dcm")?;
         let inner = &mut self.inner;
-        let replanned = py.detach(|| inner.replan(k, dcm, omega));
+        let replanned = py.detach(|| inner.replan(Measurement::dcm_at_node(k, dcm).omega(omega)));
         self.took_over(py, replanned)
     }
 
