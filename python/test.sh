@@ -40,7 +40,7 @@ target=$(cd "$root" && cargo metadata --format-version 1 --no-deps --offline |
   "$work/venv/bin/python" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])') ||
   fail "cannot find cargo's target folder (cargo metadata failed)"
 if [ "$install" != no ]; then
-  (cd "$root" && cargo build --locked -q --bin dcm-plan) || fail "cannot build dcm-plan"
+  (cd "$root" && cargo build --locked -q --bin dcm-plan && cargo build --locked -q -p dcm-planner-c) || fail "cannot build dcm-plan and the C library"
 fi
 export DCM_PLAN="$target/debug/dcm-plan"
 # Run from outside the source tree, so that the installed package is the one tested.
