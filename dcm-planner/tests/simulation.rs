@@ -47,14 +47,23 @@ fn every_bundled_scenario_stays_upright_with_and_without_replanning() {
             );
             assert_eq!(sim.replans > 0, replan, "{name}");
             let g = plan.gravity;
+            // The eCMP that moved the robot, recomputed from the logged motion alone (not the
+            // simulator's own clipped eCMP), lies in the support of the contacts the plan has
+            // on the ground (not the simulator's list).
+            let mut recovered = 0;
+            for (j, w) in sim.rows.windows(2).enumerate() {
+                let Some(e) = ecmp_from_motion(&w[0], &w[1], g) else {
+                    continue;
+                };
+                let outside = plan_support_at(&plan, w[0].t).violation(e.into());
+                assert!(outside <= 1e-6, "{name} row {j}: {e:?} {outside:e} outside");
+                recovered += 1;
+            }
+            assert!(
+                recovered + 1 >= sim.rows.len() * 9 / 10,
+                "{name}: {recovered} rows"
+            );
             for (j, row) in sim.rows.iter().enumerate() {
-                // The applied eCMP in the support of the contacts on the ground at t_j.
-                let region = support_at(&plan, row);
-                assert!(
-                    region.violation(row.ecmp.into()) <= 1e-9,
-                    "{name} row {j}: {:?}",
-                    row.ecmp
-                );
                 let push = row.lambda * (row.com.z - row.ecmp.z);
                 assert!(
                     (-1e-9..=FORCE_LIMIT * g + 1e-9).contains(&push),
@@ -151,6 +160,44 @@ fn support_at(
         .filter(|(_, c)| {
             (c.activation <= row.t + 1e-9 && row.t < c.deactivation - 1e-9)
                 || (row.t >= grid.end - 1e-9 && c.deactivation >= grid.end - 1e-9)
+        })
+        .map(|(f, c)| c.sole_corners(&plan.support_sole(f).unwrap()))
+        .collect();
+    SupportRegion::from_soles(&soles).unwrap()
+}
+
+/// The eCMP `e` that takes row `a` to row `b` under `ẍ = λ (x − e) − g ẑ` with `a`'s `λ`
+/// (the exact solution is affine in `e`), or `None` without a force (`λ ≤ 0`).
+fn ecmp_from_motion(
+    a: &dcm_planner::simulation::SimulationRow,
+    b: &dcm_planner::simulation::SimulationRow,
+    g: f64,
+) -> Option<Vector3<f64>> {
+    if a.lambda <= 0.0 {
+        return None;
+    }
+    let (dt, s) = (b.t - a.t, a.lambda.sqrt());
+    let (c, sh) = ((s * dt).cosh(), (s * dt).sinh());
+    let mut e = Vector3::zeros();
+    for i in 0..3 {
+        let p = if i == 2 { g / a.lambda } else { 0.0 };
+        // b.x − e = p + (a.x − e − p) c + a.v sh / s, solved for e.
+        e[i] = (b.com[i] - p - (a.com[i] - p) * c - a.com_velocity[i] * sh / s) / (1.0 - c);
+    }
+    Some(e)
+}
+
+/// The support of the contacts the plan has on the ground at `t` (at and after its end, the
+/// last ones).
+fn plan_support_at(plan: &dcm_planner::plan::Plan, t: f64) -> SupportRegion {
+    let end = plan.grid().unwrap().end;
+    let soles: Vec<Vec<[f64; 3]>> = plan
+        .feet
+        .iter()
+        .flat_map(|f| f.contacts.iter().map(move |c| (f, c)))
+        .filter(|(_, c)| {
+            (c.activation <= t + 1e-9 && t < c.deactivation - 1e-9)
+                || (t >= end - 1e-9 && c.deactivation >= end - 1e-9)
         })
         .map(|(f, c)| c.sole_corners(&plan.support_sole(f).unwrap()))
         .collect();
