@@ -229,18 +229,22 @@ class WholeBodyController:
 
     def _solve(self, H, c, Aeq, beq, C, lower, upper, box_l, box_u):
         dims = (H.shape[0], Aeq.shape[0], C.shape[0])
-        if self._qp is None or self._dims != dims:
-            # A new contact set: a new problem, warm-started from then on.
-            self._qp = proxsuite.proxqp.dense.QP(*dims, True)
-            self._qp.settings.eps_abs = 1e-6
-            self._qp.settings.verbose = False
-            self._qp.settings.initial_guess = (
-                proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-            )
-            self._qp.init(H, c, Aeq, beq, C, lower, upper, box_l, box_u)
-            self._dims = dims
-        else:
-            self._qp.update(H, c, Aeq, beq, C, lower, upper, box_l, box_u)
+        args = (H, c, Aeq, beq, C, lower, upper, box_l, box_u)
+        warm = self._qp is not None and self._dims == dims
+        if warm:
+            self._qp.update(*args)
+            self._qp.solve()
+            if self._qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+                return self._qp.results.x
+        # A new contact set, or a warm start that did not converge (measured at lift-offs on
+        # the stairs: the same problem then solves from scratch in a few iterations): a new
+        # problem, warm-started from then on.
+        self._qp = proxsuite.proxqp.dense.QP(*dims, True)
+        self._qp.settings.eps_abs = 1e-6
+        self._qp.settings.verbose = False
+        self._qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        self._qp.init(*args)
+        self._dims = dims
         self._qp.solve()
         if self._qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
             self._qp = None  # start the next tick afresh
