@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, run
 
 # The robot extra is part of the suite (python/test.sh installs it): without it, this fails.
 import mujoco  # noqa: F401
@@ -27,6 +27,26 @@ contacts:
   right:
     - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
     - {position: [0.1, -0.075, 0], activation: 1.7, deactivation: 3.9}
+"""
+
+# The bundled stairs (examples/plans/icub_stairs.yaml) cut to their first step: each foot in
+# turn onto a 5 cm tread 0.2 m ahead, the swing 5 cm above the tread at 40 % of the way.
+STEP_UP = """
+com_height: 0.55
+sampling_time: 0.1
+support_margin: 0.01
+foot:
+  corners: [[0.08, 0.036], [-0.08, 0.036], [-0.08, -0.036], [0.08, -0.036]]
+weights:
+  dcm_tracking: [1.0, 1.0, 100.0]
+swing: {height: 0.05, apex: 0.4}
+contacts:
+  left:
+    - {position: [0, 0.075, 0], activation: 0, deactivation: 2.4}
+    - {position: [0.2, 0.075, 0.05], activation: 3.2, deactivation: 4.4}
+  right:
+    - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
+    - {position: [0.2, -0.075, 0.05], activation: 1.8, deactivation: 4.4}
 """
 
 
@@ -69,6 +89,66 @@ def test_icub_walks_two_steps_upright(tmp_path):
     last = dict(zip(header, rows[-1].split(",")))
     # Both feet where the plan put them, within 1 cm.
     assert abs(float(last["left_x"]) - 0.1) < 0.01 and abs(float(last["right_x"]) - 0.1) < 0.01
+
+
+def within_targets(s):
+    assert s["fell"] is False and s["fell_at_s"] is None
+    assert s["max_dcm_error"] <= 0.03
+    assert s["max_com_height_error"] <= 0.02
+    assert s["max_cop_outside_sole"] <= 0.001
+    assert 0.1 < s["max_torque_ratio"] <= 1.0
+    assert s["replan_failures"] == 0 and s["qp_failures"] == 0
+
+
+def test_icub_climbs_a_step_of_the_stairs(tmp_path):
+    """The first step of the bundled stairs: iCub ends standing on the tread, its CoM risen
+    with the plan's (measured: DCM error 5 mm, torques 0.94 of the limits, r_knee's 34.6 of
+    37 N·m the largest; the same step onto a 0.25 m tread overloads that knee and iCub falls)."""
+    plan = tmp_path / "step.yaml"
+    plan.write_text(STEP_UP)
+    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
+    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
+    assert done.returncode == 0, done.stdout + done.stderr
+    s = json.loads(summary.read_text())
+    within_targets(s)
+    assert s["replans"] >= 30
+    rows = log.read_text().splitlines()
+    header = rows[0].split(",")
+    first = dict(zip(header, rows[1].split(",")))
+    last = dict(zip(header, rows[-1].split(",")))
+    # Both soles on the tread, the CoM 5 cm higher than at the start, as planned.
+    for foot in ("left", "right"):
+        assert abs(float(last[f"{foot}_x"]) - 0.2) < 0.01
+        assert abs(float(last[f"{foot}_z"]) - 0.05) < 0.002
+    rise = float(last["com_z"]) - float(first["com_z"])
+    assert rise == pytest.approx(0.05, abs=0.005)
+
+
+@pytest.mark.parametrize(
+    "flags, swing, end",
+    [
+        # The generator's default walk to 2 m (0.2 m steps, 0.6 s single support).
+        (["--to", "2,0"], "", (2.0, 0.0)),
+        # Three 5 cm steps, one foot per 0.2 m tread, the swing raised to clear the risers
+        # (with the default 3 cm at half-way the last swing's toe catches the third riser).
+        (["--stairs", "3:0.05:0.2"], "swing: {height: 0.05, apex: 0.4}\n", (0.8, 0.15)),
+    ],
+    ids=["walk-to-2m", "stairs-3x5cm"],
+)
+def test_icub_walks_the_generators_plans(tmp_path, flags, swing, end):
+    plan = tmp_path / "steps.yaml"
+    made = run("steps", *flags, "-o", str(plan))
+    assert made.returncode == 0, made.stderr
+    plan.write_text(plan.read_text() + swing)
+    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
+    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
+    assert done.returncode == 0, done.stdout + done.stderr
+    within_targets(json.loads(summary.read_text()))
+    rows = log.read_text().splitlines()
+    last = dict(zip(rows[0].split(","), rows[-1].split(",")))
+    for foot in ("left", "right"):
+        assert abs(float(last[f"{foot}_x"]) - end[0]) < 0.01
+        assert abs(float(last[f"{foot}_z"]) - end[1]) < 0.002
 
 
 @pytest.mark.parametrize("replan", [True, False])

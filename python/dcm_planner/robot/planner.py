@@ -1,11 +1,12 @@
 """Layer 1: trajectory optimisation. The project's :class:`~dcm_planner.Replanner` plans the
-walk, then plans again at every node time from the robot's measured CoM and CoM velocity
+walk, then plans again once per interval, at its middle, from the robot's measured CoM and CoM velocity
 (and the controller's ω) over a receding window; a failed replan keeps the plan in force.
 It gives the layers below the plan in force's CoM, DCM, ω, ω̇ and eCMP at any instant, and
 the swing feet."""
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Dict, List, Optional
 
@@ -15,13 +16,21 @@ from .. import Plan, PlanError, Replanner
 
 #: The replans' receding window (s): a replan's cost does not grow with the plan's length.
 HORIZON = 1.5
-#: No replan in the last intervals: from a measured state a few millimetres off the plan,
+#: No replan in the last intervals (none less than this many intervals before the end): from a measured state a few millimetres off the plan,
 #: the end at rest within two intervals can be infeasible (measured on the walks); the plan
 #: in force is tracked to the end.
 LAST_REPLAN = 3
 #: A forward difference of the dense output over this step (s) gives the DCM's rate
 #: (within an interval the Euler plan's DCM is linear in time).
 RATE_STEP = 1e-4
+#: Replans at this fraction of every interval, t_k + REPLAN_PHASE·δt: at a node the plan's VRP
+#: and ω̇ step, and the robot lags the step by a few tens of milliseconds (MuJoCo's soft
+#: contacts, the QP), so that its measured vertical CoM velocity there is off the plan's by
+#: about +1.4 mm/s, every node the same way (measured on the default walk to 2 m without
+#: replanning; it crosses zero 30 ms after the node). A replan from it inherits the bias, and
+#: under the library's default DCM tracking weight the replanned CoM climbed 4.5 cm over the
+#: walk, until iCub fell. At the middle of the interval it stays within 2 cm.
+REPLAN_PHASE = 0.5
 
 
 class Layer1:
@@ -41,10 +50,11 @@ class Layer1:
         self._contacts: Optional[dict] = None
 
     def due(self, t: float) -> bool:
-        """At the node times t_k, 1 ≤ k ≤ N − LAST_REPLAN (N intervals)."""
-        if not self.replan_enabled or self.next_node > self.nodes - 1 - LAST_REPLAN:
+        """At t_k + REPLAN_PHASE·δt, k ≥ 1, leaving at least LAST_REPLAN intervals (N of them)."""
+        last = math.floor(self.nodes - 1 - LAST_REPLAN - REPLAN_PHASE + 1e-9)
+        if not self.replan_enabled or self.next_node > last:
             return False
-        return t >= self.t0 + self.next_node * self.dt - 1e-9
+        return t >= self.t0 + (self.next_node + REPLAN_PHASE) * self.dt - 1e-9
 
     def replan(self, t: float, com, com_velocity, omega: float) -> bool:
         """Replans at t from the measured state; whether a new plan took over."""
