@@ -4,7 +4,8 @@ adjustment (docs/robot.md's table).
     python python/bench/robot_push.py [PLAN.yaml] [--at SECONDS] [--settle SECONDS] [--step M/S]
 
 The push adds a forward velocity to iCub's root link at `--at` (default: mid single support
-of the first step of icub_two_steps.yaml, 1.35 s, the right foot in the air); each mode's largest recovered push is found by
+of the first step of icub_two_steps.yaml, 1.3 s, the right foot in the air, between two
+replans); each mode's largest recovered push is found by
 bisection between a push it recovers (0) and one it does not, to `--step` m/s. A run
 recovers when iCub walks to the plan's end and stands `--settle` s after it (exit 0).
 """
@@ -58,7 +59,7 @@ def largest(plan, at, settle, flags, step, high):
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("plan", nargs="?", default=str(WALK))
-    p.add_argument("--at", type=float, default=1.35)
+    p.add_argument("--at", type=float, default=1.3)
     p.add_argument("--settle", type=float, default=1.0)
     p.add_argument("--step", type=float, default=0.05)
     p.add_argument("--start", type=float, default=0.3, help="the first push tried (m/s)")

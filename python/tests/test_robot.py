@@ -102,8 +102,8 @@ def within_targets(s):
 
 def test_icub_climbs_a_step_of_the_stairs(tmp_path):
     """The first step of the bundled stairs: iCub ends standing on the tread, its CoM risen
-    with the plan's (measured: DCM error 5 mm, torques 0.94 of the limits, r_knee's 34.6 of
-    37 N·m the largest; the same step onto a 0.25 m tread overloads that knee and iCub falls)."""
+    with the plan's (measured: DCM error 5 mm, torques 0.94 of the limits, the stance knee's
+    the largest; the same step onto a 0.25 m tread overloads that knee and iCub falls)."""
     plan = tmp_path / "step.yaml"
     plan.write_text(STEP_UP)
     log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
@@ -153,14 +153,14 @@ def test_icub_walks_the_generators_plans(tmp_path, flags, swing, end):
 
 @pytest.mark.parametrize("replan", [True, False])
 def test_replanning_recovers_a_push_the_first_plan_does_not(tmp_path, replan):
-    """A forward push of 0.375 m/s at mid single support (1.35 s, the right foot in the
-    air): iCub recovers it replanning from its measured CoM, and falls tracking the first
-    plan (measured: 0.338 m/s recovered without replanning, 0.412 m/s with it)."""
+    """A forward push of 0.375 m/s at mid single support (1.3 s, the right foot in the air,
+    between two replans): iCub recovers it replanning from its measured CoM, and falls
+    tracking the first plan."""
     plan = tmp_path / "walk.yaml"
     plan.write_text(SHORT_WALK)
     summary = tmp_path / "summary.json"
     flags = [] if replan else ["--no-replan"]
-    done = robot(plan, "--summary", summary, "--settle", "1", "--push", "1.35:0.375,0,0", *flags)
+    done = robot(plan, "--summary", summary, "--settle", "1", "--push", "1.3:0.375,0,0", *flags)
     s = json.loads(summary.read_text())
     assert s["max_dcm_error"] > 0.05  # the push took effect
     assert s["max_torque_ratio"] <= 1.0
@@ -169,7 +169,7 @@ def test_replanning_recovers_a_push_the_first_plan_does_not(tmp_path, replan):
         assert s["fell"] is False and s["replans"] >= 30
     else:
         assert done.returncode == 3, done.stdout + done.stderr
-        assert s["fell"] is True and 1.35 < s["fell_at_s"] < 4.9 and s["replans"] == 0
+        assert s["fell"] is True and 1.3 < s["fell_at_s"] < 4.9 and s["replans"] == 0
         assert "fell at" in done.stdout
 
 

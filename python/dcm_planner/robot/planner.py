@@ -1,5 +1,5 @@
 """Layer 1: trajectory optimisation. The project's :class:`~dcm_planner.Replanner` plans the
-walk, then plans again once per interval, at its middle, from the robot's measured CoM and CoM velocity
+walk, then plans again once per interval, in its middle, from the robot's measured CoM and CoM velocity
 (and the controller's ω) over a receding window; a failed replan keeps the plan in force.
 It gives the layers below the plan in force's CoM, DCM, ω, ω̇ and eCMP at any instant, and
 the swing feet."""
@@ -23,13 +23,14 @@ LAST_REPLAN = 3
 #: A forward difference of the dense output over this step (s) gives the DCM's rate
 #: (within an interval the Euler plan's DCM is linear in time).
 RATE_STEP = 1e-4
-#: Replans at this fraction of every interval, t_k + REPLAN_PHASE·δt: at a node the plan's VRP
-#: and ω̇ step, and the robot lags the step by a few tens of milliseconds (MuJoCo's soft
-#: contacts, the QP), so that its measured vertical CoM velocity there is off the plan's by
-#: about +1.4 mm/s, every node the same way (measured on the default walk to 2 m without
-#: replanning; it crosses zero 30 ms after the node). A replan from it inherits the bias, and
-#: under the library's default DCM tracking weight the replanned CoM climbed 4.5 cm over the
-#: walk, until iCub fell. At the middle of the interval it stays within 2 cm.
+#: Replans at this fraction of every interval, t_k + REPLAN_PHASE·δt. At a node the plan's
+#: VRP and ω̇ step, and the robot follows the step a few tens of milliseconds late (MuJoCo's
+#: soft contacts, the QP): its measured vertical CoM velocity there is 1.4 mm/s above the
+#: plan's at every node, an offset that crosses zero 30 ms later (measured on the default
+#: walk to 2 m without replanning). Replanned from the nodes, under the library's default DCM
+#: tracking weight, the CoM climbed 4.5 cm over that walk until iCub fell. In the middle of the
+#: interval the walk's CoM stays within 2 cm of the first plan (30 ms after the node: 3.7 cm,
+#: and the generated stairs fall).
 REPLAN_PHASE = 0.5
 
 
