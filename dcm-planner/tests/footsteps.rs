@@ -3,7 +3,9 @@
 //! on its tread by its adjustment box; the generated plans plan and walk upright.
 
 use dcm_planner::Planner;
-use dcm_planner::footsteps::{FootstepSettings, Stairs, footsteps, generate};
+use dcm_planner::footsteps::{
+    EDGE_CLEARANCE, FootstepSettings, LOWEST_ON_STAIRS, Stairs, footsteps, generate,
+};
 use dcm_planner::plan::{Contact, Plan};
 use dcm_planner::simulation::{Push, SimulationSettings, simulate};
 use nalgebra::Vector3;
@@ -766,4 +768,96 @@ mod properties {
             reads_back(&f.plan);
         }
     }
+}
+
+/// The least height of a swinging sole above the stairs under it (the tread under its
+/// highest corner), over the swings, and the least while the sole spans a riser into
+/// ground higher than it lifted off from, m.
+fn swing_clearance(f: &dcm_planner::footsteps::Footsteps) -> (f64, f64) {
+    let st = f.staircase.as_ref().expect("stairs");
+    let (sn, cs) = st.direction.sin_cos();
+    let level_at = |corner: [f64; 3]| {
+        let v = corner[0] * cs + corner[1] * sn - st.first_riser;
+        let level = if v < 0.0 {
+            0
+        } else {
+            ((v / st.stairs.tread).floor() as usize + 1).min(st.stairs.steps)
+        };
+        level as f64 * st.stairs.rise
+    };
+    let feet = dcm_planner::swing::SwingFeet::new(&f.plan);
+    let (t0, t1) = (0.0, f.plan.grid().unwrap().end);
+    let (mut least, mut over_a_riser) = (f64::INFINITY, f64::INFINITY);
+    for i in 0..=((t1 - t0) * 1000.0) as usize {
+        let t = t0 + i as f64 * 1e-3;
+        for foot in 0..feet.len() {
+            let s = feet.at(foot, t);
+            if s.in_contact {
+                continue;
+            }
+            let sole = Contact {
+                position: s.position,
+                yaw: s.yaw,
+                ..f.plan.feet[foot].contacts[0].clone()
+            };
+            let heights: Vec<f64> = sole
+                .sole_corners(&f.plan.sole)
+                .into_iter()
+                .map(level_at)
+                .collect();
+            let ground = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            least = least.min(s.position[2] - ground);
+            // Over an edge into ground higher than it lifted off from.
+            let lifted = f.plan.feet[foot]
+                .contacts
+                .iter()
+                .filter(|c| c.deactivation <= t)
+                .map(|c| c.position[2])
+                .last()
+                .unwrap();
+            if heights.iter().any(|h| (h - ground).abs() > 1e-9) && ground > lifted + 1e-9 {
+                over_a_riser = over_a_riser.min(s.position[2] - ground);
+            }
+        }
+    }
+    (least, over_a_riser)
+}
+
+#[test]
+fn swings_on_stairs_clear_the_risers() {
+    for (steps, rise, tread) in [
+        (3, 0.05, 0.2),
+        (3, -0.05, 0.2),
+        (4, 0.15, 0.3),
+        (5, -0.1, 0.25),
+    ] {
+        let name = format!("{steps}:{rise}:{tread}");
+        let f = generate(&settings(None, Some(Stairs { steps, rise, tread }))).unwrap();
+        let swing = f.plan.swing;
+        assert_eq!(swing.apex, if rise > 0.0 { 0.4 } else { 0.6 }, "{name}");
+        // The lowest in whole centimetres: a centimetre less would not clear.
+        assert!(swing.height >= LOWEST_ON_STAIRS, "{name}");
+        if swing.height > LOWEST_ON_STAIRS + 1e-9 {
+            let mut lower = f.clone();
+            lower.plan.swing.height -= 0.01;
+            let (l, r) = swing_clearance(&lower);
+            assert!(
+                l < -1e-9 || r < EDGE_CLEARANCE,
+                "{name}: {swing:?} is not the lowest"
+            );
+        }
+        let (least, over_a_riser) = swing_clearance(&f);
+        // The flat-ground swing would not: the check sees it.
+        let mut flat = f.clone();
+        flat.plan.swing = dcm_planner::plan::SwingSettings::default();
+        assert!(swing_clearance(&flat).0 < -0.01, "{name}");
+        assert!(least >= -1e-9, "{name}: a sole {least} m into the stairs");
+        assert!(
+            over_a_riser >= EDGE_CLEARANCE - 1e-9,
+            "{name}: a sole {over_a_riser} m above a riser's edge it passes"
+        );
+    }
+    // On flat ground the swing is the plan's default.
+    let flat = footsteps(&settings(Some([2.0, 0.0, 0.0]), None)).unwrap();
+    assert_eq!(flat.swing, dcm_planner::plan::SwingSettings::default());
 }

@@ -125,23 +125,23 @@ def test_icub_climbs_a_step_of_the_stairs(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "flags, swing, end, qp_failures",
+    "flags, end, qp_failures",
     [
         # The generator's default walk to 2 m (0.2 m steps, 0.6 s single support).
-        (["--to", "2,0"], "", (2.0, 0.0), 0),
+        (["--to", "2,0"], (2.0, 0.0), 0),
         # Three 5 cm steps, one foot per 0.2 m tread (each foot 0.4 m ahead and 10 cm up),
-        # the swing raised to clear the risers (with the default 3 cm at half-way the last
-        # swing falls short of the top tread). Its torques at their limits, a tick without a
-        # QP solution is met in some runs and not in others (round-off of the solvers).
-        (["--stairs", "3:0.05:0.2"], "swing: {height: 0.05, apex: 0.4}\n", (0.8, 0.15), 3),
+        # with the generator's stairs swing (5 cm at 40 %: with the flat-ground 3 cm at
+        # half-way the last swing falls short of the top tread). Its torques at their
+        # limits, a tick without a QP solution is met in some runs and not in others
+        # (round-off of the solvers).
+        (["--stairs", "3:0.05:0.2"], (0.8, 0.15), 3),
     ],
     ids=["walk-to-2m", "stairs-3x5cm"],
 )
-def test_icub_walks_the_generators_plans(tmp_path, flags, swing, end, qp_failures):
+def test_icub_walks_the_generators_plans(tmp_path, flags, end, qp_failures):
     plan = tmp_path / "steps.yaml"
     made = run("steps", *flags, "-o", str(plan))
     assert made.returncode == 0, made.stderr
-    plan.write_text(plan.read_text() + swing)
     log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
     done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
     assert done.returncode == 0, done.stdout + done.stderr

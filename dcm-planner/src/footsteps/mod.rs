@@ -13,9 +13,11 @@
 mod layout;
 mod route;
 mod stairs;
+mod stairs_swing;
 
 use crate::plan::{DEFAULT_MAX_NODES, Plan};
 pub use stairs::Staircase;
+pub use stairs_swing::{EDGE_CLEARANCE, LOWEST_ON_STAIRS};
 
 /// The farthest target a walk may have, m.
 pub const MAX_DISTANCE: f64 = 100.0;
@@ -135,7 +137,10 @@ pub fn footsteps(settings: &FootstepSettings) -> Result<Plan, FootstepError> {
 pub fn generate(settings: &FootstepSettings) -> Result<Footsteps, FootstepError> {
     settings.validate()?;
     let walk = layout::lay_out(settings)?;
-    let plan = walk.plan(settings);
+    let mut plan = walk.plan(settings);
+    if let Some(st) = &walk.staircase {
+        plan.swing = stairs_swing::clearing_swing(st, &plan)?;
+    }
     layout::check_feet_apart(&plan, &walk, settings)?;
     check_length(&plan)?;
     plan.validate()

@@ -47,6 +47,17 @@ impl Staircase {
         (start, end)
     }
 
+    /// The height of the stairs at `along` m along the path (a riser's edge belongs to the
+    /// level it leads to).
+    pub fn ground_at(&self, along: f64) -> f64 {
+        let past = along - self.first_riser;
+        if past < 0.0 {
+            return 0.0;
+        }
+        let level = ((past / self.stairs.tread).floor() as usize + 1).min(self.stairs.steps);
+        self.height(level)
+    }
+
     /// How far along the path the point `p` lies, m.
     pub fn along(&self, p: [f64; 2]) -> f64 {
         let (s, c) = self.direction.sin_cos();
