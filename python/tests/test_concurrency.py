@@ -2,6 +2,7 @@
 get the same answers as one thread. (How much faster is a benchmark, `python/bench/bench.py`,
 not a timed test: the machine is shared.)"""
 
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -15,33 +16,42 @@ LONG = ROOT / "examples" / "plans" / "long_walk.yaml"
 
 
 def ticks_during(call):
-    """Runs `call` while another Python thread ticks; the ticks that fell strictly inside the
-    call. With the GIL held by the call, none can."""
-    ticks, stop = [], threading.Event()
+    """Runs `call` while another Python thread counts; how many counts fell inside the call.
+    The switch interval is made so long that a call holding the GIL is never interrupted:
+    then the counter cannot move at all (0, whatever the machine's load), and it moves only
+    when the call releases the GIL. No clock is read."""
+    count, stop, started = [0], threading.Event(), threading.Event()
 
-    def ticker():
+    def counter():
+        started.set()
         while not stop.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.0005)
+            count[0] += 1
+            time.sleep(0)  # gives the GIL back at once, so that the call resumes
 
-    thread = threading.Thread(target=ticker, daemon=True)
-    thread.start()
-    time.sleep(0.01)
+    interval = sys.getswitchinterval()
+    thread = threading.Thread(target=counter, daemon=True)
+    sys.setswitchinterval(1000.0)
     try:
-        start = time.perf_counter()
+        thread.start()
+        started.wait()
+        before = count[0]
         call()
-        end = time.perf_counter()
+        inside = count[0] - before
     finally:
         stop.set()
+        sys.setswitchinterval(interval)
         thread.join()
-    # Leave the switch interval (5 ms) at either end: the GIL may change hands there.
-    return [t for t in ticks if start + 0.006 < t < end - 0.006], end - start
+    return inside
+
+
+def test_the_gil_probe_sees_a_call_that_holds_the_gil():
+    # The control: pure Python holds the GIL for its whole run.
+    assert ticks_during(lambda: sum(i * i for i in range(300_000))) == 0
 
 
 def test_plans_replans_and_simulations_release_the_gil():
     plan = dp.Plan.load(LONG)
-    inside, took = ticks_during(lambda: [dp.plan(plan) for _ in range(3)])
-    assert took > 0.05 and len(inside) >= 5, (took, len(inside))
+    assert ticks_during(lambda: [dp.plan(plan) for _ in range(3)]) >= 1
     r = dp.Replanner(plan)
 
     def replans():
@@ -49,15 +59,12 @@ def test_plans_replans_and_simulations_release_the_gil():
             state = r.trajectory.sample(1.0 + 0.05 * i)
             r.replan_at(1.0 + 0.05 * i, state["com"], state["com_velocity"])
 
-    inside, took = ticks_during(replans)
-    assert len(inside) >= 2, (took, len(inside))
+    assert ticks_during(replans) >= 1
     stairs = dp.Plan.load(ROOT / "examples" / "plans" / "paper_stairs.yaml")
-    inside, took = ticks_during(lambda: dp.simulate(stairs))
-    assert len(inside) >= 5, (took, len(inside))
+    assert ticks_during(lambda: dp.simulate(stairs)) >= 1
     trajectory = dp.plan(stairs)
     times = np.linspace(0, 4, 400_000)
-    inside, took = ticks_during(lambda: trajectory.sample(times))
-    assert len(inside) >= 2, (took, len(inside))
+    assert ticks_during(lambda: trajectory.sample(times)) >= 1
 
 
 def test_threads_sharing_one_planner_get_the_serial_answers():
