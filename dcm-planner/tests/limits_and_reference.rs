@@ -4,7 +4,7 @@
 use dcm_planner::plan::ReferenceSample;
 use dcm_planner::verify::verify;
 use dcm_planner::{PlanError, Planner, PlannerSettings, scenarios};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn interpolate(samples: &[ReferenceSample], t: f64) -> [f64; 3] {
     if t <= samples[0].t {
