@@ -1549,6 +1549,48 @@ fn step_adjustment_in_the_yaml_is_validated_and_its_misuse_located() {
         Some((10, 79)),
     );
     rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [0.1, 0.2]}\n",
+        ),
+        "step_adjustment.timing",
+        Some((10, 76)),
+    );
+    rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, -0.1]}\n",
+        ),
+        "step_adjustment.timing",
+        Some((10, 76)),
+    );
+    rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-.inf, 0.1]}\n",
+        ),
+        "step_adjustment.timing",
+        Some((10, 76)),
+    );
+    rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2]}\n",
+        ),
+        "step_adjustment.timing",
+        None,
+    );
+    rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing_weight: 0}\n",
+        ),
+        "step_adjustment.timing_weight",
+        Some((10, 83)),
+    );
+    rejects(
+        &with(
+            "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing_weight: .nan}\n",
+        ),
+        "step_adjustment.timing_weight",
+        Some((10, 83)),
+    );
+    rejects(
         &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1, z: [0, 0]}\n"),
         "step_adjustment.z",
         None,

@@ -50,12 +50,24 @@ pub struct StepAdjustment {
     /// How fast (m/s, per axis of the foot frame) a replan may move a contact before it
     /// lands: one landing `Δ` s after the replan moves at most `max_speed·Δ`.
     pub max_speed: f64,
+    /// `[earlier, later]` (s, `earlier ≤ 0 ≤ later`): how far a replan may move the
+    /// activation of a contact not yet on the ground, the phases after it with it. `[0, 0]`
+    /// (the default) keeps the plan's times.
+    pub timing: [f64; 2],
+    /// The price of moving an activation: `timing_weight·(|τ| + τ²)` (> 0, `τ` in s). Its
+    /// exact part keeps `τ = 0` until moving lowers the rest of the cost by more than
+    /// `timing_weight` per second.
+    pub timing_weight: f64,
 }
 
 /// The default [`StepAdjustment::clearance`], m.
 pub const DEFAULT_CLEARANCE: f64 = 0.02;
 /// The default [`StepAdjustment::max_speed`], m/s.
 pub const DEFAULT_MAX_SPEED: f64 = 1.0;
+/// The default [`StepAdjustment::timing`], s: off.
+pub const DEFAULT_TIMING: [f64; 2] = [0.0, 0.0];
+/// The default [`StepAdjustment::timing_weight`].
+pub const DEFAULT_TIMING_WEIGHT: f64 = 1.0;
 
 impl Default for StepAdjustment {
     /// The defaults, used when a plan without `step_adjustment` is replanned with it.
@@ -68,7 +80,16 @@ impl Default for StepAdjustment {
             weight: 1.0,
             clearance: DEFAULT_CLEARANCE,
             max_speed: DEFAULT_MAX_SPEED,
+            timing: DEFAULT_TIMING,
+            timing_weight: DEFAULT_TIMING_WEIGHT,
         }
+    }
+}
+
+impl StepAdjustment {
+    /// Whether replans may move the contacts' activations.
+    pub fn moves_timing(&self) -> bool {
+        self.timing != [0.0, 0.0]
     }
 }
 

@@ -7,7 +7,8 @@ mod phases;
 mod validate;
 
 pub use adjustment::{
-    AdjustmentBox, ContactId, DEFAULT_CLEARANCE, DEFAULT_MAX_SPEED, StepAdjustment,
+    AdjustmentBox, ContactId, DEFAULT_CLEARANCE, DEFAULT_MAX_SPEED, DEFAULT_TIMING,
+    DEFAULT_TIMING_WEIGHT, StepAdjustment,
 };
 pub use gait::PLAUSIBLE_STEP_PER_COM_HEIGHT;
 pub use phases::{ContactPhase, TimeGrid, round_time};

@@ -484,7 +484,8 @@ impl Plan {
     }
 
     /// The step-adjustment boxes: finite, within reach, each containing 0; the weight and
-    /// the largest speed finite and > 0; the clearance from 0 to 1 m.
+    /// the largest speed finite and > 0; the clearance from 0 to 1 m; the timing bounds
+    /// finite, within reach, containing 0, and their weight finite and > 0.
     fn check_step_adjustment(&self) -> Result<(), ValidationError> {
         let check_box = |field: &str, b: &super::AdjustmentBox| {
             for (axis, [lo, hi]) in [("x", b.x), ("y", b.y)] {
@@ -518,6 +519,23 @@ impl Plan {
                 &[s.max_speed],
                 MAX_SCALAR,
                 "m/s",
+            )?;
+            let [earlier, later] = s.timing;
+            within("step_adjustment.timing", &s.timing, MAX_TIME, "s")?;
+            if !(earlier <= 0.0 && 0.0 <= later) {
+                return Err(err(
+                    "step_adjustment.timing",
+                    format!(
+                        "[earlier, later] must contain 0 (the plan's times), got [{earlier}, {later}]"
+                    ),
+                ));
+            }
+            positive("step_adjustment.timing_weight", s.timing_weight)?;
+            within(
+                "step_adjustment.timing_weight",
+                &[s.timing_weight],
+                MAX_WEIGHT,
+                "",
             )?;
         }
         for foot in &self.feet {

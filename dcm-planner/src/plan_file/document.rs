@@ -299,6 +299,8 @@ pub fn to_value(plan: &Plan) -> Value {
                     ("weight", number(s.weight)),
                     ("clearance", number(s.clearance)),
                     ("max_speed", number(s.max_speed)),
+                    ("timing", numbers(&s.timing)),
+                    ("timing_weight", number(s.timing_weight)),
                 ],
             ),
         ));
@@ -361,6 +363,28 @@ mod tests {
         plan.feet[0].name = "a \"quoted\" \\ foot\twith\u{7f} controls, ünïcode".into();
         let back = from_value(&to_value(&plan), "<tree>", DEFAULT_MAX_NODES).unwrap();
         assert_eq!(back, plan);
+    }
+
+    #[test]
+    fn step_timing_reads_back_and_defaults_to_off() {
+        let mut plan = bundled().remove(0).1;
+        plan.step_adjustment = Some(crate::plan::StepAdjustment {
+            timing: [-0.2, 0.1],
+            timing_weight: 3.5,
+            ..Default::default()
+        });
+        let text = to_value(&plan).to_yaml_block(100);
+        assert!(text.contains("timing"), "{text}");
+        assert_eq!(parse(&text, "<block>", DEFAULT_MAX_NODES).unwrap(), plan);
+        let short = text
+            .lines()
+            .filter(|l| !l.contains("timing"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let read = parse(&short, "<block>", DEFAULT_MAX_NODES).unwrap();
+        let s = read.step_adjustment.unwrap();
+        assert_eq!((s.timing, s.timing_weight), ([0.0, 0.0], 1.0));
+        assert!(!s.moves_timing());
     }
 
     #[test]

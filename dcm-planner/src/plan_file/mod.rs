@@ -94,6 +94,10 @@ struct StepAdjustmentFile {
     clearance: Option<Spanned<f64>>,
     #[serde(default)]
     max_speed: Option<Spanned<f64>>,
+    #[serde(default)]
+    timing: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    timing_weight: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -474,6 +478,14 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
             max_speed: s.max_speed.map_or(crate::plan::DEFAULT_MAX_SPEED, |v| {
                 at.take("step_adjustment.max_speed", v)
             }),
+            timing: s.timing.map_or(crate::plan::DEFAULT_TIMING, |v| {
+                at.take("step_adjustment.timing", v)
+            }),
+            timing_weight: s
+                .timing_weight
+                .map_or(crate::plan::DEFAULT_TIMING_WEIGHT, |v| {
+                    at.take("step_adjustment.timing_weight", v)
+                }),
         });
     }
     if let Some(w) = raw.weights {
