@@ -240,6 +240,45 @@ fn rect(x: f64, y: f64, z: f64, yaw: f64) -> Vec<[f64; 3]> {
 
 const LAYOUT: VariableLayout = VariableLayout { intervals: 3 };
 
+/// Step timing: interval lengths affine in timing variables after the node variables
+/// (one interval on one, one on two with a negative coefficient, one on two given out of
+/// order), with whole intervals and with a first interval entered between nodes.
+#[test]
+fn time_scaled_dynamics_defects_match_dual_numbers() {
+    let n0 = LAYOUT.len();
+    let timing = vec![
+        vec![(n0, 0.3)],
+        vec![(n0, 0.2), (n0 + 1, -0.4)],
+        vec![(n0 + 2, 0.5), (n0 + 1, 0.25)],
+    ];
+    for (seed, integrator, offset) in [
+        (31, Integrator::Euler, 0.0),
+        (32, Integrator::Exact, 0.0),
+        (33, Integrator::Euler, 0.037),
+        (34, Integrator::Exact, 0.037),
+    ] {
+        let set =
+            DynamicsDefect::resumed(LAYOUT, 0.1, integrator, offset).with_timing(timing.clone());
+        check_constraint_set_with(&set, LAYOUT, n0 + 3, seed);
+        // Only some intervals timed: the rest keep their fixed rows.
+        let set = DynamicsDefect::resumed(LAYOUT, 0.1, integrator, offset)
+            .with_timing(vec![vec![], vec![(n0 + 1, 0.7)]]);
+        check_constraint_set_with(&set, LAYOUT, n0 + 3, seed + 10);
+    }
+    // At zero timing variables the timed set is the fixed one.
+    let mut rng = Rng(35);
+    let mut x = random_point_of(LAYOUT, n0 + 3, &mut rng);
+    x[n0..].fill(0.0);
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let fixed = DynamicsDefect::resumed(LAYOUT, 0.1, integrator, 0.02);
+        let timed = fixed.clone().with_timing(timing.clone());
+        let (mut a, mut b) = (vec![0.0; fixed.rows()], vec![0.0; fixed.rows()]);
+        fixed.values(&x, &mut a);
+        timed.values(&x, &mut b);
+        assert_eq!(a, b);
+    }
+}
+
 #[test]
 fn dynamics_defects_match_dual_numbers() {
     check_constraint_set(

@@ -14,7 +14,7 @@ mod model;
 mod nlp;
 
 pub use layout::VariableLayout;
-pub use model::{DcmGain, Propagation};
+pub use model::{DcmGain, Propagation, StepRate};
 pub use nlp::DcmNlp;
 
 use num_dual::DualNum;

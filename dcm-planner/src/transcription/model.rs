@@ -160,4 +160,89 @@ impl Propagation {
             }
         }
     }
+
+    /// [`Propagation::resumed`] with the step `dt` a variable (step timing): `φ` and its
+    /// derivatives in `(ω, u)`, and those in `dt` ([`StepRate`]). The offset stays fixed,
+    /// so the time left in the interval is `dt − offset`.
+    ///
+    /// Exact, with `s = dt − offset`, `w = ω + s u` and `ln φ = ln ω − ln w + ω s + u s²/2`:
+    /// `l_s = ω + u s − u/w`, `l_ss = u + u²/w²`, `l_sω = 1 + u/w²`, `l_su = s − ω/w²`, and
+    /// `φ_s = φ l_s`, `φ_ss = φ (l_s² + l_ss)`, `φ_sω = φ (l_s l_ω + l_sω)`,
+    /// `φ_su = φ (l_s l_u + l_su)`. Euler, `φ = (1 + dt a)/(1 + τ a)` (`τ` the offset):
+    /// `φ_dt = a/(1 + τ a)`, `φ_dt dt = 0`, and through `a`: `∂φ_dt/∂a = 1/(1 + τ a)²`.
+    pub fn timed(
+        integrator: Integrator,
+        dt: f64,
+        offset: f64,
+        omega: f64,
+        u: f64,
+    ) -> (Self, StepRate) {
+        let p = Self::resumed(integrator, dt, offset, omega, u);
+        let rate = match integrator {
+            Integrator::Exact => {
+                let s = dt - offset;
+                let w = omega + s * u;
+                let l_w = 1.0 / omega - 1.0 / w + s;
+                let l_u = -s / w + s * s / 2.0;
+                let l_s = omega + u * s - u / w;
+                let l_ss = u + u * u / (w * w);
+                let l_sw = 1.0 + u / (w * w);
+                let l_su = s - omega / (w * w);
+                let phi = p.value;
+                StepRate {
+                    d_dt: phi * l_s,
+                    d_dt_dt: phi * (l_s * l_s + l_ss),
+                    d_dt_omega: phi * (l_s * l_w + l_sw),
+                    d_dt_u: phi * (l_s * l_u + l_su),
+                }
+            }
+            Integrator::Euler => {
+                let tau = offset;
+                let g = DcmGain::at(omega - tau * u, u);
+                let (a_w, a_u) = (g.d_omega, g.d_u - tau * g.d_omega);
+                let den = 1.0 + tau * g.value;
+                let h1 = 1.0 / (den * den);
+                StepRate {
+                    d_dt: g.value / den,
+                    d_dt_dt: 0.0,
+                    d_dt_omega: h1 * a_w,
+                    d_dt_u: h1 * a_u,
+                }
+            }
+        };
+        (p, rate)
+    }
+
+    /// [`Propagation::model_resumed`] with the step `dt` of any number type.
+    pub fn model_timed<D: Scalar>(integrator: Integrator, dt: D, offset: f64, omega: D, u: D) -> D {
+        match integrator {
+            Integrator::Exact => {
+                let s = dt - offset;
+                omega / (omega + u * s) * (omega * s + u * s * s * 0.5).exp()
+            }
+            Integrator::Euler => {
+                let a = DcmGain::model(omega - u * offset, u);
+                (a * dt + 1.0) / (a * offset + 1.0)
+            }
+        }
+    }
+
+    /// Whether `∂²φ/∂dt²` is structurally non-zero.
+    pub fn has_dt_dt(integrator: Integrator) -> bool {
+        integrator == Integrator::Exact
+    }
+}
+
+/// The derivatives of an interval's propagation factor `φ` in its step `dt`
+/// ([`Propagation::timed`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRate {
+    /// `∂φ/∂dt`.
+    pub d_dt: f64,
+    /// `∂²φ/∂dt²` (structurally zero for Euler).
+    pub d_dt_dt: f64,
+    /// `∂²φ/∂dt∂ω`.
+    pub d_dt_omega: f64,
+    /// `∂²φ/∂dt∂u`.
+    pub d_dt_u: f64,
 }
