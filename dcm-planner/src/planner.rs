@@ -10,7 +10,7 @@ use crate::step_adjustment::StepAdjustmentProblem;
 use crate::trajectory::{SolveReport, Trajectory, TrajectoryNode, integrate_com};
 use crate::transcription::constraints::{
     ContactSupport, DisplacedSupport, DisplacementSplit, DynamicsDefect, InitialConditions,
-    MeasuredStart, PendulumFrequency, SoleClearance, TerminalRest,
+    MeasuredStart, PendulumFrequency, SoleClearance, StepTiming, TerminalRest,
 };
 use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
 use crate::verify::{FootholdRules, Verification, verify, verify_footholds, verify_replan};
@@ -348,8 +348,13 @@ impl Planner {
             constraint_sets(plan, layout, &grid, &regions, start_at, adjustment.as_ref());
         if let (Some(set), Some(a)) = (displaced, &adjustment) {
             constraints.push(Box::new(set));
-            constraints.push(Box::new(DisplacementSplit::new(a.splits())));
+            let mut splits = a.splits();
+            splits.extend(a.timing_splits());
+            constraints.push(Box::new(DisplacementSplit::new(splits)));
             constraints.push(Box::new(SoleClearance::new(a.clearance.clone())));
+            if !a.timed.is_empty() {
+                constraints.push(Box::new(StepTiming::new(a.timing_rows.clone())));
+            }
         }
         if end_at_rest {
             constraints.push(Box::new(TerminalRest::new(layout, plan.initial_omega())));
@@ -617,14 +622,13 @@ fn constraint_sets(
         )),
         Start::Measured { dcm, omega, .. } => Box::new(MeasuredStart::new(layout, dcm, omega)),
     };
+    let mut dynamics = DynamicsDefect::resumed(layout, grid.step, plan.integrator, first_offset);
+    if let Some(a) = adjustment.filter(|a| !a.timed.is_empty()) {
+        dynamics = dynamics.with_timing(a.interval_timing.clone());
+    }
     vec![
         first,
-        Box::new(DynamicsDefect::resumed(
-            layout,
-            grid.step,
-            plan.integrator,
-            first_offset,
-        )),
+        Box::new(dynamics),
         Box::new(PendulumFrequency::new(layout, FREQUENCY_MINIMUM)),
         Box::new(ContactSupport::except(
             layout,
@@ -686,16 +690,29 @@ fn cost_terms(
             a.weight * PENALTY_PER_WEIGHT,
             a.weight,
         )));
+        if !a.timed.is_empty() {
+            terms.push(Box::new(costs::step_displacement(
+                a.timing_splits(),
+                a.timing_weight * PENALTY_PER_WEIGHT,
+                a.timing_weight,
+            )));
+        }
     }
     terms
 }
 
-/// The plan with its contacts where the NLP solution `x` puts them (the plan itself without
-/// step adjustment).
+/// The plan with its contacts where and when the NLP solution `x` puts them (the plan
+/// itself without step adjustment).
 fn displaced<'a>(plan: &'a Plan, t: &Transcription, x: &[f64]) -> std::borrow::Cow<'a, Plan> {
     match &t.adjustment {
         None => std::borrow::Cow::Borrowed(plan),
-        Some(a) => std::borrow::Cow::Owned(plan.displaced(&a.displacements(x))),
+        Some(a) if a.timed.is_empty() => {
+            std::borrow::Cow::Owned(plan.displaced(&a.displacements(x)))
+        }
+        Some(a) => std::borrow::Cow::Owned(
+            plan.displaced(&a.displacements(x))
+                .retimed(&a.time_shifts(plan, x)),
+        ),
     }
 }
 
@@ -710,7 +727,10 @@ fn trajectory_from_solution(
     com0: [f64; 3],
 ) -> Trajectory {
     let (l, n) = (t.layout, t.grid.intervals);
-    let times: Vec<f64> = (0..=n).map(|k| t.node_time(k)).collect();
+    let times: Vec<f64> = match &t.adjustment {
+        Some(a) if !a.timed.is_empty() => a.node_times_at(x),
+        _ => (0..=n).map(|k| t.node_time(k)).collect(),
+    };
     let dcm: Vec<[f64; 3]> = (0..=n)
         .map(|k| [x[l.dcm(k)], x[l.dcm(k) + 1], x[l.dcm(k) + 2]])
         .collect();
@@ -730,7 +750,7 @@ fn trajectory_from_solution(
             };
             let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
             let contacts = plan
-                .interval_contacts(&t.grid, ki)
+                .contacts_during(times[ki], times[ki + 1].min(t.grid.end))
                 .iter()
                 .map(|(foot, _)| foot.name.clone())
                 .collect();

@@ -75,6 +75,9 @@ pub struct Replanner {
     /// Every contact's displacement under the plan in force ([`Plan::contact_ids`] order,
     /// foot frame): fixed from the contact's activation on.
     displacements: Vec<[f64; 2]>,
+    /// How far replans moved every contact's activation and deactivation from the plan as
+    /// written (s, [`Plan::contact_ids`] order; step timing).
+    time_shifts: Vec<[f64; 2]>,
     /// The step adjustment of the plan in force's NLP, if it had one.
     adjustment: Option<StepAdjustmentProblem>,
     /// A contact landing sooner than this (s) after a replan's start does not move.
@@ -104,6 +107,8 @@ pub struct Foothold {
     pub foot: String,
     /// The contact's activation, s.
     pub activation: f64,
+    /// The contact's deactivation, s.
+    pub deactivation: f64,
     /// The position of its foot frame, m.
     pub position: [f64; 3],
 }
@@ -171,6 +176,7 @@ impl Replanner {
             trajectory,
             step_adjustment: false,
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
+            time_shifts: vec![[0.0; 2]; plan.contact_ids().len()],
             adjustment: None,
             landing_lock: 0.0,
             patterns: PatternMemory::new(),
@@ -222,9 +228,11 @@ impl Replanner {
         for foot in &self.plan.feet {
             match foot.contacts.get(at) {
                 Some(c) => {
+                    let [on, off] = self.time_shifts[i];
                     return Some(Foothold {
                         foot: foot.name.clone(),
-                        activation: c.activation,
+                        activation: shifted(c.activation, on),
+                        deactivation: shifted(c.deactivation, off),
                         position: c.displaced_position(self.displacements[i]),
                     });
                 }
@@ -234,10 +242,16 @@ impl Replanner {
         None
     }
 
-    /// The plan with every contact where the plan in force puts it (the plan itself until a
-    /// replan with step adjustment moves one).
+    /// The plan with every contact where and when the plan in force puts it (the plan
+    /// itself until a replan with step adjustment moves one).
     pub fn landed_plan(&self) -> Plan {
-        self.plan.displaced(&self.displacements)
+        self.timed_plan().displaced(&self.displacements)
+    }
+
+    /// The plan with every contact's times where the plan in force puts them (step timing),
+    /// its positions as written.
+    fn timed_plan(&self) -> std::borrow::Cow<'_, Plan> {
+        timed(&self.plan, &self.time_shifts)
     }
 
     /// The plan in force.
@@ -524,7 +538,7 @@ impl Replanner {
         // NLP's displacements apply to, or the contacts where they landed when none moves.
         let solve_plan = match landed {
             Some(p) if t.adjustment.is_none() => std::borrow::Cow::Owned(p),
-            _ => std::borrow::Cow::Borrowed(&self.plan),
+            _ => timed(&self.plan, &self.time_shifts),
         };
         // A start the shift cannot map (never, for NLPs this replanner builds) is a cold one,
         // and so is a start far from the plan in force (a push): see `WARM_START_RADIUS`.
@@ -572,14 +586,22 @@ impl Replanner {
         let iterations = solution.iterations;
         if let Some(a) = &t.adjustment {
             self.displacements = a.displacements(&solution.x);
+            if !a.timed.is_empty() {
+                let moved = a.time_shifts(&solve_plan, &solution.x);
+                for (total, s) in self.time_shifts.iter_mut().zip(moved) {
+                    total[0] += s[0];
+                    total[1] += s[1];
+                }
+            }
         }
+        drop(solve_plan);
         // The feet carry on from the plan in force's: a foot in the air whose landing moved
-        // continues from where it is.
+        // (in place or in time) continues from where it is.
         trajectory.feet = match &t.adjustment {
-            Some(_) => self.trajectory.feet.replanned(
-                &self.plan.displaced(&self.displacements),
-                crate::plan::round_time(t_start),
-            ),
+            Some(_) => self
+                .trajectory
+                .feet
+                .replanned(&self.landed_plan(), crate::plan::round_time(t_start)),
             None => self.trajectory.feet.clone(),
         };
         self.adjustment = t.adjustment.take();
@@ -665,7 +687,8 @@ impl Replanner {
     /// (as written until step adjustment moves one; computed once for the replanner then) and,
     /// with step adjustment, the contacts it may move.
     fn window(&self, grid: &TimeGrid, k: usize, end_node: usize, t_start: f64) -> Window {
-        let moved = self.displacements.iter().any(|d| *d != [0.0, 0.0]);
+        let moved = self.displacements.iter().any(|d| *d != [0.0, 0.0])
+            || self.time_shifts.iter().any(|s| *s != [0.0, 0.0]);
         if !self.step_adjustment && !moved {
             return Window {
                 adjustment: None,
@@ -674,8 +697,11 @@ impl Replanner {
                 landed: None,
             };
         }
+        let timed_plan = self.timed_plan();
+        let timing_in_force: Vec<f64> = self.time_shifts.iter().map(|s| s[0]).collect();
         let adjustment = if self.step_adjustment {
             let start = AdjustmentStart {
+                timing_in_force: &timing_in_force,
                 displacements: &self.displacements,
                 t_start: crate::plan::round_time(t_start),
                 landing_lock: self.landing_lock,
@@ -684,13 +710,13 @@ impl Replanner {
                 }
                 .len(),
             };
-            StepAdjustmentProblem::new(&self.plan, grid, start)
+            StepAdjustmentProblem::new(&timed_plan, grid, start)
         } else {
             None
         };
         let landed = match &adjustment {
             Some(a) => a.base.clone(),
-            None => self.plan.displaced(&self.displacements),
+            None => timed_plan.displaced(&self.displacements),
         };
         Window {
             adjustment,
@@ -778,6 +804,24 @@ impl Replanner {
             z_lower,
             z_upper,
         })
+    }
+}
+
+/// `t` moved by `shift` (rounded as a grid time; `t` itself when it does not move).
+fn shifted(t: f64, shift: f64) -> f64 {
+    if shift == 0.0 {
+        t
+    } else {
+        crate::plan::round_time(t + shift)
+    }
+}
+
+/// `plan` with its contacts' times moved by `shifts` (itself when none moves).
+fn timed<'a>(plan: &'a Plan, shifts: &[[f64; 2]]) -> std::borrow::Cow<'a, Plan> {
+    if shifts.iter().all(|s| *s == [0.0, 0.0]) {
+        std::borrow::Cow::Borrowed(plan)
+    } else {
+        std::borrow::Cow::Owned(plan.retimed(shifts))
     }
 }
 

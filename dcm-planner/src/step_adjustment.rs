@@ -14,7 +14,7 @@
 use crate::geometry::{SupportRegion, widest_gap};
 use crate::plan::{AdjustmentBox, ContactId, Plan, TIME_EPSILON, TimeGrid};
 use crate::transcription::constraints::{
-    ClearanceRow, DisplacedInterval, DisplacedSupport, Split, SupportSole,
+    ClearanceRow, DisplacedInterval, DisplacedSupport, Split, SupportSole, TimingRow,
 };
 
 /// The variables of each adjustable contact: `dx, dy`, then `d⁺x, d⁺y, d⁻x, d⁻y`.
@@ -47,6 +47,32 @@ impl Adjustable {
     }
 }
 
+/// The variables of each contact whose activation may move: `τ`, then `τ⁺, τ⁻`.
+pub(crate) const TIMING_VARIABLES: usize = 3;
+
+/// A contact whose activation may move in this replan (step timing), the phases after it
+/// with it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Timed {
+    pub id: ContactId,
+    /// Its activation in the plan in force, s.
+    pub activation: f64,
+    /// Index of its `τ` in the NLP (`τ⁺`, `τ⁻` follow).
+    pub variable: usize,
+    /// `[earlier, later]` left to it (the plan's bounds less what earlier replans moved it).
+    pub bounds: [f64; 2],
+}
+
+impl Timed {
+    fn split(&self) -> Split {
+        Split {
+            value: self.variable,
+            plus: self.variable + 1,
+            minus: self.variable + 2,
+        }
+    }
+}
+
 /// What a replan's step adjustment is told by its replanner.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct AdjustmentStart<'a> {
@@ -59,6 +85,9 @@ pub(crate) struct AdjustmentStart<'a> {
     pub landing_lock: f64,
     /// The first index after the node variables.
     pub first_variable: usize,
+    /// How far earlier replans moved every contact's activation from the plan as written
+    /// (s, [`Plan::contact_ids`] order; the plan given is the plan in force, so moved).
+    pub timing_in_force: &'a [f64],
 }
 
 /// The step adjustment of one replan's NLP.
@@ -82,6 +111,17 @@ pub(crate) struct StepAdjustmentProblem {
     pub landing_lock: f64,
     /// The first displacement variable (the node variables' end).
     first_variable: usize,
+    /// The contacts whose activation may move (after the displacement variables).
+    pub timed: Vec<Timed>,
+    /// Per interval, its length's timing terms `(τ variable, coefficient)`.
+    pub interval_timing: Vec<Vec<(usize, f64)>>,
+    /// Per node, its time's shift's terms.
+    pub node_timing: Vec<Vec<(usize, f64)>>,
+    /// The planned node times.
+    pub node_times: Vec<f64>,
+    /// The phase and speed rows ([`crate::transcription::constraints::StepTiming`]).
+    pub timing_rows: Vec<TimingRow>,
+    pub timing_weight: f64,
     /// The displaced-support set's mixing variables `(interval, first, soles)`, once the NLP
     /// is built.
     pub mixing: Vec<(usize, usize, usize)>,
@@ -97,6 +137,29 @@ impl StepAdjustmentProblem {
             let c = plan.contact(id);
             c.activation < grid.end - TIME_EPSILON && c.deactivation > grid.start + TIME_EPSILON
         };
+        let timing_on = settings.moves_timing();
+        let timing_bounds = |i: usize| {
+            let s = start.timing_in_force.get(i).copied().unwrap_or(0.0);
+            [
+                (settings.timing[0] - s).min(0.0),
+                (settings.timing[1] - s).max(0.0),
+            ]
+        };
+        // A contact not yet on the ground, landing in the window and not within the landing
+        // lock, whose bounds leave it room, may move in time.
+        let timed_here = |id: ContactId| {
+            let i = ids
+                .iter()
+                .position(|&j| j == id)
+                .expect("a contact of the plan");
+            let c = plan.contact(id);
+            let ahead = c.activation - start.t_start;
+            timing_on
+                && ahead > TIME_EPSILON
+                && ahead >= start.landing_lock - TIME_EPSILON
+                && c.activation < grid.end - TIME_EPSILON
+                && timing_bounds(i) != [0.0, 0.0]
+        };
         let mut adjustable = Vec::new();
         let mut fixed = start.displacements.to_vec();
         for (i, &id) in ids.iter().enumerate() {
@@ -105,13 +168,17 @@ impl StepAdjustmentProblem {
                 continue;
             }
             let d = start.displacements[i];
-            let bounds = reachable(plan.adjustment_box(id), d, settings.max_speed, {
-                if ahead < start.landing_lock - TIME_EPSILON {
-                    0.0
-                } else {
-                    ahead
-                }
-            });
+            let locked = ahead < start.landing_lock - TIME_EPSILON;
+            // With step timing the landing may come later: the box is what the latest
+            // landing reaches, the speed rows hold it to the landing chosen.
+            let latest = if locked {
+                0.0
+            } else if timed_here(id) {
+                ahead + timing_bounds(i)[1]
+            } else {
+                ahead
+            };
+            let bounds = reachable(plan.adjustment_box(id), d, settings.max_speed, latest);
             if bounds.x[0] == bounds.x[1] && bounds.y[0] == bounds.y[1] {
                 // No room to move: it stays where the plan in force (clamped to its box) has it.
                 fixed[i] = [bounds.x[0], bounds.y[0]];
@@ -129,7 +196,20 @@ impl StepAdjustmentProblem {
             });
             fixed[i] = [0.0, 0.0];
         }
-        if adjustable.is_empty() {
+        let displacements_end = start.first_variable + VARIABLES_PER_CONTACT * adjustable.len();
+        let timed: Vec<Timed> = ids
+            .iter()
+            .enumerate()
+            .filter(|&(_, &id)| timed_here(id))
+            .enumerate()
+            .map(|(n, (i, &id))| Timed {
+                id,
+                activation: plan.contact(id).activation,
+                variable: displacements_end + TIMING_VARIABLES * n,
+                bounds: timing_bounds(i),
+            })
+            .collect();
+        if adjustable.is_empty() && timed.is_empty() {
             return None;
         }
         let base = plan.displaced(&fixed);
@@ -137,6 +217,39 @@ impl StepAdjustmentProblem {
             .filter_map(|k| displaced_interval(&base, grid, k, &adjustable))
             .collect();
         let clearance = clearance_rows(plan, &fixed, &adjustable, settings.clearance);
+        let warp = Warp::new(plan, grid, start.t_start, &timed);
+        let node_times: Vec<f64> = (0..=grid.intervals)
+            .map(|k| if k == 0 { start.t_start } else { grid.time(k) })
+            .collect();
+        let node_timing: Vec<Vec<(usize, f64)>> =
+            node_times.iter().map(|&t| warp.terms(t)).collect();
+        let interval_timing = node_timing
+            .windows(2)
+            .map(|w| difference(&w[1], &w[0]))
+            .collect();
+        let mut timing_rows = warp.phase_rows(
+            plan,
+            grid.step,
+            start.t_start,
+            start.landing_lock.max(grid.step / 4.0),
+        );
+        for t in &timed {
+            let Some(a) = adjustable.iter().find(|a| a.id == t.id) else {
+                continue;
+            };
+            let ahead = t.activation - start.t_start;
+            let v = settings.max_speed;
+            for axis in 0..2 {
+                let d0 = start.displacements[a.number][axis];
+                for sign in [1.0, -1.0] {
+                    // v (Δ + τ) − sign (d − d₀) ≥ 0.
+                    timing_rows.push(TimingRow {
+                        terms: vec![(t.variable, v), (a.variable + axis, -sign)],
+                        lower: -v * ahead - sign * d0,
+                    });
+                }
+            }
+        }
         Some(Self {
             in_force: start.displacements.to_vec(),
             fixed,
@@ -149,12 +262,64 @@ impl StepAdjustmentProblem {
             landing_lock: start.landing_lock,
             first_variable: start.first_variable,
             mixing: Vec::new(),
+            timed,
+            interval_timing,
+            node_timing,
+            node_times,
+            timing_rows,
+            timing_weight: settings.timing_weight,
         })
     }
 
-    /// One past the displacement variables.
+    /// The splits `τ = τ⁺ − τ⁻` of the timing variables.
+    pub fn timing_splits(&self) -> Vec<Split> {
+        self.timed.iter().map(Timed::split).collect()
+    }
+
+    /// Every node's time at the solution `x`.
+    pub fn node_times_at(&self, x: &[f64]) -> Vec<f64> {
+        self.node_times
+            .iter()
+            .zip(&self.node_timing)
+            .map(|(&t, terms)| {
+                crate::plan::round_time(t + terms.iter().map(|&(j, c)| c * x[j]).sum::<f64>())
+            })
+            .collect()
+    }
+
+    /// The shift of every contact's activation and deactivation ([`Plan::contact_ids`]
+    /// order) at the solution `x`, relative to `plan` (the plan in force the problem was
+    /// built on): every event moves with the activations not after it, the plan's end
+    /// does not.
+    pub fn time_shifts(&self, plan: &Plan, x: &[f64]) -> Vec<[f64; 2]> {
+        let end = plan.grid().map_or(f64::INFINITY, |g| g.end);
+        let shift = |e: f64| {
+            if e >= end - TIME_EPSILON {
+                return 0.0;
+            }
+            self.timed
+                .iter()
+                .filter(|t| t.activation <= e + TIME_EPSILON)
+                .map(|t| x[t.variable])
+                // A shift within the times' tolerance is none: undisturbed, the times stay
+                // as the plan in force has them, bit for bit.
+                .filter(|tau| tau.abs() > TIME_EPSILON)
+                .sum()
+        };
+        plan.contact_ids()
+            .into_iter()
+            .map(|id| {
+                let c = plan.contact(id);
+                [shift(c.activation), shift(c.deactivation)]
+            })
+            .collect()
+    }
+
+    /// One past the displacement and timing variables.
     pub fn displacements_end(&self) -> usize {
-        self.first_variable + VARIABLES_PER_CONTACT * self.adjustable.len()
+        self.first_variable
+            + VARIABLES_PER_CONTACT * self.adjustable.len()
+            + TIMING_VARIABLES * self.timed.len()
     }
 
     /// The split of every displacement, contact by contact, `x` then `y`.
@@ -191,6 +356,13 @@ impl StepAdjustmentProblem {
                 (lower[split.minus], upper[split.minus], start[split.minus]) =
                     (0.0, -lo, (-d).max(0.0));
             }
+        }
+        for t in &self.timed {
+            let s = t.split();
+            let [lo, hi] = t.bounds;
+            (lower[s.value], upper[s.value], start[s.value]) = (lo, hi, 0.0);
+            (lower[s.plus], upper[s.plus], start[s.plus]) = (0.0, hi, 0.0);
+            (lower[s.minus], upper[s.minus], start[s.minus]) = (0.0, -lo, 0.0);
         }
         for (&(node, first, count), interval) in set
             .mixing()
@@ -323,6 +495,100 @@ fn displaced_interval(
         })
         .collect();
     Some(DisplacedInterval { node: k, soles })
+}
+
+/// `a − b` of two sparse term lists, without the terms that cancel.
+fn difference(a: &[(usize, f64)], b: &[(usize, f64)]) -> Vec<(usize, f64)> {
+    let mut out: Vec<(usize, f64)> = a.to_vec();
+    for &(j, c) in b {
+        match out.iter_mut().find(|(i, _)| *i == j) {
+            Some(e) => e.1 -= c,
+            None => out.push((j, -c)),
+        }
+    }
+    out.retain(|&(_, c)| c.abs() > 1e-15);
+    out
+}
+
+/// The map from planned to shifted time over a replan: piecewise linear between the
+/// replan's start (fixed), the plan's events after it (each moved by the `τ` of every timed
+/// activation not after it) and the plan's end (fixed), so that the intervals inside a
+/// phase scale with its duration.
+struct Warp {
+    /// `(time, its shift's terms)`, in time order, from the replan's start to the plan's end.
+    knots: Vec<(f64, Vec<(usize, f64)>)>,
+}
+
+impl Warp {
+    fn new(plan: &Plan, grid: &TimeGrid, t_start: f64, timed: &[Timed]) -> Self {
+        let end = plan.grid().map_or(grid.end, |g| g.end);
+        let mut events: Vec<f64> = plan
+            .contacts()
+            .flat_map(|(_, c)| [c.activation, c.deactivation])
+            .filter(|&e| e > t_start + TIME_EPSILON && e < end - TIME_EPSILON)
+            .collect();
+        events.sort_by(f64::total_cmp);
+        events.dedup_by(|a, b| (*a - *b).abs() <= TIME_EPSILON);
+        let shift = |e: f64| -> Vec<(usize, f64)> {
+            timed
+                .iter()
+                .filter(|t| t.activation <= e + TIME_EPSILON)
+                .map(|t| (t.variable, 1.0))
+                .collect()
+        };
+        let mut knots = vec![(t_start, Vec::new())];
+        knots.extend(events.into_iter().map(|e| (e, shift(e))));
+        knots.push((end, Vec::new()));
+        Self { knots }
+    }
+
+    /// The terms of the shift of planned time `t` (none before the start or after the end).
+    fn terms(&self, t: f64) -> Vec<(usize, f64)> {
+        let Some(i) = self
+            .knots
+            .windows(2)
+            .position(|w| t >= w[0].0 - TIME_EPSILON && t <= w[1].0 + TIME_EPSILON)
+        else {
+            return Vec::new();
+        };
+        let ((a, sa), (b, sb)) = (&self.knots[i], &self.knots[i + 1]);
+        let f = ((t - a) / (b - a)).clamp(0.0, 1.0);
+        let mut out: Vec<(usize, f64)> = sa.iter().map(|&(j, c)| (j, c * (1.0 - f))).collect();
+        for &(j, c) in sb {
+            match out.iter_mut().find(|(i, _)| *i == j) {
+                Some(e) => e.1 += c * f,
+                None => out.push((j, c * f)),
+            }
+        }
+        out.retain(|&(_, c)| c.abs() > 1e-15);
+        out
+    }
+
+    /// One row per phase whose duration the shifts change: at least `min(duration, δt)`;
+    /// the first, from the replan's start, also keeps `min(left, least_left)` left.
+    fn phase_rows(&self, plan: &Plan, step: f64, t_start: f64, least_left: f64) -> Vec<TimingRow> {
+        let began = plan
+            .contacts()
+            .flat_map(|(_, c)| [c.activation, c.deactivation])
+            .filter(|&e| e <= t_start + TIME_EPSILON)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut rows = Vec::new();
+        for (i, w) in self.knots.windows(2).enumerate() {
+            let ((a, sa), (b, sb)) = (&w[0], &w[1]);
+            let terms = difference(sb, sa);
+            if terms.is_empty() {
+                continue;
+            }
+            let length = b - a;
+            let whole = if i == 0 { b - began.min(*a) } else { length };
+            let mut lower = whole.min(step) - whole;
+            if i == 0 {
+                lower = lower.max(length.min(least_left) - length);
+            }
+            rows.push(TimingRow { terms, lower });
+        }
+        rows
+    }
 }
 
 #[cfg(test)]

@@ -236,13 +236,21 @@ pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: Foot
                 .max(outside(d[1], bounds.y))
                 .max((cm.position[2] - cw.position[2]).abs())
                 .max((cm.yaw - cw.yaw).abs());
-            let ahead = cw.activation - rules.t_start;
-            if ahead <= 1e-9 {
+            if cb.activation - rules.t_start <= 1e-9 {
+                // On the ground by the replan's start: where and when it was.
                 for i in 0..3 {
                     worst = worst.max((cm.position[i] - cb.position[i]).abs());
                 }
+                worst = worst.max((cm.activation - cb.activation).abs());
+                if cb.deactivation <= rules.t_start + 1e-9 {
+                    worst = worst.max((cm.deactivation - cb.deactivation).abs());
+                }
                 continue;
             }
+            // Step timing: the landing, moved or not, comes after the replan's start and Δ
+            // is the time to it.
+            let ahead = cm.activation - rules.t_start;
+            worst = worst.max(-ahead);
             let reach = if ahead < rules.landing_lock - 1e-9 {
                 0.0
             } else {
@@ -359,6 +367,22 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
     let g = plan.gravity;
     let mut v = Verification::default();
     let dt = plan.sampling_time;
+    let grid_start = plan
+        .feet
+        .iter()
+        .flat_map(|f| f.contacts.iter())
+        .map(|c| c.activation)
+        .fold(f64::INFINITY, f64::min);
+    // How far `t` lies into its grid interval (0 within 1e-9 s of a node).
+    let offset_on_grid = |t: f64| {
+        let s = (t - grid_start) / dt;
+        let into = (s - s.round()).abs() * dt;
+        if into <= 1e-9 {
+            0.0
+        } else {
+            (s - s.floor()) * dt
+        }
+    };
     let horizon_end = plan
         .feet
         .iter()
@@ -372,19 +396,22 @@ fn check(plan: &Plan, trajectory: &Trajectory, measured: Option<([f64; 3], f64)>
         // A replan between nodes enters its first interval `tau` after the interval's start
         //: the exact step covers what is left, an Euler plan the rest of the same
         // Euler step (its line through ξ_k, with ω_k = ω − τ u, reaches ξ_{k+1}).
+        // With step timing the intervals scale with their phases, so the offset is found
+        // on the plan's grid (only the first interval can be entered late) and each
+        // interval's length is its nodes' distance.
         let h = b.t - a.t;
-        let tau = if h < dt - 1e-9 { dt - h } else { 0.0 };
-        let w_next = w + h.min(dt) * u;
+        let tau = if k == 0 { offset_on_grid(a.t) } else { 0.0 };
+        let full = tau + h;
+        let w_next = w + h * u;
         for i in 0..3 {
             let predicted = match plan.integrator {
                 Integrator::Euler => {
                     let w_k = w - tau * u;
                     let a_k = w_k - u / w_k;
                     let xi_k = a.vrp[i] + (a.dcm[i] - a.vrp[i]) / (1.0 + tau * a_k);
-                    xi_k + dt * a_k * (xi_k - a.vrp[i])
+                    xi_k + full * a_k * (xi_k - a.vrp[i])
                 }
                 Integrator::Exact => {
-                    let h = h.min(dt);
                     a.vrp[i]
                         + (a.dcm[i] - a.vrp[i]) * (w / w_next) * (w * h + u * h * h / 2.0).exp()
                 }

@@ -11,7 +11,7 @@ use dcm_planner::plan::Integrator;
 use dcm_planner::transcription::constraints::{
     ClearanceRow, ContactSupport, DisplacedInterval, DisplacedSupport, DisplacementSplit,
     DynamicsDefect, InitialConditions, MeasuredStart, PendulumFrequency, SoleClearance, Split,
-    SupportSole, TerminalRest,
+    StepTiming, SupportSole, TerminalRest, TimingRow,
 };
 use dcm_planner::transcription::costs::WeightedSquares;
 use dcm_planner::transcription::{ConstraintSet, CostTerm, Scalar, VariableLayout, costs};
@@ -277,6 +277,26 @@ fn time_scaled_dynamics_defects_match_dual_numbers() {
         timed.values(&x, &mut b);
         assert_eq!(a, b);
     }
+}
+
+#[test]
+fn step_timing_rows_match_dual_numbers() {
+    let n0 = LAYOUT.len();
+    let rows = vec![
+        TimingRow {
+            terms: vec![(n0, 1.0)],
+            lower: -0.2,
+        },
+        TimingRow {
+            terms: vec![(n0 + 3, 1.0), (n0, -1.0)],
+            lower: 0.0,
+        },
+        TimingRow {
+            terms: vec![(n0 + 3, 1.0), (n0 + 1, -1.0)],
+            lower: -0.4,
+        },
+    ];
+    check_constraint_set_with(&StepTiming::new(rows), LAYOUT, n0 + 4, 41);
 }
 
 #[test]

@@ -54,9 +54,9 @@ pub struct StepAdjustment {
     /// activation of a contact not yet on the ground, the phases after it with it. `[0, 0]`
     /// (the default) keeps the plan's times.
     pub timing: [f64; 2],
-    /// The price of moving an activation: `timing_weight·(|τ| + τ²)` (> 0, `τ` in s). Its
-    /// exact part keeps `τ = 0` until moving lowers the rest of the cost by more than
-    /// `timing_weight` per second.
+    /// The price of moving an activation: `timing_weight·(10·|τ| + τ²)` (> 0, `τ` in s).
+    /// Its exact part keeps `τ = 0` until moving lowers the rest of the cost by more than
+    /// `10·timing_weight` per second.
     pub timing_weight: f64,
 }
 
@@ -194,6 +194,23 @@ impl Plan {
     /// The contact's place in the plan file, `contacts.left[1]`.
     pub fn contact_field(&self, id: ContactId) -> String {
         format!("contacts.{}[{}]", self.feet[id.foot].name, id.index)
+    }
+
+    /// The plan with each contact's activation and deactivation moved by its shifts `[on,
+    /// off]` (s, one per [`Plan::contact_ids`], in that order; step timing).
+    pub fn retimed(&self, shifts: &[[f64; 2]]) -> Plan {
+        let mut out = self.clone();
+        for (id, s) in self.contact_ids().into_iter().zip(shifts) {
+            let c = &mut out.feet[id.foot].contacts[id.index];
+            // Times that do not move stay as written, bit for bit.
+            if s[0] != 0.0 {
+                c.activation = super::round_time(c.activation + s[0]);
+            }
+            if s[1] != 0.0 {
+                c.deactivation = super::round_time(c.deactivation + s[1]);
+            }
+        }
+        out
     }
 
     /// The plan with each contact moved by its foot-frame displacement (one per

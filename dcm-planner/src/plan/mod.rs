@@ -335,7 +335,12 @@ impl Plan {
     /// The contacts of interval `k`: on the ground throughout `[t_k, t_{k+1}]`
     /// (the end clipped at `T`), with [`TIME_EPSILON`] on both switches; sorted by foot name.
     pub fn interval_contacts(&self, grid: &TimeGrid, k: usize) -> Vec<(&Foot, &Contact)> {
-        let (start, end) = (grid.time(k), grid.time(k + 1).min(grid.end));
+        self.contacts_during(grid.time(k), grid.time(k + 1).min(grid.end))
+    }
+
+    /// The contacts on the ground throughout `[start, end]` (within 1e-9 s), sorted by
+    /// foot name: [`Plan::interval_contacts`] for any interval.
+    pub fn contacts_during(&self, start: f64, end: f64) -> Vec<(&Foot, &Contact)> {
         let mut on: Vec<(&Foot, &Contact)> = self
             .feet
             .iter()

@@ -8,6 +8,7 @@ mod initial_conditions;
 mod measured_start;
 mod pendulum_frequency;
 mod sole_clearance;
+mod step_timing;
 mod terminal_rest;
 
 pub use contact_support::ContactSupport;
@@ -18,4 +19,5 @@ pub use initial_conditions::InitialConditions;
 pub use measured_start::MeasuredStart;
 pub use pendulum_frequency::PendulumFrequency;
 pub use sole_clearance::{ClearanceRow, SoleClearance};
+pub use step_timing::{StepTiming, TimingRow};
 pub use terminal_rest::TerminalRest;

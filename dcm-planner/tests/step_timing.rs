@@ -1,0 +1,171 @@
+//! Step timing: replans with step adjustment move the activations of the contacts not yet
+//! on the ground within `step_adjustment.timing`, the phases after them with them;
+//! undisturbed nothing moves, a push makes the swing foot land sooner, and the independent
+//! check holds the shifted times.
+
+use dcm_planner::plan::{Plan, StepAdjustment};
+use dcm_planner::verify::verify_replan;
+use dcm_planner::{Foothold, Planner, Replanner, scenarios};
+use nalgebra::Vector3;
+
+/// The flat 6-step walk at 0.1 s with timing `[-0.2, 0.1]`.
+fn walk() -> Plan {
+    let mut plan = scenarios::Walk {
+        steps: 6,
+        sampling_time: 0.1,
+        ..scenarios::Walk::default()
+    }
+    .plan();
+    plan.step_adjustment = Some(StepAdjustment {
+        timing: [-0.2, 0.1],
+        ..StepAdjustment::default()
+    });
+    plan
+}
+
+fn replanner(plan: &Plan) -> Replanner {
+    let mut r = Replanner::new(Planner::default(), plan.clone()).unwrap();
+    r.set_step_adjustment(true);
+    r.set_check(true);
+    r
+}
+
+/// How far the footholds' times are from the plan's, s.
+fn retimed(plan: &Plan, footholds: &[Foothold]) -> f64 {
+    footholds
+        .iter()
+        .zip(plan.contacts())
+        .map(|(f, (_, c))| {
+            (f.activation - c.activation)
+                .abs()
+                .max((f.deactivation - c.deactivation).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+fn moved(plan: &Plan, footholds: &[Foothold]) -> f64 {
+    footholds
+        .iter()
+        .zip(plan.contacts())
+        .flat_map(|(f, (_, c))| (0..3).map(move |i| (f.position[i] - c.position[i]).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn undisturbed_a_replan_moves_no_time_and_no_foot() {
+    let plan = walk();
+    let grid = plan.grid().unwrap();
+    let first = replanner(&plan).trajectory().clone();
+    for t in [
+        grid.time(grid.intervals / 4),
+        grid.time(grid.intervals / 3) + 0.3 * grid.step,
+        grid.time(grid.intervals / 2),
+        grid.time(2 * grid.intervals / 3) + 0.5 * grid.step,
+    ] {
+        let mut r = replanner(&plan);
+        let s = r.sample(t);
+        let replan = r
+            .replan_at(t, s.com.into(), s.com_velocity.into(), None)
+            .unwrap();
+        let footholds = r.footholds();
+        let dt = retimed(&plan, &footholds);
+        assert!(dt <= 1e-6, "at {t} s: an activation moved {dt:e} s");
+        let d = moved(&plan, &footholds);
+        assert!(d <= 1e-6, "at {t} s: a foot moved {d:e} m");
+        // The nodes are the plan's.
+        for node in &replan.trajectory.nodes[1..] {
+            let k = ((node.t - grid.start) / grid.step).round();
+            assert!((node.t - (grid.start + k * grid.step)).abs() <= 1e-6);
+            let planned = first.sample(node.t);
+            assert!((node.dcm[0] - planned.dcm[0]).abs() <= 1e-4);
+        }
+    }
+}
+
+/// Mid single support on the left foot (2.5–3.1 s): the right foot lands at 3.1 s.
+const PUSH_NODE: usize = 28;
+
+fn pushed(r: &mut Replanner, push: Vector3<f64>) -> dcm_planner::Replan {
+    let t = r.plan().grid().unwrap().time(PUSH_NODE);
+    let s = r.sample(t);
+    r.replan_from(
+        PUSH_NODE,
+        Vector3::from(s.com),
+        Vector3::from(s.com_velocity) + push,
+        s.omega,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_forward_push_lands_the_swing_foot_sooner_and_the_check_holds_the_new_times() {
+    let plan = walk();
+    let mut r = replanner(&plan);
+    let replan = pushed(&mut r, Vector3::new(0.6, 0.0, 0.0));
+    assert!(replan.trajectory.report.max_violation <= 1e-6);
+    let footholds = r.footholds();
+    let swing = footholds
+        .iter()
+        .zip(plan.contacts())
+        .find(|(_, (foot, c))| *foot == "right" && c.activation == 3.1)
+        .map(|(f, _)| f)
+        .unwrap();
+    let sooner = 3.1 - swing.activation;
+    assert!(
+        sooner > 0.02 && sooner <= 0.2 + 1e-9,
+        "the swing foot lands {sooner} s sooner"
+    );
+    // Contacts on the ground at the push keep their times.
+    for (f, (_, c)) in footholds.iter().zip(plan.contacts()) {
+        if c.activation <= 2.8 {
+            assert_eq!(f.activation, c.activation);
+        }
+        // The order of events is kept: every contact lasts at least one sampling time.
+        assert!(f.deactivation - f.activation >= 0.1 - 1e-9);
+    }
+    // The trajectory's nodes follow: one lands at the new touchdown.
+    let nodes = &replan.trajectory.nodes;
+    assert!(
+        nodes.iter().any(|n| (n.t - swing.activation).abs() <= 1e-9),
+        "a node at the new touchdown {}",
+        swing.activation
+    );
+    assert!(nodes.windows(2).all(|w| w[1].t > w[0].t));
+    // The swing foot is on the ground from its new touchdown on.
+    let right = r
+        .landed_plan()
+        .feet
+        .iter()
+        .position(|f| f.name == "right")
+        .unwrap();
+    let on = r.foot_at(right, swing.activation + 0.01);
+    assert!(on.in_contact);
+
+    // The independent check recomputes each interval's step from its nodes' times and the
+    // supports from the shifted contacts: it holds the replan, and catches a node moved in
+    // time or the contacts at their old times.
+    let landed = r.landed_plan();
+    let (dcm, omega) = (
+        replan.trajectory.nodes[0].dcm,
+        replan.trajectory.nodes[0].omega,
+    );
+    let ok = verify_replan(&landed, &replan.trajectory, dcm, omega);
+    assert!(ok.max() <= 1e-6, "{ok}");
+    let mut late = replan.trajectory.clone();
+    let k = late.nodes.len() / 2;
+    late.nodes[k].t += 0.01;
+    let v = verify_replan(&landed, &late, dcm, omega);
+    assert!(v.dynamics > 1e-4, "{v}");
+    let old_times = plan.displaced(
+        &footholds
+            .iter()
+            .zip(plan.contacts())
+            .map(|(f, (_, c))| {
+                let w = [f.position[0] - c.position[0], f.position[1] - c.position[1]];
+                c.frame_displacement(w)
+            })
+            .collect::<Vec<_>>(),
+    );
+    let v = verify_replan(&old_times, &replan.trajectory, dcm, omega);
+    assert!(v.support > 1e-3, "{v}");
+}
