@@ -136,7 +136,8 @@ pub struct DcmState {
 }
 
 /// Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
-/// name, from 0), its `index`-th contact in time order, on the ground from `activation`.
+/// name, from 0), its `index`-th contact in time order, on the ground from `activation` to
+/// `deactivation` (as the plan in force has them: a replan with step timing moves them).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DcmFoothold {
@@ -148,6 +149,8 @@ pub struct DcmFoothold {
     pub activation: f64,
     /// The position of its foot frame, m.
     pub position: [f64; 3],
+    /// Its deactivation, s.
+    pub deactivation: f64,
 }
 
 /// A foot's state at an instant (`dcm_trajectory_foot`): on the ground at its contact and at
@@ -953,6 +956,7 @@ pub unsafe extern "C" fn dcm_replanner_foothold(
             index: id.index,
             activation: f.activation,
             position: f.position,
+            deactivation: f.deactivation,
         };
         // SAFETY: the function's contract.
         unsafe { put(out, value) }

@@ -691,9 +691,10 @@ fn cost_terms(
             a.weight,
         )));
         if !a.timed.is_empty() {
+            // `timing_weight·(|τ| + τ²)`: slope `timing_weight` per second at τ = 0.
             terms.push(Box::new(costs::step_displacement(
                 a.timing_splits(),
-                a.timing_weight * PENALTY_PER_WEIGHT,
+                a.timing_weight,
                 a.timing_weight,
             )));
         }

@@ -524,7 +524,7 @@ impl Replanner {
             regions,
             reference,
             landed,
-        } = self.window(&grid, k, end_node, t_start);
+        } = self.window(&grid, k, end_node, t_start, dcm);
         let mut t = self.planner.build(
             &self.plan,
             grid,
@@ -686,7 +686,14 @@ impl Replanner {
     /// the supports and the reference of the contacts where they are under the plan in force
     /// (as written until step adjustment moves one; computed once for the replanner then) and,
     /// with step adjustment, the contacts it may move.
-    fn window(&self, grid: &TimeGrid, k: usize, end_node: usize, t_start: f64) -> Window {
+    fn window(
+        &self,
+        grid: &TimeGrid,
+        k: usize,
+        end_node: usize,
+        t_start: f64,
+        dcm: Vector3<f64>,
+    ) -> Window {
         let moved = self.displacements.iter().any(|d| *d != [0.0, 0.0])
             || self.time_shifts.iter().any(|s| *s != [0.0, 0.0]);
         if !self.step_adjustment && !moved {
@@ -700,7 +707,12 @@ impl Replanner {
         let timed_plan = self.timed_plan();
         let timing_in_force: Vec<f64> = self.time_shifts.iter().map(|s| s[0]).collect();
         let adjustment = if self.step_adjustment {
+            // Step timing answers disturbances: a replan that starts on the plan in force
+            // keeps its times exactly (the exact penalty alone let the simulation's
+            // sub-millimetre tracking errors move an unpushed walk's times by 38 ms).
+            let planned = self.sample(crate::plan::round_time(t_start)).dcm;
             let start = AdjustmentStart {
+                may_retime: (Vector3::from(planned) - dcm).norm() > WARM_START_RADIUS,
                 timing_in_force: &timing_in_force,
                 displacements: &self.displacements,
                 t_start: crate::plan::round_time(t_start),

@@ -88,6 +88,9 @@ pub(crate) struct AdjustmentStart<'a> {
     /// How far earlier replans moved every contact's activation from the plan as written
     /// (s, [`Plan::contact_ids`] order; the plan given is the plan in force, so moved).
     pub timing_in_force: &'a [f64],
+    /// Whether this replan may move times at all: only one that starts off the plan in
+    /// force (a disturbance) does.
+    pub may_retime: bool,
 }
 
 /// The step adjustment of one replan's NLP.
@@ -137,7 +140,7 @@ impl StepAdjustmentProblem {
             let c = plan.contact(id);
             c.activation < grid.end - TIME_EPSILON && c.deactivation > grid.start + TIME_EPSILON
         };
-        let timing_on = settings.moves_timing();
+        let timing_on = settings.moves_timing() && start.may_retime;
         let timing_bounds = |i: usize| {
             let s = start.timing_in_force.get(i).copied().unwrap_or(0.0);
             [

@@ -176,8 +176,9 @@ impl Replanner {
     }
 
     /// Every contact of the plan where the plan in force puts it, foot by foot in time
-    /// order: a list of dicts `{"foot", "activation", "position"}` (a contact on the ground
-    /// stays where it landed).
+    /// order: a list of dicts `{"foot", "activation", "deactivation", "position"}` (a contact
+    /// on the ground stays where it landed; with step timing a replan moves the times of the
+    /// contacts not yet on the ground).
     #[getter]
     fn footholds<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         self.inner
@@ -187,6 +188,7 @@ impl Replanner {
                 let d = PyDict::new(py);
                 d.set_item("foot", f.foot)?;
                 d.set_item("activation", f.activation)?;
+                d.set_item("deactivation", f.deactivation)?;
                 d.set_item("position", f.position.to_vec())?;
                 Ok(d)
             })

@@ -54,9 +54,9 @@ pub struct StepAdjustment {
     /// activation of a contact not yet on the ground, the phases after it with it. `[0, 0]`
     /// (the default) keeps the plan's times.
     pub timing: [f64; 2],
-    /// The price of moving an activation: `timing_weight·(10·|τ| + τ²)` (> 0, `τ` in s).
-    /// Its exact part keeps `τ = 0` until moving lowers the rest of the cost by more than
-    /// `10·timing_weight` per second.
+    /// The price of moving an activation: `timing_weight·(|τ| + τ²)` (> 0, `τ` in s). Its
+    /// exact part keeps `τ = 0` until moving lowers the rest of the cost by more than
+    /// `timing_weight` per second.
     pub timing_weight: f64,
 }
 
