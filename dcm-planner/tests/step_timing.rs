@@ -169,3 +169,101 @@ fn a_forward_push_lands_the_swing_foot_sooner_and_the_check_holds_the_new_times(
     let v = verify_replan(&old_times, &replan.trajectory, dcm, omega);
     assert!(v.support > 1e-3, "{v}");
 }
+
+fn simulated(plan: &Plan, push: Vector3<f64>) -> dcm_planner::simulation::Simulation {
+    use dcm_planner::simulation::{Push, SimulationSettings, simulate};
+    let settings = SimulationSettings {
+        pushes: vec![Push {
+            t: 2.8,
+            velocity: push,
+        }],
+        replan_horizon: Some(2.0),
+        step_adjustment: true,
+        ..SimulationSettings::default()
+    };
+    simulate(Planner::default(), plan, &settings).unwrap()
+}
+
+#[test]
+fn an_unpushed_simulated_walk_keeps_every_time_and_foot() {
+    let plan = walk();
+    let sim = simulated(&plan, Vector3::zeros());
+    assert!(!sim.fell);
+    assert_eq!(sim.replan_failures, 0);
+    let dt = retimed(&plan, &sim.footholds);
+    assert!(dt <= 1e-6, "a time moved {dt:e} s");
+    let d = moved(&plan, &sim.footholds);
+    assert!(d <= 1e-3, "a foot moved {d:e} m");
+}
+
+#[test]
+fn stepping_sooner_recovers_a_forward_push_that_placement_alone_does_not() {
+    // Measured largest recovered at mid single support: 0.79 m/s placed, 1.15 m/s timed.
+    let push = Vector3::new(0.95, 0.0, 0.0);
+    let mut placed = walk();
+    if let Some(s) = &mut placed.step_adjustment {
+        s.timing = [0.0, 0.0];
+    }
+    let sim = simulated(&placed, push);
+    assert!(sim.fell, "placement alone recovered");
+    let plan = walk();
+    let sim = simulated(&plan, push);
+    assert!(!sim.fell, "fell at {:?}", sim.fell_at);
+    // The swing foot landed sooner, moved forward within what its speed allows.
+    let (f, c) = sim
+        .footholds
+        .iter()
+        .zip(plan.contacts())
+        .find(|(_, (foot, c))| *foot == "right" && c.activation == 3.1)
+        .map(|(f, (_, c))| (f, c))
+        .unwrap();
+    let sooner = c.activation - f.activation;
+    assert!(sooner > 0.1 && sooner <= 0.2 + 1e-9, "{sooner} s sooner");
+    let forward = f.position[0] - c.position[0];
+    let reach = (f.activation - 2.8) + 1e-9;
+    assert!(forward > 0.03 && forward <= reach, "{forward} m forward");
+    // The support the simulation stood on followed the new times: the right foot is on the
+    // ground from its new touchdown.
+    let row = sim
+        .rows
+        .iter()
+        .find(|r| r.t > f.activation + 0.005)
+        .unwrap();
+    assert!(
+        row.contacts.iter().any(|c| c == "right"),
+        "{:?}",
+        row.contacts
+    );
+    // The foot in the air continued from where it was to the new touchdown: between two
+    // control instants (1 ms) it moves as its velocity says, never jumping (the replan
+    // hastens it: up to 4 mm a period), at rest on the ground from then on.
+    let right = plan.feet.iter().position(|f| f.name == "right").unwrap();
+    let jump = sim
+        .rows
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (&w[0].feet[right], &w[1].feet[right]);
+            let dt = w[1].t - w[0].t;
+            (0..3)
+                .map(|i| {
+                    (b.position[i] - a.position[i] - 0.5 * (a.velocity[i] + b.velocity[i]) * dt)
+                        .abs()
+                })
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        jump <= 1e-5,
+        "the right foot jumped {jump} m in a control period"
+    );
+    let landed = sim
+        .rows
+        .iter()
+        .find(|r| r.t >= f.activation + 1e-6)
+        .unwrap();
+    let foot = landed.feet[right];
+    assert!(foot.in_contact);
+    for i in 0..2 {
+        assert!((foot.position[i] - f.position[i]).abs() <= 1e-9);
+    }
+}
