@@ -204,7 +204,8 @@ typedef struct DcmReplanInfo {
 
 /*
  Where a contact of the plan stands: foot `foot` (the plan's feet sorted by
- name, from 0), its `index`-th contact in time order, on the ground from `activation`.
+ name, from 0), its `index`-th contact in time order, on the ground from `activation` to
+ `deactivation` (as the plan in force has them: a replan with step timing moves them).
  */
 typedef struct DcmFoothold {
   /*
@@ -223,6 +224,10 @@ typedef struct DcmFoothold {
    The position of its foot frame, m.
    */
   double position[3];
+  /*
+   Its deactivation, s.
+   */
+  double deactivation;
 } DcmFoothold;
 
 #ifdef __cplusplus

@@ -285,6 +285,10 @@ fn a_replanner_with_step_adjustment_moves_the_next_foothold_and_says_where() {
         let swing = 6;
         assert_eq!((written[swing].foot, written[swing].index), (1, 2));
         assert_eq!(written[swing].position, [0.45, -0.07, 0.0]);
+        assert_eq!(
+            (written[swing].activation, written[swing].deactivation),
+            (3.1, 4.3)
+        );
         let mut f = DcmFoothold::default();
         assert_eq!(dcm_replanner_foothold(r, count, &mut f), DCM_INVALID);
         assert!(last_error().contains("out of range"), "{}", last_error());

@@ -78,6 +78,8 @@ pub struct Replanner {
     /// How far replans moved every contact's activation and deactivation from the plan as
     /// written (s, [`Plan::contact_ids`] order; step timing).
     time_shifts: Vec<[f64; 2]>,
+    /// Every contact's own `τ` summed over the replans (s): what its timing bounds hold.
+    own_timing: Vec<f64>,
     /// The step adjustment of the plan in force's NLP, if it had one.
     adjustment: Option<StepAdjustmentProblem>,
     /// A contact landing sooner than this (s) after a replan's start does not move.
@@ -177,6 +179,7 @@ impl Replanner {
             step_adjustment: false,
             displacements: vec![[0.0; 2]; plan.contact_ids().len()],
             time_shifts: vec![[0.0; 2]; plan.contact_ids().len()],
+            own_timing: vec![0.0; plan.contact_ids().len()],
             adjustment: None,
             landing_lock: 0.0,
             patterns: PatternMemory::new(),
@@ -587,6 +590,13 @@ impl Replanner {
         if let Some(a) = &t.adjustment {
             self.displacements = a.displacements(&solution.x);
             if !a.timed.is_empty() {
+                for (total, tau) in self
+                    .own_timing
+                    .iter_mut()
+                    .zip(a.taus(&solve_plan, &solution.x))
+                {
+                    *total += tau;
+                }
                 let moved = a.time_shifts(&solve_plan, &solution.x);
                 for (total, s) in self.time_shifts.iter_mut().zip(moved) {
                     total[0] += s[0];
@@ -705,7 +715,7 @@ impl Replanner {
             };
         }
         let timed_plan = self.timed_plan();
-        let timing_in_force: Vec<f64> = self.time_shifts.iter().map(|s| s[0]).collect();
+        let timing_in_force = &self.own_timing;
         let adjustment = if self.step_adjustment {
             // Step timing answers disturbances: a replan that starts on the plan in force
             // keeps its times exactly (the exact penalty alone let the simulation's
@@ -713,7 +723,7 @@ impl Replanner {
             let planned = self.sample(crate::plan::round_time(t_start)).dcm;
             let start = AdjustmentStart {
                 may_retime: (Vector3::from(planned) - dcm).norm() > WARM_START_RADIUS,
-                timing_in_force: &timing_in_force,
+                timing_in_force,
                 displacements: &self.displacements,
                 t_start: crate::plan::round_time(t_start),
                 landing_lock: self.landing_lock,

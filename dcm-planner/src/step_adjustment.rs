@@ -85,8 +85,8 @@ pub(crate) struct AdjustmentStart<'a> {
     pub landing_lock: f64,
     /// The first index after the node variables.
     pub first_variable: usize,
-    /// How far earlier replans moved every contact's activation from the plan as written
-    /// (s, [`Plan::contact_ids`] order; the plan given is the plan in force, so moved).
+    /// Every contact's own `τ` summed over earlier replans (s, [`Plan::contact_ids`] order;
+    /// its activation moved by these and by those of the contacts before it).
     pub timing_in_force: &'a [f64],
     /// Whether this replan may move times at all: only one that starts off the plan in
     /// force (a disturbance) does.
@@ -277,6 +277,21 @@ impl StepAdjustmentProblem {
     /// The splits `τ = τ⁺ − τ⁻` of the timing variables.
     pub fn timing_splits(&self) -> Vec<Split> {
         self.timed.iter().map(Timed::split).collect()
+    }
+
+    /// Every contact's own `τ` at the solution `x` ([`Plan::contact_ids`] order; 0 for the
+    /// contacts that may not move in time).
+    pub fn taus(&self, plan: &Plan, x: &[f64]) -> Vec<f64> {
+        plan.contact_ids()
+            .into_iter()
+            .map(|id| {
+                self.timed
+                    .iter()
+                    .find(|t| t.id == id)
+                    .map_or(0.0, |t| x[t.variable])
+            })
+            .map(|tau: f64| if tau.abs() > TIME_EPSILON { tau } else { 0.0 })
+            .collect()
     }
 
     /// Every node's time at the solution `x`.

@@ -135,6 +135,8 @@ def test_a_replanner_with_step_adjustment_says_where_the_feet_go():
     assert r.step_adjustment
     before = [f["position"] for f in r.footholds]
     assert before == [c["position"] for foot in ("left", "right") for c in plan.to_dict()["contacts"][foot]]
+    times = [(f["activation"], f["deactivation"]) for f in r.footholds]
+    assert times == [(c["activation"], c["deactivation"]) for foot in ("left", "right") for c in plan.to_dict()["contacts"][foot]]
     s = r.sample(2.8)
     r.replan_at(2.8, s["com"], s["com_velocity"] + np.array([0.75, 0.0, 0.0]))
     after = {(f["foot"], f["activation"]): f["position"] for f in r.footholds}
