@@ -751,7 +751,12 @@ fn trajectory_from_solution(
             };
             let ecmp = [vrp[0], vrp[1], vrp[2] - plan.gravity / (w_in * w_in - u)];
             let contacts = plan
-                .contacts_during(times[ki], times[ki + 1].min(t.grid.end))
+                // The first interval keeps its contacts from its start (before node 0
+                // between nodes), which no shift moves.
+                .contacts_during(
+                    if ki == 0 { t.grid.time(0) } else { times[ki] },
+                    times[ki + 1].min(t.grid.end),
+                )
                 .iter()
                 .map(|(foot, _)| foot.name.clone())
                 .collect();

@@ -284,9 +284,9 @@ impl ConstraintSet for DynamicsDefect {
             }
             let terms = self.terms(k);
             for (n, &(a, c)) in terms.iter().enumerate() {
-                for i in 0..3 {
-                    out[next] = lam_d_rate[i] * c;
-                    out[next + 1] = -lam_d_rate[i] * c;
+                for l in lam_d_rate {
+                    out[next] = l * c;
+                    out[next + 1] = -l * c;
                     next += 2;
                 }
                 out[next] = tw * c;
