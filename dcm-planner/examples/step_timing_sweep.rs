@@ -56,15 +56,13 @@ fn check_landing(plan: &Plan, sim: &Simulation) {
 }
 
 fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
-    let settings = SimulationSettings {
-        pushes: vec![Push {
-            t,
-            velocity: direction * v,
-        }],
-        replan_horizon: Some(2.0),
-        step_adjustment: adjust,
-        ..SimulationSettings::default()
-    };
+    let mut settings = SimulationSettings::default();
+    settings.pushes = vec![Push {
+        t,
+        velocity: direction * v,
+    }];
+    settings.replan_horizon = Some(2.0);
+    settings.step_adjustment = adjust;
     let sim = simulate(Planner::default(), plan, &settings).expect("a valid plan");
     check_landing(plan, &sim);
     sim
@@ -229,11 +227,13 @@ fn main() {
             r.set_step_adjustment(true);
             let s = r.sample(2.8);
             let replan = r
-                .replan_from(
-                    28,
-                    Vector3::from(s.com),
-                    Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0),
-                    s.omega,
+                .replan(
+                    dcm_planner::Measurement::at_node(
+                        28,
+                        Vector3::from(s.com),
+                        Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0),
+                    )
+                    .omega(s.omega),
                 )
                 .unwrap();
             times.push(replan.time.as_secs_f64() * 1e3);

@@ -811,9 +811,9 @@ fn swing_clearance(f: &dcm_planner::footsteps::Footsteps) -> (f64, f64) {
             let lifted = f.plan.feet[foot]
                 .contacts
                 .iter()
-                .filter(|c| c.deactivation <= t)
+                .rev()
+                .find(|c| c.deactivation <= t)
                 .map(|c| c.position[2])
-                .last()
                 .unwrap();
             if heights.iter().any(|h| (h - ground).abs() > 1e-9) && ground > lifted + 1e-9 {
                 over_a_riser = over_a_riser.min(s.position[2] - ground);

@@ -5,7 +5,7 @@
 
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::verify::verify_replan;
-use dcm_planner::{Foothold, Planner, Replanner, scenarios};
+use dcm_planner::{Foothold, Measurement, Planner, Replanner, scenarios};
 use nalgebra::Vector3;
 
 /// The flat 6-step walk at 0.1 s with timing `[-0.2, 0.1]`.
@@ -65,7 +65,7 @@ fn undisturbed_a_replan_moves_no_time_and_no_foot() {
         let mut r = replanner(&plan);
         let s = r.sample(t);
         let replan = r
-            .replan_at(t, s.com.into(), s.com_velocity.into(), None)
+            .replan(Measurement::at(t, s.com.into(), s.com_velocity.into()))
             .unwrap();
         let footholds = r.footholds();
         let dt = retimed(&plan, &footholds);
@@ -88,11 +88,13 @@ const PUSH_NODE: usize = 28;
 fn pushed(r: &mut Replanner, push: Vector3<f64>) -> dcm_planner::Replan {
     let t = r.plan().grid().unwrap().time(PUSH_NODE);
     let s = r.sample(t);
-    r.replan_from(
-        PUSH_NODE,
-        Vector3::from(s.com),
-        Vector3::from(s.com_velocity) + push,
-        s.omega,
+    r.replan(
+        Measurement::at_node(
+            PUSH_NODE,
+            Vector3::from(s.com),
+            Vector3::from(s.com_velocity) + push,
+        )
+        .omega(s.omega),
     )
     .unwrap()
 }
@@ -172,15 +174,13 @@ fn a_forward_push_lands_the_swing_foot_sooner_and_the_check_holds_the_new_times(
 
 fn simulated(plan: &Plan, push: Vector3<f64>) -> dcm_planner::simulation::Simulation {
     use dcm_planner::simulation::{Push, SimulationSettings, simulate};
-    let settings = SimulationSettings {
-        pushes: vec![Push {
-            t: 2.8,
-            velocity: push,
-        }],
-        replan_horizon: Some(2.0),
-        step_adjustment: true,
-        ..SimulationSettings::default()
-    };
+    let mut settings = SimulationSettings::default();
+    settings.pushes = vec![Push {
+        t: 2.8,
+        velocity: push,
+    }];
+    settings.replan_horizon = Some(2.0);
+    settings.step_adjustment = true;
     simulate(Planner::default(), plan, &settings).unwrap()
 }
 

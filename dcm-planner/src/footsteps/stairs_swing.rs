@@ -124,7 +124,7 @@ fn clearances(staircase: &Staircase, plan: &Plan, swing: SwingSettings) -> Vec<C
             if s.in_contact {
                 continue;
             }
-            let Some(lifted) = f.contacts.iter().filter(|c| c.deactivation <= t).last() else {
+            let Some(lifted) = f.contacts.iter().rev().find(|c| c.deactivation <= t) else {
                 continue;
             };
             let sole = Contact {
