@@ -86,15 +86,17 @@ class Layer1:
         return out
 
     def contacts(self) -> dict:
-        """The plan's contacts where the plan in force puts them (with step adjustment, a
-        replan may move the footsteps not yet on the ground)."""
+        """The plan's contacts where and when the plan in force puts them (with step
+        adjustment, a replan may move the footsteps not yet on the ground, and with step
+        timing their times): the footholds, one per contact of the plan, each foot's in order."""
         if self._contacts is None:
             d = self.plan.to_dict()
-            moved = {(h["foot"], round(float(h["activation"]), 9)): h["position"]
-                     for h in self.replanner.footholds}
+            held = {foot: [h for h in self.replanner.footholds if h["foot"] == foot] for foot in d["contacts"]}
             for foot, cs in d["contacts"].items():
-                for c in cs:
-                    c["position"] = [float(x) for x in moved.get((foot, round(float(c["activation"]), 9)), c["position"])]
+                for c, h in zip(cs, held[foot]):
+                    c["position"] = [float(x) for x in h["position"]]
+                    c["activation"] = float(h["activation"])
+                    c["deactivation"] = float(h["deactivation"])
             self._contacts = d["contacts"]
         return self._contacts
 
