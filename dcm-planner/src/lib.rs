@@ -12,12 +12,35 @@
 //! - [`geometry`]: convex hulls and support regions.
 //! - [`mod@reference`]: the DCM reference `ξ*`.
 //! - [`ipopt`]: the safe, generic Ipopt layer.
-//! - `linear_solver` (internal): our sparse `LDLᵀ`, in Ipopt's MA27 slot.
+//! - `linear_solver` (internal): our sparse `LDLᵀ`, installed under each Ipopt problem
+//!   it solves (Ipopt's process-wide MA27 slot is left alone).
 //! - [`Planner`]: all of it together; [`verify`](verify::verify) re-checks a solution.
 //! - [`Replanner`]: the plan held, replanned from measured states;
 //!   [`simulation`]: the planner in a control loop on a simulated robot.
 //! - [`export`], [`output`], [`messages`]: the CSV and JSON outputs, how output files are
 //!   written and the words for a failure, as the command, the C API and Python share them.
+//!
+//! ```
+//! use dcm_planner::{Planner, plan_file};
+//! let plan = plan_file::parse(
+//!     "com_height: 0.53
+//! sampling_time: 0.1
+//! foot: {length: 0.2, width: 0.08}
+//! contacts:
+//!   left:
+//!     - {position: [0.0, 0.07, 0.0], activation: 0.0, deactivation: 1.6}
+//!   right:
+//!     - {position: [0.0, -0.07, 0.0], activation: 0.0, deactivation: 0.6}
+//!     - {position: [0.2, -0.07, 0.05], activation: 1.0, deactivation: 1.6}
+//! ",
+//!     "walk.yaml",
+//!     20_001,
+//! )?;
+//! let trajectory = Planner::default().plan(&plan)?;
+//! let state = trajectory.sample(0.8); // in single support on the left foot
+//! println!("DCM {:?}, eCMP {:?}, ω {}", state.dcm, state.ecmp, state.omega);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod export;

@@ -44,6 +44,25 @@ pub struct Replan {
 }
 
 /// Holds a plan and the solution in force, and replans from measured states.
+///
+/// ```
+/// use dcm_planner::{Measurement, Planner, Replanner, plan::{Contact, Foot, Plan, Sole}};
+/// use nalgebra::Vector3;
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 1.5, adjust: None };
+/// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
+///     Foot::new("left", vec![stand(0.07)]),
+///     Foot::new("right", vec![stand(-0.07)]),
+/// ]);
+/// let mut replanner = Replanner::new(Planner::default(), plan)?;
+/// // At 0.45 s the robot is measured 2 cm/s faster forward than planned: plan again from there.
+/// let now = replanner.sample(0.45);
+/// let velocity = Vector3::from(now.com_velocity) + Vector3::new(0.02, 0.0, 0.0);
+/// let replan = replanner.replan(Measurement::at(0.45, now.com.into(), velocity))?;
+/// assert!(replan.trajectory.nodes[0].t == 0.45);
+/// let next = replanner.sample(0.5); // the new plan in force
+/// # let _ = next;
+/// # Ok::<(), dcm_planner::PlanError>(())
+/// ```
 pub struct Replanner {
     planner: Planner,
     plan: Plan,

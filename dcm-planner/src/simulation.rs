@@ -673,6 +673,23 @@ fn applied_force(
 /// Simulates a walk of `plan` with the planner in the loop, keeping every row. Fails only
 /// when the settings are invalid ([`SimulationSettings::validate`]) or there is no first
 /// plan.
+///
+/// ```
+/// use dcm_planner::Planner;
+/// use dcm_planner::plan::{Contact, Foot, Plan, Sole};
+/// use dcm_planner::simulation::{Push, SimulationSettings, simulate};
+/// use nalgebra::Vector3;
+/// let stand = |y: f64| Contact { position: [0.0, y, 0.0], yaw: 0.0, activation: 0.0, deactivation: 2.0, adjust: None };
+/// let plan = Plan::new(0.53, 0.1, Sole::rectangle(0.2, 0.08), vec![
+///     Foot::new("left", vec![stand(0.07)]),
+///     Foot::new("right", vec![stand(-0.07)]),
+/// ]);
+/// let mut settings = SimulationSettings::default();
+/// settings.pushes = vec![Push { t: 0.5, velocity: Vector3::new(0.05, 0.0, 0.0) }];
+/// let sim = simulate(Planner::default(), &plan, &settings)?;
+/// assert!(!sim.fell && sim.replans > 0);
+/// # Ok::<(), dcm_planner::PlanError>(())
+/// ```
 pub fn simulate(
     planner: Planner,
     plan: &Plan,
