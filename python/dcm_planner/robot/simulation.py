@@ -218,9 +218,15 @@ class Simulation:
             "sim_time_s": t - l1.t0,
             "wall_time_s": wall,
             "qp_failures": self.wbc.failures,
-            # Where the plan in force put each contact (moved only by step adjustment).
+            # Where and when the plan in force put each contact (moved only by step
+            # adjustment and step timing).
             "footholds": [
-                {"foot": f, "activation": c["activation"], "position": list(c["position"])}
+                {
+                    "foot": f,
+                    "activation": c["activation"],
+                    "deactivation": c["deactivation"],
+                    "position": list(c["position"]),
+                }
                 for f, cs in l1.contacts().items() for c in cs
             ],
         }
