@@ -10,7 +10,7 @@
 use crate::geometry::SupportRegion;
 use crate::ipopt::{Options, Solution, WarmStart};
 use crate::linear_solver::{PatternMemory, with_memory};
-use crate::plan::{Plan, TimeGrid};
+use crate::plan::{Plan, TIME_EPSILON, TimeGrid};
 use crate::planner::{Solve, Start};
 use crate::reference::DcmReference;
 use crate::replan_info::ReplanInfo;
@@ -481,28 +481,33 @@ impl Replanner {
         let started = Instant::now();
         self.check_start(k, offset)?;
         let shift = k - self.first;
-        // The inputs of interval k − 1 and the DCM at node k, as the plan in force has them.
-        let before = if shift > 0 {
-            let node = self.node_in_force(k - 1);
-            Some((node.vrp, node.omega_dot))
-        } else {
-            self.before
+        let t_start = self.grid.time(k) + offset;
+        // The inputs of interval k − 1, the DCM at node k and the inputs in progress, as the
+        // plan in force has them: by its nodes on the grid, or by time once a replan moved
+        // its nodes off the grid (step timing). Then no input of the plan in force spans the
+        // grid's interval k, and the one in progress is not held: held, it made a replan
+        // between nodes from the plan in force's own state infeasible.
+        let by_time = self.nodes_moved();
+        let inputs = |n: crate::TrajectoryNode| (n.vrp, n.omega_dot);
+        let before = match (shift > 0, by_time) {
+            (true, false) => Some(inputs(self.node_in_force(k - 1).clone())),
+            (true, true) => Some(inputs(self.sample(self.grid.time(k) - TIME_EPSILON))),
+            (false, _) => self.before,
         };
-        let anchor = if shift > 0 {
-            self.node_in_force(k).dcm
-        } else {
-            self.anchor
+        let anchor = match (shift > 0, by_time) {
+            (true, false) => self.node_in_force(k).dcm,
+            (true, true) => self.sample(self.grid.time(k)).dcm,
+            (false, _) => self.anchor,
         };
-        let in_progress = self.node_in_force(k);
+        let in_progress = inputs(self.node_in_force(k).clone());
         let start = Start::Measured {
             dcm: dcm.into(),
             omega,
             before,
             first_offset: offset,
             dcm_anchor: (offset > 0.0).then_some(anchor),
-            held: (offset > 0.0).then_some((in_progress.vrp, in_progress.omega_dot)),
+            held: (offset > 0.0 && !by_time).then_some(in_progress),
         };
-        let t_start = self.grid.time(k) + offset;
         let (grid, end_node) = self.window_grid(k, t_start);
         let reaches_the_end = end_node == self.grid.intervals;
         let Window {
@@ -621,6 +626,15 @@ impl Replanner {
 
     /// Grid node `k` (`k ≥ first`) as the plan in force has it: beyond its window's end, as
     /// the latest plan that reaches the plan's end has it (what the controller follows there).
+    /// Whether the plan in force has nodes off the plan's grid (after a replan moved times):
+    /// its node `j` is then not at grid node `first + j`.
+    fn nodes_moved(&self) -> bool {
+        self.trajectory.nodes[1..]
+            .iter()
+            .zip(self.first + 1..)
+            .any(|(n, k)| (n.t - self.grid.time(k)).abs() > TIME_EPSILON)
+    }
+
     fn node_in_force(&self, k: usize) -> &crate::TrajectoryNode {
         if let Some(node) = self.trajectory.nodes.get(k - self.first) {
             return node;

@@ -267,3 +267,47 @@ fn stepping_sooner_recovers_a_forward_push_that_placement_alone_does_not() {
         assert!((foot.position[i] - f.position[i]).abs() <= 1e-9);
     }
 }
+
+/// iCub's two steps with timing (the robot's pushed walk).
+const TWO_STEPS: &str = "com_height: 0.53
+sampling_time: 0.1
+foot:
+  corners: [[0.08, 0.036], [-0.08, 0.036], [-0.08, -0.036], [0.08, -0.036]]
+contacts:
+  left:
+    - {position: [0, 0.075, 0], activation: 0, deactivation: 2.2}
+    - {position: [0.1, 0.075, 0], activation: 2.9, deactivation: 3.9}
+  right:
+    - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
+    - {position: [0.1, -0.075, 0], activation: 1.7, deactivation: 3.9}
+step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, 0.1]}
+";
+
+/// After a replan that lands a foot sooner, replans from the plan in force's own state
+/// succeed between nodes as at them (the plan in force's nodes are at the moved times).
+#[test]
+fn after_a_timing_replan_replans_between_nodes_from_the_plan_succeed() {
+    let plan = dcm_planner::plan_file::parse(TWO_STEPS, "two_steps.yaml", 20_001).unwrap();
+    for offset in [0.0, 0.3, 0.5] {
+        let mut r = replanner(&plan);
+        r.set_horizon(Some(1.5)).unwrap();
+        let s = r.sample(1.35);
+        let push = Vector3::new(0.35, 0.0, 0.0);
+        r.replan(Measurement::at(
+            1.35,
+            s.com.into(),
+            Vector3::from(s.com_velocity) + push,
+        ))
+        .unwrap();
+        assert!(
+            retimed(&plan, &r.footholds()) > 0.05,
+            "the push moved a time"
+        );
+        for k in 14..30 {
+            let t = (k as f64 + offset) * 0.1;
+            let s = r.sample(t);
+            let replan = r.replan(Measurement::at(t, s.com.into(), s.com_velocity.into()));
+            assert!(replan.is_ok(), "at {t:.2} s: {:?}", replan.err());
+        }
+    }
+}
