@@ -195,3 +195,24 @@ def test_a_malformed_push_names_the_flag(tmp_path):
     done = robot(WALK, "--push", "1.0:0.1,0")
     assert done.returncode == 2
     assert "--push" in done.stderr
+
+
+def test_stepping_sooner_recovers_a_push_step_adjustment_alone_does_not(tmp_path):
+    """The two-step walk with step timing (`timing: [-0.2, 0.1]`), pushed forward by
+    0.45 m/s at mid single support: iCub recovers by landing its swing foot sooner, every
+    replan solved (step adjustment alone falls at 0.45 m/s: docs/robot.md). Replans between
+    nodes after the one that moved the landing were infeasible before they took the plan in
+    force's inputs by time; iCub then fell at 0.375 m/s."""
+    plan = tmp_path / "timed.yaml"
+    plan.write_text(
+        SHORT_WALK
+        + "step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, 0.1]}\n"
+    )
+    summary = tmp_path / "summary.json"
+    done = robot(plan, "--summary", summary, "--settle", "1", "--push", "1.3:0.45,0,0",
+                 "--step-adjustment")
+    assert done.returncode == 0, done.stdout + done.stderr
+    s = json.loads(summary.read_text())
+    assert s["fell"] is False and s["replan_failures"] == 0
+    right = [h for h in s["footholds"] if h["foot"] == "right"]
+    assert right[1]["activation"] < 1.7 - 0.1  # landed sooner than written (1.7 s)
