@@ -624,8 +624,6 @@ impl Replanner {
         })
     }
 
-    /// Grid node `k` (`k ≥ first`) as the plan in force has it: beyond its window's end, as
-    /// the latest plan that reaches the plan's end has it (what the controller follows there).
     /// Whether the plan in force has nodes off the plan's grid (after a replan moved times):
     /// its node `j` is then not at grid node `first + j`.
     fn nodes_moved(&self) -> bool {
@@ -635,6 +633,8 @@ impl Replanner {
             .any(|(n, k)| (n.t - self.grid.time(k)).abs() > TIME_EPSILON)
     }
 
+    /// Grid node `k` (`k ≥ first`) as the plan in force has it: beyond its window's end, as
+    /// the latest plan that reaches the plan's end has it (what the controller follows there).
     fn node_in_force(&self, k: usize) -> &crate::TrajectoryNode {
         if let Some(node) = self.trajectory.nodes.get(k - self.first) {
             return node;
