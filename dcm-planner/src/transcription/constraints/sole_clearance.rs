@@ -5,76 +5,18 @@
 //! `gap_written + n·R_b d_b − n·R_a d_a`: one linear row per pair, feasible at `d = 0`, free
 //! along the other axis (a foot may land shorter or longer beside the other).
 
-use crate::transcription::{ConstraintSet, RowLayout, Scalar};
+use super::linear_rows::{LinearRow, LinearRows, LinearRowsKind};
 
-/// One pair's row: `Σ c·x[var] ≥ lower`, over the displacement variables of the pair's
-/// contacts that may move.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ClearanceRow {
-    /// `(variable, coefficient)`.
-    pub terms: Vec<(usize, f64)>,
-    /// The smallest value the row may take, m.
-    pub lower: f64,
-}
+/// One row: `Σ c·x[var] ≥ lower` (`lower` in m).
+pub type ClearanceRow = LinearRow;
 
-/// The clearance rows of one replan.
-#[derive(Debug, Clone)]
-pub struct SoleClearance {
-    rows: Vec<ClearanceRow>,
-}
+/// The rows of one replan.
+pub type SoleClearance = LinearRows<Clearance>;
 
-impl SoleClearance {
-    /// The set of `rows`.
-    pub fn new(rows: Vec<ClearanceRow>) -> Self {
-        Self { rows }
-    }
-}
+/// [`SoleClearance`]'s kind.
+#[derive(Debug, Clone, Copy)]
+pub struct Clearance;
 
-impl ConstraintSet for SoleClearance {
-    fn name(&self) -> &'static str {
-        "sole clearance"
-    }
-    fn rows(&self) -> usize {
-        self.rows.len()
-    }
-    fn row_layout(&self) -> RowLayout {
-        // Rows of contact pairs, not of intervals: a later replan's start afresh.
-        RowLayout::Start
-    }
-    fn bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
-        for (i, r) in self.rows.iter().enumerate() {
-            (lower[i], upper[i]) = (r.lower, f64::INFINITY);
-        }
-    }
-    fn model<D: Scalar>(&self, x: &[D], g: &mut [D]) {
-        for (gi, row) in g.iter_mut().zip(&self.rows) {
-            let mut v = D::from(0.0);
-            for &(var, c) in &row.terms {
-                v += x[var] * c;
-            }
-            *gi = v;
-        }
-    }
-    fn values(&self, x: &[f64], g: &mut [f64]) {
-        self.model(x, g)
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        self.rows
-            .iter()
-            .enumerate()
-            .flat_map(|(i, r)| r.terms.iter().map(move |&(var, _)| (i, var)))
-            .collect()
-    }
-    fn jacobian_values(&self, _x: &[f64], values: &mut [f64]) {
-        for (v, &(_, c)) in values
-            .iter_mut()
-            .zip(self.rows.iter().flat_map(|r| &r.terms))
-        {
-            *v = c;
-        }
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        Vec::new()
-    }
-    fn hessian_values(&self, _x: &[f64], _lambda: &[f64], _values: &mut [f64]) {}
+impl LinearRowsKind for Clearance {
+    const NAME: &'static str = "sole clearance";
 }
