@@ -2,6 +2,9 @@
 //! boxes, contacts on the ground stay, the simulation lands the feet where the plan in force
 //! puts them, and the independent check holds the moved soles and the boxes.
 
+mod common;
+
+use common::footholds::moved_from_written;
 use dcm_planner::Measurement;
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
@@ -363,15 +366,6 @@ fn wide_box_walk() -> Plan {
         ..StepAdjustment::default()
     });
     plan
-}
-
-/// How far the footholds of `r` are from where `plan` wrote them, m.
-fn moved_from_written(plan: &Plan, footholds: &[Foothold]) -> f64 {
-    footholds
-        .iter()
-        .zip(plan.contacts())
-        .flat_map(|(f, (_, c))| (0..3).map(move |i| (f.position[i] - c.position[i]).abs()))
-        .fold(0.0, f64::max)
 }
 
 #[test]

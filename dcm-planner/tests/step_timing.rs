@@ -3,6 +3,9 @@
 //! undisturbed nothing moves, a push makes the swing foot land sooner, and the independent
 //! check holds the shifted times.
 
+mod common;
+
+use common::footholds::moved_from_written;
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::verify::verify_replan;
 use dcm_planner::{Foothold, Measurement, Planner, Replanner, scenarios};
@@ -43,14 +46,6 @@ fn retimed(plan: &Plan, footholds: &[Foothold]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn moved(plan: &Plan, footholds: &[Foothold]) -> f64 {
-    footholds
-        .iter()
-        .zip(plan.contacts())
-        .flat_map(|(f, (_, c))| (0..3).map(move |i| (f.position[i] - c.position[i]).abs()))
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn undisturbed_a_replan_moves_no_time_and_no_foot() {
     let plan = walk();
@@ -70,7 +65,7 @@ fn undisturbed_a_replan_moves_no_time_and_no_foot() {
         let footholds = r.footholds();
         let dt = retimed(&plan, &footholds);
         assert!(dt <= 1e-6, "at {t} s: an activation moved {dt:e} s");
-        let d = moved(&plan, &footholds);
+        let d = moved_from_written(&plan, &footholds);
         assert!(d <= 1e-6, "at {t} s: a foot moved {d:e} m");
         // The nodes are the plan's.
         for node in &replan.trajectory.nodes[1..] {
@@ -192,7 +187,7 @@ fn an_unpushed_simulated_walk_keeps_every_time_and_foot() {
     assert_eq!(sim.replan_failures, 0);
     let dt = retimed(&plan, &sim.footholds);
     assert!(dt <= 1e-6, "a time moved {dt:e} s");
-    let d = moved(&plan, &sim.footholds);
+    let d = moved_from_written(&plan, &sim.footholds);
     assert!(d <= 1e-3, "a foot moved {d:e} m");
 }
 
@@ -268,26 +263,20 @@ fn stepping_sooner_recovers_a_forward_push_that_placement_alone_does_not() {
     }
 }
 
-/// iCub's two steps with timing (the robot's pushed walk).
-const TWO_STEPS: &str = "com_height: 0.53
-sampling_time: 0.1
-foot:
-  corners: [[0.08, 0.036], [-0.08, 0.036], [-0.08, -0.036], [0.08, -0.036]]
-contacts:
-  left:
-    - {position: [0, 0.075, 0], activation: 0, deactivation: 2.2}
-    - {position: [0.1, 0.075, 0], activation: 2.9, deactivation: 3.9}
-  right:
-    - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
-    - {position: [0.1, -0.075, 0], activation: 1.7, deactivation: 3.9}
-step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, 0.1]}
-";
+/// iCub's two steps (the robot's pushed walk, python/bench/icub_two_steps.yaml) with timing.
+fn two_steps() -> Plan {
+    let text = format!(
+        "{}step_adjustment: {{x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, 0.1]}}\n",
+        include_str!("../../python/bench/icub_two_steps.yaml")
+    );
+    dcm_planner::plan_file::parse(&text, "icub_two_steps.yaml", 20_001).unwrap()
+}
 
 /// After a replan that lands a foot sooner, replans from the plan in force's own state
 /// succeed between nodes as at them (the plan in force's nodes are at the moved times).
 #[test]
 fn after_a_timing_replan_replans_between_nodes_from_the_plan_succeed() {
-    let plan = dcm_planner::plan_file::parse(TWO_STEPS, "two_steps.yaml", 20_001).unwrap();
+    let plan = two_steps();
     for offset in [0.0, 0.3, 0.5] {
         let mut r = replanner(&plan);
         r.set_horizon(Some(1.5)).unwrap();

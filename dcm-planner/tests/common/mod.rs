@@ -1,6 +1,8 @@
 //! Test problems for the Ipopt layer.
 #![allow(dead_code)]
 
+pub mod footholds;
+
 use dcm_planner::ipopt::{EvalError, NlpProblem};
 
 /// HS071 from the Ipopt documentation.
