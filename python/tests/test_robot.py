@@ -14,20 +14,9 @@ import mujoco  # noqa: F401
 
 WALK = ROOT / "examples" / "plans" / "icub_walk.yaml"
 
-# Two steps of iCub's walk: the start, a weight shift, a step of each foot, the end at rest.
-SHORT_WALK = """
-com_height: 0.53
-sampling_time: 0.1
-foot:
-  corners: [[0.08, 0.036], [-0.08, 0.036], [-0.08, -0.036], [0.08, -0.036]]
-contacts:
-  left:
-    - {position: [0, 0.075, 0], activation: 0, deactivation: 2.2}
-    - {position: [0.1, 0.075, 0], activation: 2.9, deactivation: 3.9}
-  right:
-    - {position: [0, -0.075, 0], activation: 0, deactivation: 1.0}
-    - {position: [0.1, -0.075, 0], activation: 1.7, deactivation: 3.9}
-"""
+# Two steps of iCub's walk (the push bench's): the start, a weight shift, a step of each
+# foot, the end at rest.
+SHORT_WALK = (ROOT / "python" / "bench" / "icub_two_steps.yaml").read_text()
 
 # The bundled stairs (examples/plans/icub_stairs.yaml) cut to their first step: each foot in
 # turn onto a 5 cm tread 0.2 m ahead, the swing 5 cm above the tread at 40 % of the way.
