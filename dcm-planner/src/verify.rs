@@ -221,7 +221,9 @@ pub struct FootholdRules {
 ///   `min(gap_written, clearance)` apart along the axis that separates their soles as
 ///   written by the widest gap;
 /// - **speed**: a contact landing `Δ` s after `t_start` at most `max_speed·Δ` (per axis of
-///   its foot frame) from where it was, and not at all when `Δ < rules.landing_lock`.
+///   its foot frame) from where it was, and not at all when `Δ < rules.landing_lock`;
+/// - **phases** (s, step timing): the events in their written order, and a phase whose
+///   duration changed at least `min(written duration, sampling time)` long.
 ///
 /// The plans must have the same feet and contacts.
 pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: FootholdRules) -> f64 {
@@ -266,6 +268,32 @@ pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: Foot
         let (n, gap_written) = widest_separation(&wa, &wb);
         let gap = gap_along(&sole_outline(moved, a), &sole_outline(moved, b), n);
         worst = worst.max(gap_written.min(settings.clearance) - gap);
+    }
+    worst.max(phases_shortened(written, moved))
+}
+
+/// How much shorter than allowed a phase of `moved` is, s (0 when every rule holds): the
+/// events (activations and deactivations) keep the order they have in `written`, and a
+/// phase between two written events whose duration changed lasts at least its written
+/// duration or one sampling time, whichever is shorter.
+fn phases_shortened(written: &Plan, moved: &Plan) -> f64 {
+    let mut events: Vec<(f64, f64)> = written
+        .contacts()
+        .zip(moved.contacts())
+        .flat_map(|((_, w), (_, m))| {
+            [
+                (w.activation, m.activation),
+                (w.deactivation, m.deactivation),
+            ]
+        })
+        .collect();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut worst: f64 = 0.0;
+    for pair in events.windows(2) {
+        let (written_gap, moved_gap) = (pair[1].0 - pair[0].0, pair[1].1 - pair[0].1);
+        if written_gap > 1e-9 && (moved_gap - written_gap).abs() > 1e-9 {
+            worst = worst.max(written_gap.min(written.sampling_time) - moved_gap);
+        }
     }
     worst
 }

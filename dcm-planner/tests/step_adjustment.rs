@@ -198,6 +198,18 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
         landing_lock: 0.002,
     };
     assert!(verify_footholds(&plan, &plan, &late, rules) > 0.0009);
+    // Step timing: the swing foot landing so soon that its single support lasts 0.03 s
+    // less than one sampling time, or 0.05 s before its own lift-off.
+    let dt = plan.sampling_time;
+    let written_swing = plan.contact(ids[swing]).activation;
+    let lift_off = plan.feet[ids[swing].foot].contacts[ids[swing].index - 1].deactivation;
+    let single = written_swing - lift_off;
+    for (sooner, short) in [(single - dt + 0.03, 0.03), (single + 0.05, dt + 0.05)] {
+        let mut timed = moved.clone();
+        timed.feet[ids[swing].foot].contacts[ids[swing].index].activation -= sooner;
+        let off = verify_footholds(&plan, &plan, &timed, at(lift_off - 0.1));
+        assert!((off - short).abs() < 1e-9, "{sooner} s sooner: {off}");
+    }
     assert!(verify_footholds(&plan, &plan, &late, at(3.099)) < 1e-12);
     // Towards the left foot it stands beside (3.1–3.4 s, 6 cm apart as written): within
     // 2 cm of it, the sole 2 cm over it.
