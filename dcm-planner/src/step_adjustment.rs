@@ -370,9 +370,12 @@ impl StepAdjustmentProblem {
                 .zip([a.bounds.x, a.bounds.y].into_iter().zip(a.start))
             {
                 (lower[split.value], upper[split.value], start[split.value]) = (lo, hi, d);
-                (lower[split.plus], upper[split.plus], start[split.plus]) = (0.0, hi, d.max(0.0));
+                // A contact moved earlier may reach only one side of where it was written:
+                // then one part is zero (`d⁺ ≥ 0`, `d⁻ ≥ 0` with `d = d⁺ − d⁻` still hold).
+                (lower[split.plus], upper[split.plus], start[split.plus]) =
+                    (0.0, hi.max(0.0), d.max(0.0));
                 (lower[split.minus], upper[split.minus], start[split.minus]) =
-                    (0.0, -lo, (-d).max(0.0));
+                    (0.0, (-lo).max(0.0), (-d).max(0.0));
             }
         }
         for t in &self.timed {

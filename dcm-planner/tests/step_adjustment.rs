@@ -458,3 +458,27 @@ fn an_unpushed_walk_with_step_adjustment_lands_every_foot_where_it_was_written()
         }
     }
 }
+
+#[test]
+fn a_foot_moved_further_than_it_can_still_reach_is_replanned_from_where_it_is() {
+    // Pushed forward, the swing foot lands ahead of where it was written by more than it
+    // can travel in the last 0.05 s before touchdown: that replan's box for it excludes
+    // the written place (once an invalid problem: a split part with a negative upper bound).
+    let plan = walk();
+    let mut r = replanner(&plan, true);
+    r.set_check(true);
+    replan_pushed(&mut r, 56, Vector3::new(0.8, 0.0, 0.0));
+    let written = swing_foot(&replanner(&plan, false).footholds()).position;
+    let moved = swing_foot(&r.footholds()).position[0] - written[0];
+    let reach = plan.step_adjustment_or_default().max_speed * 0.05;
+    assert!(moved > reach + 0.01, "moved only {moved} m");
+    for k in [60, 61] {
+        let replan = replan_pushed(&mut r, k, Vector3::zeros());
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        let now = swing_foot(&r.footholds()).position[0] - written[0];
+        assert!(
+            (now - moved).abs() <= 1e-6,
+            "node {k}: moved {moved}, now {now}"
+        );
+    }
+}

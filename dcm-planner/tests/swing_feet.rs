@@ -336,14 +336,7 @@ fn a_landing_moved_in_mid_swing_is_reached_without_a_jump() {
     };
     let sim = simulate(Planner::default(), &plan, &settings).unwrap();
     assert!(!sim.fell);
-    // The last two replans before the touchdown at 3.1 s (3.0 and 3.05 s) have no trajectory
-    // that keeps the landing within `max_speed` of where the plan in force puts it: they
-    // fail and the plan in force stays (as the command's pushed walk shows too).
-    assert!(
-        sim.replan_failures <= 2,
-        "{} replans failed",
-        sim.replan_failures
-    );
+    assert_eq!(sim.replan_failures, 0);
     // The push moved the landing of a swing in progress: the right foot's, at 3.1 s.
     let landing = sim
         .footholds
