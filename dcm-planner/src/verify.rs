@@ -223,7 +223,11 @@ pub struct FootholdRules {
 /// - **speed**: a contact landing `Δ` s after `t_start` at most `max_speed·Δ` (per axis of
 ///   its foot frame) from where it was, and not at all when `Δ < rules.landing_lock`;
 /// - **phases** (s, step timing): the events in their written order, and a phase whose
-///   duration changed at least `min(written duration, sampling time)` long.
+///   duration changed at least `min(written duration, sampling time)` long;
+/// - **times** (s, step timing): every contact's own `τ` (its activation's shift less that
+///   of the activations before it) within `timing` (`n` times it, summed, for `n` contacts
+///   activating together, which move together), and every other event moved by the `τ` of
+///   the activations not after it, the plan's end by none.
 ///
 /// The plans must have the same feet and contacts.
 pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: FootholdRules) -> f64 {
@@ -269,7 +273,49 @@ pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: Foot
         let gap = gap_along(&sole_outline(moved, a), &sole_outline(moved, b), n);
         worst = worst.max(gap_written.min(settings.clearance) - gap);
     }
-    worst.max(phases_shortened(written, moved))
+    worst
+        .max(phases_shortened(written, moved))
+        .max(times_moved_wrongly(written, moved, settings.timing))
+}
+
+/// How far the times of `moved` stray from step timing's, s (0 when every rule holds): see
+/// [`verify_footholds`]'s **times**. Own `τ`s are recovered from the moved activations
+/// alone, in their written order.
+fn times_moved_wrongly(written: &Plan, moved: &Plan, timing: [f64; 2]) -> f64 {
+    let end = written.grid().map_or(f64::INFINITY, |g| g.end);
+    let mut activations: Vec<(f64, f64)> = written
+        .contacts()
+        .zip(moved.contacts())
+        .map(|((_, w), (_, m))| (w.activation, m.activation - w.activation))
+        .collect();
+    activations.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut worst: f64 = 0.0;
+    // (written time, shift) of each group of activations at one written time.
+    let mut groups: Vec<(f64, f64)> = Vec::new();
+    for group in activations.chunk_by(|a, b| b.0 - a.0 <= 1e-9) {
+        let shift = group[0].1;
+        for a in group {
+            worst = worst.max((a.1 - shift).abs());
+        }
+        let own = shift - groups.last().map_or(0.0, |g| g.1);
+        let n = group.len() as f64;
+        worst = worst.max(outside(own, [n * timing[0], n * timing[1]]));
+        groups.push((group[0].0, shift));
+    }
+    let expected = |t: f64| {
+        if t >= end - 1e-9 {
+            return 0.0;
+        }
+        groups
+            .iter()
+            .rev()
+            .find(|g| g.0 <= t + 1e-9)
+            .map_or(0.0, |g| g.1)
+    };
+    for ((_, w), (_, m)) in written.contacts().zip(moved.contacts()) {
+        worst = worst.max((m.deactivation - w.deactivation - expected(w.deactivation)).abs());
+    }
+    worst
 }
 
 /// How much shorter than allowed a phase of `moved` is, s (0 when every rule holds): the

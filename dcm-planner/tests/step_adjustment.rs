@@ -198,18 +198,6 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
         landing_lock: 0.002,
     };
     assert!(verify_footholds(&plan, &plan, &late, rules) > 0.0009);
-    // Step timing: the swing foot landing so soon that its single support lasts 0.03 s
-    // less than one sampling time, or 0.05 s before its own lift-off.
-    let dt = plan.sampling_time;
-    let written_swing = plan.contact(ids[swing]).activation;
-    let lift_off = plan.feet[ids[swing].foot].contacts[ids[swing].index - 1].deactivation;
-    let single = written_swing - lift_off;
-    for (sooner, short) in [(single - dt + 0.03, 0.03), (single + 0.05, dt + 0.05)] {
-        let mut timed = moved.clone();
-        timed.feet[ids[swing].foot].contacts[ids[swing].index].activation -= sooner;
-        let off = verify_footholds(&plan, &plan, &timed, at(lift_off - 0.1));
-        assert!((off - short).abs() < 1e-9, "{sooner} s sooner: {off}");
-    }
     assert!(verify_footholds(&plan, &plan, &late, at(3.099)) < 1e-12);
     // Towards the left foot it stands beside (3.1–3.4 s, 6 cm apart as written): within
     // 2 cm of it, the sole 2 cm over it.
@@ -218,6 +206,83 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
     assert!((verify_footholds(&plan, &plan, &over, at(2.8)) - 0.04).abs() < 1e-9);
     d[swing] = [0.0, 0.04];
     assert!(verify_footholds(&plan, &plan, &plan.displaced(&d), at(2.8)) < 1e-12);
+}
+
+/// `plan` with the activation of contact `i` (of [`Plan::contact_ids`]) moved by `tau`,
+/// every later event with it, as step timing moves them.
+fn sooner(plan: &Plan, i: usize, tau: f64) -> Plan {
+    let on = plan.contact(plan.contact_ids()[i]).activation;
+    let end = plan.grid().unwrap().end;
+    let by = |t: f64| {
+        if t >= on - 1e-9 && t < end - 1e-9 {
+            tau
+        } else {
+            0.0
+        }
+    };
+    let shifts: Vec<[f64; 2]> = plan
+        .contacts()
+        .map(|(_, c)| [by(c.activation), by(c.deactivation)])
+        .collect();
+    plan.retimed(&shifts)
+}
+
+#[test]
+fn the_check_of_footholds_catches_every_way_to_break_step_timing() {
+    let mut plan = walk();
+    plan.step_adjustment = Some(StepAdjustment {
+        timing: [-0.7, 0.1],
+        ..StepAdjustment::default()
+    });
+    let ids = plan.contact_ids();
+    let order: Vec<usize> = {
+        let mut o: Vec<usize> = (0..ids.len()).collect();
+        o.sort_by(|&a, &b| {
+            plan.contact(ids[a])
+                .activation
+                .total_cmp(&plan.contact(ids[b]).activation)
+        });
+        o
+    };
+    let swing = order
+        .iter()
+        .copied()
+        .find(|&i| plan.contact(ids[i]).activation == 3.1)
+        .unwrap();
+    let next = order[order.iter().position(|&i| i == swing).unwrap() + 1];
+    let check = |moved: &Plan, t: f64| verify_footholds(&plan, &plan, moved, at(t));
+    // Within the rules: the swing foot 0.2 s sooner, then the next 0.2 s more.
+    let two = sooner(&sooner(&plan, swing, -0.2), next, -0.2);
+    assert!(check(&two, 2.6) < 1e-12, "{}", check(&two, 2.6));
+    // Phases: the swing foot landing so soon that its single support lasts 0.03 s less than
+    // one sampling time, or 0.05 s before its own lift-off.
+    let dt = plan.sampling_time;
+    let lift_off = plan.feet[ids[swing].foot].contacts[ids[swing].index - 1].deactivation;
+    let single = plan.contact(ids[swing]).activation - lift_off;
+    for (by, short) in [(single - dt + 0.03, 0.03), (single + 0.05, dt + 0.05)] {
+        let off = check(&sooner(&plan, swing, -by), lift_off - 0.1);
+        assert!((off - short).abs() < 1e-9, "{by} s sooner: {off}");
+    }
+    // Own τ beyond its bounds, with timing [-0.2, 0.1]: the next contact 0.22 s sooner,
+    // the swing foot 0.15 s later, or the next contact 0.25 s sooner than the swing foot's
+    // 0.2 s puts it (0.45 s in all).
+    let mut tight = plan.clone();
+    tight.step_adjustment = Some(StepAdjustment {
+        timing: [-0.2, 0.1],
+        ..StepAdjustment::default()
+    });
+    let check = |moved: &Plan| verify_footholds(&tight, &tight, moved, at(2.6));
+    assert!(check(&two) < 1e-12);
+    assert!((check(&sooner(&tight, next, -0.22)) - 0.02).abs() < 1e-9);
+    assert!((check(&sooner(&tight, swing, 0.15)) - 0.05).abs() < 1e-9);
+    let far = sooner(&sooner(&tight, swing, -0.2), next, -0.25);
+    assert!((check(&far) - 0.05).abs() < 1e-9, "{}", check(&far));
+    // An event after a moved activation that does not move with it: the swing contact's
+    // own lift-off left where it was written, 0.2 s after its shifted place.
+    let mut stuck = sooner(&plan, swing, -0.2);
+    let c = &mut stuck.feet[ids[swing].foot].contacts[ids[swing].index];
+    c.deactivation = plan.contact(ids[swing]).deactivation;
+    assert!((check(&stuck) - 0.2).abs() < 1e-9, "{}", check(&stuck));
 }
 
 #[test]
