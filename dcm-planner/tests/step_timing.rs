@@ -266,10 +266,47 @@ fn stepping_sooner_recovers_a_forward_push_that_placement_alone_does_not() {
 /// iCub's two steps (the robot's pushed walk, python/bench/icub_two_steps.yaml) with timing.
 fn two_steps() -> Plan {
     let text = format!(
-        "{}step_adjustment: {{x: [-0.15, 0.15], y: [-0.08, 0.08], weight: 1.0, timing: [-0.2, 0.1]}}\n",
+        "{}step_adjustment: {{timing: [-0.2, 0.1]}}\n",
         include_str!("../../python/bench/icub_two_steps.yaml")
     );
     dcm_planner::plan_file::parse(&text, "icub_two_steps.yaml", 20_001).unwrap()
+}
+
+/// A plan may ask for step timing alone: the box, weights and rules it leaves out are the
+/// defaults; a bad `timing` is still located.
+#[test]
+fn a_plan_may_ask_for_step_timing_alone() {
+    let s = two_steps().step_adjustment.unwrap();
+    let d = StepAdjustment::default();
+    assert_eq!(s.timing, [-0.2, 0.1]);
+    assert_eq!(
+        (
+            s.bounds,
+            s.weight,
+            s.clearance,
+            s.max_speed,
+            s.timing_weight
+        ),
+        (
+            d.bounds,
+            d.weight,
+            d.clearance,
+            d.max_speed,
+            d.timing_weight
+        )
+    );
+    let text = format!(
+        "{}step_adjustment: {{timing: [0.1, 0.2]}}\n",
+        include_str!("../../python/bench/icub_two_steps.yaml")
+    );
+    let line = text.lines().count();
+    let err = dcm_planner::plan_file::parse(&text, "two.yaml", 20_001)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!("two.yaml:{line}:")) && err.contains("step_adjustment.timing"),
+        "{err}"
+    );
 }
 
 /// After a replan that lands a foot sooner, replans from the plan in force's own state

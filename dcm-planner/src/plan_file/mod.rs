@@ -88,9 +88,12 @@ struct SwingFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StepAdjustmentFile {
-    x: Spanned<[f64; 2]>,
-    y: Spanned<[f64; 2]>,
-    weight: Spanned<f64>,
+    #[serde(default)]
+    x: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    y: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    weight: Option<Spanned<f64>>,
     #[serde(default)]
     clearance: Option<Spanned<f64>>,
     #[serde(default)]
@@ -478,26 +481,32 @@ fn convert(raw: PlanFile, at: &mut Locations) -> Result<Plan, (String, String)> 
     }
     if let Some(s) = raw.step_adjustment {
         let s = at.take("step_adjustment", s);
+        // Every field may be left out: a plan that wants only step timing writes `timing`.
+        let d = StepAdjustment::default();
+        let mut field = |name: &'static str, v: Option<Spanned<f64>>, default: f64| {
+            v.map_or(default, |v| at.take(name, v))
+        };
+        let weight = field("step_adjustment.weight", s.weight, d.weight);
+        let clearance = field("step_adjustment.clearance", s.clearance, d.clearance);
+        let max_speed = field("step_adjustment.max_speed", s.max_speed, d.max_speed);
+        let timing_weight = field(
+            "step_adjustment.timing_weight",
+            s.timing_weight,
+            d.timing_weight,
+        );
+        let mut pair = |name: &'static str, v: Option<Spanned<[f64; 2]>>, default: [f64; 2]| {
+            v.map_or(default, |v| at.take(name, v))
+        };
         plan.step_adjustment = Some(StepAdjustment {
             bounds: AdjustmentBox {
-                x: at.take("step_adjustment.x", s.x),
-                y: at.take("step_adjustment.y", s.y),
+                x: pair("step_adjustment.x", s.x, d.bounds.x),
+                y: pair("step_adjustment.y", s.y, d.bounds.y),
             },
-            weight: at.take("step_adjustment.weight", s.weight),
-            clearance: s.clearance.map_or(crate::plan::DEFAULT_CLEARANCE, |c| {
-                at.take("step_adjustment.clearance", c)
-            }),
-            max_speed: s.max_speed.map_or(crate::plan::DEFAULT_MAX_SPEED, |v| {
-                at.take("step_adjustment.max_speed", v)
-            }),
-            timing: s.timing.map_or(crate::plan::DEFAULT_TIMING, |v| {
-                at.take("step_adjustment.timing", v)
-            }),
-            timing_weight: s
-                .timing_weight
-                .map_or(crate::plan::DEFAULT_TIMING_WEIGHT, |v| {
-                    at.take("step_adjustment.timing_weight", v)
-                }),
+            weight,
+            clearance,
+            max_speed,
+            timing: pair("step_adjustment.timing", s.timing, d.timing),
+            timing_weight,
         });
     }
     if let Some(w) = raw.weights {
