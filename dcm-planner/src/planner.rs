@@ -12,7 +12,7 @@ use crate::transcription::constraints::{
     ContactSupport, DisplacedSupport, DisplacementSplit, DynamicsDefect, InitialConditions,
     MeasuredStart, PendulumFrequency, SoleClearance, StepTiming, TerminalRest,
 };
-use crate::transcription::{ConstraintSet, CostTerm, DcmNlp, VariableLayout, costs};
+use crate::transcription::{DcmNlp, NlpConstraint, NlpCost, VariableLayout, costs};
 use crate::verify::{FootholdRules, Verification, verify, verify_footholds, verify_replan};
 use std::time::{Duration, Instant};
 
@@ -616,9 +616,9 @@ fn constraint_sets(
     regions: &[SupportRegion],
     start_at: Start,
     adjustment: Option<&StepAdjustmentProblem>,
-) -> Vec<Box<dyn ConstraintSet>> {
+) -> Vec<Box<dyn NlpConstraint>> {
     let first_offset = start_at.first_offset();
-    let first: Box<dyn ConstraintSet> = match start_at {
+    let first: Box<dyn NlpConstraint> = match start_at {
         Start::Initial => Box::new(InitialConditions::new(
             layout,
             plan.initial_dcm().expect("validated"),
@@ -656,9 +656,9 @@ fn cost_terms(
     reference_at_nodes: &[[f64; 3]],
     start_at: Start,
     adjustment: Option<&StepAdjustmentProblem>,
-) -> Vec<Box<dyn CostTerm>> {
+) -> Vec<Box<dyn NlpCost>> {
     let w = &plan.weights;
-    let mut terms: Vec<Box<dyn CostTerm>> = vec![
+    let mut terms: Vec<Box<dyn NlpCost>> = vec![
         Box::new(costs::dcm_tracking(
             layout,
             reference_at_nodes,

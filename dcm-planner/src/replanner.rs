@@ -237,6 +237,14 @@ impl Replanner {
         self.step_adjustment
     }
 
+    /// The NLP the plan in force solved, and the node layout of its window: for the
+    /// whole-NLP derivative proofs (tests), not part of the stable API.
+    #[doc(hidden)]
+    pub fn nlp_in_force(&mut self) -> (&mut DcmNlp, VariableLayout) {
+        let intervals = self.trajectory.nodes.len() - 1;
+        (&mut self.nlp, VariableLayout { intervals })
+    }
+
     /// Every contact of the plan ([`Plan::contact_ids`] order) where the plan in force puts
     /// it: a contact that has activated stays where it landed.
     pub fn footholds(&self) -> Vec<Foothold> {

@@ -645,3 +645,98 @@ fn the_assembled_nlp_matches_dual_numbers() {
         check_pattern("NLP Hessian", &dense, &declared, &hand);
     }
 }
+
+/// The NLP of a pushed replan with step adjustment and step timing, as the replanner
+/// assembled it (measured start, time-scaled dynamics, the supports of the displaced
+/// contacts, the splits of `d` and `τ`, clearance and timing rows, the exact prices, the
+/// rates joining the inputs in force), proven whole against its sets' models at dual
+/// numbers, pattern included, with both integrators. A set left out of the assembly, or
+/// rows or Hessian entries mapped to the wrong place, fail it.
+#[test]
+fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
+    use dcm_planner::plan::StepAdjustment;
+    use dcm_planner::{Measurement, Replanner};
+    use nalgebra::Vector3;
+    for integrator in [Integrator::Euler, Integrator::Exact] {
+        let mut plan = scenarios::Walk {
+            steps: 4,
+            sampling_time: 0.1,
+            ..scenarios::Walk::default()
+        }
+        .plan();
+        plan.integrator = integrator;
+        plan.step_adjustment = Some(StepAdjustment {
+            timing: [-0.2, 0.1],
+            ..StepAdjustment::default()
+        });
+        let mut r = Replanner::new(Planner::default(), plan).unwrap();
+        r.set_horizon(Some(1.0)).unwrap();
+        r.set_step_adjustment(true);
+        // Mid single support (the right foot swings 2.5–3.1 s), pushed forward.
+        let s = r.sample(2.8);
+        let velocity = Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0);
+        r.replan(Measurement::at_node(28, s.com.into(), velocity).omega(s.omega))
+            .unwrap();
+        let moved = r.footholds().iter().any(|f| f.activation == 2.9);
+        assert!(moved, "the push landed the swing foot sooner");
+        let (nlp, layout) = r.nlp_in_force();
+        let names = nlp.constraint_names();
+        for set in [
+            "measured start",
+            "dynamics defect",
+            "displaced support",
+            "displacement split",
+            "sole clearance",
+            "step timing",
+        ] {
+            assert!(names.contains(&set), "{set} missing from {names:?}");
+        }
+        let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+        assert!(n > layout.len() + 6, "{n} variables");
+
+        let mut rng = Rng(7);
+        let x = random_point_of(layout, n, &mut rng);
+        let sigma = rng.range(0.5, 2.0);
+        let mut weights: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
+
+        let dense = dual_jacobian(n, m + 1, &x, |x, g| nlp.model_dual(x, g));
+        let mut grad = vec![0.0; n];
+        nlp.objective_gradient(&x, &mut grad).unwrap();
+        for j in 0..n {
+            assert_close(grad[j], dense[m][j], &format!("replan gradient {j}"));
+        }
+        let mut g = vec![0.0; m];
+        nlp.constraints(&x, &mut g).unwrap();
+        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut gd = vec![Dual64::from_re(0.0); m + 1];
+        nlp.model_dual(&xd, &mut gd);
+        for r in 0..m {
+            assert_close(g[r], gd[r].re, &format!("replan constraint {r}"));
+        }
+        assert_close(nlp.objective(&x).unwrap(), gd[m].re, "replan objective");
+
+        let structure = nlp.jacobian_structure();
+        let declared = unique(&structure, "replan Jacobian");
+        let mut values = vec![0.0; structure.len()];
+        nlp.jacobian_values(&x, &mut values).unwrap();
+        let mut hand = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        check_pattern("replan Jacobian", &dense[..m], &declared, &hand);
+
+        let structure = nlp.hessian_structure();
+        assert!(structure.iter().all(|(i, j)| i >= j));
+        let declared = unique(&structure, "replan Hessian");
+        let mut values = vec![0.0; structure.len()];
+        nlp.hessian_values(&x, sigma, &weights, &mut values)
+            .unwrap();
+        let mut hand = vec![vec![0.0; n]; n];
+        for (&(r, c), v) in structure.iter().zip(&values) {
+            hand[r][c] = *v;
+        }
+        weights.push(sigma);
+        let dense = dual_hessian(n, m + 1, &x, &weights, |x, g| nlp.model_hyper_dual(x, g));
+        check_pattern("replan Hessian", &dense, &declared, &hand);
+    }
+}

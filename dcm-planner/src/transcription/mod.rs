@@ -15,7 +15,7 @@ mod nlp;
 
 pub use layout::VariableLayout;
 pub use model::{DcmGain, Propagation, StepRate};
-pub use nlp::DcmNlp;
+pub use nlp::{DcmNlp, NlpConstraint, NlpCost};
 
 use num_dual::DualNum;
 

@@ -3,6 +3,43 @@
 use super::lower_triangle::LowerTriangle;
 use super::{ConstraintSet, CostTerm, RowLayout};
 use crate::ipopt::{EvalError, NlpProblem};
+use num_dual::{Dual64, HyperDual64};
+
+/// A constraint set as the NLP holds it: through `dyn`, with its model at the two dual
+/// number types the whole NLP's derivatives are proven with (the generic
+/// [`ConstraintSet::model`] cannot be called through `dyn`). Every set is one.
+pub trait NlpConstraint: ConstraintSet {
+    /// [`ConstraintSet::model`] at first-order duals.
+    fn model_dual(&self, x: &[Dual64], g: &mut [Dual64]);
+    /// [`ConstraintSet::model`] at hyper-duals.
+    fn model_hyper_dual(&self, x: &[HyperDual64], g: &mut [HyperDual64]);
+}
+
+impl<T: ConstraintSet> NlpConstraint for T {
+    fn model_dual(&self, x: &[Dual64], g: &mut [Dual64]) {
+        self.model(x, g);
+    }
+    fn model_hyper_dual(&self, x: &[HyperDual64], g: &mut [HyperDual64]) {
+        self.model(x, g);
+    }
+}
+
+/// A cost term as the NLP holds it (see [`NlpConstraint`]).
+pub trait NlpCost: CostTerm {
+    /// [`CostTerm::model`] at first-order duals.
+    fn model_dual(&self, x: &[Dual64]) -> Dual64;
+    /// [`CostTerm::model`] at hyper-duals.
+    fn model_hyper_dual(&self, x: &[HyperDual64]) -> HyperDual64;
+}
+
+impl<T: CostTerm> NlpCost for T {
+    fn model_dual(&self, x: &[Dual64]) -> Dual64 {
+        self.model(x)
+    }
+    fn model_hyper_dual(&self, x: &[HyperDual64]) -> HyperDual64 {
+        self.model(x)
+    }
+}
 
 /// Variables with bounds and a start, constraint sets stacked in order, cost terms summed.
 /// The Hessian pattern is the union of the sets' patterns; each set's entries map into it.
@@ -10,12 +47,12 @@ pub struct DcmNlp {
     lower: Vec<f64>,
     upper: Vec<f64>,
     start: Vec<f64>,
-    constraints: Vec<Box<dyn ConstraintSet>>,
+    constraints: Vec<Box<dyn NlpConstraint>>,
     /// First row of each constraint set.
     row_offsets: Vec<usize>,
     /// First Jacobian entry of each constraint set.
     jacobian_offsets: Vec<usize>,
-    costs: Vec<Box<dyn CostTerm>>,
+    costs: Vec<Box<dyn NlpCost>>,
     hessian: Vec<(usize, usize)>,
     /// For each cost term, then each constraint set: where its Hessian entries go.
     hessian_maps: Vec<Vec<usize>>,
@@ -28,8 +65,8 @@ impl DcmNlp {
         lower: Vec<f64>,
         upper: Vec<f64>,
         start: Vec<f64>,
-        constraints: Vec<Box<dyn ConstraintSet>>,
-        costs: Vec<Box<dyn CostTerm>>,
+        constraints: Vec<Box<dyn NlpConstraint>>,
+        costs: Vec<Box<dyn NlpCost>>,
     ) -> Self {
         let mut row_offsets = Vec::with_capacity(constraints.len());
         let mut jacobian_offsets = Vec::with_capacity(constraints.len());
@@ -78,6 +115,37 @@ impl DcmNlp {
 }
 
 impl DcmNlp {
+    /// The whole NLP at first-order duals: every constraint row in order, then the objective
+    /// as row `m` (`out` has `m + 1` entries). What its hand-coded Jacobian and gradient are
+    /// proven against, whichever sets a plan or a replan assembled.
+    pub fn model_dual(&self, x: &[Dual64], out: &mut [Dual64]) {
+        let m = self.num_constraints();
+        for (i, c) in self.constraints.iter().enumerate() {
+            c.model_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
+        }
+        out[m] = self
+            .costs
+            .iter()
+            .fold(Dual64::from(0.0), |sum, c| sum + c.model_dual(x));
+    }
+
+    /// [`DcmNlp::model_dual`] at hyper-duals, for the Hessian.
+    pub fn model_hyper_dual(&self, x: &[HyperDual64], out: &mut [HyperDual64]) {
+        let m = self.num_constraints();
+        for (i, c) in self.constraints.iter().enumerate() {
+            c.model_hyper_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
+        }
+        out[m] = self
+            .costs
+            .iter()
+            .fold(HyperDual64::from(0.0), |sum, c| sum + c.model_hyper_dual(x));
+    }
+
+    /// The constraint sets' names, in row order.
+    pub fn constraint_names(&self) -> Vec<&'static str> {
+        self.constraints.iter().map(|c| c.name()).collect()
+    }
+
     /// Constraint multipliers `lambda` of `earlier` (the same sets over a horizon that
     /// started `shift` intervals before this one) moved onto this NLP's rows, set by set
     /// (matched by name): interval rows follow their interval (where the earlier horizon
