@@ -12,78 +12,13 @@
 //! (default `-0.2 0.1`); `SWEEP_CASE="6-step walk forward"` runs one case, `SWEEP_CURVE=0`
 //! skips the curve; `TIMING_WEIGHT` and `MAX_SPEED` override those settings.
 
-use dcm_planner::geometry::SupportRegion;
+#[path = "common/push_sweep.rs"]
+mod push_sweep;
+
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
-use dcm_planner::simulation::{Push, Simulation, SimulationSettings, simulate};
-use dcm_planner::{Planner, scenarios};
+use dcm_planner::{Measurement, Planner, Replanner, scenarios};
 use nalgebra::Vector3;
-
-/// Every foothold in its box, and every row's eCMP in the support of the contacts on the
-/// ground then, as landed (positions and times), to 1e-9 m.
-fn check_landing(plan: &Plan, sim: &Simulation) {
-    let mut landed = plan.clone();
-    for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
-        let c = plan.contact(id);
-        let d =
-            c.frame_displacement([f.position[0] - c.position[0], f.position[1] - c.position[1]]);
-        assert!(
-            plan.adjustment_box(id).excess(d) <= 1e-9,
-            "{f:?} outside its box"
-        );
-        let l = &mut landed.feet[id.foot].contacts[id.index];
-        (l.position, l.activation, l.deactivation) = (f.position, f.activation, f.deactivation);
-    }
-    let end = plan.grid().expect("valid").end;
-    let ids = landed.contact_ids();
-    for row in &sim.rows {
-        let t = row.t.min(end - 1e-6);
-        let soles: Vec<Vec<[f64; 3]>> = ids
-            .iter()
-            .filter(|&&id| landed.contact(id).is_active_at(t))
-            .map(|&id| {
-                let sole = landed.support_sole(&landed.feet[id.foot]).expect("valid");
-                landed.contact(id).sole_corners(&sole)
-            })
-            .collect();
-        let support = SupportRegion::from_soles(&soles).expect("soles with area");
-        let outside = support.violation(row.ecmp.into());
-        assert!(
-            outside <= 1e-9,
-            "t = {}: the eCMP {outside} m outside",
-            row.t
-        );
-    }
-}
-
-fn run(plan: &Plan, t: f64, direction: Vector3<f64>, v: f64, adjust: bool) -> Simulation {
-    let mut settings = SimulationSettings::default();
-    settings.pushes = vec![Push {
-        t,
-        velocity: direction * v,
-    }];
-    settings.replan_horizon = Some(2.0);
-    settings.step_adjustment = adjust;
-    let sim = simulate(Planner::default(), plan, &settings).expect("a valid plan");
-    check_landing(plan, &sim);
-    sim
-}
-
-/// The largest push recovered (every coarser step below it recovered too), and its run.
-fn largest(plan: &Plan, t: f64, direction: Vector3<f64>, adjust: bool) -> (f64, Simulation) {
-    let mut best = (0.0, run(plan, t, direction, 0.0, adjust));
-    for step in [0.05, 0.01] {
-        let mut v = best.0;
-        loop {
-            v += step;
-            let sim = run(plan, t, direction, v, adjust);
-            if sim.fell || v > 5.0 {
-                break;
-            }
-            best = (v, sim);
-        }
-    }
-    best
-}
+use push_sweep::{largest, unpushed_moves};
 
 /// The plan with step adjustment in `bounds` and `timing`; `TIMING_WEIGHT` and `MAX_SPEED`
 /// (environment) override the defaults.
@@ -102,21 +37,66 @@ fn with(mut plan: Plan, bounds: AdjustmentBox, timing: [f64; 2]) -> Plan {
     plan
 }
 
-/// How far an unpushed run's footholds landed from the plan, in place (m) and time (s).
-fn unpushed(plan: &Plan) -> (f64, f64) {
-    let sim = run(plan, 1.0, Vector3::x(), 0.0, true);
-    assert!(!sim.fell, "unpushed, the robot fell");
-    sim.footholds
-        .iter()
-        .zip(plan.contacts())
-        .fold((0.0, 0.0), |(d, s), (f, (_, c))| {
-            let moved = (0..3).map(|i| (f.position[i] - c.position[i]).abs());
-            (
-                moved.fold(d, f64::max),
-                s.max((f.activation - c.activation).abs())
-                    .max((f.deactivation - c.deactivation).abs()),
-            )
-        })
+/// A replanner over a 2 s window with step adjustment on.
+fn replanner(plan: &Plan) -> Replanner {
+    let mut r = Replanner::new(Planner::default(), plan.clone()).expect("plans");
+    r.set_horizon(Some(2.0)).expect("a valid window");
+    r.set_step_adjustment(true);
+    r
+}
+
+/// The median time (ms) of 15 replans at node `k` of `plan` from the plan's state with its
+/// DCM moved by `off` (m, forward), each after a replan at node `k − 1` from the plan's own
+/// state (so that it may start warm), and the last one's iterations, warm flag and whether its
+/// NLP had step timing's rows.
+fn replan_time(plan: &Plan, k: usize, off: f64) -> (f64, usize, bool, bool) {
+    let mut times = Vec::new();
+    let mut last = (0, false, false);
+    for _ in 0..15 {
+        let mut r = replanner(plan);
+        for (node, off) in [(k - 1, 0.0), (k, off)] {
+            let s = r.sample(r.plan().grid().expect("valid").time(node));
+            let dcm = Vector3::from(s.dcm) + Vector3::new(off, 0.0, 0.0);
+            let replan = r
+                .replan(Measurement::dcm_at_node(node, dcm).omega(s.omega))
+                .expect("replans");
+            if node == k {
+                times.push(replan.time.as_secs_f64() * 1e3);
+                let warm = r.last().expect("replanned").warm;
+                let timed = r
+                    .nlp_in_force()
+                    .0
+                    .constraint_names()
+                    .contains(&"step timing");
+                last = (replan.iterations, warm, timed);
+            }
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2], last.0, last.1, last.2)
+}
+
+/// Replan times with placement alone and with timing, side by side, from the plan's state
+/// with the DCM moved forward: 15 cm (what a 0.6 m/s push at mid single support makes) and
+/// 4 cm (cold: past the 2 cm of a warm start), and 1.5 cm (warm, and times may move: past
+/// 1 cm), at nodes around mid single support (2.5–3.1 s).
+fn replan_times(placed: &Plan, timed: &Plan) {
+    println!(
+        "replan, 2 s window, DCM off  node  warm  placed ms (iterations)  timed ms (iterations)  ratio"
+    );
+    for off in [0.15, 0.04, 0.015] {
+        for k in [25, 28, 31] {
+            let (a, ia, wa, _) = replan_time(placed, k, off);
+            let (b, ib, wb, with_timing) = replan_time(timed, k, off);
+            assert_eq!(wa, wb, "both warm or both cold");
+            assert!(with_timing, "the timed replan may move times");
+            println!(
+                "{:<27}  {k:<4}  {wa:<5} {a:>6.2} ({ia:>2})            {b:>6.2} ({ib:>2})            {:.2}",
+                format!("{:.1} cm", off * 100.0),
+                b / a
+            );
+        }
+    }
 }
 
 fn main() {
@@ -149,7 +129,7 @@ fn main() {
         ("6-step walk", &walk_timed),
         ("paper stairs", &stairs_timed),
     ] {
-        let (d, s) = unpushed(plan);
+        let (d, s) = unpushed_moves(plan);
         println!(
             "{name}, unpushed with step timing: footholds within {d:.2e} m and {s:.2e} s of the plan"
         );
@@ -216,35 +196,7 @@ fn main() {
             best / fixed
         );
     }
-    // The replan a push triggers (cold, as every replan off the plan in force): at mid
-    // single support, 0.6 m/s forward, placement alone and with timing.
-    for (name, plan) in [("placed", &walk_placed), ("timed", &walk_timed)] {
-        let mut times = Vec::new();
-        let mut iterations = 0;
-        for _ in 0..15 {
-            let mut r = dcm_planner::Replanner::new(Planner::default(), plan.clone()).unwrap();
-            r.set_horizon(Some(2.0)).unwrap();
-            r.set_step_adjustment(true);
-            let s = r.sample(2.8);
-            let replan = r
-                .replan(
-                    dcm_planner::Measurement::at_node(
-                        28,
-                        Vector3::from(s.com),
-                        Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0),
-                    )
-                    .omega(s.omega),
-                )
-                .unwrap();
-            times.push(replan.time.as_secs_f64() * 1e3);
-            iterations = replan.iterations;
-        }
-        times.sort_by(f64::total_cmp);
-        println!(
-            "pushed replan at 2.8 s, 0.6 m/s forward, 2 s window, {name}: median {:.1} ms, {iterations} iterations",
-            times[times.len() / 2]
-        );
-    }
+    replan_times(&walk_placed, &walk_timed);
     if std::env::var("SWEEP_CURVE").is_ok_and(|v| v == "0") {
         return;
     }

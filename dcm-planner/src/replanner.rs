@@ -30,6 +30,12 @@ use std::time::{Duration, Instant};
 /// 1–3 mm off the plan warm starts take 3–5 iterations where cold ones take ~8–12.
 pub(crate) const WARM_START_RADIUS: f64 = 0.02;
 
+/// How far (m) the measured DCM must be from the plan in force's for a replan to move times
+/// (step timing): times answer disturbances. The exact penalty alone holds a replan from the
+/// plan's own state, but at 1 per second it let the sub-millimetre tracking errors of an
+/// unpushed closed-loop walk move a time by 38 ms; iCub tracks within 5–9 mm unpushed.
+pub(crate) const RETIME_RADIUS: f64 = 0.01;
+
 /// A replan's outcome.
 #[derive(Debug, Clone)]
 pub struct Replan {
@@ -725,12 +731,10 @@ impl Replanner {
         let timed_plan = self.timed_plan();
         let timing_in_force = &self.own_timing;
         let adjustment = if self.step_adjustment {
-            // Step timing answers disturbances: a replan that starts on the plan in force
-            // keeps its times exactly (the exact penalty alone let the simulation's
-            // sub-millimetre tracking errors move an unpushed walk's times by 38 ms).
+            // Step timing answers disturbances: see `RETIME_RADIUS`.
             let planned = self.sample(crate::plan::round_time(t_start)).dcm;
             let start = AdjustmentStart {
-                may_retime: (Vector3::from(planned) - dcm).norm() > WARM_START_RADIUS,
+                may_retime: (Vector3::from(planned) - dcm).norm() > RETIME_RADIUS,
                 timing_in_force,
                 displacements: &self.displacements,
                 t_start: crate::plan::round_time(t_start),

@@ -337,3 +337,29 @@ fn after_a_timing_replan_replans_between_nodes_from_the_plan_succeed() {
         }
     }
 }
+
+/// Times may move in a replan whose measured DCM is more than 1 cm from the plan in force's
+/// (a disturbance), not within it (tracking errors): from 1 to 2 cm off such a replan also
+/// starts warm, and then, the exact penalty holding, keeps every time.
+#[test]
+fn times_may_move_past_a_centimetre_off_the_plan_and_warm_replans_carry_them() {
+    let plan = walk();
+    for (off, may_move) in [(0.005, false), (0.015, true)] {
+        let mut r = replanner(&plan);
+        r.set_horizon(Some(2.0)).unwrap();
+        for (k, off) in [(27, 0.0), (28, off)] {
+            let s = r.sample(k as f64 * 0.1);
+            let dcm = Vector3::from(s.dcm) + Vector3::new(off, 0.0, 0.0);
+            r.replan(Measurement::dcm_at_node(k, dcm).omega(s.omega))
+                .unwrap();
+        }
+        assert!(r.last().unwrap().warm, "{off} m off: warm");
+        let timed = r
+            .nlp_in_force()
+            .0
+            .constraint_names()
+            .contains(&"step timing");
+        assert_eq!(timed, may_move, "{off} m off");
+        assert_eq!(retimed(&plan, &r.footholds()), 0.0, "{off} m off");
+    }
+}
