@@ -471,20 +471,30 @@ fn over_time(
 /// where step adjustment moved one, the landed one outlined), the CoM and
 /// the measured DCM, the applied eCMP and, where it had to move into the support, the
 /// commanded one; beneath it, over time, the DCM error and `λ`, with the replans as vertical
-/// lines.
+/// lines; when step timing moved a time, each foot's time on the ground as planned and as
+/// landed.
 pub fn simulation_svg(
     plan: &Plan,
     sim: &dcm_planner::simulation::Simulation,
     pushes: &[dcm_planner::simulation::Push],
 ) -> Result<String, String> {
+    let retimed = plan.contacts().zip(&sim.footholds).any(|((_, c), f)| {
+        (f.activation - c.activation).abs() > 1e-9 || (f.deactivation - c.deactivation).abs() > 1e-9
+    });
+    let timeline = if retimed { HEIGHTS[1] } else { 0 };
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, (WIDTH, HEIGHTS[0] + 2 * HEIGHTS[1]))
-            .into_drawing_area();
+        let root =
+            SVGBackend::with_string(&mut out, (WIDTH, HEIGHTS[0] + 2 * HEIGHTS[1] + timeline))
+                .into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (top, rest) = root.split_vertically(HEIGHTS[0]);
-        let (middle, bottom) = rest.split_vertically(HEIGHTS[1]);
+        let (middle, rest) = rest.split_vertically(HEIGHTS[1]);
+        let (bottom, last) = rest.split_vertically(HEIGHTS[1]);
         let draw = || -> DrawResult {
+            if retimed {
+                contact_timeline(&last, plan, sim, pushes)?;
+            }
             simulation_top(&top, plan, sim, pushes)?;
             let replans: Vec<f64> = sim.rows.iter().filter(|r| r.replan).map(|r| r.t).collect();
             let push_times: Vec<f64> = pushes.iter().map(|p| p.t).collect();
@@ -576,7 +586,11 @@ fn landed_footprints(
     plan.contact_ids()
         .into_iter()
         .zip(&sim.footholds)
-        .filter(|(id, f)| f.position != plan.contact(*id).position)
+        // Moved, not merely within the solver's tolerance of where it was written.
+        .filter(|(id, f)| {
+            let written = plan.contact(*id).position;
+            (0..3).any(|i| (f.position[i] - written[i]).abs() > 1e-6)
+        })
         .map(|(id, f)| {
             let foot = &plan.feet[id.foot];
             let moved = dcm_planner::plan::Contact {
@@ -660,6 +674,70 @@ fn draw_pushes(
         }
     }
     Ok(vec![("push (0.2 s)".to_string(), black, Mark::Line(3))])
+}
+
+/// Each foot's time on the ground, one row per foot: as planned (filled) and as landed
+/// (outlined), the pushes as vertical lines.
+fn contact_timeline(
+    area: &Area,
+    plan: &Plan,
+    sim: &dcm_planner::simulation::Simulation,
+    pushes: &[dcm_planner::simulation::Push],
+) -> DrawResult {
+    let times = range(sim.rows.iter().map(|r| r.t), 0.0);
+    let feet = plan.feet.len();
+    let mut chart = ChartBuilder::on(area)
+        .caption("Feet on the ground: planned and landed", ("sans-serif", 17))
+        .margin(10)
+        .margin_right(LEGEND_WIDTH)
+        .x_label_area_size(32)
+        .y_label_area_size(90)
+        .build_cartesian_2d(times.clone(), -0.5..feet as f64 - 0.5)?;
+    let name = |v: &f64| {
+        let i = v.round();
+        match plan.feet.get(i as usize) {
+            Some(f) if (v - i).abs() < 1e-9 && i >= 0.0 => f.name.clone(),
+            _ => String::new(),
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_labels(feet)
+        .y_label_formatter(&name)
+        .disable_y_mesh()
+        .draw()?;
+    let end = times.end;
+    for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
+        let (c, y, color) = (plan.contact(id), id.foot as f64, FEET[id.foot % FEET.len()]);
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(c.activation, y - 0.3), (c.deactivation.min(end), y + 0.3)],
+            color.mix(0.35).filled(),
+        )))?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [
+                (f.activation, y - 0.22),
+                (f.deactivation.min(end), y + 0.22),
+            ],
+            color.stroke_width(2),
+        )))?;
+    }
+    let black = RGBColor(0, 0, 0);
+    for p in pushes {
+        chart.draw_series(LineSeries::new(
+            [(p.t, -0.5), (p.t, feet as f64 - 0.5)],
+            black.stroke_width(2),
+        ))?;
+    }
+    let grey = RGBColor(80, 80, 80);
+    legend(
+        area,
+        &[
+            ("planned".to_string(), grey, Mark::Patch),
+            ("landed".to_string(), grey, Mark::Line(2)),
+            ("pushes".to_string(), black, Mark::Line(2)),
+        ],
+    )
 }
 
 fn simulation_chart(

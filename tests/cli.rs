@@ -1531,7 +1531,8 @@ fn step_adjustment_in_the_yaml_is_validated_and_its_misuse_located() {
         None,
     );
     rejects(
-        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08]}\n"),
+        // Every field may be left out (the defaults), but one written must be right.
+        &with("step_adjustment: {x: [-0.15, 0.15], y: [-0.08, 0.08], weight: heavy}\n"),
         "step_adjustment.weight",
         None,
     );
@@ -1735,14 +1736,10 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
     );
     let (code, adjusted) = simulate(true);
     assert_eq!((code, adjusted["fell"].as_bool()), (Some(0), Some(false)));
-    // Measured: the replans at 3.0 and 3.05 s, the last two before the swing foot lands at
-    // 3.1 s, find no trajectory with the foot moved at most 1 m/s·Δ from where the plan in
-    // force has it, and keep that plan (the foot cannot jump); every other one succeeds.
-    assert!(
-        adjusted["replan_failures"].as_u64().is_some_and(|f| f <= 2),
-        "{}",
-        adjusted["replan_failures"]
-    );
+    // Every replan succeeds, the last two before the swing foot lands at 3.1 s (3.0 and
+    // 3.05 s, the foot then further from where it was written than it can still travel)
+    // included.
+    assert_eq!(adjusted["replan_failures"].as_u64(), Some(0));
     assert_eq!(adjusted["replan_deadline"], "wall_clock");
     assert_eq!(adjusted["replan_time_limit_s"].as_f64(), Some(5.0));
     assert!(
@@ -1799,6 +1796,29 @@ fn simulate_with_step_adjustment_lands_the_feet_where_the_replans_put_them() {
             assert!(same(m, w), "{m:?} moved from {w:?}");
         }
     }
+    // Placement alone moved no time: no timeline of the feet. With step timing the swing
+    // foot lands sooner and the picture adds each foot's time on the ground.
+    let svg_text = || std::fs::read_to_string(&svg).unwrap();
+    assert!(!svg_text().contains("Feet on the ground"));
+    let mut timed = walk.clone();
+    timed.step_adjustment = Some(dcm_planner::plan::StepAdjustment {
+        timing: [-0.2, 0.1],
+        ..Default::default()
+    });
+    std::fs::write(&plan, dcm_planner::plan_file::to_value(&timed).to_yaml()).unwrap();
+    let (code, retimed) = simulate(true);
+    assert_eq!(
+        (code, retimed["replan_failures"].as_u64()),
+        (Some(0), Some(0))
+    );
+    let landing = footholds(&retimed)
+        .into_iter()
+        .zip(&written)
+        .find(|(_, w)| w.0 == "right" && w.1 == 3.1)
+        .unwrap()
+        .0;
+    assert!(landing.1 < 3.1 - 0.05, "{landing:?}");
+    assert!(svg_text().contains("Feet on the ground: planned and landed"));
 }
 
 #[test]
