@@ -195,6 +195,10 @@ pub(crate) struct Solve<'a> {
     /// Whether the solution is checked by [`verify`] (always for a plan; a replanner in a
     /// control loop may leave it out).
     pub check: bool,
+    /// The plan as written, when the one solved has times that earlier replans moved (step
+    /// timing): the check of the footholds holds every contact's own moves, summed over the
+    /// replans, to the plan's bounds.
+    pub written: Option<&'a Plan>,
 }
 
 /// How a transcribed horizon starts.
@@ -465,6 +469,7 @@ impl Planner {
                 first_node: 0,
                 time_limit: self.settings.time_limit,
                 check: true,
+                written: None,
             },
         )
         .map(|(trajectory, _)| trajectory)
@@ -487,6 +492,7 @@ impl Planner {
             first_node,
             time_limit,
             check: checked,
+            written,
         } = how;
         if let Some(limit) = time_limit {
             crate::time_limit::check(limit).map_err(|e| ValidationError {
@@ -585,9 +591,12 @@ impl Planner {
                     t_start: a.t_start,
                     landing_lock: a.landing_lock,
                 };
-                check.footholds = check
-                    .footholds
-                    .max(verify_footholds(plan, &before, &landed, rules));
+                check.footholds = check.footholds.max(verify_footholds(
+                    written.unwrap_or(plan),
+                    &before,
+                    &landed,
+                    rules,
+                ));
             }
             if check.max() > self.settings.verify_tolerance {
                 return Err(PlanError::Verification(check));

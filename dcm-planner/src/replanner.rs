@@ -156,6 +156,7 @@ impl Replanner {
             first_node: 0,
             time_limit: planner.settings().time_limit,
             check: true,
+            written: None,
         };
         let (trajectory, solution) = planner.solve(&plan, &mut t, how)?;
         // A warm start sits near the solution: the barrier at its final size (Ipopt stops at
@@ -581,6 +582,7 @@ impl Replanner {
             first_node: k,
             time_limit: self.time_limit,
             check: self.check,
+            written: Some(&self.plan),
         };
         let warm = guess.is_some();
         self.attempted_warm = warm;

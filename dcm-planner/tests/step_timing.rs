@@ -363,3 +363,36 @@ fn times_may_move_past_a_centimetre_off_the_plan_and_warm_replans_carry_them() {
         assert_eq!(retimed(&plan, &r.footholds()), 0.0, "{off} m off");
     }
 }
+
+/// Two pushes on one swing: the landing the first moved sooner moves no further in the
+/// second than the bounds leave it (a contact's own moves add up within `[earlier,
+/// later]`), and the independent check, holding the times against the plan as written,
+/// passes every replan.
+#[test]
+fn a_landing_moved_twice_stays_within_its_bounds_in_all() {
+    let plan = walk();
+    let swing = |r: &Replanner| {
+        r.footholds()
+            .into_iter()
+            .zip(plan.contacts())
+            .find(|(_, (_, c))| c.activation == 3.1)
+            .unwrap()
+            .0
+    };
+    let mut r = replanner(&plan);
+    r.set_horizon(Some(2.0)).unwrap();
+    let mut moved = Vec::new();
+    for (k, push) in [(26, 0.4), (27, 0.8)] {
+        let s = r.sample(k as f64 * 0.1);
+        let velocity = Vector3::from(s.com_velocity) + Vector3::new(push, 0.0, 0.0);
+        let replan = r
+            .replan(Measurement::at_node(k, s.com.into(), velocity).omega(s.omega))
+            .unwrap();
+        assert!(replan.trajectory.report.max_violation <= 1e-6);
+        moved.push(swing(&r).activation - 3.1);
+    }
+    // The first push moves the landing 0.2 s sooner, all `earlier` allows; the second, larger
+    // and with time left before the touchdown, cannot move it further.
+    assert!((moved[0] + 0.2).abs() < 1e-9, "{moved:?}");
+    assert!((moved[1] + 0.2).abs() < 1e-9, "{moved:?}");
+}
