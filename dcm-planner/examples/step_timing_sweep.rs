@@ -4,9 +4,10 @@
 //! single support of the flat 6-step walk at 0.1 s (forward, and sideways towards the swing
 //! foot; the default box) and of the paper's stairs (forward; the treads leave ±2 cm along x).
 //! Each push grows in steps of 0.05 m/s until the first fall, then 0.01 m/s from the last
-//! recovered. Every run is checked: every foothold in its box, every row's applied eCMP in
-//! the support of the contacts landed where and when the summary says (it panics otherwise).
-//! Then, for the walk pushed forward, the largest push against the `earlier` bound.
+//! recovered. Every run is checked: every foothold in its box, the soles apart, every row's
+//! applied eCMP in the support of the contacts landed where and when the summary says (it
+//! panics otherwise). Then the replan times with placement alone and with timing, side by
+//! side, and, for the walk pushed forward, the largest push against the `earlier` bound.
 //!
 //! `cargo run --profile test -p dcm-planner --example step_timing_sweep [EARLIER [LATER]]`
 //! (default `-0.2 0.1`); `SWEEP_CASE="6-step walk forward"` runs one case, `SWEEP_CURVE=0`

@@ -50,6 +50,18 @@ impl Adjustable {
 /// The variables of each contact whose activation may move: `τ`, then `τ⁺, τ⁻`.
 pub(crate) const TIMING_VARIABLES: usize = 3;
 
+/// A `τ` the solver returns within this of zero (s) is none: the exact penalty holds it at
+/// zero up to the interior point's last few nanoseconds (2.4e-9 s measured), and a time moved
+/// by those would take the plan in force's nodes off the grid for nothing. Well inside the
+/// 1e-6 s an undisturbed `τ` may be off; the dynamics at the applied times stay well within
+/// the check's tolerance.
+const NO_MOVE: f64 = 1e-7;
+
+/// `τ` as the replan applies it: zero within [`NO_MOVE`].
+fn applied(tau: f64) -> f64 {
+    if tau.abs() > NO_MOVE { tau } else { 0.0 }
+}
+
 /// A contact whose activation may move in this replan (step timing), the phases after it
 /// with it.
 #[derive(Debug, Clone, PartialEq)]
@@ -288,9 +300,8 @@ impl StepAdjustmentProblem {
                 self.timed
                     .iter()
                     .find(|t| t.id == id)
-                    .map_or(0.0, |t| x[t.variable])
+                    .map_or(0.0, |t| applied(x[t.variable]))
             })
-            .map(|tau: f64| if tau.abs() > TIME_EPSILON { tau } else { 0.0 })
             .collect()
     }
 
@@ -300,7 +311,8 @@ impl StepAdjustmentProblem {
             .iter()
             .zip(&self.node_timing)
             .map(|(&t, terms)| {
-                crate::plan::round_time(t + terms.iter().map(|&(j, c)| c * x[j]).sum::<f64>())
+                let shift: f64 = terms.iter().map(|&(j, c)| c * applied(x[j])).sum();
+                crate::plan::round_time(t + shift)
             })
             .collect()
     }
@@ -318,10 +330,8 @@ impl StepAdjustmentProblem {
             self.timed
                 .iter()
                 .filter(|t| t.activation <= e + TIME_EPSILON)
-                .map(|t| x[t.variable])
-                // A shift within the times' tolerance is none: undisturbed, the times stay
-                // as the plan in force has them, bit for bit.
-                .filter(|tau| tau.abs() > TIME_EPSILON)
+                // Undisturbed, the times stay as the plan in force has them, bit for bit.
+                .map(|t| applied(x[t.variable]))
                 .sum()
         };
         plan.contact_ids()

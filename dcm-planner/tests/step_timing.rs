@@ -396,3 +396,30 @@ fn a_landing_moved_twice_stays_within_its_bounds_in_all() {
     assert!((moved[0] + 0.2).abs() < 1e-9, "{moved:?}");
     assert!((moved[1] + 0.2).abs() < 1e-9, "{moved:?}");
 }
+
+/// A push that moving a time is not worth (0.25 m/s forward at 2.6 s, 6 cm of DCM: past the
+/// 1 cm that lets times move) leaves every time as written, bit for bit, and the plan in
+/// force's nodes on the grid: the few nanoseconds the solver leaves of a `τ` held at zero by
+/// its exact penalty (2.4e-9 s measured) move nothing.
+#[test]
+fn a_push_not_worth_a_time_leaves_every_time_bit_for_bit() {
+    let plan = walk();
+    let mut r = replanner(&plan);
+    r.set_horizon(Some(2.0)).unwrap();
+    let s = r.sample(2.6);
+    let velocity = Vector3::from(s.com_velocity) + Vector3::new(0.25, 0.0, 0.0);
+    let replan = r
+        .replan(Measurement::at_node(26, s.com.into(), velocity).omega(s.omega))
+        .unwrap();
+    assert!(
+        r.nlp_in_force()
+            .0
+            .constraint_names()
+            .contains(&"step timing")
+    );
+    assert_eq!(retimed(&plan, &r.footholds()), 0.0);
+    let grid = plan.grid().unwrap();
+    for (j, n) in replan.trajectory.nodes.iter().enumerate() {
+        assert_eq!(n.t, grid.time(26 + j), "node {j}");
+    }
+}
