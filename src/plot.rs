@@ -707,23 +707,26 @@ fn contact_timeline(
         .y_label_formatter(&name)
         .disable_y_mesh()
         .draw()?;
-    let end = times.end;
+    // Only what falls inside the simulated time (a run that fell ends early).
+    let span =
+        |on: f64, off: f64| (on < times.end).then(|| (on.max(times.start), off.min(times.end)));
     for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
         let (c, y, color) = (plan.contact(id), id.foot as f64, FEET[id.foot % FEET.len()]);
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(c.activation, y - 0.3), (c.deactivation.min(end), y + 0.3)],
-            color.mix(0.35).filled(),
-        )))?;
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [
-                (f.activation, y - 0.22),
-                (f.deactivation.min(end), y + 0.22),
-            ],
-            color.stroke_width(2),
-        )))?;
+        if let Some((on, off)) = span(c.activation, c.deactivation) {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(on, y - 0.3), (off, y + 0.3)],
+                color.mix(0.35).filled(),
+            )))?;
+        }
+        if let Some((on, off)) = span(f.activation, f.deactivation) {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(on, y - 0.22), (off, y + 0.22)],
+                color.stroke_width(2),
+            )))?;
+        }
     }
     let black = RGBColor(0, 0, 0);
-    for p in pushes {
+    for p in pushes.iter().filter(|p| times.contains(&p.t)) {
         chart.draw_series(LineSeries::new(
             [(p.t, -0.5), (p.t, feet as f64 - 0.5)],
             black.stroke_width(2),

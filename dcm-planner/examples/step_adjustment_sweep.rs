@@ -13,13 +13,13 @@
 //! `cargo run --release -p dcm-planner --example step_adjustment_sweep [WEIGHT [REACH]]`:
 //! `REACH` (m, default 0.15) bounds the walk's forward displacement, `x: [-0.15, REACH]`.
 
-#[path = "common/push_sweep.rs"]
-mod push_sweep;
+#[path = "common/sweep.rs"]
+mod sweep;
 
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::scenarios;
 use nalgebra::Vector3;
-use push_sweep::{check_landing, largest, unpushed_moves};
+use sweep::{check_landing, largest, unpushed_moves};
 
 fn main() {
     let weight: f64 = std::env::args()

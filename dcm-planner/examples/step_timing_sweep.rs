@@ -13,13 +13,13 @@
 //! (default `-0.2 0.1`); `SWEEP_CASE="6-step walk forward"` runs one case, `SWEEP_CURVE=0`
 //! skips the curve; `TIMING_WEIGHT` and `MAX_SPEED` override those settings.
 
-#[path = "common/push_sweep.rs"]
-mod push_sweep;
+#[path = "common/sweep.rs"]
+mod sweep;
 
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
 use dcm_planner::{Measurement, Planner, Replanner, scenarios};
 use nalgebra::Vector3;
-use push_sweep::{largest, unpushed_moves};
+use sweep::{largest, unpushed_moves};
 
 /// The plan with step adjustment in `bounds` and `timing`; `TIMING_WEIGHT` and `MAX_SPEED`
 /// (environment) override the defaults.

@@ -244,12 +244,20 @@ impl Replanner {
         self.step_adjustment
     }
 
-    /// The NLP the plan in force solved, and the node layout of its window: for the
-    /// whole-NLP derivative proofs (tests), not part of the stable API.
+    /// The NLP the plan in force solved, and the node layout of its window: what tests and
+    /// benchmarks read of it (its sets, its model at dual numbers); not part of the stable
+    /// API.
     #[doc(hidden)]
-    pub fn nlp_in_force(&mut self) -> (&mut DcmNlp, VariableLayout) {
+    pub fn nlp_in_force(&self) -> (&DcmNlp, VariableLayout) {
         let intervals = self.trajectory.nodes.len() - 1;
-        (&mut self.nlp, VariableLayout { intervals })
+        (&self.nlp, VariableLayout { intervals })
+    }
+
+    /// The same NLP to evaluate, as Ipopt does (its callbacks keep scratch space), and not to
+    /// replace: the whole-NLP derivative proof's; not part of the stable API.
+    #[doc(hidden)]
+    pub fn nlp_in_force_to_evaluate(&mut self) -> &mut dyn crate::ipopt::NlpProblem {
+        &mut self.nlp
     }
 
     /// Every contact of the plan ([`Plan::contact_ids`] order) where the plan in force puts

@@ -53,25 +53,28 @@ pub(crate) const TIMING_VARIABLES: usize = 3;
 /// A `τ` the solver returns within this of zero (s) is none: the exact penalty holds it at
 /// zero up to the interior point's last few nanoseconds (2.4e-9 s measured), and a time moved
 /// by those would take the plan in force's nodes off the grid for nothing. Well inside the
-/// 1e-6 s an undisturbed `τ` may be off; the dynamics at the applied times stay well within
-/// the check's tolerance.
+/// 1e-6 s an undisturbed `τ` may be off. Divided by `max_speed` (when above 1 m/s), so that
+/// the speed rows, met at the solver's `τ`, stay within 1e-7 m at the applied one; the
+/// dynamics and phases at the applied times stay well within the check's tolerance too.
 const NO_MOVE: f64 = 1e-7;
 
-/// `τ` as the replan applies it: zero within [`NO_MOVE`].
-fn applied(tau: f64) -> f64 {
-    if tau.abs() > NO_MOVE { tau } else { 0.0 }
+/// `τ` as the replan applies it: zero within `no_move`.
+fn applied(tau: f64, no_move: f64) -> f64 {
+    if tau.abs() > no_move { tau } else { 0.0 }
 }
 
-/// A contact whose activation may move in this replan (step timing), the phases after it
-/// with it.
+/// The contacts landing at one instant whose activation may move in this replan (step
+/// timing), the phases after it with it: contacts landing together move together, by one
+/// `τ`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Timed {
-    pub id: ContactId,
-    /// Its activation in the plan in force, s.
+    pub members: Vec<ContactId>,
+    /// Their activation in the plan in force, s.
     pub activation: f64,
-    /// Index of its `τ` in the NLP (`τ⁺`, `τ⁻` follow).
+    /// Index of their `τ` in the NLP (`τ⁺`, `τ⁻` follow).
     pub variable: usize,
-    /// `[earlier, later]` left to it (the plan's bounds less what earlier replans moved it).
+    /// `[earlier, later]` left to them all (the plan's bounds less what earlier replans
+    /// moved them).
     pub bounds: [f64; 2],
 }
 
@@ -137,6 +140,8 @@ pub(crate) struct StepAdjustmentProblem {
     /// The phase and speed rows ([`crate::transcription::constraints::StepTiming`]).
     pub timing_rows: Vec<TimingRow>,
     pub timing_weight: f64,
+    /// A `τ` within this of zero is applied as none (s; see [`NO_MOVE`]).
+    no_move: f64,
     /// The displaced-support set's mixing variables `(interval, first, soles)`, once the NLP
     /// is built.
     pub mixing: Vec<(usize, usize, usize)>,
@@ -161,7 +166,8 @@ impl StepAdjustmentProblem {
             ]
         };
         // A contact not yet on the ground, landing in the window and not within the landing
-        // lock, whose bounds leave it room, may move in time.
+        // lock, may move in time (if its bounds, and those of the contacts landing with it,
+        // leave it room).
         let timed_here = |id: ContactId| {
             let i = ids
                 .iter()
@@ -174,6 +180,14 @@ impl StepAdjustmentProblem {
                 && ahead >= start.landing_lock - TIME_EPSILON
                 && c.activation < grid.end - TIME_EPSILON
                 && timing_bounds(i) != [0.0, 0.0]
+        };
+        let may_land_at_another_time = |id: ContactId| {
+            let c = plan.contact(id);
+            let ahead = c.activation - start.t_start;
+            timing_on
+                && ahead > TIME_EPSILON
+                && ahead >= start.landing_lock - TIME_EPSILON
+                && c.activation < grid.end - TIME_EPSILON
         };
         let mut adjustable = Vec::new();
         let mut fixed = start.displacements.to_vec();
@@ -212,18 +226,13 @@ impl StepAdjustmentProblem {
             fixed[i] = [0.0, 0.0];
         }
         let displacements_end = start.first_variable + VARIABLES_PER_CONTACT * adjustable.len();
-        let timed: Vec<Timed> = ids
-            .iter()
-            .enumerate()
-            .filter(|&(_, &id)| timed_here(id))
-            .enumerate()
-            .map(|(n, (i, &id))| Timed {
-                id,
-                activation: plan.contact(id).activation,
-                variable: displacements_end + TIMING_VARIABLES * n,
-                bounds: timing_bounds(i),
-            })
-            .collect();
+        let timed = timed_groups(
+            plan,
+            &ids,
+            may_land_at_another_time,
+            timing_bounds,
+            displacements_end,
+        );
         if adjustable.is_empty() && timed.is_empty() {
             return None;
         }
@@ -249,19 +258,23 @@ impl StepAdjustmentProblem {
             start.landing_lock.max(grid.step / 4.0),
         );
         for t in &timed {
-            let Some(a) = adjustable.iter().find(|a| a.id == t.id) else {
-                continue;
-            };
+            // The landing moves by its own τ and by those of the landings before it.
+            let shift = warp.terms(t.activation);
             let ahead = t.activation - start.t_start;
             let v = settings.max_speed;
-            for axis in 0..2 {
-                let d0 = start.displacements[a.number][axis];
-                for sign in [1.0, -1.0] {
-                    // v (Δ + τ) − sign (d − d₀) ≥ 0.
-                    timing_rows.push(TimingRow {
-                        terms: vec![(t.variable, v), (a.variable + axis, -sign)],
-                        lower: -v * ahead - sign * d0,
-                    });
+            for a in adjustable.iter().filter(|a| t.members.contains(&a.id)) {
+                for axis in 0..2 {
+                    let d0 = start.displacements[a.number][axis];
+                    for sign in [1.0, -1.0] {
+                        // v (Δ + Σ τ) − sign (d − d₀) ≥ 0.
+                        let mut terms: Vec<(usize, f64)> =
+                            shift.iter().map(|&(j, c)| (j, v * c)).collect();
+                        terms.push((a.variable + axis, -sign));
+                        timing_rows.push(TimingRow {
+                            terms,
+                            lower: -v * ahead - sign * d0,
+                        });
+                    }
                 }
             }
         }
@@ -283,6 +296,7 @@ impl StepAdjustmentProblem {
             node_times,
             timing_rows,
             timing_weight: settings.timing_weight,
+            no_move: NO_MOVE / settings.max_speed.max(1.0),
         })
     }
 
@@ -299,8 +313,8 @@ impl StepAdjustmentProblem {
             .map(|id| {
                 self.timed
                     .iter()
-                    .find(|t| t.id == id)
-                    .map_or(0.0, |t| applied(x[t.variable]))
+                    .find(|t| t.members.contains(&id))
+                    .map_or(0.0, |t| applied(x[t.variable], self.no_move))
             })
             .collect()
     }
@@ -311,7 +325,10 @@ impl StepAdjustmentProblem {
             .iter()
             .zip(&self.node_timing)
             .map(|(&t, terms)| {
-                let shift: f64 = terms.iter().map(|&(j, c)| c * applied(x[j])).sum();
+                let shift: f64 = terms
+                    .iter()
+                    .map(|&(j, c)| c * applied(x[j], self.no_move))
+                    .sum();
                 crate::plan::round_time(t + shift)
             })
             .collect()
@@ -331,7 +348,7 @@ impl StepAdjustmentProblem {
                 .iter()
                 .filter(|t| t.activation <= e + TIME_EPSILON)
                 // Undisturbed, the times stay as the plan in force has them, bit for bit.
-                .map(|t| applied(x[t.variable]))
+                .map(|t| applied(x[t.variable], self.no_move))
                 .sum()
         };
         plan.contact_ids()
@@ -425,6 +442,44 @@ impl StepAdjustmentProblem {
         }
         out
     }
+}
+
+/// The contacts that may land at another time (`may_move`), grouped by their activation:
+/// one `τ` per group (variables from `first`, [`TIMING_VARIABLES`] each), its bounds those
+/// left to every member (`bounds` of a contact's index). A group none of whose bounds leave
+/// room stays (its members move with the landings before them only).
+fn timed_groups(
+    plan: &Plan,
+    ids: &[ContactId],
+    may_move: impl Fn(ContactId) -> bool,
+    bounds: impl Fn(usize) -> [f64; 2],
+    first: usize,
+) -> Vec<Timed> {
+    let mut groups: Vec<Timed> = Vec::new();
+    for (i, &id) in ids.iter().enumerate().filter(|&(_, &id)| may_move(id)) {
+        let activation = plan.contact(id).activation;
+        let b = bounds(i);
+        match groups
+            .iter_mut()
+            .find(|g| (g.activation - activation).abs() <= TIME_EPSILON)
+        {
+            Some(g) => {
+                g.members.push(id);
+                g.bounds = [g.bounds[0].max(b[0]), g.bounds[1].min(b[1])];
+            }
+            None => groups.push(Timed {
+                members: vec![id],
+                activation,
+                variable: 0,
+                bounds: b,
+            }),
+        }
+    }
+    groups.retain(|g| g.bounds != [0.0, 0.0]);
+    for (n, g) in groups.iter_mut().enumerate() {
+        g.variable = first + TIMING_VARIABLES * n;
+    }
+    groups
 }
 
 /// The part of `bounds` (foot frame) that a contact displaced by `d` now may reach at
@@ -641,5 +696,65 @@ mod tests {
         assert_eq!((r.x, r.y), ([-0.15, 0.15], [-0.08, 0.08]));
         let r = reachable(b, [0.05, 0.01], 1.0, 0.0);
         assert_eq!((r.x, r.y), ([0.05, 0.05], [0.01, 0.01]));
+    }
+
+    /// A trot's diagonal pairs land together: one `τ` per pair (two, one per foot, would
+    /// move the pair by their sum, up to twice the bounds), and the speed rows of a later
+    /// landing count the `τ` of the pair before it (its touchdown moves with them).
+    #[test]
+    fn contacts_landing_together_share_one_tau_and_later_landings_count_earlier_ones() {
+        let mut plan = crate::plan_file::load(
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../examples/plans/quadruped_trot.yaml"
+            )
+            .as_ref(),
+            100_000,
+        )
+        .expect("the bundled trot");
+        plan.step_adjustment = Some(crate::plan::StepAdjustment {
+            timing: [-0.2, 0.1],
+            ..Default::default()
+        });
+        let grid = plan.grid().expect("valid");
+        let ids = plan.contact_ids();
+        let start = AdjustmentStart {
+            displacements: &vec![[0.0; 2]; ids.len()],
+            t_start: 0.1,
+            landing_lock: 0.0,
+            first_variable: 0,
+            timing_in_force: &vec![0.0; ids.len()],
+            may_retime: true,
+        };
+        let a = StepAdjustmentProblem::new(&plan, &grid, start).expect("contacts may move");
+        let mut times: Vec<f64> = a.timed.iter().map(|t| t.activation).collect();
+        times.sort_by(f64::total_cmp);
+        assert_eq!(times, [0.7, 1.2, 1.7, 2.2]);
+        let at = |t: f64| a.timed.iter().find(|g| g.activation == t).expect("a group");
+        for t in &a.timed {
+            assert_eq!(t.members.len(), 2, "{t:?}");
+            assert_eq!(t.bounds, [-0.2, 0.1]);
+        }
+        // The speed rows of a foot of the second pair: its own τ and the first pair's.
+        let second = a
+            .adjustable
+            .iter()
+            .find(|c| c.id == at(1.2).members[0])
+            .expect("adjustable");
+        let row = a
+            .timing_rows
+            .iter()
+            .find(|r| r.terms.iter().any(|&(j, _)| j == second.variable))
+            .expect("its speed rows");
+        let mut taus: Vec<usize> = row
+            .terms
+            .iter()
+            .map(|&(j, _)| j)
+            .filter(|j| a.timed.iter().any(|t| t.variable == *j))
+            .collect();
+        taus.sort_unstable();
+        let mut expected = [at(0.7).variable, at(1.2).variable];
+        expected.sort_unstable();
+        assert_eq!(taus, expected);
     }
 }

@@ -225,9 +225,9 @@ pub struct FootholdRules {
 /// - **phases** (s, step timing): the events in their written order, and a phase whose
 ///   duration changed at least `min(written duration, sampling time)` long;
 /// - **times** (s, step timing): every contact's own `τ` (its activation's shift less that
-///   of the activations before it) within `timing` (`n` times it, summed, for `n` contacts
-///   activating together, which move together), and every other event moved by the `τ` of
-///   the activations not after it, the plan's end by none.
+///   of the activations before it) within `timing`, contacts activating together moved
+///   together, and every other event moved by the `τ` of the activations not after it, the
+///   plan's end by none.
 ///
 /// The plans must have the same feet and contacts.
 pub fn verify_footholds(written: &Plan, before: &Plan, moved: &Plan, rules: FootholdRules) -> f64 {
@@ -298,8 +298,7 @@ fn times_moved_wrongly(written: &Plan, moved: &Plan, timing: [f64; 2]) -> f64 {
             worst = worst.max((a.1 - shift).abs());
         }
         let own = shift - groups.last().map_or(0.0, |g| g.1);
-        let n = group.len() as f64;
-        worst = worst.max(outside(own, [n * timing[0], n * timing[1]]));
+        worst = worst.max(outside(own, timing));
         groups.push((group[0].0, shift));
     }
     let expected = |t: f64| {

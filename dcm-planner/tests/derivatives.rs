@@ -650,8 +650,8 @@ fn the_assembled_nlp_matches_dual_numbers() {
 /// assembled it (measured start, time-scaled dynamics, the supports of the displaced
 /// contacts, the splits of `d` and `τ`, clearance and timing rows, the exact prices, the
 /// rates joining the inputs in force), proven whole against its sets' models at dual
-/// numbers, pattern included, with both integrators. A set left out of the assembly, or
-/// rows or Hessian entries mapped to the wrong place, fail it.
+/// numbers, pattern included, with both integrators. Rows, Jacobian or Hessian entries mapped
+/// to the wrong place fail it; the sets and prices a timed replan must have are named.
 #[test]
 fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
     use dcm_planner::plan::StepAdjustment;
@@ -684,6 +684,8 @@ fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
         for set in [
             "measured start",
             "dynamics defect",
+            "pendulum frequency",
+            "contact support",
             "displaced support",
             "displacement split",
             "sole clearance",
@@ -691,6 +693,10 @@ fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
         ] {
             assert!(names.contains(&set), "{set} missing from {names:?}");
         }
+        // The displacements' price and the times' (one kind of term, two instances).
+        let costs = nlp.cost_names();
+        let prices = costs.iter().filter(|&&c| c == "step displacement").count();
+        assert_eq!(prices, 2, "{costs:?}");
         let (n, m) = (nlp.num_variables(), nlp.num_constraints());
         assert!(n > layout.len() + 6, "{n} variables");
 
@@ -698,8 +704,15 @@ fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
         let x = random_point_of(layout, n, &mut rng);
         let sigma = rng.range(0.5, 2.0);
         let mut weights: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
-
+        weights.push(sigma);
+        // The model at dual numbers first, then the hand-coded callbacks.
         let dense = dual_jacobian(n, m + 1, &x, |x, g| nlp.model_dual(x, g));
+        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut gd = vec![Dual64::from_re(0.0); m + 1];
+        nlp.model_dual(&xd, &mut gd);
+        let dense_hessian = dual_hessian(n, m + 1, &x, &weights, |x, g| nlp.model_hyper_dual(x, g));
+        let nlp = r.nlp_in_force_to_evaluate();
+
         let mut grad = vec![0.0; n];
         nlp.objective_gradient(&x, &mut grad).unwrap();
         for j in 0..n {
@@ -707,9 +720,6 @@ fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
         }
         let mut g = vec![0.0; m];
         nlp.constraints(&x, &mut g).unwrap();
-        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from_re(v)).collect();
-        let mut gd = vec![Dual64::from_re(0.0); m + 1];
-        nlp.model_dual(&xd, &mut gd);
         for r in 0..m {
             assert_close(g[r], gd[r].re, &format!("replan constraint {r}"));
         }
@@ -729,14 +739,13 @@ fn the_nlp_of_a_replan_with_step_timing_matches_dual_numbers() {
         assert!(structure.iter().all(|(i, j)| i >= j));
         let declared = unique(&structure, "replan Hessian");
         let mut values = vec![0.0; structure.len()];
-        nlp.hessian_values(&x, sigma, &weights, &mut values)
+        nlp.hessian_values(&x, sigma, &weights[..m], &mut values)
             .unwrap();
         let mut hand = vec![vec![0.0; n]; n];
         for (&(r, c), v) in structure.iter().zip(&values) {
             hand[r][c] = *v;
         }
-        weights.push(sigma);
-        let dense = dual_hessian(n, m + 1, &x, &weights, |x, g| nlp.model_hyper_dual(x, g));
+        let dense = dense_hessian;
         check_pattern("replan Hessian", &dense, &declared, &hand);
     }
 }

@@ -279,6 +279,52 @@ fn the_check_of_footholds_catches_every_way_to_break_step_timing() {
     assert!((check(&far) - 0.05).abs() < 1e-9, "{}", check(&far));
     // An event after a moved activation that does not move with it: the swing contact's
     // own lift-off left where it was written, 0.2 s after its shifted place.
+    // Contacts landing together (a trot's diagonal pairs, 0.7 s; timing [-0.1, 0.1]):
+    // together within the bounds; the pair 0.15 s sooner (the bounds hold the pair's one
+    // move, not the sum of two); one of the pair left behind.
+    let mut trot = dcm_planner::plan_file::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/plans/quadruped_trot.yaml"
+        )
+        .as_ref(),
+        100_000,
+    )
+    .unwrap();
+    trot.step_adjustment = Some(StepAdjustment {
+        timing: [-0.1, 0.1],
+        ..StepAdjustment::default()
+    });
+    let pair: Vec<usize> = (0..trot.contact_ids().len())
+        .filter(|&i| trot.contact(trot.contact_ids()[i]).activation == 0.7)
+        .collect();
+    assert_eq!(pair.len(), 2);
+    let both = |tau: f64| {
+        let end = trot.grid().unwrap().end;
+        let by = |t: f64| {
+            if t >= 0.7 - 1e-9 && t < end - 1e-9 {
+                tau
+            } else {
+                0.0
+            }
+        };
+        let shifts: Vec<[f64; 2]> = trot
+            .contacts()
+            .map(|(_, c)| [by(c.activation), by(c.deactivation)])
+            .collect();
+        trot.retimed(&shifts)
+    };
+    let check_trot = |moved: &Plan| verify_footholds(&trot, &trot, moved, at(0.2));
+    assert!(check_trot(&both(-0.08)) < 1e-12);
+    assert!((check_trot(&both(-0.15)) - 0.05).abs() < 1e-9);
+    let mut one = both(-0.08);
+    let id = trot.contact_ids()[pair[1]];
+    one.feet[id.foot].contacts[id.index].activation = 0.7;
+    assert!(
+        (check_trot(&one) - 0.08).abs() < 1e-9,
+        "{}",
+        check_trot(&one)
+    );
     let mut stuck = sooner(&plan, swing, -0.2);
     let c = &mut stuck.feet[ids[swing].foot].contacts[ids[swing].index];
     c.deactivation = plan.contact(ids[swing]).deactivation;

@@ -300,11 +300,14 @@ fn a_plan_may_ask_for_step_timing_alone() {
         include_str!("../../python/bench/icub_two_steps.yaml")
     );
     let line = text.lines().count();
+    // The value's own column, not its parent's (`step_adjustment`, column 1 or 18).
+    let column = "step_adjustment: {timing: ".len() + 1;
     let err = dcm_planner::plan_file::parse(&text, "two.yaml", 20_001)
         .unwrap_err()
         .to_string();
     assert!(
-        err.starts_with(&format!("two.yaml:{line}:")) && err.contains("step_adjustment.timing"),
+        err.starts_with(&format!("two.yaml:{line}:{column}:"))
+            && err.contains("step_adjustment.timing"),
         "{err}"
     );
 }
@@ -364,10 +367,11 @@ fn times_may_move_past_a_centimetre_off_the_plan_and_warm_replans_carry_them() {
     }
 }
 
-/// Two pushes on one swing: the landing the first moved sooner moves no further in the
-/// second than the bounds leave it (a contact's own moves add up within `[earlier,
-/// later]`), and the independent check, holding the times against the plan as written,
-/// passes every replan.
+/// Two pushes on one swing: the first lands it 0.2 s sooner, all `earlier` allows; the
+/// second, backwards, lands it later by more than `later` in one replan (0.3 s are left to
+/// it: `later` plus the 0.2 s it moved sooner) and no later than `later` in all. The
+/// independent check, holding the times against the plan as written, passes both; against
+/// the plan in force it would refuse the second.
 #[test]
 fn a_landing_moved_twice_stays_within_its_bounds_in_all() {
     let plan = walk();
@@ -382,7 +386,7 @@ fn a_landing_moved_twice_stays_within_its_bounds_in_all() {
     let mut r = replanner(&plan);
     r.set_horizon(Some(2.0)).unwrap();
     let mut moved = Vec::new();
-    for (k, push) in [(26, 0.4), (27, 0.8)] {
+    for (k, push) in [(26, 0.4), (27, -0.8)] {
         let s = r.sample(k as f64 * 0.1);
         let velocity = Vector3::from(s.com_velocity) + Vector3::new(push, 0.0, 0.0);
         let replan = r
@@ -391,10 +395,9 @@ fn a_landing_moved_twice_stays_within_its_bounds_in_all() {
         assert!(replan.trajectory.report.max_violation <= 1e-6);
         moved.push(swing(&r).activation - 3.1);
     }
-    // The first push moves the landing 0.2 s sooner, all `earlier` allows; the second, larger
-    // and with time left before the touchdown, cannot move it further.
     assert!((moved[0] + 0.2).abs() < 1e-9, "{moved:?}");
-    assert!((moved[1] + 0.2).abs() < 1e-9, "{moved:?}");
+    assert!(moved[1] - moved[0] > 0.1 + 0.01, "{moved:?}");
+    assert!(moved[1] <= 0.1 + 1e-9, "{moved:?}");
 }
 
 /// A push that moving a time is not worth (0.25 m/s forward at 2.6 s, 6 cm of DCM: past the
@@ -422,4 +425,46 @@ fn a_push_not_worth_a_time_leaves_every_time_bit_for_bit() {
     for (j, n) in replan.trajectory.nodes.iter().enumerate() {
         assert_eq!(n.t, grid.time(26 + j), "node {j}");
     }
+}
+
+/// A quadruped trot, its diagonal pairs landing together: pushed, each pair lands sooner
+/// together, within the bounds, and the independent check passes.
+#[test]
+fn feet_landing_together_move_together_within_one_bound() {
+    let mut plan = dcm_planner::plan_file::load(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/plans/quadruped_trot.yaml"
+        )
+        .as_ref(),
+        100_000,
+    )
+    .unwrap();
+    plan.step_adjustment = Some(StepAdjustment {
+        timing: [-0.2, 0.1],
+        ..StepAdjustment::default()
+    });
+    let mut r = replanner(&plan);
+    let s = r.sample(0.5);
+    let velocity = Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0);
+    let replan = r
+        .replan(Measurement::at_node(5, s.com.into(), velocity).omega(s.omega))
+        .unwrap();
+    assert!(replan.trajectory.report.max_violation <= 1e-6);
+    let landed = r.footholds();
+    let shift_at = |t: f64| -> Vec<f64> {
+        landed
+            .iter()
+            .zip(plan.contacts())
+            .filter(|(_, (_, c))| c.activation == t)
+            .map(|(f, (_, c))| f.activation - c.activation)
+            .collect()
+    };
+    let (first, second) = (shift_at(0.7), shift_at(1.2));
+    for pair in [&first, &second] {
+        assert_eq!(pair.len(), 2);
+        assert_eq!(pair[0], pair[1], "a pair apart: {pair:?}");
+    }
+    assert!(first[0] < -0.05, "the landing pair moved sooner: {first:?}");
+    assert!(second[0] - first[0] >= -0.2 - 1e-9, "{first:?} {second:?}");
 }

@@ -120,6 +120,7 @@ impl DcmNlp {
     /// proven against, whichever sets a plan or a replan assembled.
     pub fn model_dual(&self, x: &[Dual64], out: &mut [Dual64]) {
         let m = self.num_constraints();
+        self.check_model_lengths(x.len(), out.len());
         for (i, c) in self.constraints.iter().enumerate() {
             c.model_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
         }
@@ -132,6 +133,7 @@ impl DcmNlp {
     /// [`DcmNlp::model_dual`] at hyper-duals, for the Hessian.
     pub fn model_hyper_dual(&self, x: &[HyperDual64], out: &mut [HyperDual64]) {
         let m = self.num_constraints();
+        self.check_model_lengths(x.len(), out.len());
         for (i, c) in self.constraints.iter().enumerate() {
             c.model_hyper_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
         }
@@ -141,9 +143,25 @@ impl DcmNlp {
             .fold(HyperDual64::from(0.0), |sum, c| sum + c.model_hyper_dual(x));
     }
 
+    /// A model evaluation needs one `x` per variable and one output per row plus the
+    /// objective's.
+    fn check_model_lengths(&self, x: usize, out: usize) {
+        let (n, m) = (self.num_variables(), self.num_constraints());
+        assert!(
+            x == n && out == m + 1,
+            "the NLP's model takes {n} variables and writes {} values, given {x} and {out}",
+            m + 1
+        );
+    }
+
     /// The constraint sets' names, in row order.
     pub fn constraint_names(&self) -> Vec<&'static str> {
         self.constraints.iter().map(|c| c.name()).collect()
+    }
+
+    /// The cost terms' names.
+    pub fn cost_names(&self) -> Vec<&'static str> {
+        self.costs.iter().map(|c| c.name()).collect()
     }
 
     /// Constraint multipliers `lambda` of `earlier` (the same sets over a horizon that
