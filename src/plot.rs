@@ -708,8 +708,9 @@ fn contact_timeline(
         .disable_y_mesh()
         .draw()?;
     // Only what falls inside the simulated time (a run that fell ends early).
-    let span =
-        |on: f64, off: f64| (on < times.end).then(|| (on.max(times.start), off.min(times.end)));
+    let span = |on: f64, off: f64| {
+        (on < times.end && off > times.start).then(|| (on.max(times.start), off.min(times.end)))
+    };
     for (id, f) in plan.contact_ids().into_iter().zip(&sim.footholds) {
         let (c, y, color) = (plan.contact(id), id.foot as f64, FEET[id.foot % FEET.len()]);
         if let Some((on, off)) = span(c.activation, c.deactivation) {

@@ -53,9 +53,10 @@ pub(crate) const TIMING_VARIABLES: usize = 3;
 /// A `τ` the solver returns within this of zero (s) is none: the exact penalty holds it at
 /// zero up to the interior point's last few nanoseconds (2.4e-9 s measured), and a time moved
 /// by those would take the plan in force's nodes off the grid for nothing. Well inside the
-/// 1e-6 s an undisturbed `τ` may be off. Divided by `max_speed` (when above 1 m/s), so that
-/// the speed rows, met at the solver's `τ`, stay within 1e-7 m at the applied one; the
-/// dynamics and phases at the applied times stay well within the check's tolerance too.
+/// 1e-6 s an undisturbed `τ` may be off. Divided by `max_speed` (when above 1 m/s) and by
+/// the number of `τ`, so that the speed rows, met at the solver's `τ`, stay within 1e-7 m at
+/// the applied ones; the dynamics and phases at the applied times stay well within the
+/// check's tolerance too.
 const NO_MOVE: f64 = 1e-7;
 
 /// `τ` as the replan applies it: zero within `no_move`.
@@ -167,20 +168,7 @@ impl StepAdjustmentProblem {
         };
         // A contact not yet on the ground, landing in the window and not within the landing
         // lock, may move in time (if its bounds, and those of the contacts landing with it,
-        // leave it room).
-        let timed_here = |id: ContactId| {
-            let i = ids
-                .iter()
-                .position(|&j| j == id)
-                .expect("a contact of the plan");
-            let c = plan.contact(id);
-            let ahead = c.activation - start.t_start;
-            timing_on
-                && ahead > TIME_EPSILON
-                && ahead >= start.landing_lock - TIME_EPSILON
-                && c.activation < grid.end - TIME_EPSILON
-                && timing_bounds(i) != [0.0, 0.0]
-        };
+        // leave it room). Variables are numbered once the displacements' are known.
         let may_land_at_another_time = |id: ContactId| {
             let c = plan.contact(id);
             let ahead = c.activation - start.t_start;
@@ -189,6 +177,7 @@ impl StepAdjustmentProblem {
                 && ahead >= start.landing_lock - TIME_EPSILON
                 && c.activation < grid.end - TIME_EPSILON
         };
+        let mut timed = timed_groups(plan, &ids, may_land_at_another_time, timing_bounds);
         let mut adjustable = Vec::new();
         let mut fixed = start.displacements.to_vec();
         for (i, &id) in ids.iter().enumerate() {
@@ -198,14 +187,19 @@ impl StepAdjustmentProblem {
             }
             let d = start.displacements[i];
             let locked = ahead < start.landing_lock - TIME_EPSILON;
-            // With step timing the landing may come later: the box is what the latest
-            // landing reaches, the speed rows hold it to the landing chosen.
+            // With step timing the landing may come later, by its own τ and those of the
+            // landings before it: the box is what the latest landing reaches, the speed rows
+            // hold it to the landing chosen.
             let latest = if locked {
                 0.0
-            } else if timed_here(id) {
-                ahead + timing_bounds(i)[1]
             } else {
+                let activation = plan.contact(id).activation;
                 ahead
+                    + timed
+                        .iter()
+                        .filter(|g| g.activation <= activation + TIME_EPSILON)
+                        .map(|g| g.bounds[1])
+                        .sum::<f64>()
             };
             let bounds = reachable(plan.adjustment_box(id), d, settings.max_speed, latest);
             if bounds.x[0] == bounds.x[1] && bounds.y[0] == bounds.y[1] {
@@ -226,13 +220,9 @@ impl StepAdjustmentProblem {
             fixed[i] = [0.0, 0.0];
         }
         let displacements_end = start.first_variable + VARIABLES_PER_CONTACT * adjustable.len();
-        let timed = timed_groups(
-            plan,
-            &ids,
-            may_land_at_another_time,
-            timing_bounds,
-            displacements_end,
-        );
+        for (n, g) in timed.iter_mut().enumerate() {
+            g.variable = displacements_end + TIMING_VARIABLES * n;
+        }
         if adjustable.is_empty() && timed.is_empty() {
             return None;
         }
@@ -257,27 +247,31 @@ impl StepAdjustmentProblem {
             start.t_start,
             start.landing_lock.max(grid.step / 4.0),
         );
-        for t in &timed {
-            // The landing moves by its own τ and by those of the landings before it.
-            let shift = warp.terms(t.activation);
-            let ahead = t.activation - start.t_start;
+        for a in &adjustable {
+            // A landing moves by its own τ and by those of the landings before it.
+            let activation = plan.contact(a.id).activation;
+            let shift = warp.terms(activation);
+            if shift.is_empty() {
+                continue;
+            }
+            let ahead = activation - start.t_start;
             let v = settings.max_speed;
-            for a in adjustable.iter().filter(|a| t.members.contains(&a.id)) {
-                for axis in 0..2 {
-                    let d0 = start.displacements[a.number][axis];
-                    for sign in [1.0, -1.0] {
-                        // v (Δ + Σ τ) − sign (d − d₀) ≥ 0.
-                        let mut terms: Vec<(usize, f64)> =
-                            shift.iter().map(|&(j, c)| (j, v * c)).collect();
-                        terms.push((a.variable + axis, -sign));
-                        timing_rows.push(TimingRow {
-                            terms,
-                            lower: -v * ahead - sign * d0,
-                        });
-                    }
+            for axis in 0..2 {
+                let d0 = start.displacements[a.number][axis];
+                for sign in [1.0, -1.0] {
+                    // v (Δ + Σ τ) − sign (d − d₀) ≥ 0.
+                    let mut terms: Vec<(usize, f64)> =
+                        shift.iter().map(|&(j, c)| (j, v * c)).collect();
+                    terms.push((a.variable + axis, -sign));
+                    timing_rows.push(TimingRow {
+                        terms,
+                        lower: -v * ahead - sign * d0,
+                    });
                 }
             }
         }
+        // A speed row sums the τ of every landing up to its own.
+        let no_move = NO_MOVE / (settings.max_speed.max(1.0) * timed.len().max(1) as f64);
         Some(Self {
             in_force: start.displacements.to_vec(),
             fixed,
@@ -296,7 +290,7 @@ impl StepAdjustmentProblem {
             node_times,
             timing_rows,
             timing_weight: settings.timing_weight,
-            no_move: NO_MOVE / settings.max_speed.max(1.0),
+            no_move,
         })
     }
 
@@ -445,15 +439,14 @@ impl StepAdjustmentProblem {
 }
 
 /// The contacts that may land at another time (`may_move`), grouped by their activation:
-/// one `τ` per group (variables from `first`, [`TIMING_VARIABLES`] each), its bounds those
-/// left to every member (`bounds` of a contact's index). A group none of whose bounds leave
-/// room stays (its members move with the landings before them only).
+/// one `τ` per group, its bounds those left to every member (`bounds` of a contact's index).
+/// A group whose bounds leave no room stays (its members move with the landings before them
+/// only). Their variables are numbered by the caller.
 fn timed_groups(
     plan: &Plan,
     ids: &[ContactId],
     may_move: impl Fn(ContactId) -> bool,
     bounds: impl Fn(usize) -> [f64; 2],
-    first: usize,
 ) -> Vec<Timed> {
     let mut groups: Vec<Timed> = Vec::new();
     for (i, &id) in ids.iter().enumerate().filter(|&(_, &id)| may_move(id)) {
@@ -476,9 +469,6 @@ fn timed_groups(
         }
     }
     groups.retain(|g| g.bounds != [0.0, 0.0]);
-    for (n, g) in groups.iter_mut().enumerate() {
-        g.variable = first + TIMING_VARIABLES * n;
-    }
     groups
 }
 
@@ -714,16 +704,24 @@ mod tests {
         .expect("the bundled trot");
         plan.step_adjustment = Some(crate::plan::StepAdjustment {
             timing: [-0.2, 0.1],
+            max_speed: 2.0,
             ..Default::default()
         });
         let grid = plan.grid().expect("valid");
         let ids = plan.contact_ids();
+        // One foot of the 0.7 s pair already moved 0.05 s sooner, the other 0.05 s later
+        // (by hand: a replanner moves a pair together): the pair keeps what both have left.
+        let mut own = vec![0.0; ids.len()];
+        let pair: Vec<usize> = (0..ids.len())
+            .filter(|&i| plan.contact(ids[i]).activation == 0.7)
+            .collect();
+        (own[pair[0]], own[pair[1]]) = (-0.05, 0.05);
         let start = AdjustmentStart {
             displacements: &vec![[0.0; 2]; ids.len()],
             t_start: 0.1,
             landing_lock: 0.0,
             first_variable: 0,
-            timing_in_force: &vec![0.0; ids.len()],
+            timing_in_force: &own,
             may_retime: true,
         };
         let a = StepAdjustmentProblem::new(&plan, &grid, start).expect("contacts may move");
@@ -733,7 +731,15 @@ mod tests {
         let at = |t: f64| a.timed.iter().find(|g| g.activation == t).expect("a group");
         for t in &a.timed {
             assert_eq!(t.members.len(), 2, "{t:?}");
-            assert_eq!(t.bounds, [-0.2, 0.1]);
+            let bounds = if t.activation == 0.7 {
+                [-0.15, 0.05]
+            } else {
+                [-0.2, 0.1]
+            };
+            assert!(
+                (t.bounds[0] - bounds[0]).abs() < 1e-12 && (t.bounds[1] - bounds[1]).abs() < 1e-12,
+                "{t:?}"
+            );
         }
         // The speed rows of a foot of the second pair: its own τ and the first pair's.
         let second = a
@@ -746,15 +752,16 @@ mod tests {
             .iter()
             .find(|r| r.terms.iter().any(|&(j, _)| j == second.variable))
             .expect("its speed rows");
-        let mut taus: Vec<usize> = row
+        // Each τ counted at max_speed (2 m/s) per second.
+        let mut taus: Vec<(usize, f64)> = row
             .terms
             .iter()
-            .map(|&(j, _)| j)
-            .filter(|j| a.timed.iter().any(|t| t.variable == *j))
+            .copied()
+            .filter(|(j, _)| a.timed.iter().any(|t| t.variable == *j))
             .collect();
-        taus.sort_unstable();
-        let mut expected = [at(0.7).variable, at(1.2).variable];
-        expected.sort_unstable();
+        taus.sort_by_key(|t| t.0);
+        let mut expected = [(at(0.7).variable, 2.0), (at(1.2).variable, 2.0)];
+        expected.sort_by_key(|t| t.0);
         assert_eq!(taus, expected);
     }
 }

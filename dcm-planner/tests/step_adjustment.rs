@@ -277,8 +277,6 @@ fn the_check_of_footholds_catches_every_way_to_break_step_timing() {
     assert!((check(&sooner(&tight, swing, 0.15)) - 0.05).abs() < 1e-9);
     let far = sooner(&sooner(&tight, swing, -0.2), next, -0.25);
     assert!((check(&far) - 0.05).abs() < 1e-9, "{}", check(&far));
-    // An event after a moved activation that does not move with it: the swing contact's
-    // own lift-off left where it was written, 0.2 s after its shifted place.
     // Contacts landing together (a trot's diagonal pairs, 0.7 s; timing [-0.1, 0.1]):
     // together within the bounds; the pair 0.15 s sooner (the bounds hold the pair's one
     // move, not the sum of two); one of the pair left behind.
@@ -325,6 +323,8 @@ fn the_check_of_footholds_catches_every_way_to_break_step_timing() {
         "{}",
         check_trot(&one)
     );
+    // An event after a moved activation that does not move with it: the swing contact's
+    // own lift-off left where it was written, 0.2 s after its shifted place.
     let mut stuck = sooner(&plan, swing, -0.2);
     let c = &mut stuck.feet[ids[swing].foot].contacts[ids[swing].index];
     c.deactivation = plan.contact(ids[swing]).deactivation;

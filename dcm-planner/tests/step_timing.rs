@@ -427,8 +427,9 @@ fn a_push_not_worth_a_time_leaves_every_time_bit_for_bit() {
     }
 }
 
-/// A quadruped trot, its diagonal pairs landing together: pushed, each pair lands sooner
-/// together, within the bounds, and the independent check passes.
+/// A quadruped trot, its diagonal pairs landing together, with bounds tighter than its phases
+/// ([-0.05, 0.05]): pushed, the landing pair moves sooner by one bound at most (one `τ` for
+/// the pair; one each would add up to twice it), and the independent check passes.
 #[test]
 fn feet_landing_together_move_together_within_one_bound() {
     let mut plan = dcm_planner::plan_file::load(
@@ -441,7 +442,7 @@ fn feet_landing_together_move_together_within_one_bound() {
     )
     .unwrap();
     plan.step_adjustment = Some(StepAdjustment {
-        timing: [-0.2, 0.1],
+        timing: [-0.05, 0.05],
         ..StepAdjustment::default()
     });
     let mut r = replanner(&plan);
@@ -461,10 +462,10 @@ fn feet_landing_together_move_together_within_one_bound() {
             .collect()
     };
     let (first, second) = (shift_at(0.7), shift_at(1.2));
-    for pair in [&first, &second] {
-        assert_eq!(pair.len(), 2);
-        assert_eq!(pair[0], pair[1], "a pair apart: {pair:?}");
-    }
-    assert!(first[0] < -0.05, "the landing pair moved sooner: {first:?}");
-    assert!(second[0] - first[0] >= -0.2 - 1e-9, "{first:?} {second:?}");
+    assert_eq!((first.len(), second.len()), (2, 2));
+    assert!(
+        (first[0] + 0.05).abs() < 1e-9,
+        "the pair at its bound: {first:?}"
+    );
+    assert!(second[0] - first[0] >= -0.05 - 1e-9, "{first:?} {second:?}");
 }

@@ -118,6 +118,10 @@ impl DcmNlp {
     /// The whole NLP at first-order duals: every constraint row in order, then the objective
     /// as row `m` (`out` has `m + 1` entries). What its hand-coded Jacobian and gradient are
     /// proven against, whichever sets a plan or a replan assembled.
+    ///
+    /// # Panics
+    ///
+    /// If `x` has not one entry per variable or `out` one per row plus one.
     pub fn model_dual(&self, x: &[Dual64], out: &mut [Dual64]) {
         let m = self.num_constraints();
         self.check_model_lengths(x.len(), out.len());
@@ -130,7 +134,7 @@ impl DcmNlp {
             .fold(Dual64::from(0.0), |sum, c| sum + c.model_dual(x));
     }
 
-    /// [`DcmNlp::model_dual`] at hyper-duals, for the Hessian.
+    /// [`DcmNlp::model_dual`] at hyper-duals, for the Hessian (and panics as it does).
     pub fn model_hyper_dual(&self, x: &[HyperDual64], out: &mut [HyperDual64]) {
         let m = self.num_constraints();
         self.check_model_lengths(x.len(), out.len());
