@@ -22,6 +22,9 @@ pub struct DynamicsDefect {
     /// (`δt_k = δt + Σ c x[j]`, the first interval's measured from its start); empty (or
     /// shorter than the intervals) for a fixed length.
     timing: Vec<Vec<(usize, f64)>>,
+    /// The Hessian entries `(τ_a, τ_b)` the intervals share ([`DynamicsDefect::timing_pairs`]),
+    /// listed once: the Hessian callback looks its entries up in them.
+    pairs: Vec<(usize, usize)>,
 }
 
 impl DynamicsDefect {
@@ -44,6 +47,7 @@ impl DynamicsDefect {
             integrator,
             first_offset,
             timing: Vec::new(),
+            pairs: Vec::new(),
         }
     }
 
@@ -57,6 +61,7 @@ impl DynamicsDefect {
             v.windows(2).all(|w| w[0] != w[1])
         }));
         self.timing = timing;
+        self.pairs = self.timing_pairs();
         self
     }
 
@@ -234,12 +239,12 @@ impl ConstraintSet for DynamicsDefect {
                 s.extend([lower(j, w), lower(j, u)]);
             }
         }
-        s.extend(self.timing_pairs());
+        s.extend_from_slice(&self.pairs);
         s
     }
     fn hessian_values(&self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
         let l = &self.layout;
-        let pairs = self.timing_pairs();
+        let pairs = &self.pairs;
         let pairs_at = v.len() - pairs.len();
         let (v, pair_values) = v.split_at_mut(pairs_at);
         pair_values.fill(0.0);
