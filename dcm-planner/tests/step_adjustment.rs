@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::footholds::moved_from_written;
+use common::footholds::{moved_from, moved_from_written, trot};
 use dcm_planner::Measurement;
 use dcm_planner::geometry::SupportRegion;
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
@@ -211,20 +211,7 @@ fn the_check_of_footholds_catches_every_way_to_break_them() {
 /// `plan` with the activation of contact `i` (of [`Plan::contact_ids`]) moved by `tau`,
 /// every later event with it, as step timing moves them.
 fn sooner(plan: &Plan, i: usize, tau: f64) -> Plan {
-    let on = plan.contact(plan.contact_ids()[i]).activation;
-    let end = plan.grid().unwrap().end;
-    let by = |t: f64| {
-        if t >= on - 1e-9 && t < end - 1e-9 {
-            tau
-        } else {
-            0.0
-        }
-    };
-    let shifts: Vec<[f64; 2]> = plan
-        .contacts()
-        .map(|(_, c)| [by(c.activation), by(c.deactivation)])
-        .collect();
-    plan.retimed(&shifts)
+    moved_from(plan, plan.contact(plan.contact_ids()[i]).activation, tau)
 }
 
 #[test]
@@ -280,38 +267,12 @@ fn the_check_of_footholds_catches_every_way_to_break_step_timing() {
     // Contacts landing together (a trot's diagonal pairs, 0.7 s; timing [-0.1, 0.1]):
     // together within the bounds; the pair 0.15 s sooner (the bounds hold the pair's one
     // move, not the sum of two); one of the pair left behind.
-    let mut trot = dcm_planner::plan_file::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../examples/plans/quadruped_trot.yaml"
-        )
-        .as_ref(),
-        100_000,
-    )
-    .unwrap();
-    trot.step_adjustment = Some(StepAdjustment {
-        timing: [-0.1, 0.1],
-        ..StepAdjustment::default()
-    });
+    let trot = trot([-0.1, 0.1]);
     let pair: Vec<usize> = (0..trot.contact_ids().len())
         .filter(|&i| trot.contact(trot.contact_ids()[i]).activation == 0.7)
         .collect();
     assert_eq!(pair.len(), 2);
-    let both = |tau: f64| {
-        let end = trot.grid().unwrap().end;
-        let by = |t: f64| {
-            if t >= 0.7 - 1e-9 && t < end - 1e-9 {
-                tau
-            } else {
-                0.0
-            }
-        };
-        let shifts: Vec<[f64; 2]> = trot
-            .contacts()
-            .map(|(_, c)| [by(c.activation), by(c.deactivation)])
-            .collect();
-        trot.retimed(&shifts)
-    };
+    let both = |tau: f64| moved_from(&trot, 0.7, tau);
     let check_trot = |moved: &Plan| verify_footholds(&trot, &trot, moved, at(0.2));
     assert!(check_trot(&both(-0.08)) < 1e-12);
     assert!((check_trot(&both(-0.15)) - 0.05).abs() < 1e-9);

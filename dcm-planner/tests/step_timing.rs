@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::footholds::moved_from_written;
+use common::footholds::{moved_from_written, trot};
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::verify::verify_replan;
 use dcm_planner::{Foothold, Measurement, Planner, Replanner, scenarios};
@@ -432,19 +432,7 @@ fn a_push_not_worth_a_time_leaves_every_time_bit_for_bit() {
 /// the pair; one each would add up to twice it), and the independent check passes.
 #[test]
 fn feet_landing_together_move_together_within_one_bound() {
-    let mut plan = dcm_planner::plan_file::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../examples/plans/quadruped_trot.yaml"
-        )
-        .as_ref(),
-        100_000,
-    )
-    .unwrap();
-    plan.step_adjustment = Some(StepAdjustment {
-        timing: [-0.05, 0.05],
-        ..StepAdjustment::default()
-    });
+    let plan = trot([-0.05, 0.05]);
     let mut r = replanner(&plan);
     let s = r.sample(0.5);
     let velocity = Vector3::from(s.com_velocity) + Vector3::new(0.6, 0.0, 0.0);
