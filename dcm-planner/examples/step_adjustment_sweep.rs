@@ -19,7 +19,7 @@ mod sweep;
 use dcm_planner::plan::{Plan, StepAdjustment};
 use dcm_planner::scenarios;
 use nalgebra::Vector3;
-use sweep::{check_landing, largest, unpushed_moves};
+use sweep::{check_landing, largest, selected, unpushed_moves};
 
 fn main() {
     let weight: f64 = std::env::args()
@@ -76,13 +76,9 @@ fn main() {
     println!(
         "plan          push      fixed (m/s)  adjusted (m/s)  ratio  closest soles (m)  longest step (m)  swing foot landed at (adjusted)"
     );
-    // `SWEEP_CASE="paper stairs sideways"` runs that case only.
-    let only = std::env::var("SWEEP_CASE").ok();
+    // `SWEEP_CASE="paper stairs sideways"` runs that case only (`sweep::selected`).
     for (name, plan, t, direction, label) in cases {
-        if only
-            .as_ref()
-            .is_some_and(|c| *c != format!("{name} {label}"))
-        {
+        if !selected(name, label) {
             continue;
         }
         let (fixed, _) = largest(plan, t, direction, false);

@@ -19,7 +19,7 @@ mod sweep;
 use dcm_planner::plan::{AdjustmentBox, Plan, StepAdjustment};
 use dcm_planner::{Measurement, Planner, Replanner, scenarios};
 use nalgebra::Vector3;
-use sweep::{largest, unpushed_moves};
+use sweep::{largest, selected, unpushed_moves};
 
 /// The plan with step adjustment in `bounds` and `timing`; `TIMING_WEIGHT` and `MAX_SPEED`
 /// (environment) override the defaults.
@@ -165,12 +165,8 @@ fn main() {
     println!(
         "plan          push      fixed (m/s)  placed (m/s)  timed (m/s)  ratio timed/fixed  swing foot landed (timed)"
     );
-    let only = std::env::var("SWEEP_CASE").ok();
     for (name, timed, placed, t, direction, label) in cases {
-        if only
-            .as_ref()
-            .is_some_and(|c| *c != format!("{name} {label}"))
-        {
+        if !selected(name, label) {
             continue;
         }
         let (fixed, _) = largest(placed, t, direction, false);

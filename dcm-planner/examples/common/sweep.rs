@@ -137,3 +137,8 @@ pub fn unpushed_moves(plan: &Plan) -> (f64, f64) {
             )
         })
 }
+
+/// Whether the case `name label` runs: all do, unless `SWEEP_CASE` names one.
+pub fn selected(name: &str, label: &str) -> bool {
+    std::env::var("SWEEP_CASE").map_or(true, |only| only == format!("{name} {label}"))
+}

@@ -1,7 +1,7 @@
 //! The NLP as the composition of its sets, for the Ipopt layer.
 
 use super::lower_triangle::LowerTriangle;
-use super::{ConstraintSet, CostTerm, RowLayout};
+use super::{ConstraintSet, CostTerm, RowLayout, Scalar};
 use crate::ipopt::{EvalError, NlpProblem};
 use num_dual::{Dual64, HyperDual64};
 
@@ -123,28 +123,40 @@ impl DcmNlp {
     ///
     /// If `x` has not one entry per variable or `out` one per row plus one.
     pub fn model_dual(&self, x: &[Dual64], out: &mut [Dual64]) {
-        let m = self.num_constraints();
-        self.check_model_lengths(x.len(), out.len());
-        for (i, c) in self.constraints.iter().enumerate() {
-            c.model_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
-        }
-        out[m] = self
-            .costs
-            .iter()
-            .fold(Dual64::from(0.0), |sum, c| sum + c.model_dual(x));
+        self.stacked(x, out, |c, x, g| c.model_dual(x, g), |c, x| c.model_dual(x));
     }
 
     /// [`DcmNlp::model_dual`] at hyper-duals, for the Hessian (and panics as it does).
     pub fn model_hyper_dual(&self, x: &[HyperDual64], out: &mut [HyperDual64]) {
+        self.stacked(
+            x,
+            out,
+            |c, x, g| c.model_hyper_dual(x, g),
+            |c, x| c.model_hyper_dual(x),
+        );
+    }
+
+    /// Every set's rows by `rows`, in order, then the sum of the costs by `cost` as row `m`.
+    fn stacked<D: Scalar>(
+        &self,
+        x: &[D],
+        out: &mut [D],
+        rows: impl Fn(&dyn NlpConstraint, &[D], &mut [D]),
+        cost: impl Fn(&dyn NlpCost, &[D]) -> D,
+    ) {
         let m = self.num_constraints();
         self.check_model_lengths(x.len(), out.len());
         for (i, c) in self.constraints.iter().enumerate() {
-            c.model_hyper_dual(x, &mut out[self.row_offsets[i]..self.row_offsets[i + 1]]);
+            rows(
+                c.as_ref(),
+                x,
+                &mut out[self.row_offsets[i]..self.row_offsets[i + 1]],
+            );
         }
         out[m] = self
             .costs
             .iter()
-            .fold(HyperDual64::from(0.0), |sum, c| sum + c.model_hyper_dual(x));
+            .fold(D::from(0.0), |sum, c| sum + cost(c.as_ref(), x));
     }
 
     /// A model evaluation needs one `x` per variable and one output per row plus the
