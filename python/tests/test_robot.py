@@ -39,6 +39,15 @@ contacts:
 """
 
 
+def walked(plan, tmp_path):
+    """iCub walks `plan` and stands 0.5 s after its end (exit 0): its summary and the rows
+    of its log."""
+    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
+    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
+    assert done.returncode == 0, done.stdout + done.stderr
+    return json.loads(summary.read_text()), log.read_text().splitlines()
+
+
 def robot(*args, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "dcm_planner.robot", *map(str, args)],
@@ -51,10 +60,7 @@ def robot(*args, cwd=None):
 def test_icub_walks_two_steps_upright(tmp_path):
     plan = tmp_path / "walk.yaml"
     plan.write_text(SHORT_WALK)
-    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
-    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
-    assert done.returncode == 0, done.stdout + done.stderr
-    s = json.loads(summary.read_text())
+    s, rows = walked(plan, tmp_path)
     assert set(s) == {
         "fell", "fell_at_s", "max_dcm_error", "max_com_height_error", "max_cop_outside_sole",
         "max_torque_ratio", "replans", "replan_failures", "sim_time_s", "wall_time_s",
@@ -71,7 +77,6 @@ def test_icub_walks_two_steps_upright(tmp_path):
         ("left", [0, 0.075, 0]), ("left", [0.1, 0.075, 0]),
         ("right", [0, -0.075, 0]), ("right", [0.1, -0.075, 0]),
     ]
-    rows = log.read_text().splitlines()
     header = rows[0].split(",")
     assert header[:4] == ["t", "com_ref_x", "com_ref_y", "com_ref_z"]
     assert len(rows) - 1 == 4401
@@ -95,13 +100,9 @@ def test_icub_climbs_a_step_of_the_stairs(tmp_path):
     the largest; the same step onto a 0.25 m tread overloads that knee and iCub falls)."""
     plan = tmp_path / "step.yaml"
     plan.write_text(STEP_UP)
-    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
-    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
-    assert done.returncode == 0, done.stdout + done.stderr
-    s = json.loads(summary.read_text())
+    s, rows = walked(plan, tmp_path)
     within_targets(s)
     assert s["replans"] >= 30
-    rows = log.read_text().splitlines()
     header = rows[0].split(",")
     first = dict(zip(header, rows[1].split(",")))
     last = dict(zip(header, rows[-1].split(",")))
@@ -131,11 +132,8 @@ def test_icub_walks_the_generators_plans(tmp_path, flags, end, qp_failures):
     plan = tmp_path / "steps.yaml"
     made = run("steps", *flags, "-o", str(plan))
     assert made.returncode == 0, made.stderr
-    log, summary = tmp_path / "log.csv", tmp_path / "summary.json"
-    done = robot(plan, "-o", log, "--summary", summary, "--settle", "0.5")
-    assert done.returncode == 0, done.stdout + done.stderr
-    within_targets(json.loads(summary.read_text()), qp_failures)
-    rows = log.read_text().splitlines()
+    s, rows = walked(plan, tmp_path)
+    within_targets(s, qp_failures)
     last = dict(zip(rows[0].split(","), rows[-1].split(",")))
     for foot in ("left", "right"):
         assert abs(float(last[f"{foot}_x"]) - end[0]) < 0.01
