@@ -505,31 +505,26 @@ impl Replanner {
         self.check_start(k, offset)?;
         let shift = k - self.first;
         let t_start = self.grid.time(k) + offset;
-        // The inputs of interval k − 1, the DCM at node k and the inputs in progress, as the
-        // plan in force has them: by its nodes on the grid, or by time once a replan moved
-        // its nodes off the grid (step timing). Then no input of the plan in force spans the
-        // grid's interval k, and the one in progress is not held: held, it made a replan
+        // The inputs in force just before grid node k and the DCM at it, as the plan in force
+        // has them at those times (its nodes may be off the grid after a replan moved times);
+        // the inputs in progress, held only while its nodes are on the grid: otherwise none of
+        // its inputs spans the grid's interval k, and held, the one in progress made a replan
         // between nodes from the plan in force's own state infeasible.
-        let by_time = self.nodes_moved();
-        let inputs = |n: crate::TrajectoryNode| (n.vrp, n.omega_dot);
-        let before = match (shift > 0, by_time) {
-            (true, false) => Some(inputs(self.node_in_force(k - 1).clone())),
-            (true, true) => Some(inputs(self.sample(self.grid.time(k) - TIME_EPSILON))),
-            (false, _) => self.before,
+        let (before, anchor) = if shift > 0 {
+            let t_k = self.grid.time(k);
+            (Some(self.inputs_before(t_k)), self.sample(t_k).dcm)
+        } else {
+            (self.before, self.anchor)
         };
-        let anchor = match (shift > 0, by_time) {
-            (true, false) => self.node_in_force(k).dcm,
-            (true, true) => self.sample(self.grid.time(k)).dcm,
-            (false, _) => self.anchor,
-        };
-        let in_progress = inputs(self.node_in_force(k).clone());
+        let in_progress = self.node_in_force(k);
+        let in_progress = (in_progress.vrp, in_progress.omega_dot);
         let start = Start::Measured {
             dcm: dcm.into(),
             omega,
             before,
             first_offset: offset,
             dcm_anchor: (offset > 0.0).then_some(anchor),
-            held: (offset > 0.0 && !by_time).then_some(in_progress),
+            held: (offset > 0.0 && !self.nodes_moved()).then_some(in_progress),
         };
         let (grid, end_node) = self.window_grid(k, t_start);
         let reaches_the_end = end_node == self.grid.intervals;
@@ -646,6 +641,15 @@ impl Replanner {
             time: started.elapsed(),
             warm,
         })
+    }
+
+    /// The inputs `(VRP, ω̇)` the plan in force holds just before `t`: those of its last node
+    /// before `t`, by its nodes' times (on the grid, grid node k − 1's for `t = t_k`; off it,
+    /// after a replan moved times, whichever interval of the plan in force ends there).
+    fn inputs_before(&self, t: f64) -> ([f64; 3], f64) {
+        let nodes = &self.followed(t - 2.0 * TIME_EPSILON, false).nodes;
+        let j = nodes.partition_point(|n| n.t < t - TIME_EPSILON).max(1) - 1;
+        (nodes[j].vrp, nodes[j].omega_dot)
     }
 
     /// Whether the plan in force has nodes off the plan's grid (after a replan moved times):
